@@ -1,0 +1,65 @@
+"""Point lights and the validation of every number a user can give the lighting."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+#: Largest color component accepted: far above any display, yet a float32 sum
+#: of millions of such lights stays finite.
+MAX_COLOR = 1e6
+
+
+def finite_vector(value: Iterable[float], name: str, size: int = 3) -> tuple[float, ...]:
+    """`value` as a tuple of `size` finite floats, or ValueError naming `name`."""
+    try:
+        items = tuple(float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected {size} numbers, got {value!r}") from None
+    if len(items) != size:
+        raise ValueError(f"{name}: expected {size} numbers, got {len(items)}")
+    if not all(math.isfinite(v) for v in items):
+        raise ValueError(f"{name}: every component must be finite, got {items}")
+    return items
+
+
+def color_vector(value: Iterable[float], name: str = "color") -> tuple[float, float, float]:
+    """A validated color: three finite components in [0, MAX_COLOR] (may exceed 1)."""
+    items = finite_vector(value, name)
+    if not all(0.0 <= v <= MAX_COLOR for v in items):
+        raise ValueError(f"{name}: every component must lie in [0, {MAX_COLOR:g}], got {items}")
+    return items  # type: ignore[return-value]
+
+
+def positive_radius(value: float, name: str = "radius") -> float:
+    """A validated radius: a finite number > 0."""
+    try:
+        r = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a number, got {value!r}") from None
+    if not (math.isfinite(r) and r > 0):
+        raise ValueError(f"{name}: must be finite and > 0, got {r}")
+    return r
+
+
+@dataclass(frozen=True)
+class PointLight:
+    """An omnidirectional point light with linear falloff to zero at `radius`.
+
+    Immutable: edit with `dataclasses.replace`, so a changed light is a new
+    object and caches can tell a changed light by equality.
+    """
+
+    position: tuple[float, float, float]
+    color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    radius: float = 1.0
+    enabled: bool = True
+    name: str = field(default="", compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "position", finite_vector(self.position, "position"))
+        object.__setattr__(self, "color", color_vector(self.color))
+        object.__setattr__(self, "radius", positive_radius(self.radius))
+        if not isinstance(self.enabled, bool):
+            raise ValueError(f"enabled: expected true or false, got {self.enabled!r}")

@@ -1,0 +1,127 @@
+"""The mesh: immutable numpy arrays, one vertex per distinct (position, normal, uv) corner."""
+
+from __future__ import annotations
+
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
+class Mesh:
+    """Triangle mesh with per-vertex positions, unit normals and optional uvs.
+
+    Arrays are copied, validated and frozen (read-only): a mesh never changes,
+    so derived data (bounds, areas, the float32 shading frame) is computed once.
+    Raises ValueError naming the field for wrong shapes, non-finite values,
+    zero-length normals or out-of-range triangle indices.
+    """
+
+    def __init__(
+        self,
+        positions: np.ndarray,
+        normals: np.ndarray,
+        triangles: np.ndarray,
+        uvs: np.ndarray | None = None,
+        texture: str | Path | None = None,
+    ) -> None:
+        positions = np.array(positions, dtype=np.float64)
+        normals = np.array(normals, dtype=np.float64)
+        triangles = np.array(triangles, dtype=np.int64)
+        if positions.ndim != 2 or positions.shape[1] != 3 or len(positions) == 0:
+            raise ValueError(f"positions: expected shape (V, 3) with V > 0, got {positions.shape}")
+        if normals.shape != positions.shape:
+            raise ValueError(f"normals: expected shape {positions.shape}, got {normals.shape}")
+        if triangles.ndim != 2 or triangles.shape[1] != 3:
+            raise ValueError(f"triangles: expected shape (F, 3), got {triangles.shape}")
+        if not np.isfinite(positions).all():
+            raise ValueError("positions: every coordinate must be finite")
+        if not np.isfinite(normals).all():
+            raise ValueError("normals: every component must be finite")
+        if triangles.size and (triangles.min() < 0 or triangles.max() >= len(positions)):
+            raise ValueError(f"triangles: indices must lie in [0, {len(positions) - 1}]")
+        lengths = _safe_norm(normals)
+        bad = ~(lengths > 0)
+        if bad.any():
+            raise ValueError(f"normals: vertex {int(np.argmax(bad))} has a zero-length normal")
+        normals = normals / lengths[:, None]
+        if uvs is not None:
+            uvs = np.array(uvs, dtype=np.float64)
+            if uvs.shape != (len(positions), 2):
+                raise ValueError(f"uvs: expected shape ({len(positions)}, 2), got {uvs.shape}")
+            if not np.isfinite(uvs).all():
+                raise ValueError("uvs: every coordinate must be finite")
+        self.positions = _readonly(positions)
+        self.normals = _readonly(normals)
+        self.triangles = _readonly(triangles)
+        self.uvs = None if uvs is None else _readonly(uvs)
+        self.texture = None if texture is None else str(texture)
+
+    def __repr__(self) -> str:
+        return f"Mesh({self.vertex_count} vertices, {self.triangle_count} triangles, texture={self.texture!r})"
+
+    @property
+    def vertex_count(self) -> int:
+        return len(self.positions)
+
+    @property
+    def triangle_count(self) -> int:
+        return len(self.triangles)
+
+    @cached_property
+    def bounds(self) -> np.ndarray:
+        """(2, 3) float64: the axis-aligned box [min, max] of the positions."""
+        return _readonly(np.stack([self.positions.min(axis=0), self.positions.max(axis=0)]))
+
+    @cached_property
+    def triangle_areas(self) -> np.ndarray:
+        """(F,) float64 triangle areas in world units (inf only where float64 itself overflows)."""
+        with np.errstate(over="ignore"):
+            return _readonly(self.frame.areas * self.frame.scale**2)
+
+    @cached_property
+    def frame(self) -> ShadingFrame:
+        return ShadingFrame(self)
+
+
+class ShadingFrame:
+    """Positions as small float32 offsets from a float64 origin, in units of `scale`.
+
+    float32 cannot hold a feature of 0.01 at 1e6 (its step there is 0.06), nor
+    square a coordinate of 1e20; offsets from the box centre, divided by a power
+    of two close to the box size, stay within [-1, 1] and keep full precision.
+    Arrays are structure-of-arrays (x, y, z separate) for contiguous ufuncs.
+    """
+
+    def __init__(self, mesh: Mesh) -> None:
+        lo, hi = mesh.bounds
+        self.origin = lo / 2 + hi / 2
+        extent = float(np.max(hi / 2 - lo / 2))
+        self.scale = 2.0 ** int(np.ceil(np.log2(extent))) if extent > 0 else 1.0
+        local64 = (mesh.positions - self.origin) / self.scale
+        self.local64 = _readonly(local64)
+        self.x, self.y, self.z = (_readonly(np.ascontiguousarray(local64[:, k], dtype=np.float32)) for k in range(3))
+        self.nx, self.ny, self.nz = (
+            _readonly(np.ascontiguousarray(mesh.normals[:, k], dtype=np.float32)) for k in range(3)
+        )
+        self.half_extent = _readonly((hi / 2 - lo / 2) / self.scale)
+        a, b, c = (local64[mesh.triangles[:, k]] for k in range(3))
+        self.areas = _readonly(0.5 * _safe_norm(np.cross(b - a, c - a)))
+
+    def to_local(self, point: np.ndarray) -> np.ndarray:
+        """A world point in this frame's units (float64); inf where it lies absurdly far away."""
+        with np.errstate(over="ignore", invalid="ignore"):
+            return (np.asarray(point, dtype=np.float64) / 2 - self.origin / 2) * (2.0 / self.scale)
+
+
+def _safe_norm(v: np.ndarray) -> np.ndarray:
+    """Row norms of an (N, 3) array without overflow or underflow in the squares."""
+    m = np.max(np.abs(v), axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s = np.where(m > 0, m, 1.0)
+        return m * np.sqrt(np.sum((v / s[..., None]) ** 2, axis=-1))
