@@ -103,7 +103,7 @@ class ShadingFrame:
         self.origin = lo / 2 + hi / 2
         extent = float(np.max(hi / 2 - lo / 2))
         self.scale = 2.0 ** int(np.ceil(np.log2(extent))) if extent > 0 else 1.0
-        local64 = (mesh.positions - self.origin) / self.scale
+        local64 = self.to_local(mesh.positions)
         self.local64 = _readonly(local64)
         self.x, self.y, self.z = (_readonly(np.ascontiguousarray(local64[:, k], dtype=np.float32)) for k in range(3))
         self.nx, self.ny, self.nz = (
@@ -114,9 +114,11 @@ class ShadingFrame:
         self.areas = _readonly(0.5 * _safe_norm(np.cross(b - a, c - a)))
 
     def to_local(self, point: np.ndarray) -> np.ndarray:
-        """A world point in this frame's units (float64); inf where it lies absurdly far away."""
+        """World points in this frame's units (float64), by the one formula used for
+        vertices and lights alike, so a light placed exactly on a vertex lands on it
+        bit for bit; inf where a point lies absurdly far away."""
         with np.errstate(over="ignore", invalid="ignore"):
-            return (np.asarray(point, dtype=np.float64) / 2 - self.origin / 2) * (2.0 / self.scale)
+            return (np.asarray(point, dtype=np.float64) / 2 - self.origin / 2) / self.scale * 2
 
 
 def _safe_norm(v: np.ndarray) -> np.ndarray:

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Create or reuse ./.venv and install vertexlight into it (editable), with the extras given
+# as arguments (e.g. "dev"). Idempotent: reinstalls only when pyproject.toml changed.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+py=${PYTHON:-python3}
+if ! "$py" -c 'import sys; sys.exit(sys.version_info < (3, 11))' 2>/dev/null; then
+  echo "vertexlight needs Python 3.11 or newer as '$py' (set PYTHON=/path/to/python3.11)." >&2
+  exit 2
+fi
+if [ ! -x .venv/bin/python ]; then
+  "$py" -m venv .venv || { echo "Could not create .venv: install the venv module (Debian: apt-get install python3-venv)." >&2; exit 2; }
+fi
+extras=$(IFS=,; echo "$*")
+spec="."
+[ -n "$extras" ] && spec=".[$extras]"
+stamp=".venv/.vertexlight-installed"
+want="$(sha256sum pyproject.toml | cut -d' ' -f1) $extras"
+if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
+  .venv/bin/python -m pip install --quiet --disable-pip-version-check --upgrade pip
+  .venv/bin/python -m pip install --quiet --disable-pip-version-check -e "$spec"
+  echo "$want" > "$stamp"
+fi
