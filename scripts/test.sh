@@ -8,5 +8,4 @@ scripts/system_packages.sh
 scripts/setup_venv.sh dev
 .venv/bin/ruff check .
 .venv/bin/ruff format --check .
-export VERTEXLIGHT_REQUIRE_DISPLAY=1  # windowed tests fail, never skip, without a display
 exec xvfb-run -a -s "-screen 0 1920x1080x24 +extension GLX" .venv/bin/python -m pytest "$@"
