@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import reprlib
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
@@ -15,8 +16,8 @@ def finite_vector(value: Iterable[float], name: str, size: int = 3) -> tuple[flo
     """`value` as a tuple of `size` finite floats, or ValueError naming `name`."""
     try:
         items = tuple(float(v) for v in value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected {size} numbers, got {value!r}") from None
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"{name}: expected {size} numbers, got {reprlib.repr(value)}") from None
     if len(items) != size:
         raise ValueError(f"{name}: expected {size} numbers, got {len(items)}")
     if not all(math.isfinite(v) for v in items):
@@ -36,8 +37,8 @@ def positive_radius(value: float, name: str = "radius") -> float:
     """A validated radius: a finite number > 0."""
     try:
         r = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a number, got {value!r}") from None
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"{name}: expected a number, got {reprlib.repr(value)}") from None
     if not (math.isfinite(r) and r > 0):
         raise ValueError(f"{name}: must be finite and > 0, got {r}")
     return r

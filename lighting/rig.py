@@ -1,7 +1,219 @@
-"""Light rigs as JSON (placeholder: being written)."""
+"""Light rigs as JSON files: a set of point lights plus the scene ambient.
+
+Format (version 1), every key required, unknown keys refused::
+
+    {"version": 1, "ambient": [r, g, b],
+     "lights": [{"name": "red", "position": [x, y, z], "color": [r, g, b], "radius": r, "enabled": true}, ...]}
+
+Loading checks the JSON types here and the values with the validators of
+`lighting.light`, so a rig file accepts exactly what `PointLight` accepts.
+Saving is atomic: the previous file survives any failed or interrupted save.
+"""
 
 from __future__ import annotations
+
+import contextlib
+import json
+import os
+import secrets
+import stat
+from dataclasses import dataclass
+from pathlib import Path
+
+from .light import PointLight, color_vector
+
+VERSION = 1
+_RIG_KEYS = ("version", "ambient", "lights")
+_LIGHT_KEYS = ("name", "position", "color", "radius", "enabled")
+_JSON_TYPES = {
+    type(None): "null",
+    bool: "a boolean",
+    int: "a number",
+    float: "a number",
+    str: "a string",
+    list: "an array",
+    dict: "an object",
+}
 
 
 class RigError(ValueError):
     """A malformed light-rig file; the message names the file and the field."""
+
+
+@dataclass(frozen=True)
+class Rig:
+    """Point lights and the ambient color they are shown with."""
+
+    lights: tuple[PointLight, ...]
+    ambient: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        lights = tuple(self.lights)
+        for i, light in enumerate(lights):
+            if not isinstance(light, PointLight):
+                raise ValueError(f"lights[{i}]: expected a PointLight, got {type(light).__name__}")
+        object.__setattr__(self, "lights", lights)
+        object.__setattr__(self, "ambient", color_vector(self.ambient, "ambient"))
+
+
+def load_rig(path: str | Path) -> Rig:
+    """Read a rig file; any problem raises one RigError naming the file and the field."""
+    try:
+        return _rig_from_json(_read_json(Path(path)))
+    except ValueError as e:  # every check below raises ValueError naming the field
+        raise RigError(f"{path}: {e}") from None
+
+
+def save_rig(path: str | Path, rig: Rig) -> None:
+    """Write a rig file atomically: a synced temporary file in the same directory, then a rename.
+
+    On failure (full disk, read-only or missing directory, path is a directory)
+    raises RigError, removes the temporary file and leaves the old file as it was.
+    Saving through a symlink replaces the file it points to.
+    """
+    target = Path(os.path.realpath(path))
+    data = _rig_to_json(rig).encode("utf-8")
+    tmp = target.with_name(f".{target.name}.{secrets.token_hex(6)}.tmp")
+    try:
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+    except OSError as e:
+        raise RigError(f"{path}: cannot save: {e.strerror or e}") from None
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        with contextlib.suppress(FileNotFoundError):  # keep the old file's permissions
+            os.chmod(tmp, stat.S_IMODE(os.stat(target).st_mode))
+        os.replace(tmp, target)
+    except OSError as e:
+        tmp.unlink(missing_ok=True)
+        raise RigError(f"{path}: cannot save: {e.strerror or e}") from None
+    _sync_directory(target.parent)
+
+
+def _read_json(path: Path) -> object:
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise ValueError("no such file") from None
+    except IsADirectoryError:
+        raise ValueError("is a directory, not a rig file") from None
+    except OSError as e:
+        raise ValueError(f"cannot read: {e.strerror or e}") from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        raise ValueError(f"not UTF-8 text (invalid byte at offset {e.start})") from None
+    try:
+        # NaN and Infinity literals parse to non-finite floats, which the validators refuse by field
+        return json.loads(text, object_pairs_hook=_unique_keys)
+    except json.JSONDecodeError as e:
+        raise ValueError(f"not valid JSON: {e.msg} at line {e.lineno} column {e.colno}") from None
+    except RecursionError:
+        raise ValueError("JSON nested too deeply to be a rig") from None
+
+
+def _unique_keys(pairs: list[tuple[str, object]]) -> dict[str, object]:
+    result: dict[str, object] = {}
+    for key, value in pairs:
+        if key in result:
+            raise ValueError(f"duplicate key {key!r}")
+        result[key] = value
+    return result
+
+
+def _rig_from_json(data: object) -> Rig:
+    data = _object(data, "rig", _RIG_KEYS)
+    version = data["version"]
+    if type(version) is not int or version != VERSION:
+        raise ValueError(f"version: this program reads version {VERSION}, got {version!r}")
+    ambient = color_vector(_numbers(data["ambient"], "ambient"), "ambient")
+    lights = data["lights"]
+    if not isinstance(lights, list):
+        raise ValueError(f"lights: expected an array of lights, got {_json_type(lights)}")
+    return Rig(tuple(_light_from_json(item, f"lights[{i}]") for i, item in enumerate(lights)), ambient)
+
+
+def _light_from_json(data: object, field: str) -> PointLight:
+    data = _object(data, field, _LIGHT_KEYS)
+    name = data["name"]
+    if not isinstance(name, str):
+        raise ValueError(f"{field}.name: expected a string, got {_json_type(name)}")
+    position = _numbers(data["position"], f"{field}.position")
+    color = _numbers(data["color"], f"{field}.color")
+    radius = _number(data["radius"], f"{field}.radius")
+    try:
+        return PointLight(position=position, color=color, radius=radius, enabled=data["enabled"], name=name)
+    except ValueError as e:  # the validator's message starts with the light's own field name
+        raise ValueError(f"{field}.{e}") from None
+
+
+def _object(data: object, field: str, keys: tuple[str, ...]) -> dict[str, object]:
+    """`data` as a JSON object with exactly `keys`."""
+    if not isinstance(data, dict):
+        raise ValueError(f"{field}: expected a JSON object, got {_json_type(data)}")
+    for key in keys:
+        if key not in data:
+            raise ValueError(f"{field}: missing key {key!r}")
+    unknown = [key for key in data if key not in keys]
+    if unknown:
+        raise ValueError(f"{field}: unknown key {unknown[0]!r} (expected {', '.join(keys)})")
+    return data
+
+
+def _number(value: object, field: str) -> float:
+    """A JSON number as a float (booleans and strings refused; range checks are the validators')."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ValueError(f"{field}: expected a number, got {_json_type(value)}")
+    try:
+        return float(value)
+    except OverflowError:
+        raise ValueError(f"{field}: number too large") from None
+
+
+def _numbers(value: object, field: str) -> list[float]:
+    """A JSON array of numbers as floats (its length is checked by the validators)."""
+    if not isinstance(value, list):
+        raise ValueError(f"{field}: expected an array of 3 numbers, got {_json_type(value)}")
+    return [_number(v, f"{field}[{k}]") for k, v in enumerate(value)]
+
+
+def _json_type(value: object) -> str:
+    return _JSON_TYPES.get(type(value), type(value).__name__)
+
+
+def _rig_to_json(rig: Rig) -> str:
+    """One light per line, floats in shortest round-trip form: readable, diffable, exact."""
+    lights = [
+        json.dumps(
+            {
+                "name": light.name,
+                "position": list(light.position),
+                "color": list(light.color),
+                "radius": light.radius,
+                "enabled": light.enabled,
+            },
+            ensure_ascii=False,
+            allow_nan=False,
+        )
+        for light in rig.lights
+    ]
+    lights_text = "[\n    " + ",\n    ".join(lights) + "\n  ]" if lights else "[]"
+    header = f'{{\n  "version": {VERSION},\n  "ambient": {json.dumps(list(rig.ambient))},\n'
+    return f'{header}  "lights": {lights_text}\n}}\n'
+
+
+def _sync_directory(directory: Path) -> None:
+    """Make the rename durable where the OS allows syncing a directory (POSIX); best effort."""
+    if not hasattr(os, "O_DIRECTORY"):
+        return
+    try:
+        fd = os.open(directory, os.O_RDONLY | os.O_DIRECTORY)
+    except OSError:
+        return
+    try:
+        with contextlib.suppress(OSError):
+            os.fsync(fd)
+    finally:
+        os.close(fd)

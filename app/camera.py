@@ -1,0 +1,243 @@
+"""The orbit camera: a target, a distance and two angles, plus the matrices legacy GL needs.
+
+Conventions (used by `app.picking` too):
+- world y is up; the eye sits at `target + distance * (cos p sin y, sin p, cos p cos y)`
+  for yaw y and pitch p, so yaw 0, pitch 0 looks down -z and pitch > 0 looks down
+  onto the target;
+- matrices are float64, row-major, acting on column vectors (`m @ [x, y, z, 1]`);
+  `gl_matrix` turns one into what `glLoadMatrixf` wants;
+- pixel coordinates are glfw's: origin top-left, y down, in the units of the size
+  passed along (window size for cursor positions, framebuffer size for glViewport).
+
+Pure numpy: no GL, glfw or imgui here, so every formula is tested headless.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from lighting.light import finite_vector, positive_radius
+
+DEFAULT_YAW = math.radians(30.0)
+DEFAULT_PITCH = math.radians(25.0)
+DEFAULT_FOV_Y = 45.0
+#: Pitch stays inside +-89 degrees: at the pole the view's up vector would flip.
+MAX_PITCH = math.radians(89.0)
+#: Left drag: radians of yaw/pitch per pixel (about 630 pixels per turn).
+ORBIT_RADIANS_PER_PIXEL = 0.01
+#: One wheel step scales the distance by this factor.
+ZOOM_FACTOR_PER_STEP = 1.15
+#: Zoom range in multiples of the scene radius.
+MIN_DISTANCE_FACTOR = 1e-3
+MAX_DISTANCE_FACTOR = 1e4
+#: far / near never exceeds this, so a 24-bit depth buffer keeps its precision.
+MAX_DEPTH_RATIO = 1e4
+#: near/far also cover this many scene radii around the scene centre (lights dragged out).
+DEPTH_MARGIN_RADII = 2.0
+
+
+def _angle(value: float, name: str) -> float:
+    (v,) = finite_vector([value], name, size=1)
+    return v
+
+
+def _check_reach(center: np.ndarray, radius: float, distance: float, name: str) -> None:
+    """ValueError unless every eye position, clip distance and pixel size the camera can
+    reach (out to its widest zoom, with margins) stays a finite float64."""
+    reach = float(np.max(np.abs(center))) + 4.0 * max(distance, MAX_DISTANCE_FACTOR * radius)
+    if not math.isfinite(reach):
+        raise ValueError(f"{name}: too large to view in float64 (scene radius {radius:g}, distance {distance:g})")
+
+
+@dataclass(eq=False)
+class OrbitCamera:
+    """A camera orbiting `target` at `distance`, turned by `yaw` and `pitch` (radians).
+
+    Plain data the GUI edits through `orbit`, `pan` and `zoom`; `scene_center` and
+    `scene_radius` describe the scene so near/far planes and the zoom range fit it.
+    `reset()` returns to the home state: the state at construction, or the last
+    `frame`/`set_home`. Invalid numbers raise ValueError naming the field.
+    """
+
+    target: np.ndarray
+    distance: float
+    yaw: float = DEFAULT_YAW
+    pitch: float = DEFAULT_PITCH
+    fov_y: float = DEFAULT_FOV_Y
+    scene_center: np.ndarray | None = None
+    scene_radius: float = 1.0
+    _home: tuple = field(init=False, repr=False, default=())
+
+    def __post_init__(self) -> None:
+        self.target = np.array(finite_vector(self.target, "target"))
+        self.distance = positive_radius(self.distance, "distance")
+        self.yaw = _angle(self.yaw, "yaw")
+        self.pitch = min(MAX_PITCH, max(-MAX_PITCH, _angle(self.pitch, "pitch")))
+        self.fov_y = _angle(self.fov_y, "fov_y")
+        if not 1.0 <= self.fov_y <= 179.0:
+            raise ValueError(f"fov_y: must lie in [1, 179] degrees, got {self.fov_y}")
+        center = self.target if self.scene_center is None else self.scene_center
+        self.scene_center = np.array(finite_vector(center, "scene_center"))
+        self.scene_radius = positive_radius(self.scene_radius, "scene_radius")
+        _check_reach(self.target, self.scene_radius, self.distance, "distance/scene_radius")
+        self.set_home()
+
+    # ----- framing and home -------------------------------------------------------------
+
+    @classmethod
+    def framing(
+        cls,
+        lo: np.ndarray,
+        hi: np.ndarray,
+        aspect: float = 1.0,
+        yaw: float = DEFAULT_YAW,
+        pitch: float = DEFAULT_PITCH,
+        fov_y: float = DEFAULT_FOV_Y,
+    ) -> OrbitCamera:
+        """A camera looking at the box [lo, hi] from (yaw, pitch), the whole box in view
+        for a viewport of width/height `aspect`; that view is its home."""
+        camera = cls(target=np.zeros(3), distance=1.0, yaw=yaw, pitch=pitch, fov_y=fov_y)
+        camera.frame(lo, hi, aspect)
+        return camera
+
+    def frame(self, lo: np.ndarray, hi: np.ndarray, aspect: float = 1.0) -> None:
+        """Aim at the box [lo, hi] keeping the view direction, at the distance where the
+        box's bounding sphere fits both the vertical and horizontal field of view, and
+        make that the home state. A flat or point box gets a small positive radius."""
+        lo = np.array(finite_vector(lo, "lo"))
+        hi = np.array(finite_vector(hi, "hi"))
+        if not (lo <= hi).all():
+            raise ValueError(f"lo/hi: expected lo <= hi on every axis, got {lo} and {hi}")
+        aspect = positive_radius(aspect, "aspect")
+        center = lo / 2 + hi / 2
+        radius = math.hypot(*(hi / 2 - lo / 2))  # halves and hypot: no overflow near 1e308
+        # float64 must still tell the eye from the target at this radius.
+        radius = max(radius, 1e-6 * max(1.0, float(np.max(np.abs(center)))))
+        half_v = math.radians(self.fov_y) / 2
+        half_h = math.atan(math.tan(half_v) * aspect)
+        distance = min(MAX_DISTANCE_FACTOR * radius, radius / math.sin(min(half_v, half_h)))
+        _check_reach(center, radius, distance, "lo/hi")
+        self.target = center
+        self.scene_center = center.copy()
+        self.scene_radius = radius
+        self.distance = distance
+        self.set_home()
+
+    def set_home(self) -> None:
+        """Remember the current view as the one `reset` returns to."""
+        self._home = (self.target.copy(), self.distance, self.yaw, self.pitch, self.fov_y)
+
+    def reset(self) -> None:
+        """Return to the home view."""
+        target, self.distance, self.yaw, self.pitch, self.fov_y = self._home
+        self.target = target.copy()
+
+    # ----- mouse controls ---------------------------------------------------------------
+
+    @property
+    def min_distance(self) -> float:
+        return MIN_DISTANCE_FACTOR * self.scene_radius
+
+    @property
+    def max_distance(self) -> float:
+        return MAX_DISTANCE_FACTOR * self.scene_radius
+
+    def orbit(self, dx_pixels: float, dy_pixels: float) -> None:
+        """Left drag: dragging right turns the scene right, dragging down shows more of
+        its top. Pitch is clamped to +-89 degrees; yaw wraps to [-pi, pi]."""
+        if not (math.isfinite(dx_pixels) and math.isfinite(dy_pixels)):
+            return
+        self.yaw = math.remainder(self.yaw - dx_pixels * ORBIT_RADIANS_PER_PIXEL, math.tau)
+        self.pitch = min(MAX_PITCH, max(-MAX_PITCH, self.pitch + dy_pixels * ORBIT_RADIANS_PER_PIXEL))
+
+    def pan(self, dx_pixels: float, dy_pixels: float, viewport_height: float) -> None:
+        """Right/middle drag: slide the target in the view plane so that what lies under
+        the cursor at the target's depth follows the cursor. `viewport_height` is in the
+        units of the deltas (window pixels for glfw cursor motion); 0 does nothing."""
+        scale = self.pixel_size(self.distance, viewport_height)
+        if scale is None or not (math.isfinite(dx_pixels) and math.isfinite(dy_pixels)):
+            return
+        with np.errstate(over="ignore", invalid="ignore"):
+            target = self.target + scale * (dy_pixels * self.up() - dx_pixels * self.right())
+        if np.isfinite(target).all():
+            self.target = target
+
+    def zoom(self, wheel_steps: float) -> None:
+        """Wheel: each step up (positive, as glfw reports it) brings the eye 1.15x closer;
+        the distance stays within [min_distance, max_distance], always > 0."""
+        if not math.isfinite(wheel_steps):
+            return
+        steps = max(-1e3, min(1e3, wheel_steps))  # exp() of the log stays in range
+        distance = self.distance * math.exp(-steps * math.log(ZOOM_FACTOR_PER_STEP))
+        self.distance = min(self.max_distance, max(self.min_distance, distance))
+
+    # ----- geometry ---------------------------------------------------------------------
+
+    def forward(self) -> np.ndarray:
+        """Unit view direction, from the eye towards the target."""
+        cp = math.cos(self.pitch)
+        return -np.array([cp * math.sin(self.yaw), math.sin(self.pitch), cp * math.cos(self.yaw)])
+
+    def right(self) -> np.ndarray:
+        """Unit screen-right direction; always horizontal."""
+        return np.array([math.cos(self.yaw), 0.0, -math.sin(self.yaw)])
+
+    def up(self) -> np.ndarray:
+        """Unit screen-up direction, orthogonal to right and forward."""
+        return np.cross(self.right(), self.forward())
+
+    def eye(self) -> np.ndarray:
+        """The eye position in world coordinates (float64)."""
+        return self.target - self.distance * self.forward()
+
+    def pixel_size(self, depth: float, viewport_height: float) -> float | None:
+        """World size of one pixel at `depth` in front of the eye, for a viewport
+        `viewport_height` pixels tall; None for a zero-height viewport."""
+        if not (viewport_height > 0 and math.isfinite(viewport_height)):
+            return None
+        return 2.0 * depth * math.tan(math.radians(self.fov_y) / 2) / viewport_height
+
+    def near_far(self) -> tuple[float, float]:
+        """Clip distances covering the scene sphere (with a margin for dragged lights)
+        and the target, with far / near <= 1e4 so depth precision stays sane."""
+        reach = DEPTH_MARGIN_RADII * self.scene_radius
+        to_center = float(np.dot(self.scene_center - self.eye(), self.forward()))
+        far = max(to_center + reach, 2.0 * self.distance)
+        near = max(min(to_center - reach, 0.5 * self.distance), far / MAX_DEPTH_RATIO)
+        return near, far
+
+    def view_matrix(self, origin: np.ndarray | None = None, scale: float = 1.0) -> np.ndarray:
+        """4x4 float64 right-handed look-at (eye to 0, target onto -z, y up).
+
+        With `origin` and `scale`, the matrix takes local points `(p - origin) / scale`
+        (e.g. a mesh's float32 `ShadingFrame` offsets) instead of world points; it is
+        formed in float64 so geometry at 1e6 keeps its small features."""
+        rotation = np.stack([self.right(), self.up(), -self.forward()])
+        offset = (np.zeros(3) if origin is None else np.asarray(origin, dtype=np.float64)) - self.eye()
+        m = np.eye(4)
+        m[:3, :3] = rotation * scale
+        m[:3, 3] = rotation @ offset
+        return m
+
+    def projection_matrix(self, width: float, height: float) -> np.ndarray | None:
+        """4x4 float64 perspective (gluPerspective) for a viewport of width x height, with
+        `near_far()` clip planes; None for a zero-size (minimised) viewport: draw nothing."""
+        if not (width > 0 and height > 0 and math.isfinite(width) and math.isfinite(height)):
+            return None
+        near, far = self.near_far()
+        f = 1.0 / math.tan(math.radians(self.fov_y) / 2)
+        m = np.zeros((4, 4))
+        m[0, 0] = f * height / width
+        m[1, 1] = f
+        m[2, 2] = (far + near) / (near - far)
+        m[2, 3] = 2.0 * far * near / (near - far)
+        m[3, 2] = -1.0
+        return m
+
+
+def gl_matrix(m: np.ndarray) -> np.ndarray:
+    """The 16 float32 values of a 4x4 matrix in column-major order, for glLoadMatrixf."""
+    return np.asarray(m, dtype=np.float32).flatten(order="F")

@@ -1,0 +1,213 @@
+"""From the cursor to the scene and back: rays, projection, marker picking and light dragging.
+
+Pixel coordinates are glfw's cursor coordinates: origin at the top-left corner, y
+down, continuous (the viewport centre is (width/2, height/2)). Pass the size in the
+same units as the coordinates: the window size for cursor positions (on HiDPI
+screens the framebuffer is larger; that size is for glViewport only).
+
+Every function returns finite numbers or None / the unchanged start point: a
+minimised (0x0) window, a ray parallel to a plane or a point behind the eye never
+yields NaN. Pure numpy on top of `app.camera`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from app.camera import OrbitCamera
+
+UP = np.array([0.0, 1.0, 0.0])
+#: Below this sine between the cursor ray and a line or plane, they count as parallel.
+PARALLEL_SINE = 1e-6
+#: drag_vertical follows the cursor along the vertical line while that line is seen
+#: at least this far (in radians) from end-on; closer to a top-down view the line
+#: shrinks to a dot on screen, so the drag maps pixels of cursor height instead.
+MIN_VERTICAL_VIEW_ANGLE = math.radians(10.0)
+#: A point counts as in front of the eye beyond this fraction of the camera distance
+#: (closer, its projection is rounding noise).
+IN_FRONT = 1e-9
+
+
+def _viewport_ok(width: float, height: float) -> bool:
+    return width > 0 and height > 0 and math.isfinite(width) and math.isfinite(height)
+
+
+def _point(value: np.ndarray, name: str) -> np.ndarray:
+    p = np.asarray(value, dtype=np.float64)
+    if p.shape != (3,) or not np.isfinite(p).all():
+        raise ValueError(f"{name}: expected 3 finite numbers, got {value!r}")
+    return p
+
+
+def ray_from_pixel(
+    camera: OrbitCamera, x: float, y: float, width: float, height: float
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """The ray (origin = eye, unit direction) through pixel (x, y) of a width x height
+    viewport; None for a zero-size viewport or non-finite coordinates."""
+    if not (_viewport_ok(width, height) and math.isfinite(x) and math.isfinite(y)):
+        return None
+    tan_half = math.tan(math.radians(camera.fov_y) / 2)
+    sx = (2.0 * (x / width) - 1.0) * tan_half * (width / height)
+    sy = (1.0 - 2.0 * (y / height)) * tan_half
+    m = max(1.0, abs(sx), abs(sy))  # a cursor far outside the window cannot overflow
+    if not math.isfinite(m):
+        return None
+    direction = camera.forward() / m + (sx / m) * camera.right() + (sy / m) * camera.up()
+    return camera.eye(), direction / np.linalg.norm(direction)
+
+
+def _project_points(
+    camera: OrbitCamera, points: np.ndarray, width: float, height: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pixel positions (N, 2), eye depths (N,) and a mask of the points in front of the
+    eye (see IN_FRONT) with a finite screen position; rows outside the mask hold zeros."""
+    rel = np.asarray(points, dtype=np.float64).reshape(-1, 3) - camera.eye()
+    depth = rel @ camera.forward()
+    tan_half = math.tan(math.radians(camera.fov_y) / 2)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        ndc_x = (rel @ camera.right()) / (depth * tan_half * width / height)
+        ndc_y = (rel @ camera.up()) / (depth * tan_half)
+        xy = np.stack([(1.0 + ndc_x) * width / 2, (1.0 - ndc_y) * height / 2], axis=1)
+    ok = (depth > IN_FRONT * camera.distance) & np.isfinite(xy).all(axis=1)
+    xy[~ok] = 0.0
+    return xy, depth, ok
+
+
+def project(camera: OrbitCamera, point: np.ndarray, width: float, height: float) -> tuple[float, float, float] | None:
+    """Pixel position (x, y) of a world point and its depth (distance in front of the
+    eye along the view direction, world units); None if the point is not in front of
+    the eye or the viewport has zero size. Points off screen still get coordinates."""
+    if not _viewport_ok(width, height):
+        return None
+    xy, depth, ok = _project_points(camera, _point(point, "point"), width, height)
+    if not ok[0]:
+        return None
+    return float(xy[0, 0]), float(xy[0, 1]), float(depth[0])
+
+
+def pick_sphere(
+    origin: np.ndarray, direction: np.ndarray, centers: np.ndarray, radii: np.ndarray | float
+) -> int | None:
+    """Index of the sphere the ray meets first (nearest hit at t >= 0; a sphere holding
+    the origin counts as hit), or None; None also for a zero direction or no spheres."""
+    centers = np.asarray(centers, dtype=np.float64).reshape(-1, 3)
+    radii = np.broadcast_to(np.asarray(radii, dtype=np.float64), (len(centers),))
+    if not (np.isfinite(radii).all() and (radii >= 0).all()):
+        raise ValueError("radii: every radius must be finite and >= 0")
+    origin = _point(origin, "origin")
+    direction = _point(direction, "direction")
+    length = np.linalg.norm(direction)
+    if len(centers) == 0 or not length > 0:
+        return None
+    direction = direction / length
+    to_center = centers - origin
+    along = to_center @ direction
+    miss2 = np.sum((to_center - along[:, None] * direction) ** 2, axis=1)  # no cancellation
+    half_chord = np.sqrt(np.maximum(radii**2 - miss2, 0.0))
+    entry = along - half_chord
+    t = np.where(entry >= 0, entry, along + half_chord)  # inside a sphere: its exit point
+    hit = (miss2 <= radii**2) & (t >= 0)
+    if not hit.any():
+        return None
+    return int(np.argmin(np.where(hit, t, np.inf)))
+
+
+def pick_marker(
+    camera: OrbitCamera,
+    x: float,
+    y: float,
+    width: float,
+    height: float,
+    centers: np.ndarray,
+    pixel_radius: float = 12.0,
+) -> int | None:
+    """Index of the light marker clicked at (x, y): among markers beyond the near plane
+    whose projected centre lies within `pixel_radius` pixels of the cursor, the
+    front-most (then the closest on screen); None if there is none."""
+    if not (_viewport_ok(width, height) and math.isfinite(x) and math.isfinite(y)):
+        return None
+    centers = np.asarray(centers, dtype=np.float64).reshape(-1, 3)
+    if len(centers) == 0:
+        return None
+    xy, depth, ok = _project_points(camera, centers, width, height)
+    off = np.hypot(xy[:, 0] - x, xy[:, 1] - y)
+    candidate = ok & (depth >= camera.near_far()[0]) & (off <= pixel_radius)
+    if not candidate.any():
+        return None
+    index = np.flatnonzero(candidate)
+    return int(index[np.lexsort((off[index], depth[index]))[0]])
+
+
+def drag_in_view_plane(
+    camera: OrbitCamera, start_point: np.ndarray, x: float, y: float, width: float, height: float
+) -> np.ndarray:
+    """Where the cursor ray meets the plane through `start_point` facing the camera:
+    the dragged light stays under the cursor at its depth. Returns a copy of
+    `start_point` when that is impossible (zero viewport, point behind the eye)."""
+    start = _point(start_point, "start_point")
+    ray = ray_from_pixel(camera, x, y, width, height)
+    if ray is None:
+        return start.copy()
+    origin, direction = ray
+    forward = camera.forward()
+    facing = direction @ forward
+    t = ((start - origin) @ forward) / facing if facing > PARALLEL_SINE else -1.0
+    point = origin + t * direction
+    return point if t > 0 and np.isfinite(point).all() else start.copy()
+
+
+def drag_vertical(
+    camera: OrbitCamera,
+    start_point: np.ndarray,
+    start_xy: tuple[float, float],
+    x: float,
+    y: float,
+    width: float,
+    height: float,
+) -> np.ndarray:
+    """Shift-drag: move `start_point` (where the drag began at pixel `start_xy`) along
+    the world vertical only; x and z never change.
+
+    Normally the result is the point of the vertical line closest to the cursor ray, so
+    the light follows the cursor up and down its line. When the line is seen nearly
+    end-on (within 10 degrees, a top-down view) it is a dot on screen: then each pixel
+    the cursor moves up raises the light by one pixel's size at its depth. A ray
+    parallel to the line, or one whose closest approach lies behind the eye, leaves
+    the start point; the height change never exceeds `camera.max_distance`.
+    """
+    start = _point(start_point, "start_point")
+    ray = ray_from_pixel(camera, x, y, width, height)
+    if ray is None or not all(math.isfinite(v) for v in start_xy):
+        return start.copy()
+    origin, direction = ray
+    to_start = start - origin
+    depth = float(to_start @ camera.forward())
+    sight = np.linalg.norm(to_start)
+    seen_end_on = sight > 0 and abs(to_start @ UP) / sight > math.cos(MIN_VERTICAL_VIEW_ANGLE)
+    if seen_end_on or depth <= 0:
+        size = camera.pixel_size(depth if depth > 0 else camera.distance, height)
+        lift = (start_xy[1] - y) * size
+    else:
+        cos_ray = float(direction @ UP)
+        sin2 = 1.0 - cos_ray**2
+        toward = float(direction @ to_start) - cos_ray * float(to_start @ UP)  # ray . horizontal gap
+        if sin2 < PARALLEL_SINE**2 or toward <= 0:
+            return start.copy()
+        lift = (cos_ray * float(direction @ to_start) - float(to_start @ UP)) / sin2
+    lift = max(-camera.max_distance, min(camera.max_distance, lift))
+    return start + lift * UP
+
+
+def keyboard_move(camera: OrbitCamera, point: np.ndarray, dx: float, dz: float, step: float) -> np.ndarray:
+    """Arrow keys: move `point` by `step` world units per unit of dx (right, +1 = Right
+    arrow) and dz (away from the viewer, +1 = Up arrow), in the horizontal plane
+    relative to the view, at any pitch. Height (PageUp/PageDown) is the caller's
+    `point + step * dy * (0, 1, 0)`."""
+    point = _point(point, "point")
+    right = camera.right()
+    ahead = np.cross(UP, right)  # the view direction projected on the ground, unit
+    with np.errstate(over="ignore", invalid="ignore"):
+        moved = point + step * (dx * right + dz * ahead)
+    return moved if np.isfinite(moved).all() else point.copy()
