@@ -45,7 +45,7 @@ class Mesh:
             raise ValueError("normals: every component must be finite")
         if triangles.size and (triangles.min() < 0 or triangles.max() >= len(positions)):
             raise ValueError(f"triangles: indices must lie in [0, {len(positions) - 1}]")
-        lengths = _safe_norm(normals)
+        lengths = safe_norm(normals)
         bad = ~(lengths > 0)
         if bad.any():
             raise ValueError(f"normals: vertex {int(np.argmax(bad))} has a zero-length normal")
@@ -82,7 +82,7 @@ class Mesh:
     def triangle_areas(self) -> np.ndarray:
         """(F,) float64 triangle areas in world units (inf only where float64 itself overflows)."""
         with np.errstate(over="ignore"):
-            return _readonly(self.frame.areas * self.frame.scale**2)
+            return _readonly(self.frame.areas * np.float64(self.frame.scale) ** 2)
 
     @cached_property
     def frame(self) -> ShadingFrame:
@@ -111,7 +111,7 @@ class ShadingFrame:
         )
         self.half_extent = _readonly((hi / 2 - lo / 2) / self.scale)
         a, b, c = (local64[mesh.triangles[:, k]] for k in range(3))
-        self.areas = _readonly(0.5 * _safe_norm(np.cross(b - a, c - a)))
+        self.areas = _readonly(0.5 * safe_norm(np.cross(b - a, c - a)))
 
     def to_local(self, point: np.ndarray) -> np.ndarray:
         """World points in this frame's units (float64), by the one formula used for
@@ -121,8 +121,8 @@ class ShadingFrame:
             return (np.asarray(point, dtype=np.float64) / 2 - self.origin / 2) / self.scale * 2
 
 
-def _safe_norm(v: np.ndarray) -> np.ndarray:
-    """Row norms of an (N, 3) array without overflow or underflow in the squares."""
+def safe_norm(v: np.ndarray) -> np.ndarray:
+    """Norms along the last axis of finite vectors, without overflow or underflow in the squares."""
     m = np.max(np.abs(v), axis=-1)
     with np.errstate(invalid="ignore", divide="ignore"):
         s = np.where(m > 0, m, 1.0)

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .light import PointLight, color_vector
-from .mesh import Mesh, ShadingFrame
+from .mesh import Mesh, ShadingFrame, safe_norm
 
 #: Lights farther than this many frame units (mesh half-sizes) from the centre
 #: use the far path: the mesh is a point at float32 precision from there.
@@ -44,7 +44,7 @@ def reaches_box(light: PointLight, lo: np.ndarray, hi: np.ndarray) -> bool:
     """True when the light's sphere reaches into the box [lo, hi] (world units, float64)."""
     q = np.asarray(light.position, dtype=np.float64)
     gap = (q - np.clip(q, lo, hi)) / 2  # halved: no overflow at 1e308
-    return bool(_norm(gap) < light.radius / 2)
+    return bool(safe_norm(gap) < light.radius / 2)
 
 
 def localize(frame: ShadingFrame, light: PointLight) -> LocalLight:
@@ -54,10 +54,9 @@ def localize(frame: ShadingFrame, light: PointLight) -> LocalLight:
         inv_r = min(frame.scale / light.radius, _F32_MAX)
         return LocalLight(q_local, inv_r, None, 0.0)
     half = np.asarray(light.position, dtype=np.float64) / 2 - frame.origin / 2
-    dist_half = _norm(half)
-    att = max(0.0, 1.0 - dist_half / (light.radius / 2)) if np.isfinite(dist_half) else 0.0
-    m = float(np.max(np.abs(half)))
-    direction = (half / m) / _norm(half / m)
+    dist_half = float(safe_norm(half))
+    att = max(0.0, 1.0 - dist_half / (light.radius / 2))
+    direction = half / dist_half
     return LocalLight(q_local, 0.0, direction, att)
 
 
@@ -183,10 +182,3 @@ def shade(mesh: Mesh, lights: Iterable[PointLight], ambient: Sequence[float] = (
     rgb = np.empty((3, mesh.vertex_count), dtype=np.float32)
     shade_into(mesh, lights, ambient, rgb, Scratch(mesh.vertex_count))
     return np.ascontiguousarray(rgb.T)
-
-
-def _norm(v: np.ndarray) -> float:
-    m = float(np.max(np.abs(v)))
-    if m == 0 or not np.isfinite(m):
-        return m
-    return m * float(np.sqrt(np.sum((v / m) ** 2)))

@@ -1,0 +1,295 @@
+"""lighting.subdivide: edge limit, conformity (no cracks, no duplicates), area, counts, attributes."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import lighting
+from lighting.subdivide import MAX_TRIANGLES
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def grid_mesh(n: int, h: float = 1.0, z: float = 0.0) -> lighting.Mesh:
+    """An n x n grid of squares of side h in the plane z, two triangles per square, shared vertices.
+
+    uv = (0.25 x - 0.5 y + 1, 0.75 y + 0.1 x): an affine function of position.
+    """
+    u = np.arange(n + 1) * h
+    x, y = (c.ravel() for c in np.meshgrid(u, u, indexing="ij"))
+    positions = np.stack([x, y, np.full_like(x, z)], axis=1)
+    idx = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
+    a, b, c, d = (idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel())
+    triangles = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+    normals = np.tile([0.0, 0.0, 1.0], (len(positions), 1))
+    return lighting.Mesh(positions, normals, triangles, affine_uv(positions), texture="checker.png")
+
+
+def affine_uv(positions: np.ndarray) -> np.ndarray:
+    x, y = positions[:, 0], positions[:, 1]
+    return np.stack([0.25 * x - 0.5 * y + 1, 0.75 * y + 0.1 * x], axis=1)
+
+
+def icosahedron(jitter: float = 0.0, seed: int = 0) -> lighting.Mesh:
+    """A closed icosahedron with shared vertices and smooth normals; `jitter` moves its vertices randomly."""
+    t = (1 + math.sqrt(5)) / 2
+    p = np.array(
+        [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t],
+         [0, -1, -t], [0, 1, -t], [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]], dtype=float,
+    )  # fmt: skip
+    faces = [
+        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2],
+        [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5],
+        [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+    ]  # fmt: skip
+    p = p / np.linalg.norm(p, axis=1, keepdims=True)
+    p = p * (1 + jitter * np.random.default_rng(seed).uniform(-1, 1, (12, 1)))
+    uvs = np.stack([np.arctan2(p[:, 1], p[:, 0]), p[:, 2]], axis=1)
+    return lighting.Mesh(p, p, faces, uvs)
+
+
+def cube_with_seams() -> lighting.Mesh:
+    """A closed cube of side 2 with one normal per face: 24 vertices, positions shared across faces only."""
+    positions, normals, uvs, triangles = [], [], [], []
+    for axis in range(3):
+        for sign in (-1.0, 1.0):
+            n = np.zeros(3)
+            n[axis] = sign
+            u, v = np.eye(3)[(axis + 1) % 3], np.eye(3)[(axis + 2) % 3]
+            if sign < 0:
+                u, v = v, u  # keep the winding outward
+            base = len(positions)
+            for du, dv in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+                positions.append(n + du * u + dv * v)
+                normals.append(n)
+                uvs.append(((du + 1) / 2, (dv + 1) / 2))
+            triangles += [[base, base + 1, base + 2], [base, base + 2, base + 3]]
+    return lighting.Mesh(positions, normals, triangles, uvs)
+
+
+def edge_lengths(mesh: lighting.Mesh) -> np.ndarray:
+    t, p = mesh.triangles, mesh.positions
+    return np.linalg.norm(p[t[:, [1, 2, 0]]] - p[t], axis=2)
+
+
+def position_edge_counts(mesh: lighting.Mesh) -> np.ndarray:
+    """How many triangles use each edge, edges identified by the positions of their ends."""
+    _, where = np.unique(mesh.positions, axis=0, return_inverse=True)
+    t = where.ravel()[mesh.triangles]
+    e = np.sort(np.stack([t, t[:, [1, 2, 0]]], axis=2).reshape(-1, 2), axis=1)
+    return np.unique(e, axis=0, return_counts=True)[1]
+
+
+def boundary_segments(mesh: lighting.Mesh) -> np.ndarray:
+    """(k, 2, 3) ends of the edges that a single triangle uses, edges identified by position."""
+    unique, where = np.unique(mesh.positions, axis=0, return_inverse=True)
+    t = where.ravel()[mesh.triangles]
+    e = np.sort(np.stack([t, t[:, [1, 2, 0]]], axis=2).reshape(-1, 2), axis=1)
+    edges, counts = np.unique(e, axis=0, return_counts=True)
+    return unique[edges[counts == 1]]
+
+
+def lies_on(segments: np.ndarray, support: np.ndarray, tolerance: float = 1e-9) -> np.ndarray:
+    """Whether each segment lies within one of the support segments (both ends on the same one)."""
+    a, b = support[None, :, 0], support[None, :, 1]
+    ab = b - a
+    length2 = np.einsum("ijk,ijk->ij", ab, ab)
+
+    def distance(p: np.ndarray) -> np.ndarray:  # (k, m) from each point to each support segment
+        t = np.clip(np.einsum("ijk,ijk->ij", p[:, None] - a, ab) / length2, 0, 1)
+        return np.linalg.norm(p[:, None] - (a + t[..., None] * ab), axis=2)
+
+    return ((distance(segments[:, 0]) < tolerance) & (distance(segments[:, 1]) < tolerance)).any(axis=1)
+
+
+def distinct_corner_count(mesh: lighting.Mesh) -> int:
+    parts = [mesh.positions, mesh.normals] + ([mesh.uvs] if mesh.uvs is not None else [])
+    return len(np.unique(np.concatenate(parts, axis=1), axis=0))
+
+
+@pytest.mark.parametrize("max_edge", [1.5, 0.9, 0.4, 0.25, 0.1])
+def test_no_edge_longer_than_max_edge(max_edge):
+    for mesh in (icosahedron(jitter=0.3), cube_with_seams(), grid_mesh(3, 0.7)):
+        fine = lighting.subdivide(mesh, max_edge)
+        assert edge_lengths(fine).max() <= max_edge
+        np.testing.assert_allclose(fine.triangle_areas.sum(), mesh.triangle_areas.sum(), rtol=1e-12)
+
+
+@pytest.mark.parametrize("mesh", [icosahedron(jitter=0.35, seed=3), cube_with_seams()], ids=["icosahedron", "cube"])
+@pytest.mark.parametrize("max_edge", [0.8, 0.33, 0.12])
+def test_closed_mesh_stays_watertight_without_duplicates(mesh, max_edge):
+    assert (position_edge_counts(mesh) == 2).all()
+    fine = lighting.subdivide(mesh, max_edge)
+    assert fine.triangle_count > mesh.triangle_count
+    assert (position_edge_counts(fine) == 2).all()
+    assert distinct_corner_count(fine) == fine.vertex_count
+
+
+def test_shared_vertices_stay_shared():
+    """On a mesh with one vertex per position, every index edge is used twice: nothing was split apart."""
+    fine = lighting.subdivide(icosahedron(jitter=0.35, seed=5), 0.2)
+    assert len(np.unique(fine.positions, axis=0)) == fine.vertex_count
+    t = fine.triangles
+    edges = np.sort(np.stack([t, t[:, [1, 2, 0]]], axis=2).reshape(-1, 2), axis=1)
+    assert (np.unique(edges, axis=0, return_counts=True)[1] == 2).all()
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10_000), jitter=st.floats(0.0, 0.5), max_edge=st.floats(0.08, 2.5))
+def test_random_closed_meshes_stay_conforming(seed, jitter, max_edge):
+    mesh = icosahedron(jitter=jitter, seed=seed)
+    fine = lighting.subdivide(mesh, max_edge)
+    assert edge_lengths(fine).max() <= max_edge
+    assert (position_edge_counts(fine) == 2).all()
+    assert distinct_corner_count(fine) == fine.vertex_count
+    np.testing.assert_allclose(fine.triangle_areas.sum(), mesh.triangle_areas.sum(), rtol=1e-12)
+    # winding kept: the surface still encloses the same volume, with the same sign
+    np.testing.assert_allclose(signed_volume(fine), signed_volume(mesh), rtol=1e-9)
+
+
+def signed_volume(mesh: lighting.Mesh) -> float:
+    a, b, c = (mesh.positions[mesh.triangles[:, k]] for k in range(3))
+    return float(np.einsum("ij,ij->", a, np.cross(b, c)) / 6)
+
+
+@pytest.mark.parametrize("k", [1, 2, 4, 8])
+def test_regular_grid_counts(k):
+    """Halving a grid of side h j times gives the grid of side h / k, k = 2**j: (n k + 1)² vertices, 2 (n k)² triangles.
+
+    Each round splits every edge when the short edges (side s) exceed max_edge, so the squares halve; it
+    stops once the diagonal s sqrt(2) fits. With max_edge = 1.5 h / k, rounds continue while s = h / 2**r
+    >= 2 h / k > max_edge and stop at s = h / k, where the diagonal 1.414 h / k <= max_edge.
+    """
+    n, h = 3, 1.0
+    fine = lighting.subdivide(grid_mesh(n, h), 1.5 * h / k)
+    assert fine.vertex_count == (n * k + 1) ** 2
+    assert fine.triangle_count == 2 * (n * k) ** 2
+    lattice = np.round(fine.positions[:, :2] * k / h)
+    np.testing.assert_allclose(fine.positions[:, :2], lattice * h / k, atol=1e-12)
+    assert len(np.unique(lattice, axis=0)) == fine.vertex_count
+
+
+def test_uvs_interpolate_linearly_and_texture_is_kept():
+    fine = lighting.subdivide(grid_mesh(2, 1.0), 0.3)
+    assert fine.texture == "checker.png"
+    np.testing.assert_allclose(fine.uvs, affine_uv(fine.positions), atol=1e-12)
+
+
+def test_normals_are_renormalised_midpoints():
+    n = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [0.0, 1.0, 0.0]])
+    mesh = lighting.Mesh([[0, 0, 0], [2, 0, 0], [1, 0.5, 0]], n, [[0, 1, 2]])
+    fine = lighting.subdivide(mesh, 1.9)  # only edge 0-1 (length 2) is too long
+    assert fine.vertex_count == 4 and fine.triangle_count == 2
+    expected = mesh.normals[0] + mesh.normals[1]
+    np.testing.assert_allclose(fine.normals[3], expected / np.linalg.norm(expected), atol=1e-15)
+    np.testing.assert_allclose(fine.positions[3], [1, 0, 0])
+    finer = lighting.subdivide(icosahedron(jitter=0.2), 0.15)
+    np.testing.assert_allclose(np.linalg.norm(finer.normals, axis=1), 1, atol=1e-12)
+
+
+def test_two_splits_cut_along_the_shorter_diagonal():
+    """Edges 2 and 1.58 exceed 1.05, edge 0.71 does not; the quad left by the corner triangle has
+    diagonals 0.71 and 1.27: cutting along the shorter one finishes in one round with 3 triangles."""
+    mesh = lighting.Mesh([[0, 0, 0], [2, 0, 0], [0.5, 0.5, 0]], [[0, 0, 1]] * 3, [[0, 1, 2]])
+    fine = lighting.subdivide(mesh, 1.05)
+    assert fine.triangle_count == 3 and fine.vertex_count == 5
+    assert edge_lengths(fine).max() <= 1.05
+
+
+def test_opposite_normals_take_the_lower_index_normal():
+    mesh = lighting.Mesh([[0, 0, 0], [2, 0, 0], [1, 0.5, 0]], [[0, 0, 1], [0, 0, -1], [0, 0, 1]], [[0, 1, 2]])
+    fine = lighting.subdivide(mesh, 1.9)
+    np.testing.assert_array_equal(fine.normals[3], [0, 0, 1])
+
+
+def test_seam_vertices_split_separately_at_the_same_positions():
+    """A square whose diagonal is a uv seam: 6 vertices, the diagonal's ends duplicated with other uvs
+    and numbered the other way round (its midpoints must not depend on the order)."""
+    p = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [1, 1, 0], [0, 0, 0], [0, 1, 0]], dtype=float)
+    uv = np.array([[0, 0], [1, 0], [1, 1], [6, 6], [5, 5], [5, 6]], dtype=float)
+    mesh = lighting.Mesh(p, np.tile([0.0, 0, 1], (6, 1)), [[0, 1, 2], [4, 3, 5]], uv)
+    fine = lighting.subdivide(mesh, 0.3)
+    on_diagonal = np.isclose(fine.positions[:, 0], fine.positions[:, 1], atol=0)
+    side = fine.uvs[:, 0] >= 5  # vertices of the second triangle
+    first = fine.positions[on_diagonal & ~side]
+    second = fine.positions[on_diagonal & side]
+    assert len(first) > 2
+    np.testing.assert_array_equal(np.unique(first, axis=0), np.unique(second, axis=0))  # no crack
+    assert position_edge_counts(fine).max() == 2  # interior edges shared, through the seam too
+    assert lies_on(boundary_segments(fine), boundary_segments(mesh)).all()  # the only open edges: the square's
+    assert distinct_corner_count(fine) == fine.vertex_count
+
+
+@pytest.mark.parametrize("max_edge", [1.0, 0.3])
+def test_default_scene_subdivides_without_cracks(max_edge):
+    """The bundled room is open and has T-junctions of its own: every open edge after must lie on one before."""
+    mesh = lighting.load_obj(ROOT / "assets" / "scene.obj")
+    fine = lighting.subdivide(mesh, max_edge)
+    assert edge_lengths(fine).max() <= max_edge
+    assert lies_on(boundary_segments(fine), boundary_segments(mesh)).all()
+    assert distinct_corner_count(fine) == fine.vertex_count
+    np.testing.assert_allclose(fine.triangle_areas.sum(), mesh.triangle_areas.sum(), rtol=1e-12)
+    assert fine.texture == mesh.texture
+
+
+def test_far_from_the_origin_splits_the_same():
+    near = lighting.subdivide(icosahedron(jitter=0.3), 0.2)
+    offset = np.array([1e6, -2e6, 3e6])
+    moved = icosahedron(jitter=0.3)
+    moved = lighting.Mesh(moved.positions + offset, moved.normals, moved.triangles, moved.uvs)
+    far = lighting.subdivide(moved, 0.2)
+    np.testing.assert_array_equal(far.triangles, near.triangles)
+    np.testing.assert_allclose(far.positions - offset, near.positions, atol=1e-9)
+
+
+@pytest.mark.parametrize("scale", [2.0**1020, 2.0**-1000])
+def test_extreme_scales_split_like_unit_scale(scale):
+    """Scaling by a power of two is exact, so the splits must be the same, without overflow or underflow."""
+    unit = icosahedron(jitter=0.3)
+    scaled = lighting.Mesh(unit.positions * scale, unit.normals, unit.triangles, unit.uvs)
+    near, far = lighting.subdivide(unit, 0.3), lighting.subdivide(scaled, 0.3 * scale)
+    np.testing.assert_array_equal(far.triangles, near.triangles)
+    np.testing.assert_array_equal(far.positions, near.positions * scale)
+
+
+def test_nothing_to_split_returns_the_mesh():
+    mesh = grid_mesh(2)
+    assert lighting.subdivide(mesh, 2.0) is mesh
+
+
+def test_degenerate_triangles_do_not_crash_or_make_nan():
+    p = [[0, 0, 0], [1, 0, 0], [2, 0, 0], [0, 3, 0], [5, 5, 5]]
+    n = [[0, 0, 1], [0, 0, 1], [0, 1, 0], [1, 0, 0], [0, 0, -1]]
+    triangles = [[0, 1, 2], [0, 0, 3], [4, 4, 4], [3, 3, 0], [0, 2, 1]]  # collinear, repeated, a point
+    mesh = lighting.Mesh(p, n, triangles)
+    fine = lighting.subdivide(mesh, 0.3)
+    assert np.isfinite(fine.positions).all() and np.isfinite(fine.normals).all()
+    assert edge_lengths(fine).max() <= 0.3
+    assert fine.triangle_areas.sum() == 0
+
+
+@pytest.mark.parametrize("bad", [0, -1.0, math.nan, math.inf, "far", None])
+def test_bad_max_edge_is_refused(bad):
+    with pytest.raises(ValueError, match="max_edge"):
+        lighting.subdivide(grid_mesh(1), bad)
+
+
+def test_runaway_is_refused_before_work():
+    big = grid_mesh(1, 1000.0)  # area 1e6: at max_edge 0.1 it needs over 2e8 triangles
+    with pytest.raises(ValueError, match=f"limit of {MAX_TRIANGLES}"):
+        lighting.subdivide(big, 0.1)
+
+
+def test_runaway_on_zero_area_is_refused_by_count():
+    """A long sliver has no area to bound it: the per-round count stops it."""
+    sliver = lighting.Mesh([[0, 0, 0], [1, 0, 0], [2, 0, 0]], [[0, 0, 1]] * 3, [[0, 1, 2]])
+    with pytest.raises(ValueError, match="limit of 1000"):
+        lighting.subdivide(sliver, 1e-3, max_triangles=1000)
+    fine = lighting.subdivide(sliver, 0.05, max_triangles=10_000)
+    assert edge_lengths(fine).max() <= 0.05
