@@ -28,7 +28,7 @@ import numpy as np
 
 from .light import PointLight, color_vector
 from .mesh import Mesh, ShadingFrame
-from .shade import LocalLight, Scratch, add_light, light_factor, localize, reaches_box, shade
+from .shade import LocalLight, Scratch, ShadeStats, reaching_lights, shade, shade_points
 
 #: Sample points evaluated at once: bounds memory to about 16 float32 arrays of this length.
 CHUNK_SAMPLES = 1 << 18
@@ -74,8 +74,7 @@ def gouraud_error(
     ambient = color_vector(ambient, "ambient")
     frame = mesh.frame
     displayed = np.clip(shade(mesh, lights, ambient), 0, 1)
-    lo, hi = mesh.bounds
-    reaching = [(light, localize(frame, light)) for light in lights if light.enabled and reaches_box(light, lo, hi)]
+    reaching = reaching_lights(frame, lights, *mesh.bounds, ShadeStats())
 
     areas = frame.areas  # frame units: finite at any scale, same ratios as world areas
     total_area = float(areas.sum())
@@ -184,12 +183,7 @@ class _Sampler:
             self._interpolate(source, corners, out)
         facing_nowhere = self._normalize(nx, ny, nz)
         rgb, factor = self.rgb[:, :size], self.factor[:size]
-        for k in range(3):
-            rgb[k].fill(self.ambient[k])
-        for light, local in lights:
-            light_factor(x, y, z, nx, ny, nz, local, factor, self.scratch)
-            factor[facing_nowhere] = 0
-            add_light(rgb, light.color, factor, self.scratch.get(size)[3])
+        shade_points((x, y, z, nx, ny, nz), lights, self.ambient, rgb, factor, self.scratch, unlit=facing_nowhere)
         np.clip(rgb, 0, 1, out=rgb)
         error, drawn = self.scratch.get(size)[:2]
         for k in range(3):

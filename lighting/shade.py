@@ -146,6 +146,44 @@ def add_light(rgb: np.ndarray, color: Sequence[float], factor: np.ndarray, tmp: 
             np.add(rgb[k], tmp, out=rgb[k])
 
 
+def shade_points(
+    points: Sequence[np.ndarray],
+    lights: Iterable[tuple[PointLight, LocalLight]],
+    ambient: Sequence[float],
+    rgb: np.ndarray,
+    factor: np.ndarray,
+    scratch: Scratch,
+    unlit: np.ndarray | None = None,
+) -> None:
+    """rgb (3, N) = ambient + the lights at points (x, y, z, nx, ny, nz), float32 arrays of length N.
+
+    `unlit` (indices) receive ambient only: points with no defined normal.
+    """
+    for k in range(3):
+        rgb[k].fill(ambient[k])
+    for light, local in lights:
+        light_factor(*points, local, factor, scratch)
+        if unlit is not None:
+            factor[unlit] = 0
+        add_light(rgb, light.color, factor, scratch.get(len(factor))[3])
+
+
+def reaching_lights(
+    frame: ShadingFrame, lights: Iterable[PointLight], lo: np.ndarray, hi: np.ndarray, stats: ShadeStats
+) -> list[tuple[PointLight, LocalLight]]:
+    """The enabled lights whose sphere reaches the box [lo, hi], in the frame; counts the others in stats."""
+    kept = []
+    for light in lights:
+        stats.lights += 1
+        if not light.enabled:
+            stats.disabled += 1
+        elif not reaches_box(light, lo, hi):
+            stats.out_of_reach += 1
+        else:
+            kept.append((light, localize(frame, light)))
+    return kept
+
+
 def shade_into(
     mesh: Mesh,
     lights: Iterable[PointLight],
@@ -155,25 +193,12 @@ def shade_into(
 ) -> ShadeStats:
     """Fill rgb (3, V) float32 with ambient plus every light that reaches the mesh."""
     frame = mesh.frame
-    ambient = color_vector(ambient, "ambient")
     stats = ShadeStats()
-    for k in range(3):
-        rgb[k].fill(ambient[k])
-    n = mesh.vertex_count
-    lo, hi = mesh.bounds
-    factor = np.empty(n, dtype=np.float32)
-    for light in lights:
-        stats.lights += 1
-        if not light.enabled:
-            stats.disabled += 1
-            continue
-        if not reaches_box(light, lo, hi):
-            stats.out_of_reach += 1
-            continue
-        local = localize(frame, light)
-        light_factor(frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, local, factor, scratch)
-        add_light(rgb, light.color, factor, scratch.get(n)[3])
-        stats.evaluations += n
+    reaching = reaching_lights(frame, lights, *mesh.bounds, stats)
+    points = (frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz)
+    factor = np.empty(mesh.vertex_count, dtype=np.float32)
+    shade_points(points, reaching, color_vector(ambient, "ambient"), rgb, factor, scratch)
+    stats.evaluations = len(reaching) * mesh.vertex_count
     return stats
 
 
