@@ -1,15 +1,642 @@
-"""OBJ/MTL loading (placeholder: being written)."""
+"""Wavefront OBJ (with its MTL texture) into a Mesh: the subset real files use, parsed with numpy.
+
+Read: `v x y z` (a w or an r g b after them is ignored), `vt u [v [w]]` (v defaults to 0),
+`vn x y z`, `f` with corners `v`, `v/vt`, `v//vn` or `v/vt/vn` (empty trailing fields such as
+`v/vt/` allowed), positive or negative (relative) indices, polygons fan-triangulated from their
+first corner (right for convex ones), `s`, `usemtl`, `mtllib`; `o`, `g` and every other statement
+are ignored. Blank lines, LF/CRLF/CR endings, tabs, indentation, comments (`#` at the start of a
+line or after a space, to the end of the line) and `\\` line continuation are accepted; a
+statement continued over several lines is reported at its first line.
+
+How it is fast: the file is normalised once (as bytes), its lines classified by their first
+bytes with numpy, and each kind (`v`, `vt`, `vn`, `f`) parsed as one block: numbers with one
+`np.fromstring`, face corners and their `/` fields found from the positions of the separator
+bytes, vertices deduplicated with one sort of an integer key per corner. Only the rare
+statements (`s`, `usemtl`, ...) go through a Python loop; a block that does not parse in one
+go is re-read line by line, to name the bad line.
+
+Decisions:
+- A positive index may name a vertex defined later in the file (the file's `v` are one list, as
+  most loaders read them); a negative one counts back from the last `v` before its face.
+- One mesh vertex per distinct (v, vt, normal) corner, by index. A normal computed from the
+  geometry counts as its face's (flat) or as its smoothing group's (smooth).
+- Corners with no `vn` get a normal from the geometry: flat faces (no `s`, `s off`, `s 0`) their
+  polygon's normal; smooth faces (`s 1`, ...) the area-weighted sum of the normals of the faces of
+  the same group around that position.
+- A zero-area face has no normal of its own: smooth, it takes its group's normal at that position;
+  failing that, (0, 0, 1). It covers no pixel, so any unit normal draws the same picture; this
+  one is simply finite and defined.
+- A `vn` of zero length or with nan/inf (exporters write them for degenerate faces) is repaired:
+  its corners are treated as having no `vn`, with a warning. A `v` or `vt` that is not finite
+  cannot be repaired and is refused.
+- In a file where some corners have a `vt` and others not, the others get uv (0, 0): one texel
+  of the texture rather than a refused file (exporters write this for unmapped parts).
+  `Mesh.uvs` is None when no corner has a `vt`.
+- Texture: the `map_Kd` (options such as `-s 1 1 1` skipped) of the first material, in the
+  order faces use them, that has one; resolved relative to its MTL file, `\\` read as `/`. The
+  path is not checked (the viewer warns when it is missing). A material library that cannot be
+  read, several textured materials (only one texture is drawn) or a texture with no uvs to map
+  it: a warning (`ObjWarning`), not an error.
+"""
 
 from __future__ import annotations
 
+import os
+import re
+import warnings
+from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 from .mesh import Mesh
 
 
 class ObjError(ValueError):
-    """A malformed OBJ or MTL file; the message names the file and line."""
+    """A malformed OBJ or MTL file; the message names the file and line ("scene.obj:12: ...")."""
+
+    def __init__(self, message: str, line: int | None = None) -> None:
+        super().__init__(message)
+        self.line = line
+
+
+class ObjWarning(UserWarning):
+    """Something in an OBJ/MTL file that was left out or repaired; the mesh still loads."""
+
+
+_SP, _NL, _HASH, _SLASH, _PLUS, _MINUS, _ZERO = (ord(c) for c in " \n#/+-0")
+# Line kinds: the four parsed as numpy blocks, the rest one by one, blanks and comments skipped.
+_OTHER, _SKIP, _V, _VT, _VN, _F = range(6)
+_BLANKS = bytes.maketrans(b"\t\v\f", b"   ")
+_INDENT = re.compile(rb"^ +", re.MULTILINE)
+_CONTINUATION = re.compile(rb"\\ *\n")
+_NAMES = {0: "vertex", 1: "texture coordinate", 2: "normal"}
+#: A face corner: v, v/vt, v//vn or v/vt/vn (empty trailing fields allowed), integer indices.
+_CORNER = re.compile(rb"[+-]?[0-9]+(?:/(?:[+-]?[0-9]+)?){0,2}")
+_CORNER_BYTES = b"0123456789/+- \n"
+_TOKEN = re.compile(rb"[^ \n]+")
+_SLASH_TO_SPACE = bytes.maketrans(b"/", b" ")
 
 
 def load_obj(path: str | Path) -> Mesh:
-    raise NotImplementedError
+    """The mesh in an OBJ file, its texture from the first `map_Kd` its materials name.
+
+    Raises ObjError ("file:line: what") for a malformed file, a missing file or one without
+    faces; repairs and omissions are reported as ObjWarning (see the module notes).
+    """
+    path = Path(path)
+    src = _Source(str(path), _read(path))
+    notes: list[str] = []
+    errors: list[ObjError] = []
+
+    def attempt(parse, *args):
+        try:
+            return parse(*args)
+        except ObjError as e:
+            errors.append(e)
+            return None
+
+    state = attempt(_State, src)
+    positions = attempt(_numbers, src, _V, True)
+    texcoords = attempt(_numbers, src, _VT, True)
+    normals = attempt(_numbers, src, _VN, False)
+    faces = attempt(_Faces, src)
+    if faces is not None:
+        corners = [attempt(faces.indices, column, kind) for column, kind in enumerate((_V, _VT, _VN))]
+    if errors:
+        raise min(errors, key=lambda e: e.line or 0)
+    if faces.count == 0:
+        raise ObjError(f"{src.name}: no faces: nothing to draw (a mesh needs at least one 'f' statement)")
+    cv, ct, cn = corners
+    if cn is not None:
+        cn = _repair_normals(src, normals, cn, notes)
+    mesh_v, mesh_n, triangles, mesh_uv = _assemble(positions, texcoords, normals, faces, cv, ct, cn, state)
+    texture = _texture(src, state, faces, has_uvs=mesh_uv is not None, notes=notes)
+    for note in notes:
+        warnings.warn(note, ObjWarning, stacklevel=2)
+    return Mesh(mesh_v, mesh_n, triangles, uvs=mesh_uv, texture=texture)
+
+
+def _read(path: Path) -> bytes:
+    try:
+        return path.read_bytes()
+    except IsADirectoryError:
+        raise ObjError(f"{path}: is a directory, not an OBJ file") from None
+    except FileNotFoundError:
+        raise ObjError(f"{path}: no such file") from None
+    except OSError as e:
+        raise ObjError(f"{path}: cannot be read: {e.strerror or e}") from None
+
+
+class _Source:
+    """A text file's bytes normalised (LF endings, spaces only, no indentation, continuations
+    joined) with its lines classified, and the file line number of each statement."""
+
+    def __init__(self, name: str, data: bytes) -> None:
+        self.name = name
+        if b"\r" in data:
+            data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+        if b"\t" in data or b"\v" in data or b"\f" in data:
+            data = data.translate(_BLANKS)
+        if not data.endswith(b"\n"):
+            data += b"\n"
+        buf = np.frombuffer(data, np.uint8)
+        newlines = np.flatnonzero(buf == _NL)
+        if buf[0] == _SP or (buf[newlines[:-1] + 1] == _SP).any():
+            data = _INDENT.sub(b"", data)
+            buf = np.frombuffer(data, np.uint8)
+            newlines = np.flatnonzero(buf == _NL)
+        self.ends = newlines
+        if b"\\" in data:  # continuations blanked in place: byte offsets, hence file lines, survive
+            data = _CONTINUATION.sub(lambda m: b" " * len(m[0]), data)[:-1] + b"\n"  # the last line keeps its end
+            buf = np.frombuffer(data, np.uint8)
+            self.ends = np.flatnonzero(buf == _NL)
+        self.data = data
+        self.starts = np.r_[0, self.ends[:-1] + 1]
+        joined = len(self.ends) != len(newlines)
+        self._file_lines = 1 + np.searchsorted(newlines, self.starts) if joined else None
+        last = len(buf) - 1
+        b0, b1, b2 = (buf[np.minimum(self.starts + k, last)] for k in range(3))
+        v = b0 == ord("v")
+        kind = np.full(len(self.starts), _OTHER, np.int8)
+        kind[(b0 == _NL) | (b0 == _HASH)] = _SKIP
+        kind[v & (b1 == _SP)] = _V
+        kind[v & (b1 == ord("t")) & (b2 == _SP)] = _VT
+        kind[v & (b1 == ord("n")) & (b2 == _SP)] = _VN
+        kind[(b0 == ord("f")) & (b1 == _SP)] = _F
+        self.kind = kind
+
+    def lineno(self, index: int) -> int:
+        return index + 1 if self._file_lines is None else int(self._file_lines[index])
+
+    def error(self, index: int, message: str) -> ObjError:
+        line = self.lineno(index)
+        return ObjError(f"{self.name}:{line}: {message}", line)
+
+    def statements(self) -> Iterator[tuple[int, bytes, bytes]]:
+        """(line index, keyword, rest without comment) of each line not parsed as a block."""
+        for i in np.flatnonzero(self.kind == _OTHER).tolist():
+            keyword, _, rest = self.data[self.starts[i] : self.ends[i]].split(b" #", 1)[0].partition(b" ")
+            yield i, keyword, rest.strip()
+
+    def block(self, kind: int) -> _Block:
+        """The lines of one kind as one writable byte array, keyword and comments blanked."""
+        lines = np.flatnonzero(self.kind == kind)
+        if len(lines) == 0:
+            return _Block(bytearray(), np.zeros(0, np.int64), lines)
+        s, e = self.starts[lines], self.ends[lines] + 1
+        cut = np.flatnonzero(s[1:] != e[:-1]) + 1  # consecutive lines are contiguous bytes: join runs
+        runs = zip(s[np.r_[0, cut]].tolist(), e[np.r_[cut - 1, len(lines) - 1]].tolist(), strict=True)
+        block = _Block(bytearray(b"".join(self.data[a:b] for a, b in runs)), np.r_[0, np.cumsum(e - s)[:-1]], lines)
+        arr, offsets = block.arr, block.offsets
+        for k in range(1 if kind in (_V, _F) else 2):
+            arr[offsets + k] = _SP
+        hashes = np.flatnonzero(arr == _HASH) if b"#" in block.data else np.zeros(0, np.int64)
+        hashes = hashes[arr[hashes - 1] == _SP]
+        if hashes.size:  # blank from the first comment mark of a line to its end
+            line = block.line_of(hashes)
+            first = np.r_[True, line[1:] != line[:-1]]
+            mark = np.zeros(len(arr) + 1, np.int8)
+            mark[hashes[first]] = 1
+            mark[np.r_[offsets[1:], len(arr)][line[first]] - 1] = -1
+            arr[np.cumsum(mark[:-1], dtype=np.int8) > 0] = _SP
+        return block
+
+
+@dataclass
+class _Block:
+    data: bytearray  # the lines, each ending in "\n"
+    offsets: np.ndarray  # start of each line in data
+    lines: np.ndarray  # line index (in _Source) of each line
+
+    @property
+    def arr(self) -> np.ndarray:
+        """The bytes as a writable uint8 array sharing memory with data."""
+        return np.frombuffer(self.data, np.uint8)
+
+    def line_of(self, positions: np.ndarray) -> np.ndarray:
+        """The line (index into lines) holding each byte position."""
+        return np.searchsorted(self.offsets, positions, "right") - 1
+
+    def text(self, j: int) -> bytes:
+        end = self.offsets[j + 1] if j + 1 < len(self.offsets) else len(self.data)
+        return bytes(self.data[self.offsets[j] : end]).strip()
+
+
+_KEYWORDS = {_V: "v", _VT: "vt", _VN: "vn", _F: "f"}
+#: How many numbers each kind takes (least, most or None); the first three are kept.
+_ARITY = {_V: (3, None), _VT: (1, 3), _VN: (3, 3)}
+
+
+def _runs(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Starts and ends of the runs of True in a mask that is False at both ends (blanked keyword, last newline)."""
+    edges = np.flatnonzero(np.diff(mask.view(np.int8)))
+    return edges[0::2] + 1, edges[1::2] + 1
+
+
+def _arity_error(src: _Source, line: int, kind: int, got: int) -> ObjError:
+    least, most = _ARITY[kind]
+    wanted = f"at least {least}" if most is None else f"{least}" if least == most else f"{least} to {most}"
+    return src.error(line, f"{_KEYWORDS[kind]}: expected {wanted} numbers, got {got}")
+
+
+def _numbers(src: _Source, kind: int, finite: bool) -> np.ndarray:
+    """The (n, 3) float64 values of the `v`, `vt` or `vn` lines (missing trailing ones 0).
+
+    All lines at once with np.fromstring; when that fails, line by line to name the bad line.
+    """
+    block = src.block(kind)
+    n, a = len(block.lines), block.arr
+    if n == 0:
+        return np.zeros((0, 3))
+    least, most = _ARITY[kind]
+    most = len(a) if most is None else most
+    starts = _runs((a != _SP) & (a != _NL))[0]
+    counts = np.diff(np.r_[np.searchsorted(starts, block.offsets), len(starts)])
+    try:
+        values = _fromstring(block.arr, np.float64)
+    except ValueError:
+        values = None
+    if (
+        values is None
+        or len(values) != len(starts)
+        or counts.min() < least
+        or counts.max() > most
+        or (finite and not np.isfinite(values).all())
+    ):
+        return _numbers_by_line(src, block, kind, least, most, finite)
+    out = np.zeros((n, 3))
+    first = np.cumsum(counts) - counts
+    for k in range(min(3, most)):
+        has = counts > k
+        out[has, k] = values[first[has] + k]
+    return out
+
+
+def _numbers_by_line(src: _Source, block: _Block, kind: int, least: int, most: int, finite: bool) -> np.ndarray:
+    keyword = _KEYWORDS[kind]
+    out = np.zeros((len(block.lines), 3))
+    for j, line in enumerate(block.lines.tolist()):
+        tokens = block.text(j).split()
+        if not least <= len(tokens) <= most:
+            raise _arity_error(src, line, kind, len(tokens))
+        for k, token in enumerate(tokens):
+            value = _number(token)
+            if value is None:
+                raise src.error(line, f"{keyword}: bad number {_show(token)}")
+            if finite and not np.isfinite(value):
+                raise src.error(line, f"{keyword}: {_show(token)} is not a finite number")
+            if k < 3:
+                out[j, k] = value
+    return out
+
+
+def _number(token: bytes) -> float | None:
+    """The float a token holds, by the same rules as the block parser; None if it is not one."""
+    try:
+        values = _fromstring(token, np.float64)
+    except ValueError:
+        return None
+    return float(values[0]) if len(values) == 1 else None
+
+
+def _fromstring(text: bytes | np.ndarray, dtype: type) -> np.ndarray:
+    """np.fromstring(sep=" "), raising ValueError on what is not a number on every numpy (older ones warn)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DeprecationWarning)
+        try:
+            return np.fromstring(text, dtype, sep=" ")
+        except DeprecationWarning as e:
+            raise ValueError(str(e)) from None
+
+
+def _show(token: bytes) -> str:
+    return repr(token.decode("utf-8", "replace"))
+
+
+def _short_face_error(src: _Source, line: int, got: int) -> ObjError:
+    return src.error(line, f"f: a face needs at least 3 corners, got {got}")
+
+
+class _Faces:
+    """The `f` lines as corners: (C, 3) raw OBJ indices (v, vt, vn) with a presence mask.
+
+    Works on the separators (blanks and `/`) only, a few per corner: the bytes between two are
+    a field, a field after a blank opens a corner, its slot (v, vt, vn) is the number of `/`
+    since. Every byte is checked against the corner grammar (`_CORNER`), so np.fromstring
+    reads exactly one integer per field; a bad line is re-read to name its bad corner.
+    """
+
+    def __init__(self, src: _Source) -> None:
+        block = src.block(_F)
+        self.src, self.block, self.lines = src, block, block.lines
+        self.count = len(block.lines)
+        if self.count == 0:
+            return
+        a = block.arr
+        suspects = []  # face lines (indices into lines) that break the grammar
+        if block.data.translate(None, _CORNER_BYTES):
+            suspects.append(block.line_of(np.flatnonzero(~np.isin(a, np.frombuffer(_CORNER_BYTES, np.uint8)))))
+        if b"+" in block.data or b"-" in block.data:  # a sign opens a field and precedes a digit
+            signs = np.flatnonzero((a == _PLUS) | (a == _MINUS))
+            opens = (a[signs - 1] == _SP) | (a[signs - 1] == _SLASH)
+            suspects.append(block.line_of(signs[~(opens & ((a[signs + 1] - _ZERO) < 10))]))
+        sep = np.flatnonzero((a == _SP) | (a == _NL) | (a == _SLASH))  # a[0] blank, a[-1] newline
+        slash = a[sep] == _SLASH
+        field = np.flatnonzero(np.diff(sep) > 1)  # field k: bytes sep[field[k]] + 1 .. sep[field[k] + 1]
+        slashes = np.cumsum(slash)
+        since = slashes - np.maximum.accumulate(np.where(slash, 0, slashes))  # `/` since the last blank
+        slot = since[field]
+        opening = slot == 0
+        self.cstart = sep[field[opening]] + 1
+        self.counts = np.bincount(block.line_of(self.cstart), minlength=self.count)
+        suspects.append(np.flatnonzero(self.counts < 3))
+        no_vertex = slash[1:] & ~slash[:-1] & (np.diff(sep) == 1)  # a blank then a `/`
+        suspects.append(block.line_of(sep[np.flatnonzero(no_vertex | (since[1:] > 2))]))  # v/vt/vn at most
+        self._raise_first(suspects)
+        flat = (np.cumsum(opening) - 1) * 3 + slot
+        self.raw = np.zeros(3 * len(self.cstart), np.int64)
+        self.raw[flat] = _fromstring(bytes(block.data).translate(_SLASH_TO_SPACE), np.int64)
+        self.present = np.zeros(3 * len(self.cstart), bool)
+        self.present[flat] = True
+        self.raw, self.present = self.raw.reshape(-1, 3), self.present.reshape(-1, 3)
+
+    def _raise_first(self, suspects: list[np.ndarray]) -> None:
+        """ObjError for the first of the suspect face lines, if any: too few corners or a bad corner."""
+        first = min((int(s.min()) for s in suspects if len(s)), default=None)
+        if first is None:
+            return
+        line, corners = int(self.lines[first]), self.block.text(first).split()
+        if len(corners) < 3:
+            raise _short_face_error(self.src, line, len(corners))
+        bad = next(c for c in corners if not _CORNER.fullmatch(c))
+        raise self.src.error(line, f"f: bad corner {_show(bad)} (expected v, v/vt, v//vn or v/vt/vn, integer indices)")
+
+    def _corner_text(self, c: int) -> bytes:
+        return _TOKEN.match(self.block.data, self.cstart[c])[0]
+
+    def indices(self, column: int, kind: int) -> np.ndarray | None:
+        """Zero-based indices of one field (v, vt, vn) per corner, -1 where absent; None if never present.
+
+        Raises ObjError at the first corner whose index is 0 or out of range.
+        """
+        if self.count == 0 or not self.present[:, column].any():
+            return None
+        raw, present = self.raw[:, column], self.present[:, column]
+        defined = np.flatnonzero(self.src.kind == kind)
+        total = len(defined)
+        before = np.zeros(len(raw), np.int64)
+        if (raw < 0).any():
+            before = np.repeat(np.searchsorted(defined, self.lines), self.counts)
+        index = np.where(raw > 0, raw - 1, before + raw)
+        bad = present & ((raw == 0) | (index < 0) | (index >= total))
+        if bad.any():
+            c = int(np.argmax(bad))
+            self._raise_range(c, column, kind, total, int(before[c]))
+        return np.where(present, index, -1)
+
+    def _raise_range(self, c: int, column: int, kind: int, total: int, before: int) -> None:
+        corner = self._corner_text(c)
+        value = corner.split(b"/")[column].decode()
+        keyword = _KEYWORDS[kind]
+        if int(value) == 0:
+            reason = "OBJ indices start at 1"
+        elif int(value) < 0:
+            reason = f"only {before} '{keyword}' precede this line"
+        else:
+            reason = f"the file has {total} '{keyword}'"
+        line = int(self.lines[self.block.line_of(self.cstart[c])])
+        raise self.src.error(
+            line, f"f: {_NAMES[column]} index {value} in corner {_show(corner)} is out of range: {reason}"
+        )
+
+
+class _State:
+    """What the rare statements set for the faces after them: smoothing group, material; and the libraries."""
+
+    def __init__(self, src: _Source) -> None:
+        smooth_lines, smooth, material_lines, self.materials, self.libraries = [], [], [], [], []
+        for i, keyword, rest in src.statements():
+            if keyword == b"s":
+                smooth_lines.append(i)
+                smooth.append(_smoothing_group(src, i, rest))
+            elif keyword == b"usemtl":
+                if not rest:
+                    raise src.error(i, "usemtl: no material name")
+                material_lines.append(i)
+                self.materials.append(rest)
+            elif keyword == b"mtllib":
+                if not rest:
+                    raise src.error(i, "mtllib: no file name")
+                self.libraries.append((i, rest))
+            elif keyword in (b"v", b"vt", b"vn"):
+                raise _arity_error(src, i, {b"v": _V, b"vt": _VT, b"vn": _VN}[keyword], 0)
+            elif keyword == b"f":
+                raise _short_face_error(src, i, 0)
+        self._smooth_lines = np.array(smooth_lines, np.int64)
+        smooth = np.array(smooth, np.int64)  # dense ids per statement: 0 flat, 1.. one per group
+        self._group = np.where(smooth == 0, 0, np.unique(smooth, return_inverse=True)[1] + 1)
+        self._material_lines = np.array(material_lines, np.int64)
+
+    def smoothing(self, face_lines: np.ndarray) -> np.ndarray:
+        """Per face, a dense smoothing group id: 0 flat, 1.. smooth."""
+        last = np.searchsorted(self._smooth_lines, face_lines, "right") - 1
+        return np.r_[0, self._group][last + 1]
+
+    def used_materials(self, face_lines: np.ndarray) -> list[bytes]:
+        """The material names faces use, in the order of their first face."""
+        last = np.searchsorted(self._material_lines, face_lines, "right") - 1
+        used, first = np.unique(last[last >= 0], return_index=True)
+        names = [self.materials[u] for u in used[np.argsort(first)].tolist()]
+        return list(dict.fromkeys(names))
+
+
+def _smoothing_group(src: _Source, i: int, rest: bytes) -> int:
+    if rest == b"off":
+        return 0
+    try:
+        return int(rest)
+    except ValueError:
+        raise src.error(i, f"s: expected a group number or 'off', got {_show(rest)}") from None
+
+
+def _repair_normals(src: _Source, normals: np.ndarray, cn: np.ndarray, notes: list[str]) -> np.ndarray:
+    """Corner normal indices with those naming a zero or non-finite `vn` dropped (-1)."""
+    broken = ~np.isfinite(normals).all(axis=1) | ~(normals != 0).any(axis=1)
+    hit = cn >= 0
+    hit[hit] = broken[cn[hit]]
+    if hit.any():
+        line = src.lineno(int(np.flatnonzero(src.kind == _VN)[cn[np.argmax(hit)]]))
+        notes.append(
+            f"{src.name}:{line}: vn is zero or not finite: {int(hit.sum())} corner(s) naming such "
+            "normals get one computed from the geometry"
+        )
+        cn = np.where(hit, -1, cn)
+    return cn
+
+
+def _assemble(positions, texcoords, normals, faces: _Faces, cv, ct, cn, state: _State):
+    """Mesh arrays: one vertex per distinct (v, vt, normal source) corner, fan triangles."""
+    corners, n_faces, n_vn = len(cv), faces.count, len(normals)
+    face = np.repeat(np.arange(n_faces), faces.counts)
+    ct = np.full(corners, -1) if ct is None else ct
+    cn = np.full(corners, -1) if cn is None else cn
+    # a corner's normal comes from its vn, else from its face (flat) or its (group, position) (smooth)
+    group = np.zeros(corners, np.int64) if (cn >= 0).all() else state.smoothing(faces.lines)[face]
+    source = np.where(cn >= 0, cn, np.where(group == 0, n_vn + face, n_vn + n_faces + group))
+    sizes = [len(positions), len(texcoords) + 1, n_vn + n_faces + int(group.max()) + 1]
+    first, inverse = _dedupe(_combine([cv, ct + 1, source], sizes))
+    tri, tri_face = _fan(faces.counts)
+
+    vertex_normals = np.zeros((len(first), 3))
+    given = cn[first] >= 0
+    vertex_normals[given] = normals[cn[first[given]]]
+    if not given.all():
+        face_normals = _face_normals(positions, cv, tri, tri_face, n_faces)
+        flat = ~given & (group[first] == 0)
+        vertex_normals[flat] = face_normals[:, face[first[flat]]].T
+        smooth = ~given & (group[first] > 0)
+        if smooth.any():  # sum the face normals around each (group, position)
+            grouped = np.flatnonzero(group > 0)
+            around_id = group[grouped] * len(positions) + cv[grouped]
+            around_id -= around_id.min()
+            if around_id.max() >= len(around_id):  # sparse ids (many groups): rank them
+                around_id = _dedupe(around_id)[1]
+            weights = face_normals[:, face[grouped]]
+            around = np.stack([np.bincount(around_id, weights=weights[k]) for k in range(3)], axis=1)
+            rank = np.cumsum(group > 0) - 1  # a grouped corner's place in `grouped`
+            vertex_normals[smooth] = around[around_id[rank[first[smooth]]]]
+        vertex_normals[~given & ~(vertex_normals != 0).any(axis=1)] = (0.0, 0.0, 1.0)
+
+    uvs = None
+    if (ct >= 0).any():
+        uvs = np.where((ct[first] >= 0)[:, None], texcoords[ct[first], :2], 0.0)
+    return positions[cv[first]], vertex_normals, inverse[tri], uvs
+
+
+def _fan(counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(T, 3) corner indices fanning each polygon from its first corner, and each triangle's face."""
+    n = counts - 2
+    tri_face = np.repeat(np.arange(len(counts)), n)
+    j = np.arange(len(tri_face)) - np.repeat(np.cumsum(n) - n, n) + 1
+    base = (np.cumsum(counts) - counts)[tri_face]
+    return np.stack([base, base + j, base + j + 1], axis=1), tri_face
+
+
+def _face_normals(positions, cv, tri, tri_face, n_faces) -> np.ndarray:
+    """(3, F) polygon normals (rows x, y, z), twice the area long in units of a power of two (no overflow)."""
+    scale = np.frexp(np.max(np.abs(positions)))[1]
+    q = np.ldexp(np.ascontiguousarray(positions.T), -scale)  # exact; every coordinate now under 1
+    a, b, c = (cv[tri[:, k]] for k in range(3))
+    ux, uy, uz = (q[k, b] - q[k, a] for k in range(3))
+    wx, wy, wz = (q[k, c] - q[k, a] for k in range(3))
+    cross = np.stack([uy * wz - uz * wy, uz * wx - ux * wz, ux * wy - uy * wx])
+    if len(tri) == n_faces:
+        return cross
+    return np.stack([np.bincount(tri_face, weights=cross[k], minlength=n_faces) for k in range(3)])
+
+
+def _dedupe(key: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(first, inverse) of the distinct keys, in key order: one row holding each key, each row's rank.
+
+    np.unique's return_index needs a stable sort; any row of a key will do here, and the
+    default sort is about three times faster.
+    """
+    order = np.argsort(key)
+    ordered = key[order]
+    new = np.r_[True, ordered[1:] != ordered[:-1]]
+    inverse = np.empty(len(key), np.int64)
+    inverse[order] = np.cumsum(new) - 1
+    return order[new], inverse
+
+
+def _combine(columns: list[np.ndarray], sizes: list[int]) -> np.ndarray:
+    """One int64 key per row of non-negative columns (column k below sizes[k]), equal iff rows are equal.
+
+    Mixed radix; when the product would pass int64, the key so far is first replaced by its rank.
+    """
+    key, size = columns[0].astype(np.int64), sizes[0]
+    for column, n in zip(columns[1:], sizes[1:], strict=True):
+        if size * n >= 2**63:
+            key = _dedupe(key)[1]
+            size = int(key.max()) + 1
+        key, size = key * n + column, size * n
+    return key
+
+
+def _texture(src: _Source, state: _State, faces: _Faces, has_uvs: bool, notes: list[str]) -> str | None:
+    """The texture of the first material faces use that has a `map_Kd`, or None."""
+    if not state.libraries:
+        return None
+    textures: dict[bytes, str] = {}
+    for line, rest in state.libraries:
+        for name in _library_names(Path(src.name).parent, rest):
+            library = Path(src.name).parent / name
+            try:
+                data = library.read_bytes()
+            except OSError as e:
+                notes.append(
+                    f"{src.name}:{src.lineno(line)}: material library {name!r} cannot be read "
+                    f"({e.strerror or e}): no texture from it"
+                )
+                continue
+            for material, texture in _read_mtl(_Source(str(library), data)).items():
+                textures.setdefault(material, texture)
+    used = [(m, textures[m]) for m in state.used_materials(faces.lines) if m in textures]
+    if not used:
+        return None
+    if len({t for _, t in used}) > 1:
+        notes.append(
+            f"{src.name}: {len(used)} materials with textures; only the first, "
+            f"{_show(used[0][0])}, is drawn (one texture per mesh)"
+        )
+    if not has_uvs:
+        notes.append(f"{src.name}: material {_show(used[0][0])} has a texture but no face has uvs: no texture")
+        return None
+    return used[0][1]
+
+
+def _library_names(directory: Path, rest: bytes) -> list[str]:
+    """The file names a `mtllib` line gives: the whole rest if such a file exists, else each word."""
+    whole = _file_name(rest)
+    if b" " not in rest or (directory / whole).is_file():
+        return [whole]
+    return [_file_name(word) for word in rest.split()]
+
+
+def _file_name(raw: bytes) -> str:
+    return os.fsdecode(raw.replace(b"\\", b"/"))
+
+
+#: map_Kd options and how many words each takes with its arguments (-o, -s, -t: one to three numbers).
+_MAP_OPTIONS = {b"-blendu": 2, b"-blendv": 2, b"-boost": 2, b"-cc": 2, b"-clamp": 2, b"-bm": 2}
+_MAP_OPTIONS |= {b"-imfchan": 2, b"-texres": 2, b"-type": 2, b"-mm": 3, b"-o": 4, b"-s": 4, b"-t": 4}
+_MAP_VECTORS = (b"-o", b"-s", b"-t")
+
+
+def _read_mtl(src: _Source) -> dict[bytes, str]:
+    """Material name -> its `map_Kd` path (relative to the MTL file's directory)."""
+    textures: dict[bytes, str] = {}
+    material = None
+    for i, keyword, rest in src.statements():
+        keyword = keyword.lower()
+        if keyword == b"newmtl":
+            if not rest:
+                raise src.error(i, "newmtl: no material name")
+            material = rest
+        elif keyword == b"map_kd":
+            if material is None:
+                raise src.error(i, "map_Kd before any newmtl")
+            words = rest.split()
+            while words and words[0] in _MAP_OPTIONS:
+                take = _MAP_OPTIONS[words[0]]
+                if words[0] in _MAP_VECTORS:  # one to three numbers
+                    take = 2
+                    while take < 4 and take < len(words) and _number(words[take]) is not None:
+                        take += 1
+                del words[:take]
+            if not words:
+                raise src.error(i, "map_Kd: no file name")
+            textures.setdefault(material, str(Path(src.name).parent / _file_name(b" ".join(words))))
+    return textures
