@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from app.camera import MAX_PITCH, OrbitCamera
 from app.picking import (
+    MIN_VERTICAL_VIEW_ANGLE,
     drag_in_view_plane,
     drag_vertical,
     keyboard_move,
@@ -159,6 +160,8 @@ def test_drag_in_view_plane_degenerate_cases_return_the_start_point():
 def test_drag_vertical_follows_the_cursor_along_the_vertical_line(camera, start_uv, lift_factor):
     origin, direction = ray_from_pixel(camera, start_uv[0] * W, start_uv[1] * H, W, H)
     start = origin + camera.distance * direction
+    # a vertical line seen nearly end-on maps pixels to height instead (its own test)
+    assume(abs(direction[1]) < math.cos(MIN_VERTICAL_VIEW_ANGLE) - 0.01)
     target = start + lift_factor * camera.distance * np.array([0.0, 1.0, 0.0])
     seen = project(camera, target, W, H)
     assume(seen is not None)
