@@ -1,0 +1,102 @@
+"""Error against run time: a series of tessellations, each with its error and shading cost.
+
+The trade-off the product reports: vertex lighting misses lights that touch a
+large polygon but none of its vertices; finer tessellation fixes that at a cost
+in geometry. A level is the mesh as authored or `subdivide(mesh, max_edge)`.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .error import gouraud_error
+from .light import PointLight
+from .mesh import Mesh, safe_norm
+from .shade import Scratch, shade_into
+from .subdivide import subdivide
+
+
+@dataclass(frozen=True)
+class Level:
+    """One tessellation: its size, its error against exact lighting, its shading cost."""
+
+    max_edge: float | None  # None: the mesh as authored
+    triangles: int
+    vertices: int
+    rms: float
+    max: float
+    shade_ms: float  # median time of one full shading update
+
+    @property
+    def label(self) -> str:
+        return "as authored" if self.max_edge is None else f"max edge {self.max_edge:.4g}"
+
+    def as_dict(self) -> dict:
+        return asdict(self) | {"label": self.label}
+
+
+def longest_edge(mesh: Mesh) -> float:
+    """Length of the mesh's longest triangle edge (world units; 0 for no triangles)."""
+    if mesh.triangle_count == 0:
+        return 0.0
+    p = mesh.frame.local64
+    t = mesh.triangles
+    edges = np.concatenate([p[t[:, 1]] - p[t[:, 0]], p[t[:, 2]] - p[t[:, 1]], p[t[:, 0]] - p[t[:, 2]]])
+    return float(safe_norm(edges).max()) * mesh.frame.scale
+
+
+def default_max_edges(mesh: Mesh, levels: int = 6) -> list[float]:
+    """`levels` limits halving from half the longest edge: the usual series for a report."""
+    top = longest_edge(mesh) / 2
+    return [top / 2**k for k in range(levels)] if top > 0 else []
+
+
+def shade_milliseconds(mesh: Mesh, lights: Sequence[PointLight], ambient: Sequence[float], repeat: int) -> float:
+    """Median wall time of one full shading update of `mesh`, in reused buffers."""
+    rgb = np.empty((3, mesh.vertex_count), dtype=np.float32)
+    scratch = Scratch(mesh.vertex_count)
+    shade_into(mesh, lights, ambient, rgb, scratch)  # warm-up
+    times = []
+    for _ in range(max(1, repeat)):
+        start = time.perf_counter()
+        shade_into(mesh, lights, ambient, rgb, scratch)
+        times.append(time.perf_counter() - start)
+    return statistics.median(times) * 1e3
+
+
+def measure(
+    mesh: Mesh,
+    lights: Sequence[PointLight],
+    ambient: Sequence[float],
+    max_edges: Sequence[float],
+    samples: int = 16,
+    repeat: int = 15,
+    progress: Callable[[int, int, str], None] | None = None,
+) -> list[Level]:
+    """The mesh as authored, then one level per limit in `max_edges` (each must be finite and > 0)."""
+    steps = [None, *max_edges]
+    levels = []
+    for i, max_edge in enumerate(steps):
+        if progress:
+            progress(i, len(steps), "as authored" if max_edge is None else f"max edge {max_edge:.4g}")
+        fine = mesh if max_edge is None else subdivide(mesh, max_edge)
+        error = gouraud_error(fine, lights, ambient, samples)
+        cost = shade_milliseconds(fine, lights, ambient, repeat)
+        levels.append(Level(max_edge, fine.triangle_count, fine.vertex_count, error.rms, error.max, cost))
+    if progress:
+        progress(len(steps), len(steps), "done")
+    return levels
+
+
+def coarsest_under(levels: Sequence[Level], target: float) -> Level | None:
+    """The level with the fewest triangles whose rms error is below `target` (None if none is)."""
+    if not (math.isfinite(target) and target > 0):
+        raise ValueError(f"target: must be finite and > 0, got {target}")
+    good = [level for level in levels if level.rms < target]
+    return min(good, key=lambda level: level.triangles) if good else None
