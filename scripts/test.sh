@@ -8,4 +8,4 @@ scripts/system_packages.sh
 scripts/setup_venv.sh dev
 .venv/bin/ruff check .
 .venv/bin/ruff format --check .
-exec xvfb-run -a -s "-screen 0 1920x1080x24 +extension GLX" .venv/bin/python -m pytest "$@"
+exec xvfb-run -a -s "-screen 0 1920x1080x24 +extension GLX -noreset" .venv/bin/python -m pytest "$@"

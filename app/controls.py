@@ -1,0 +1,222 @@
+"""Mouse and keyboard input (glfw events) turned into scene and camera edits.
+
+Mouse: left-drag on empty space orbits, right or middle drag pans, the wheel
+zooms; a left press on a light marker selects it and dragging moves it in the
+plane through the light facing the camera (with Shift: along the vertical).
+Keys: see KEYS. Printable commands come from glfw's char events, so they follow
+the user's keyboard layout; the others (arrows, Tab...) from key events.
+
+Input the panel is using (`gui_wants_mouse` / `gui_wants_keyboard`, set each
+frame from imgui) does not reach the scene, except that a drag begun in the
+scene keeps following the cursor and always ends on release. No GL here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import glfw
+import numpy as np
+
+from app.picking import UP, drag_in_view_plane, drag_vertical, keyboard_move, pick_marker
+from app.scene import Scene
+from lighting.light import PointLight
+
+#: A click this close (window pixels) to a marker's centre picks it (markers have a 7 px radius).
+PICK_PIXELS = 12.0
+#: Arrow and PageUp/PageDown keys move the selected light by this fraction of the scene size.
+KEY_STEP = 0.02
+#: + and - multiply or divide the selected light's radius by this.
+RADIUS_FACTOR = 1.1
+#: The controls table (README and panel help).
+KEYS = (
+    ("left drag", "orbit around the target; on a light marker: select it and move it facing the camera"),
+    ("Shift + left drag", "move the light along the vertical"),
+    ("right / middle drag", "pan"),
+    ("wheel", "zoom"),
+    ("1-9, Tab", "select light 1-9, the next light (Shift+Tab: previous)"),
+    ("arrows", "move the selected light horizontally, relative to the view"),
+    ("PageUp / PageDown", "move the selected light up / down"),
+    ("+ / -", "scale the selected light's radius"),
+    ("Space", "switch the selected light on / off"),
+    ("N", "new light at the view target"),
+    ("Delete / Backspace", "remove the selected light"),
+    ("F / R", "frame the scene (from the current direction; R then returns there) / reset the view"),
+    ("H", "hide / show the panel"),
+    ("P", "save a screenshot next to the scene"),
+    ("Esc", "quit"),
+)
+
+_SHIFT_KEYS = (glfw.KEY_LEFT_SHIFT, glfw.KEY_RIGHT_SHIFT)
+_ARROWS = {glfw.KEY_LEFT: (-1, 0), glfw.KEY_RIGHT: (1, 0), glfw.KEY_UP: (0, 1), glfw.KEY_DOWN: (0, -1)}
+_PAGES = {glfw.KEY_PAGE_UP: 1, glfw.KEY_PAGE_DOWN: -1}
+
+
+@dataclass
+class LightDrag:
+    """A light being dragged: where it and the cursor were when the drag (re)started."""
+
+    index: int
+    light: PointLight  # the light as the drag last left it: anything else changing it ends the drag
+    start: np.ndarray
+    start_xy: tuple[float, float]
+    offset: np.ndarray  # light minus the drag point under the start cursor: no jump on grab
+    vertical: bool
+
+
+class Controls:
+    """Turns glfw-style events into edits of `scene` and its camera.
+
+    `window_size` (cursor units) and the `gui_wants_*` flags are set by the viewer
+    every frame, `panel_margin` (the width the panel covers on the left) once;
+    `screenshot_requested` / `quit_requested` are raised for the viewer to act on
+    (they need the window).
+    """
+
+    def __init__(self, scene: Scene) -> None:
+        self.scene = scene
+        self.window_size = (0, 0)
+        self.cursor = (0.0, 0.0)
+        self.shift = False
+        self.gui_wants_mouse = False
+        self.gui_wants_keyboard = False
+        self.panel_margin = 0.0
+        self.drag: str | LightDrag | None = None  # "orbit", "pan" or a LightDrag
+        self._drag_button: int | None = None
+        self.screenshot_requested = False
+        self.quit_requested = False
+
+    # ----- mouse ------------------------------------------------------------------------
+
+    def mouse_button(self, button: int, action: int, mods: int) -> None:
+        """A press starts an orbit, pan or light drag (not in a zero-size window: nothing is
+        shown); the release of that button ends it."""
+        if action == glfw.RELEASE:
+            if button == self._drag_button:
+                self.drag, self._drag_button = None, None
+            return
+        if action != glfw.PRESS or self.drag is not None or self.gui_wants_mouse or min(self.window_size) <= 0:
+            return
+        self.shift = bool(mods & glfw.MOD_SHIFT)
+        if button == glfw.MOUSE_BUTTON_LEFT:
+            hit = self._marker_under_cursor()
+            if hit is None:
+                self.drag = "orbit"
+            else:
+                self.scene.select(hit)
+                self.drag = self._anchor(hit)
+        elif button in (glfw.MOUSE_BUTTON_RIGHT, glfw.MOUSE_BUTTON_MIDDLE):
+            self.drag = "pan"
+        else:
+            return
+        self._drag_button = button
+
+    def cursor_moved(self, x: float, y: float) -> None:
+        """Cursor motion (window coordinates): continues the current drag."""
+        dx, dy = x - self.cursor[0], y - self.cursor[1]
+        self.cursor = (x, y)
+        if self.drag == "orbit":
+            self.scene.camera.orbit(dx, dy)
+        elif self.drag == "pan":
+            self.scene.camera.pan(dx, dy, self.window_size[1])
+        elif isinstance(self.drag, LightDrag):
+            self._move_dragged_light()
+
+    def scroll(self, dx: float, dy: float) -> None:
+        """The wheel zooms (dy > 0: closer)."""
+        if not self.gui_wants_mouse:
+            self.scene.camera.zoom(dy)
+
+    def _marker_under_cursor(self) -> int | None:
+        if not self.scene.lights:
+            return None
+        centers = np.array([light.position for light in self.scene.lights])
+        return pick_marker(self.scene.camera, *self.cursor, *self.window_size, centers, PICK_PIXELS)
+
+    def _drag_point(self, start: np.ndarray, start_xy: tuple[float, float], vertical: bool) -> np.ndarray:
+        camera, (x, y), (w, h) = self.scene.camera, self.cursor, self.window_size
+        if vertical:
+            return drag_vertical(camera, start, start_xy, x, y, w, h)
+        return drag_in_view_plane(camera, start, x, y, w, h)
+
+    def _anchor(self, index: int) -> LightDrag:
+        """Start (or restart, when Shift changes) dragging light `index` from the cursor."""
+        light = self.scene.lights[index]
+        start = np.array(light.position)
+        offset = start - self._drag_point(start, self.cursor, self.shift)
+        return LightDrag(index, light, start, self.cursor, offset, self.shift)
+
+    def _move_dragged_light(self) -> None:
+        drag = self.drag
+        assert isinstance(drag, LightDrag)
+        lights = self.scene.lights
+        if drag.index >= len(lights) or lights[drag.index] is not drag.light:  # removed or edited meanwhile
+            self.drag = self._drag_button = None
+            return
+        if drag.vertical != self.shift:
+            self.drag = self._anchor(drag.index)
+            return
+        point = self._drag_point(drag.start, drag.start_xy, drag.vertical) + drag.offset
+        self.scene.move_light(drag.index, point)
+        drag.light = lights[drag.index]
+
+    def frame_scene(self) -> None:
+        """F (and the first view): the whole mesh in view, centred in the part of the window
+        the panel leaves free, made the view R returns to. Nothing for a zero-size window."""
+        w, h = self.window_size
+        if min(w, h) <= 0:
+            return
+        margin = min(self.panel_margin, w / 2) if self.scene.show_panel else 0.0
+        camera = self.scene.camera
+        camera.frame(*self.scene.mesh.bounds, aspect=(w - margin) / h)
+        camera.pan(margin / 2, 0.0, h)
+        camera.set_home()
+
+    # ----- keyboard ---------------------------------------------------------------------
+
+    def key(self, key: int, action: int, mods: int) -> None:
+        """Non-printable keys (arrows, PageUp/PageDown, Tab, Space, Delete, Esc; Shift is tracked)."""
+        if key in _SHIFT_KEYS:
+            self.shift = action != glfw.RELEASE
+            if isinstance(self.drag, LightDrag):
+                self._move_dragged_light()
+            return
+        if action == glfw.RELEASE or self.gui_wants_keyboard:
+            return
+        scene, light = self.scene, self.scene.selected_light
+        step = KEY_STEP * scene.size
+        if key in _ARROWS and light is not None:
+            dx, dz = _ARROWS[key]
+            scene.move_light(scene.selected, keyboard_move(scene.camera, np.array(light.position), dx, dz, step))
+        elif key in _PAGES and light is not None:
+            scene.move_light(scene.selected, np.array(light.position) + step * _PAGES[key] * UP)
+        elif action == glfw.REPEAT:
+            return  # the keys below act once per press
+        elif key == glfw.KEY_TAB:
+            scene.select_next(-1 if mods & glfw.MOD_SHIFT else 1)
+        elif key == glfw.KEY_SPACE and light is not None:
+            scene.toggle_light(scene.selected)
+        elif key in (glfw.KEY_DELETE, glfw.KEY_BACKSPACE) and light is not None:
+            scene.remove_light(scene.selected)
+        elif key == glfw.KEY_ESCAPE:
+            self.quit_requested = True
+
+    def char(self, codepoint: int) -> None:
+        """Printable commands, as typed in the user's layout: 1-9, + - N F R H P."""
+        if self.gui_wants_keyboard:
+            return
+        scene, ch = self.scene, chr(codepoint).lower()
+        if "1" <= ch <= "9":
+            scene.select(int(ch) - 1)
+        elif ch in "+=-" and scene.selected is not None:
+            scene.scale_radius(scene.selected, RADIUS_FACTOR if ch in "+=" else 1 / RADIUS_FACTOR)
+        elif ch == "n":
+            scene.add_light(scene.camera.target)
+        elif ch == "f":
+            self.frame_scene()
+        elif ch == "r":
+            scene.camera.reset()
+        elif ch == "h":
+            scene.show_panel = not scene.show_panel
+        elif ch == "p":
+            self.screenshot_requested = True

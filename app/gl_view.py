@@ -1,0 +1,48 @@
+"""GL state for drawing the scene from the camera: viewport, clear, matrices, depth.
+
+Geometry is drawn in the mesh's local frame (`ShadingFrame`: small float32
+offsets from a float64 origin): the camera's view matrix takes those local
+coordinates, formed in float64, so a scene far from the origin keeps its detail.
+"""
+
+from __future__ import annotations
+
+from OpenGL import GL
+
+from app.camera import OrbitCamera, gl_matrix
+from lighting.mesh import ShadingFrame
+
+BACKGROUND = (0.10, 0.11, 0.13)
+
+
+def begin_scene(camera: OrbitCamera, frame: ShadingFrame, width: int, height: int) -> bool:
+    """Clear a width x height framebuffer and load the camera's matrices for the mesh's
+    local frame; False (nothing more to draw) for a zero-size framebuffer."""
+    projection = camera.projection_matrix(width, height)
+    if projection is None:
+        return False
+    GL.glViewport(0, 0, width, height)
+    GL.glClearColor(*BACKGROUND, 1.0)
+    GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
+    GL.glMatrixMode(GL.GL_PROJECTION)
+    GL.glLoadMatrixf(gl_matrix(projection))
+    GL.glMatrixMode(GL.GL_MODELVIEW)
+    GL.glLoadMatrixf(gl_matrix(camera.view_matrix(frame.origin, frame.scale)))
+    GL.glDisable(GL.GL_LIGHTING)
+    GL.glDisable(GL.GL_BLEND)
+    GL.glShadeModel(GL.GL_SMOOTH)
+    GL.glEnable(GL.GL_DEPTH_TEST)
+    GL.glDepthFunc(GL.GL_LESS)
+    return True
+
+
+def cull_back_faces(enabled: bool) -> None:
+    """Skip faces seen from behind (clockwise on screen): the lighting is one-sided (n.L < 0
+    gives nothing), so a back face would show the other side's colors. The default room is
+    built to be seen from inside this way."""
+    if enabled:
+        GL.glEnable(GL.GL_CULL_FACE)
+        GL.glCullFace(GL.GL_BACK)
+        GL.glFrontFace(GL.GL_CCW)
+    else:
+        GL.glDisable(GL.GL_CULL_FACE)

@@ -1,0 +1,108 @@
+"""The `vertexlight` command: open the viewer on a scene, or run `vertexlight report ...`."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from app.scene import RENDER_PATHS, load_scene
+from app.window import WindowError
+from lighting import ObjError
+
+DEFAULT_SCENE = Path(__file__).resolve().parent.parent / "assets" / "scene.obj"
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        width, height = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 1280x720, got {text!r}") from None
+    if not (0 < width <= 16384 and 0 < height <= 16384):
+        raise argparse.ArgumentTypeError(f"width and height must lie in 1..16384, got {text!r}")
+    return width, height
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return value
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="vertexlight",
+        description="Interactive per-vertex lighting viewer. `vertexlight report --help` for the error/time report.",
+    )
+    p.add_argument("scene", nargs="?", type=Path, default=DEFAULT_SCENE, help="OBJ file (default: the bundled scene)")
+    p.add_argument("--render", choices=RENDER_PATHS, help="force a render path (default: chosen from the mesh size)")
+    p.add_argument("--size", type=_size, default=(1280, 720), metavar="WxH", help="window size (default 1280x720)")
+    p.add_argument("--lights", type=Path, metavar="RIG.json", help="light rig to start with (default: SCENE_rig.json)")
+    p.add_argument("--screenshot", type=Path, metavar="OUT.png", help="render --frames frames, save the last, exit")
+    p.add_argument(
+        "--frames", type=_positive, metavar="N", help="render N frames and exit (default 5 with --screenshot)"
+    )
+    p.add_argument("--stats", action="store_true", help="print the frame-time split when exiting")
+    p.add_argument("--animate", action="store_true", help="circle the selected light every frame (as when dragged)")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the viewer (or the report); returns the process exit status."""
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] == "report":
+        from app.report import main as report_main
+
+        return report_main(argv[1:])
+    args = parser().parse_args(argv)
+    return run(args)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Open the viewer as the options say; the exit status (1: no window, 2: bad input)."""
+    # imported here: OpenGL and imgui load in ~0.5 s, which --help and `report` need not wait for
+    from app.screenshot import save_png
+    from app.viewer import Viewer, ViewerOptions
+
+    width, height = args.size
+    try:
+        scene = load_scene(args.scene, args.lights, args.render, aspect=width / height)
+    except (ObjError, OSError, ValueError) as e:
+        print(f"vertexlight: cannot load {args.scene}: {e}", file=sys.stderr)
+        return 2
+    if scene.notice is not None and scene.notice.error:
+        print(f"vertexlight: {scene.notice.text}", file=sys.stderr)
+    frames = args.frames or (5 if args.screenshot else None)
+    try:
+        viewer = Viewer(scene, ViewerOptions(size=args.size, vsync=frames is None, animate=args.animate))
+    except WindowError as e:
+        print(f"vertexlight: {e}", file=sys.stderr)
+        return 1
+    with viewer:
+        if frames is None:
+            try:
+                viewer.run()
+            except KeyboardInterrupt:
+                return 130
+        else:
+            for _ in range(frames - 1):
+                viewer.step()
+            pixels = viewer.screenshot()
+            if args.screenshot:
+                try:
+                    save_png(pixels, args.screenshot)
+                except OSError as e:
+                    print(f"vertexlight: cannot write {args.screenshot}: {e}", file=sys.stderr)
+                    return 2
+                print(f"screenshot saved to {args.screenshot}")
+        if args.stats:
+            print(viewer.stats.summary(scene.render_path))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

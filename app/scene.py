@@ -1,0 +1,240 @@
+"""The plain-data scene the viewer edits: mesh, lights, ambient, selection, render path, camera.
+
+Every edit goes through a method here, so the keyboard, the mouse and the panel
+change the scene the same way and each edit is testable without a window.
+Lights are immutable `PointLight`s: an edit replaces one, which is how the
+lighting engine tells what changed.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+import lighting
+from app.camera import OrbitCamera
+from lighting.light import PointLight, color_vector
+from lighting.obj import ObjWarning
+from lighting.rig import Rig, RigError, load_rig, save_rig
+
+RENDER_PATHS = ("immediate", "arrays")
+#: The automatic choice draws up to this many triangles in immediate mode: a textured
+#: triangle is 9 PyOpenGL calls, measured ~5.5 us with Mesa llvmpipe, so about 14 ms
+#: of drawing, which with shading, the panel and the swap keeps 30 fps or more.
+IMMEDIATE_MAX_TRIANGLES = 2500
+DEFAULT_AMBIENT = (0.15, 0.15, 0.15)
+#: Where a scene's own rig is looked for: next to SCENE.obj, named SCENE_rig.json.
+RIG_SUFFIX = "_rig.json"
+#: Radii the panel slider offers, in multiples of the scene size.
+RADIUS_RANGE = (1e-3, 1e2)
+
+
+def choose_render_path(triangle_count: int) -> str:
+    """The render path for a mesh of this size: immediate (the reference) while it stays interactive."""
+    return "immediate" if triangle_count <= IMMEDIATE_MAX_TRIANGLES else "arrays"
+
+
+def default_rig_path(scene_path: Path) -> Path:
+    """Where the rig of SCENE.obj lives: SCENE_rig.json beside it."""
+    return scene_path.with_name(scene_path.stem + RIG_SUFFIX)
+
+
+def scene_size(mesh: lighting.Mesh) -> float:
+    """Half the diagonal of the mesh's box: the scale of steps, radii and new lights (> 0)."""
+    lo, hi = mesh.bounds
+    half = math.hypot(*(hi / 2 - lo / 2))
+    return half if half > 0 else 1.0
+
+
+def default_lights(mesh: lighting.Mesh) -> list[PointLight]:
+    """One white light above the middle of a mesh that comes without a rig."""
+    lo, hi = mesh.bounds
+    size = scene_size(mesh)
+    center = lo / 2 + hi / 2
+    position = (center[0], hi[1] + 0.5 * size, center[2])
+    return [PointLight(position=position, color=(1.0, 1.0, 1.0), radius=2.5 * size, name="light 1")]
+
+
+@dataclass(frozen=True)
+class Notice:
+    """A message for the panel's status line (and stderr when it is an error)."""
+
+    text: str
+    error: bool = False
+
+
+class Scene:
+    """What the viewer shows and the user edits; plain data, no GL.
+
+    `lights` and `ambient` are what the engine shades with; `selected` indexes
+    `lights` (or is None); `render_path` is one of RENDER_PATHS, chosen from the
+    mesh size unless `render_forced`; `cull_back_faces` hides faces seen from
+    behind (the lighting is one-sided).
+    """
+
+    def __init__(
+        self,
+        mesh: lighting.Mesh,
+        lights: list[PointLight] | None = None,
+        ambient: tuple[float, float, float] = DEFAULT_AMBIENT,
+        *,
+        path: Path | None = None,
+        rig_path: Path | None = None,
+        render: str | None = None,
+        aspect: float = 16 / 9,
+    ) -> None:
+        self.mesh = mesh
+        self.lights = list(default_lights(mesh) if lights is None else lights)
+        self.ambient = color_vector(ambient, "ambient")
+        self.path = path
+        self.rig_path = rig_path if rig_path is not None else (default_rig_path(path) if path else None)
+        self.size = scene_size(mesh)
+        self.camera = OrbitCamera.framing(*mesh.bounds, aspect=aspect)
+        self.auto_render_path = choose_render_path(mesh.triangle_count)
+        self.set_render_path(render)
+        self.selected: int | None = 0 if self.lights else None
+        self.show_panel = True
+        self.cull_back_faces = True
+        self.notice: Notice | None = None
+
+    # ----- messages, render path --------------------------------------------------------
+
+    def notify(self, text: str, error: bool = False) -> None:
+        """Show `text` in the panel's status line."""
+        self.notice = Notice(text, error)
+
+    def set_render_path(self, path: str | None) -> None:
+        """Force a render path, or with None go back to the automatic choice."""
+        if path is not None and path not in RENDER_PATHS:
+            raise ValueError(f"render: expected one of {', '.join(RENDER_PATHS)}, got {path!r}")
+        self.render_path = path or self.auto_render_path
+        self.render_forced = path is not None
+
+    # ----- selection --------------------------------------------------------------------
+
+    @property
+    def selected_light(self) -> PointLight | None:
+        return None if self.selected is None else self.lights[self.selected]
+
+    def select(self, index: int | None) -> None:
+        """Select light `index`; an index with no light leaves the selection alone."""
+        if index is None or 0 <= index < len(self.lights):
+            self.selected = index
+
+    def select_next(self, step: int = 1) -> None:
+        """Tab: the next light (step -1: the previous), wrapping around."""
+        if not self.lights:
+            return
+        if self.selected is None:
+            self.selected = 0 if step > 0 else len(self.lights) - 1
+        else:
+            self.selected = (self.selected + step) % len(self.lights)
+
+    # ----- light edits (each replaces the light) ----------------------------------------
+
+    def update_light(self, index: int, **changes: object) -> None:
+        """Replace light `index` with `changes` applied; ValueError (naming the field) if invalid."""
+        self.lights[index] = replace(self.lights[index], **changes)
+
+    def move_light(self, index: int, position: np.ndarray) -> None:
+        """Put light `index` at `position`; a non-finite position is ignored."""
+        if np.isfinite(position).all():
+            self.update_light(index, position=tuple(float(v) for v in position))
+
+    def scale_radius(self, index: int, factor: float) -> None:
+        """Multiply the radius of light `index`, kept within the panel slider's range."""
+        lo, hi = self.radius_range(self.lights[index].radius)
+        self.update_light(index, radius=min(hi, max(lo, self.lights[index].radius * factor)))
+
+    def toggle_light(self, index: int) -> None:
+        self.update_light(index, enabled=not self.lights[index].enabled)
+
+    def add_light(self, position: np.ndarray) -> int:
+        """A white light at `position` with the radius of the selected light (else the scene size); selects it."""
+        radius = self.selected_light.radius if self.selected_light else self.size
+        name = f"light {len(self.lights) + 1}"
+        self.lights.append(PointLight(position=tuple(position), color=(1.0, 1.0, 1.0), radius=radius, name=name))
+        self.selected = len(self.lights) - 1
+        return self.selected
+
+    def remove_light(self, index: int) -> None:
+        """Remove light `index`; the selection moves to its neighbour (None when no light is left)."""
+        del self.lights[index]
+        if not self.lights:
+            self.selected = None
+        elif self.selected is not None:
+            self.selected = min(self.selected - (self.selected > index), len(self.lights) - 1)
+
+    def set_ambient(self, color: tuple[float, float, float]) -> None:
+        self.ambient = color_vector(color, "ambient")
+
+    def radius_range(self, radius: float | None = None) -> tuple[float, float]:
+        """The radii the panel slider spans: scene size times RADIUS_RANGE, widened to hold `radius`."""
+        lo, hi = (self.size * f for f in RADIUS_RANGE)
+        if radius is not None:
+            lo, hi = min(lo, radius), max(hi, radius)
+        return lo, hi
+
+    # ----- rigs -------------------------------------------------------------------------
+
+    def rig(self) -> Rig:
+        return Rig(lights=list(self.lights), ambient=self.ambient)
+
+    def apply_rig(self, rig: Rig) -> None:
+        """Replace lights and ambient with the rig's; selects its first light."""
+        self.lights = list(rig.lights)
+        self.ambient = color_vector(rig.ambient, "ambient")
+        self.selected = 0 if self.lights else None
+
+    def save_rig_file(self, path: Path) -> bool:
+        """Save lights and ambient to `path` (atomically); the outcome goes to the notice."""
+        try:
+            save_rig(path, self.rig())
+        except (OSError, ValueError) as e:
+            self.notify(f"rig not saved: {e}", error=True)
+            return False
+        self.notify(f"rig saved to {path}")
+        return True
+
+    def load_rig_file(self, path: Path) -> bool:
+        """Load lights and ambient from `path`; a rig that cannot be read is refused with a
+        notice and the current lights are kept."""
+        try:
+            rig = load_rig(path)
+        except (OSError, RigError) as e:
+            self.notify(f"rig refused, current lights kept: {e}", error=True)
+            return False
+        self.apply_rig(rig)
+        self.notify(f"rig loaded from {path}")
+        return True
+
+
+def load_scene(path: Path, rig_path: Path | None = None, render: str | None = None, aspect: float = 16 / 9) -> Scene:
+    """SCENE.obj with its lights: from `rig_path` if given, else SCENE_rig.json beside it if
+    present, else one default light. A rig that cannot be read is refused with a notice
+    (the next candidate is used); so are the OBJ's warnings (ObjWarning). A bad OBJ
+    raises lighting.ObjError or OSError."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ObjWarning)
+        mesh = lighting.load_obj(path)
+    problems = [str(w.message) for w in caught if issubclass(w.category, ObjWarning)]
+    for w in caught:
+        if not issubclass(w.category, ObjWarning):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    own = default_rig_path(path)
+    scene = Scene(mesh, path=path, rig_path=rig_path or own, render=render, aspect=aspect)
+    candidates = [p for p in (rig_path, own) if p is not None and (p == rig_path or p.exists())]
+    for candidate in dict.fromkeys(candidates):
+        try:
+            scene.apply_rig(load_rig(candidate))
+            break
+        except (RigError, OSError) as e:
+            fallback = "the scene's own rig" if candidate != candidates[-1] else "a default light"
+            problems.append(f"rig refused: {e}; using {fallback}")
+    if problems:
+        scene.notify("; ".join(problems), error=True)
+    return scene

@@ -1,0 +1,272 @@
+"""The interactive viewer: one window, one scene, one frame per `step()`.
+
+Each frame: poll input (glfw callbacks -> `Controls` -> scene edits), shade the
+vertices through `lighting.Lighting` (only what changed), clamp the colors for
+display, draw the mesh on the scene's render path, the light markers, the imgui
+panel, and swap. Drivable in-process: the input handlers are methods
+(`on_key`, `on_char`, `on_cursor`, `on_mouse_button`, `on_scroll`) that tests
+call with synthetic events, and `screenshot()` renders a frame and returns it.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import glfw
+import numpy as np
+from imgui_bundle import imgui, implot
+from imgui_bundle.python_backends.glfw_backend import GlfwRenderer
+
+import lighting
+from app.controls import Controls
+from app.gl_view import begin_scene, cull_back_faces
+from app.markers import draw_markers, draw_radius
+from app.panel import PANEL_WIDTH, draw_marker_labels, draw_panel
+from app.render_arrays import ArraysRenderer
+from app.render_immediate import ImmediateRenderer
+from app.scene import Scene
+from app.screenshot import read_pixels, save_png, timestamped_path
+from app.stats import FrameCounts, FrameStats
+from app.texture import Texture, load_texture
+from app.window import close_window, open_window
+
+RENDERERS = {"immediate": ImmediateRenderer, "arrays": ArraysRenderer}
+#: --animate: the light circles its start position once per this many frames.
+ANIMATION_FRAMES = 120
+
+
+@dataclass
+class ViewerOptions:
+    """How the window runs: its size, vsync, and the --animate demo."""
+
+    size: tuple[int, int] = (1280, 720)
+    vsync: bool = True
+    animate: bool = False
+
+
+class Viewer:
+    """The window, GL resources, imgui and lighting engine around one `Scene`.
+
+    Opening it initialises glfw (WindowError when there is no display or no
+    OpenGL 3.3 compatibility context); `close()` releases everything and
+    terminates glfw, so several viewers can run one after another in a process.
+    """
+
+    def __init__(self, scene: Scene, options: ViewerOptions | None = None) -> None:
+        self.scene = scene
+        self.options = options or ViewerOptions()
+        title = f"vertexlight - {scene.path.name}" if scene.path else "vertexlight"
+        self.window = open_window(*self.options.size, title)
+        self._gui: GlfwRenderer | None = None
+        self._renderer: ImmediateRenderer | ArraysRenderer | None = None
+        self.texture: Texture | None = None
+        try:
+            glfw.swap_interval(1 if self.options.vsync else 0)
+            imgui.create_context()
+            implot.create_context()
+            self._io = imgui.get_io()
+            self._io.set_ini_filename(None)  # no imgui.ini left in the working directory
+            self._gui = GlfwRenderer(self.window, attach_callbacks=False)
+            self.texture, warning = load_texture(scene.mesh)
+            if warning:
+                print(f"vertexlight: warning: {warning}", file=sys.stderr)
+                scene.notify(warning, error=True)
+            self.engine = lighting.Lighting(scene.mesh)
+            self._display = np.zeros((scene.mesh.vertex_count, 3), dtype=np.float32)  # clamped colors
+            self.controls = Controls(scene)
+            self.controls.panel_margin = PANEL_WIDTH + 10
+            self.controls.window_size = glfw.get_window_size(self.window)
+            self.controls.frame_scene()
+            self.stats = FrameStats()
+            self.frame_count = 0
+            self._animation_center: np.ndarray | None = None
+            self._install_callbacks()
+        except BaseException:
+            self.close()
+            raise
+
+    # ----- input: glfw callbacks, also called directly by tests ---------------------------
+
+    def _install_callbacks(self) -> None:
+        w = self.window
+        glfw.set_key_callback(w, lambda _w, key, scancode, action, mods: self.on_key(key, scancode, action, mods))
+        glfw.set_char_callback(w, lambda _w, codepoint: self.on_char(codepoint))
+        glfw.set_cursor_pos_callback(w, lambda _w, x, y: self.on_cursor(x, y))
+        glfw.set_mouse_button_callback(w, lambda _w, button, action, mods: self.on_mouse_button(button, action, mods))
+        glfw.set_scroll_callback(w, lambda _w, dx, dy: self.on_scroll(dx, dy))
+
+    def on_key(self, key: int, scancode: int, action: int, mods: int) -> None:
+        self._gui.keyboard_callback(self.window, key, scancode, action, mods)
+        self.controls.key(key, action, mods)
+
+    def on_char(self, codepoint: int) -> None:
+        self._gui.char_callback(self.window, codepoint)
+        self.controls.char(codepoint)
+
+    def on_cursor(self, x: float, y: float) -> None:
+        self._io.add_mouse_pos_event(x, y)  # the event's position (the backend's handler re-reads the real cursor)
+        self.controls.cursor_moved(x, y)
+
+    def on_mouse_button(self, button: int, action: int, mods: int) -> None:
+        self._gui.mouse_button_callback(self.window, button, action, mods)
+        self.controls.mouse_button(button, action, mods)
+
+    def on_scroll(self, dx: float, dy: float) -> None:
+        self._gui.scroll_callback(self.window, dx, dy)
+        self.controls.scroll(dx, dy)
+
+    # ----- frames ---------------------------------------------------------------------
+
+    @property
+    def should_close(self) -> bool:
+        return bool(glfw.window_should_close(self.window)) or self.controls.quit_requested
+
+    def run(self) -> None:
+        """Frames until the window is closed (or Esc); waits instead while minimised."""
+        while not self.should_close:
+            if glfw.get_framebuffer_size(self.window) == (0, 0):
+                glfw.wait_events_timeout(0.1)
+            self.step()
+
+    def step(self, capture: bool = False) -> np.ndarray | None:
+        """One frame; with `capture`, the frame as (H, W, 3) uint8, read before the swap."""
+        start = time.perf_counter()
+        glfw.poll_events()
+        if self.options.animate:
+            self._animate()
+        width, height = glfw.get_framebuffer_size(self.window)
+        self.controls.window_size = glfw.get_window_size(self.window)
+        polled = time.perf_counter()
+
+        changed = self._shade()
+        shaded = time.perf_counter()
+
+        if begin_scene(self.scene.camera, self.scene.mesh.frame, width, height):
+            self._draw_mesh(changed)
+            draw_radius(self.scene)
+            draw_markers(self.scene, height / max(1, self.controls.window_size[1]))
+        drawn = time.perf_counter()
+
+        shot = self._draw_gui()
+        gui = time.perf_counter()
+
+        pixels = read_pixels(width, height) if capture or shot else None
+        if shot:
+            self._save_screenshot(pixels)
+        glfw.swap_buffers(self.window)
+        end = time.perf_counter()
+        self.frame_count += 1
+        self.stats.record(
+            {
+                "shading": shaded - polled,
+                "drawing": drawn - shaded,
+                "panel": gui - drawn,
+                "swap": end - gui + polled - start,
+            }
+        )
+        return pixels if capture else None
+
+    def screenshot(self) -> np.ndarray:
+        """Render one frame and return it as (H, W, 3) uint8, top row first."""
+        return self.step(capture=True)
+
+    def _shade(self) -> bool:
+        """Recompute the vertex colors if the lights or ambient changed; True if they did."""
+        scene = self.scene
+        colors = self.engine.update(scene.lights, scene.ambient)
+        if not self.engine.changed:
+            return False
+        np.clip(colors, 0.0, 1.0, out=self._display)
+        s = self.engine.stats
+        self.stats.counts = FrameCounts(
+            triangles=scene.mesh.triangle_count,
+            vertices=scene.mesh.vertex_count,
+            lights=s.lights,
+            lights_skipped=s.skipped,
+            vertices_lit=s.vertices_visited,
+        )
+        return True
+
+    def _draw_mesh(self, changed: bool) -> None:
+        path = self.scene.render_path
+        if self._renderer is None or self._renderer.name != path:
+            if self._renderer is not None:
+                self._renderer.delete()
+            self._renderer = RENDERERS[path](self.scene.mesh, textured=self.texture is not None)
+            changed = True
+        cull_back_faces(self.scene.cull_back_faces)
+        if self.texture is not None:
+            self.texture.bind()
+        self._renderer.draw(self._display, changed)
+        if self.texture is not None:
+            Texture.unbind()
+        cull_back_faces(False)
+
+    def _draw_gui(self) -> bool:
+        """The imgui frame (panel and marker labels); True if a screenshot was asked for."""
+        self._gui.process_inputs()
+        imgui.new_frame()
+        shot = False
+        if self.scene.show_panel:
+            shot = draw_panel(self.scene, self.stats)
+        draw_marker_labels(self.scene, *self.controls.window_size)
+        imgui.render()
+        self._gui.render(imgui.get_draw_data())
+        self.controls.gui_wants_mouse = self._io.want_capture_mouse
+        self.controls.gui_wants_keyboard = self._io.want_capture_keyboard
+        shot = shot or self.controls.screenshot_requested
+        self.controls.screenshot_requested = False
+        return shot
+
+    def _save_screenshot(self, pixels: np.ndarray) -> Path | None:
+        """P or the panel button: the frame as a timestamped PNG next to the scene."""
+        path = timestamped_path(self.scene.path)
+        try:
+            save_png(pixels, path)
+        except OSError as e:
+            self.scene.notify(f"screenshot not saved: {e}", error=True)
+            return None
+        self.scene.notify(f"screenshot saved to {path}")
+        return path
+
+    def _animate(self) -> None:
+        """--animate: the selected light circles where it started, as if dragged round."""
+        index = self.scene.selected
+        if index is None:
+            return
+        if self._animation_center is None:
+            self._animation_center = np.array(self.scene.lights[index].position)
+        angle = 2 * math.pi * self.frame_count / ANIMATION_FRAMES
+        offset = 0.1 * self.scene.size * np.array([math.cos(angle) - 1.0, 0.0, math.sin(angle)])
+        self.scene.move_light(index, self._animation_center + offset)
+
+    # ----- shutdown -------------------------------------------------------------------
+
+    def close(self) -> None:
+        """Free the GL objects and imgui, destroy the window, terminate glfw. Idempotent."""
+        if self.window is None:
+            return
+        if self._renderer is not None:
+            self._renderer.delete()
+            self._renderer = None
+        if self.texture is not None:
+            self.texture.delete()
+            self.texture = None
+        if self._gui is not None:
+            self._gui.shutdown()
+            self._gui = None
+        if imgui.get_current_context() is not None:
+            implot.destroy_context()
+            imgui.destroy_context()
+        close_window(self.window)
+        self.window = None
+
+    def __enter__(self) -> Viewer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
