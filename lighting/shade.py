@@ -16,6 +16,7 @@ Edge cases, all finite by construction:
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
@@ -40,11 +41,15 @@ class LocalLight:
     far_attenuation: float  # att at the mesh centre when far
 
 
-def reaches_box(light: PointLight, lo: np.ndarray, hi: np.ndarray) -> bool:
-    """True when the light's sphere reaches into the box [lo, hi] (world units, float64)."""
-    q = np.asarray(light.position, dtype=np.float64)
-    gap = (q - np.clip(q, lo, hi)) / 2  # halved: no overflow at 1e308
-    return bool(safe_norm(gap) < light.radius / 2)
+def reaches_box(light: PointLight, lo: Sequence[float], hi: Sequence[float]) -> bool:
+    """True when the light's sphere reaches into the box [lo, hi] (world units, float64).
+
+    Plain floats, not numpy: this runs once per light per update. Gaps are halved
+    so nothing overflows at 1e308; a light inside the box always reaches it, even
+    when half its radius underflows to 0.
+    """
+    gap = math.hypot(*((q - min(max(q, a), b)) / 2 for q, a, b in zip(light.position, lo, hi, strict=True)))
+    return gap == 0 or gap < light.radius / 2
 
 
 def localize(frame: ShadingFrame, light: PointLight) -> LocalLight:

@@ -209,7 +209,7 @@ def test_far_from_origin_lights_like_at_origin():
     np.testing.assert_allclose(b, reference(far, [moved], (0, 0, 0)), atol=2e-5)
 
 
-@pytest.mark.parametrize("radius", [1e-30, 1e-300])
+@pytest.mark.parametrize("radius", [1e-30, 1e-300, 5e-324])
 def test_tiny_radius_lights_only_the_vertex_it_sits_on(radius):
     m = grid_mesh()
     on = tuple(m.positions[10])

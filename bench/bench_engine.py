@@ -1,0 +1,195 @@
+"""Benchmark of the incremental engine `Lighting` against the stateless all-pairs `shade`.
+
+Prints one table (median milliseconds per update, speed-ups, cache memory):
+- full updates, 3 large lights all moving, 100k and 1M vertices: engine vs shade;
+- many lights: 256 small lights each reaching ~0.5% of a 1M-vertex grid:
+  index build, first full update of a fresh engine, vs all-pairs shade;
+- drag: the same 256 lights, one moving per frame;
+- the contribution cache and index memory of the many-lights case.
+
+Run: .venv/bin/python bench/bench_engine.py [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from lighting import Lighting, Mesh, PointLight, shade
+from lighting.engine import vertex_grid
+
+
+def height_field(side: int) -> Mesh:
+    """A side x side grid over [-1, 1]^2, gently waved (z = 0.02 sin sin), with exact normals."""
+    t = np.linspace(-1.0, 1.0, side)
+    x, y = (a.ravel() for a in np.meshgrid(t, t))
+    z = 0.02 * np.sin(4 * x) * np.sin(4 * y)
+    normals = np.stack(
+        [-0.08 * np.cos(4 * x) * np.sin(4 * y), -0.08 * np.sin(4 * x) * np.cos(4 * y), np.ones_like(x)], 1
+    )
+    return Mesh(np.stack([x, y, z], axis=1), normals, np.zeros((0, 3), dtype=np.int64))
+
+
+def median_ms(run: Callable[[], object], repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - start)
+    return 1e3 * float(np.median(times))
+
+
+def large_lights(step: int) -> list[PointLight]:
+    """Red, blue, white, each lighting most of the grid, positions moving with `step`."""
+    a = 0.1 * step
+    return [
+        PointLight((0.5 * np.cos(a), 0.5 * np.sin(a), 0.6), (1.0, 0.2, 0.2), 2.5),
+        PointLight((-0.5 * np.cos(a), 0.3, 0.5), (0.2, 0.3, 1.0), 2.5),
+        PointLight((0.0, -0.4 * np.sin(a), 0.8), (1.0, 1.0, 1.0), 3.0),
+    ]
+
+
+def small_lights(count: int, reach: float, seed: int = 0) -> list[PointLight]:
+    """Lights 0.02 above the grid whose disk of influence holds `reach` of its vertices."""
+    rng = np.random.default_rng(seed)
+    disk = np.sqrt(4 * reach / np.pi)  # pi * disk^2 / area 4 == reach
+    radius = float(np.hypot(disk, 0.02))
+    return [
+        PointLight((*rng.uniform(-0.9, 0.9, 2), 0.02), tuple(rng.uniform(0.2, 1.0, 3)), radius) for _ in range(count)
+    ]
+
+
+def row(table: list[tuple[str, str, str]], case: str, value: str, note: str = "") -> None:
+    table.append((case, value, note))
+    print(f"{case:<58} {value:>14}  {note}", flush=True)
+
+
+def bench_full(table, side: int, repeat: int) -> None:
+    mesh = height_field(side)
+    n = mesh.vertex_count
+    engine = Lighting(mesh)
+    engine.update(large_lights(0))
+    steps = iter(range(1, 10**9))
+    plain, full = [], []
+    for _ in range(repeat):  # interleaved, so both see the same machine load
+        plain.append(median_ms(lambda: shade(mesh, large_lights(0)), 1))
+        full.append(median_ms(lambda: engine.update(large_lights(next(steps))), 1))
+    plain, full = float(np.median(plain)), float(np.median(full))
+    worst = float(abs(engine.update(large_lights(7)) - shade(mesh, large_lights(7))).max())
+    label = f"{n // 1000}k vertices, 3 large lights"
+    row(table, f"{label}: shade (all pairs)", f"{plain:.2f} ms")
+    row(
+        table,
+        f"{label}: engine, all 3 moving",
+        f"{full:.2f} ms",
+        f"x{plain / full:.2f} vs shade; max |diff| {worst:.1e}",
+    )
+    lights = large_lights(0)
+
+    def one_moves() -> None:
+        lights[0] = dataclasses.replace(lights[0], position=(np.random.uniform(-0.5, 0.5), 0.1, 0.6))
+        engine.update(lights)
+
+    row(table, f"{label}: engine, 1 of 3 moving", f"{median_ms(one_moves, repeat):.2f} ms")
+    row(table, f"{label}: engine, nothing changed", f"{median_ms(lambda: engine.update(lights), repeat):.3f} ms")
+
+
+def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
+    mesh = height_field(side)
+    n = mesh.vertex_count
+    lights = small_lights(count, reach)
+    label = f"{n // 1000}k vertices, {count} lights of ~{100 * reach:g}%"
+    plain = float(np.median([median_ms(lambda: shade(mesh, lights), 1) for _ in range(3)]))
+    plain_colors = shade(mesh, lights)
+    row(table, f"{label}: shade (all pairs)", f"{plain:.1f} ms")
+
+    grid = vertex_grid(mesh)
+    row(
+        table,
+        f"{label}: index build (once per mesh)",
+        f"{1e3 * grid.build_seconds:.1f} ms",
+        f"cells {grid.dims.tolist()}, {n / grid.occupied:.1f} vertices per occupied cell",
+    )
+    firsts, builds = [], []
+    for _ in range(5):
+        start = time.perf_counter()
+        engine = Lighting(mesh)
+        builds.append(time.perf_counter() - start)
+        firsts.append(median_ms(lambda: engine.update(lights), 1))  # noqa: B023 - called right here
+    first = float(np.median(firsts))
+    row(table, f"{label}: engine construction (buffers)", f"{1e3 * float(np.median(builds)):.1f} ms")
+    s = engine.stats
+    worst = float(abs(engine.update(lights) - plain_colors).max())
+    row(
+        table,
+        f"{label}: engine, first full update",
+        f"{first:.1f} ms",
+        f"x{plain / first:.0f} vs shade (runs {', '.join(f'{t:.0f}' for t in firsts)});"
+        f" visited {s.vertices_visited / n:.2f} V; max |diff| {worst:.1e}",
+    )
+    steps = iter(range(1, 10**9))
+
+    def all_move() -> None:
+        dx = 1e-3 * next(steps)
+        engine.update([dataclasses.replace(li, position=(li.position[0] + dx, *li.position[1:])) for li in lights])
+
+    every = median_ms(all_move, 5)
+    row(table, f"{label}: engine, all {count} moving", f"{every:.1f} ms", f"x{plain / every:.0f} vs shade")
+    engine.update(lights)
+    row(
+        table,
+        f"{label}: contribution cache",
+        f"{s.cache_bytes / 2**20:.1f} MiB",
+        f"{s.cache_bytes / count / 1024:.0f} KiB per light (12 B per lit vertex)",
+    )
+    row(table, f"{label}: index", f"{s.index_bytes / 2**20:.1f} MiB")
+
+    times = []
+    dragged = lights[0]
+    for frame in range(frames):
+        a = 0.02 * frame
+        lights[0] = dragged = dataclasses.replace(dragged, position=(0.6 * np.cos(a), 0.6 * np.sin(a), 0.02))
+        start = time.perf_counter()
+        colors = engine.update(lights)
+        times.append(time.perf_counter() - start)
+    drag = 1e3 * float(np.median(times))
+    worst = float(abs(colors - shade(mesh, lights)).max())
+    row(
+        table,
+        f"{label}: drag one light, per frame",
+        f"{drag:.3f} ms",
+        f"x{plain / drag:.0f} vs shade; p95 {1e3 * np.percentile(times, 95):.3f} ms;"
+        f" max {1e3 * max(times):.2f} ms; {engine.stats.vertices_written} rows written; max |diff| {worst:.1e}",
+    )
+    recolor = [0.0]
+
+    def recolored() -> None:
+        recolor[0] = 1.0 - recolor[0]
+        lights[5] = dataclasses.replace(lights[5], color=(recolor[0], 0.5, 0.5))
+        engine.update(lights)
+
+    row(table, f"{label}: recolor one light, per frame", f"{median_ms(recolored, 50):.3f} ms")
+    row(table, f"{label}: nothing changed", f"{median_ms(lambda: engine.update(lights), 50):.3f} ms")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="smaller meshes and fewer repeats")
+    args = parser.parse_args()
+    table: list[tuple[str, str, str]] = []
+    print(f"{'case':<58} {'median':>14}  notes")
+    if args.quick:
+        bench_full(table, 316, 5)
+        bench_many(table, 316, 64, 0.005, 50)
+    else:
+        bench_full(table, 316, 15)
+        bench_full(table, 1000, 9)
+        bench_many(table, 1000, 256, 0.005, 300)
+
+
+if __name__ == "__main__":
+    main()

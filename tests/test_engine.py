@@ -1,0 +1,390 @@
+"""The incremental engine `Lighting` against the stateless `shade`, its culling, caching and drift."""
+
+from __future__ import annotations
+
+import dataclasses
+from functools import cache
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from lighting import MAX_COLOR, Lighting, Mesh, PointLight, shade
+from lighting.engine import VertexGrid
+
+
+def assert_same_colors(got: np.ndarray, want: np.ndarray) -> None:
+    """Equal to float32 rounding: 1e-5 of the largest color (at least 1), and relatively."""
+    assert got.shape == want.shape and got.dtype == np.float32
+    assert np.isfinite(got).all()
+    scale = max(1.0, float(np.abs(want).max()))
+    np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-5 * scale)
+
+
+def wavy_grid(n: int = 30, size: float = 2.0, offset=(0.0, 0.0, 0.0)) -> Mesh:
+    """An n x n height field z = h(x, y) with its exact normals and triangles."""
+    t = np.linspace(-size / 2, size / 2, n)
+    x, y = (a.ravel() for a in np.meshgrid(t, t))
+    k = 6.0 / size
+    z = 0.05 * size * np.sin(k * x) * np.cos(k * y)
+    dzdx = 0.05 * size * k * np.cos(k * x) * np.cos(k * y)
+    dzdy = -0.05 * size * k * np.sin(k * x) * np.sin(k * y)
+    normals = np.stack([-dzdx, -dzdy, np.ones_like(z)], axis=1)
+    i = np.arange(n - 1)
+    a = (i[:, None] * n + i[None, :]).ravel()
+    triangles = np.concatenate([np.stack([a, a + 1, a + n + 1], 1), np.stack([a, a + n + 1, a + n], 1)])
+    return Mesh(np.stack([x, y, z], axis=1) + offset, normals, triangles)
+
+
+def cloud(n: int = 400, seed: int = 3) -> Mesh:
+    """Loose vertices filling a box, random normals: a volume rather than a surface."""
+    rng = np.random.default_rng(seed)
+    return Mesh(rng.uniform(-1, 1, (n, 3)) * (1.0, 0.5, 2.0), rng.normal(size=(n, 3)), np.zeros((0, 3), int))
+
+
+@cache
+def scene_mesh(kind: str) -> Mesh:
+    return {
+        "grid": lambda: wavy_grid(20),
+        "far": lambda: wavy_grid(20, size=0.07, offset=(1e6, -1e6, 1e6)),  # features of 0.004 at 1e6
+        "cloud": lambda: cloud(300),
+        "line": lambda: Mesh(
+            np.outer(np.linspace(-1, 1, 50), (1.0, 2.0, 0.5)), np.tile((0.0, 0.0, 1.0), (50, 1)), np.zeros((0, 3), int)
+        ),
+        "point": lambda: Mesh(np.ones((5, 3)) * 3.0, np.eye(3)[[0, 1, 2, 0, 1]], np.zeros((0, 3), int)),
+    }[kind]()
+
+
+def random_lights(mesh: Mesh, count: int, radius: tuple[float, float], seed: int = 0) -> list[PointLight]:
+    rng = np.random.default_rng(seed)
+    lo, hi = mesh.bounds
+    size = float(np.max(hi - lo))
+    return [
+        PointLight(
+            tuple(rng.uniform(lo, hi) + np.array([0.0, 0.0, 0.1 * size])),
+            tuple(rng.uniform(0, 2, 3)),
+            float(rng.uniform(*radius) * size),
+        )
+        for _ in range(count)
+    ]
+
+
+# --- the contract the viewer relies on ---------------------------------------------------
+
+
+def test_update_equals_shade_into_one_reused_read_only_buffer():
+    mesh = wavy_grid()
+    lights = random_lights(mesh, 12, (0.05, 0.6))
+    engine = Lighting(mesh)
+    first = engine.update(lights, (0.1, 0.2, 0.3))
+    assert_same_colors(first, shade(mesh, lights, (0.1, 0.2, 0.3)))
+    assert engine.changed and engine.stats.lights == 12
+    with pytest.raises(ValueError, match="read-only"):
+        first[0, 0] = 5.0
+    moved = [dataclasses.replace(lights[0], position=(0.3, -0.2, 0.4)), *lights[1:]]
+    second = engine.update(moved, (0.1, 0.2, 0.3))
+    assert second is first  # the same array object, overwritten in place
+    assert_same_colors(second, shade(mesh, moved, (0.1, 0.2, 0.3)))
+
+
+def test_nothing_changed_computes_nothing():
+    mesh = wavy_grid()
+    lights = random_lights(mesh, 8, (0.1, 0.5))
+    engine = Lighting(mesh)
+    before = engine.update(lights, (0.1, 0.1, 0.1)).copy()
+    again = engine.update(list(lights), (0.1, 0.1, 0.1))  # a new list of the same lights
+    assert not engine.changed
+    assert engine.stats.changed == engine.stats.vertices_visited == engine.stats.vertices_written == 0
+    np.testing.assert_array_equal(again, before)
+    equal_copies = [dataclasses.replace(light) for light in lights]  # equal values, new objects
+    engine.update(equal_copies, (0.1, 0.1, 0.1))
+    assert not engine.changed and engine.stats.vertices_visited == 0
+
+
+def test_reordering_is_matched_by_value_without_work():
+    mesh = wavy_grid()
+    lights = random_lights(mesh, 10, (0.1, 0.5))
+    engine = Lighting(mesh)
+    before = engine.update(lights).copy()
+    engine.update(lights[::-1])
+    assert not engine.changed and engine.stats.vertices_visited == 0
+    np.testing.assert_array_equal(engine.update(lights[3:] + lights[:3]), before)
+
+
+def test_moving_one_light_recomputes_only_that_light_and_its_rows():
+    mesh = wavy_grid(60)
+    lights = random_lights(mesh, 30, (0.05, 0.15))
+    engine = Lighting(mesh)
+    before = engine.update(lights).copy()
+    assert engine.written_rows is None  # the first update writes every row
+    lights[7] = dataclasses.replace(lights[7], position=(0.1, 0.2, 0.12), radius=0.2)
+    colors = engine.update(lights)
+    assert_same_colors(colors, shade(mesh, lights))
+    s = engine.stats
+    assert engine.changed and s.changed == 1 and not s.rebased
+    assert 0 < s.vertices_visited < mesh.vertex_count / 10
+    assert 0 < s.vertices_written < mesh.vertex_count / 10
+    differs = np.flatnonzero((colors != before).any(axis=1))
+    assert len(differs) > 0 and set(differs.tolist()) <= set(engine.written_rows.tolist())
+
+
+def test_recolor_and_toggle_reuse_the_cached_factors():
+    mesh = wavy_grid()
+    lights = random_lights(mesh, 6, (0.2, 0.5))
+    engine = Lighting(mesh)
+    engine.update(lights)
+    for edit in ({"color": (3.0, 0.0, 0.5)}, {"enabled": False}, {"enabled": True, "color": (0.0, 1.0, 0.0)}):
+        lights[2] = dataclasses.replace(lights[2], **edit)
+        colors = engine.update(lights)
+        assert_same_colors(colors, shade(mesh, lights))
+        assert engine.changed and engine.stats.changed == 0 and engine.stats.reused == 1
+        assert engine.stats.vertices_visited == 0
+
+
+def test_ambient_change_alone_needs_no_light_recomputation():
+    mesh = wavy_grid()
+    lights = random_lights(mesh, 6, (0.2, 0.5))
+    engine = Lighting(mesh)
+    engine.update(lights, (0.0, 0.0, 0.0))
+    colors = engine.update(lights, (0.2, 0.0, 0.7))
+    assert engine.changed and engine.stats.changed == 0
+    assert_same_colors(colors, shade(mesh, lights, (0.2, 0.0, 0.7)))
+
+
+# --- culling -----------------------------------------------------------------------------
+
+
+def test_lights_missing_the_mesh_are_skipped_and_counted():
+    mesh = wavy_grid()
+    engine = Lighting(mesh)
+    near = PointLight((0.0, 0.0, 0.5), (1, 1, 1), 1.0)
+    engine.update([near])
+    before = engine.update([near]).copy()
+    away = PointLight((50.0, 0.0, 0.0), (1, 1, 1), 2.0)  # misses the box
+    behind = PointLight((0.0, 0.0, -0.5), (1, 1, 1), 0.3)  # in the box, facing no vertex
+    off = PointLight((0.0, 0.0, 0.0), (0, 0, 0), 1.0, enabled=False)
+    colors = engine.update([near, away, behind, off])
+    assert not engine.changed  # nothing they could add
+    np.testing.assert_array_equal(colors, before)
+    s = engine.stats
+    assert (s.lights, s.disabled, s.out_of_reach, s.skipped) == (4, 1, 2, 3)
+    assert s.vertices_visited < mesh.vertex_count / 4  # `away` cost no vertex, `behind` only its cells
+
+
+def test_small_lights_visit_few_vertices_and_big_ones_use_the_whole_mesh():
+    mesh = wavy_grid(100)
+    small = random_lights(mesh, 10, (0.02, 0.04), seed=5)
+    engine = Lighting(mesh)
+    assert_same_colors(engine.update(small), shade(mesh, small))
+    assert 0 < engine.stats.vertices_visited < 0.05 * mesh.vertex_count
+    big = PointLight((0.1, 0.0, 0.5), (1, 1, 1), 10.0)
+    assert_same_colors(engine.update([big]), shade(mesh, [big]))
+    assert engine.stats.vertices_visited == mesh.vertex_count
+
+
+def test_the_grid_is_built_once_per_mesh():
+    mesh = wavy_grid()
+    assert Lighting(mesh).grid is Lighting(mesh).grid
+    assert Lighting(wavy_grid()).grid is not Lighting(mesh).grid
+
+
+@pytest.mark.parametrize("kind", ["grid", "cloud", "line"])
+def test_grid_cells_hold_about_the_target_count(kind):
+    mesh = {"grid": wavy_grid(120), "cloud": cloud(20000), "line": scene_mesh("line")}[kind]
+    grid = VertexGrid(mesh.frame, per_cell=16)
+    assert grid.offsets[-1] == mesh.vertex_count
+    assert np.all(np.diff(grid.offsets) >= 0)
+    np.testing.assert_array_equal(np.sort(grid.order), np.arange(mesh.vertex_count))
+    mean = mesh.vertex_count / grid.occupied
+    assert 16 / 3 <= mean <= 16 * 3, mean
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    kind=st.sampled_from(["grid", "cloud", "line", "far"]),
+    center=st.tuples(*[st.floats(-1.5, 1.5)] * 3),
+    radius=st.floats(1e-4, 3.0),
+)
+def test_grid_runs_hold_every_vertex_the_sphere_holds(kind, center, radius):
+    frame = scene_mesh(kind).frame
+    grid = VertexGrid(frame, per_cell=4)
+    starts, ends = grid.runs(np.array(center), radius)
+    found = set()
+    for s, e in zip(starts, ends, strict=True):
+        found.update(grid.order[s:e].tolist())
+    local = np.stack([frame.x, frame.y, frame.z], axis=1).astype(np.float64)
+    inside = np.flatnonzero(np.linalg.norm(local - center, axis=1) <= radius)
+    assert set(inside.tolist()) <= found
+
+
+# --- numerical drift ---------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("rebase_every", [1 << 16, 97])
+def test_ten_thousand_moves_do_not_drift(rebase_every):
+    mesh = wavy_grid(40)
+    static = random_lights(mesh, 4, (0.2, 0.4), seed=1)
+    engine = Lighting(mesh, rebase_every=rebase_every)
+    ambient = (0.05, 0.05, 0.05)
+    mover = PointLight((0.0, 0.0, 0.3), (1.0, 0.7, 0.3), 0.25)
+    engine.update([*static, mover], ambient)
+    rebases = 0
+    for step in range(10_000):
+        angle = step * 0.013
+        mover = dataclasses.replace(mover, position=(0.7 * np.cos(angle), 0.7 * np.sin(3 * angle), 0.12))
+        colors = engine.update([*static, mover], ambient)
+        rebases += engine.stats.rebased
+    assert_same_colors(colors, shade(mesh, [*static, mover], ambient))
+    np.testing.assert_allclose(colors, shade(mesh, [*static, mover], ambient), atol=1e-5)
+    if rebase_every > 10_000:
+        assert rebases == 0  # float64 accumulation alone held for all 10,000 edits
+    else:  # each move subtracts and adds: one or two edits
+        assert 10_000 // rebase_every <= rebases <= 2 * 10_000 // rebase_every + 1
+
+
+@pytest.mark.parametrize("radius", [10.0, 0.3])  # covering the mesh (base layer), or local
+def test_removing_a_blinding_light_leaves_no_trace_of_its_rounding(radius):
+    mesh = wavy_grid()
+    dim = [*random_lights(mesh, 3, (0.3, 0.6)), PointLight((0.1, 0.0, 0.15), (0.5, 0.5, 0.5), 0.25)]  # large, small
+    blinding = PointLight((0.0, 0.0, 0.2), (MAX_COLOR, MAX_COLOR, MAX_COLOR), radius)
+    engine = Lighting(mesh)
+    assert engine.update([*dim, blinding]).max() > MAX_COLOR / 10
+    colors = engine.update(dim)
+    assert engine.stats.resummed_base == (radius > 1)
+    assert not engine.stats.rebased  # the small light stays: its layer was edited, not re-summed
+    np.testing.assert_allclose(colors, shade(mesh, dim), rtol=1e-6, atol=1e-6)  # not scaled by 1e6
+
+
+# --- random scenes and random edit sequences ---------------------------------------------
+
+unit = st.floats(-1.0, 1.0)
+
+
+@st.composite
+def light_for(draw, mesh: Mesh) -> PointLight:
+    lo, hi = mesh.bounds
+    size = max(float(np.max(hi - lo)), 1e-3)
+    where = draw(st.sampled_from(["near", "vertex", "far", "huge"]))
+    if where == "vertex":
+        position = mesh.positions[draw(st.integers(0, mesh.vertex_count - 1))]
+    elif where == "far":
+        position = (lo + hi) / 2 + np.array(draw(st.tuples(unit, unit, unit))) * 1e20
+    else:
+        position = (lo + hi) / 2 + np.array(draw(st.tuples(unit, unit, unit))) * 1.5 * size
+    radius = size * 10 ** draw(st.floats(-3, 1.5))
+    if where == "far":
+        radius = draw(st.sampled_from([1e3, 3e20]))
+    elif where == "huge" or draw(st.integers(0, 9)) == 0:
+        radius = draw(st.sampled_from([1e-30, 1e30, 1e300, size * 1e-6]))
+    color = draw(st.tuples(*[st.floats(0.0, 2.0)] * 3))
+    if draw(st.integers(0, 14)) == 0:
+        color = (MAX_COLOR, 0.0, MAX_COLOR / 3)
+    return PointLight(tuple(position), color, radius, enabled=draw(st.integers(0, 9)) > 0)
+
+
+@st.composite
+def edit_sequences(draw):
+    kind = draw(st.sampled_from(["grid", "far", "cloud", "line", "point"]))
+    mesh = scene_mesh(kind)
+    lights = draw(st.lists(light_for(mesh), max_size=6))
+    ambient = draw(st.tuples(*[st.floats(0.0, 0.5)] * 3))
+    frames = []
+    for _ in range(draw(st.integers(1, 12))):
+        op = draw(st.sampled_from(["add", "remove", "move", "recolor", "resize", "toggle", "ambient", "reorder"]))
+        lights = list(lights)
+        if op == "add" or not lights:
+            lights.insert(draw(st.integers(0, len(lights))), draw(light_for(mesh)))
+        elif op == "ambient":
+            ambient = draw(st.tuples(*[st.floats(0.0, 0.5)] * 3))
+        elif op == "reorder":
+            lights = draw(st.permutations(lights))
+        else:
+            i = draw(st.integers(0, len(lights) - 1))
+            other = draw(light_for(mesh))
+            if op == "remove":
+                del lights[i]
+            else:
+                field = {"move": "position", "recolor": "color", "resize": "radius", "toggle": "enabled"}[op]
+                value = (not lights[i].enabled) if op == "toggle" else getattr(other, field)
+                lights[i] = dataclasses.replace(lights[i], **{field: value})
+        frames.append((lights, ambient))
+    return mesh, frames
+
+
+@settings(max_examples=300, deadline=None)
+@given(edit_sequences())
+def test_random_edit_sequences_match_shade(case):
+    mesh, frames = case
+    engine = Lighting(mesh)
+    previous = previous_want = None
+    for lights, ambient in frames:
+        colors = engine.update(lights, ambient)
+        want = shade(mesh, lights, ambient)
+        assert_same_colors(colors, want)
+        if previous is not None and not engine.changed:
+            np.testing.assert_array_equal(colors, previous)
+        if previous is not None and engine.changed and engine.written_rows is not None:
+            differs = np.flatnonzero((colors != previous).any(axis=1))
+            assert set(differs.tolist()) <= set(engine.written_rows.tolist())
+        if previous is not None and not np.allclose(want, previous_want, rtol=1e-5, atol=1e-5):
+            assert engine.changed  # (reordering changes shade's float32 sum, not the colors)
+        s = engine.stats
+        assert s.lights == len(lights) and s.disabled == sum(not light.enabled for light in lights)
+        fresh = Lighting(mesh)
+        fresh.update(lights, ambient)
+        assert s.out_of_reach == fresh.stats.out_of_reach  # kept up to date, not recounted
+        previous, previous_want = colors.copy(), want
+
+
+extreme = st.one_of(
+    st.floats(-1e300, 1e300, allow_nan=False),
+    st.sampled_from([0.0, 1e-30, -1e-30, 1e20, -1e20, 1e6, 1e6 + 0.01, 5e-324]),
+)
+unit_ok = st.tuples(unit, unit, unit).filter(lambda n: max(map(abs, n)) > 1e-3)
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    verts=st.lists(st.tuples(st.tuples(extreme, extreme, extreme), unit_ok), min_size=1, max_size=12),
+    lights=st.lists(
+        st.builds(
+            PointLight,
+            position=st.tuples(extreme, extreme, extreme),
+            color=st.tuples(*[st.floats(0, 1e6)] * 3),
+            radius=st.one_of(st.floats(1e-300, 1e300), st.sampled_from([1e-30, 1e30, 5e-324, 1.7e308])),
+        ),
+        max_size=4,
+    ),
+)
+def test_extreme_coordinates_match_shade(verts, lights):
+    mesh = Mesh([v for v, _ in verts], [n for _, n in verts], np.zeros((0, 3), int))
+    engine = Lighting(mesh)
+    assert_same_colors(engine.update(lights), shade(mesh, lights))
+    assert_same_colors(engine.update(lights[:1]), shade(mesh, lights[:1]))
+
+
+@pytest.mark.parametrize("kind", ["grid", "far", "cloud", "line"])
+def test_a_tiny_light_on_any_vertex_lights_that_vertex_only(kind):
+    mesh = scene_mesh(kind)
+    engine = Lighting(mesh)
+    for i, p in enumerate(mesh.positions):
+        colors = engine.update([PointLight(tuple(p), (1, 2, 3), 1e-30)])
+        np.testing.assert_allclose(colors[i], [1, 2, 3], rtol=1e-6)
+        assert np.count_nonzero(colors.any(axis=1)) == np.count_nonzero((mesh.positions == p).all(axis=1))
+        assert engine.stats.vertices_visited <= max(64, mesh.vertex_count / 4)  # a cell or so
+
+
+# --- refusing bad input ------------------------------------------------------------------
+
+
+def test_bad_input_is_refused_and_leaves_the_engine_working():
+    mesh = wavy_grid()
+    lights = random_lights(mesh, 3, (0.3, 0.6))
+    engine = Lighting(mesh)
+    engine.update(lights)
+    with pytest.raises(ValueError, match="ambient"):
+        engine.update(lights, (-1.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match=r"lights\[1\]"):
+        engine.update([lights[0], "a lamp", lights[2]])
+    assert_same_colors(engine.update(lights[:2]), shade(mesh, lights[:2]))
