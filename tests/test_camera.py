@@ -12,17 +12,7 @@ from hypothesis import strategies as st
 
 from app.camera import MAX_DEPTH_RATIO, MAX_PITCH, ZOOM_FACTOR_PER_STEP, OrbitCamera, gl_matrix
 from app.picking import project, ray_from_pixel
-
-coords = st.floats(-100, 100)
-cameras = st.builds(
-    OrbitCamera,
-    target=st.tuples(coords, coords, coords),
-    distance=st.floats(0.1, 100),
-    yaw=st.floats(-math.pi, math.pi),
-    pitch=st.floats(-MAX_PITCH, MAX_PITCH),
-    fov_y=st.floats(20, 90),
-    scene_radius=st.floats(0.05, 50),
-)
+from tests.strategies import cameras
 
 
 def clip(camera: OrbitCamera, point, width: float, height: float) -> np.ndarray:

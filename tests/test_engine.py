@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 
 from lighting import MAX_COLOR, Lighting, Mesh, PointLight, shade
 from lighting.engine import VertexGrid
+from tests.strategies import extreme_lights, extreme_vertices
 
 
 def assert_same_colors(got: np.ndarray, want: np.ndarray) -> None:
@@ -337,26 +338,8 @@ def test_random_edit_sequences_match_shade(case):
         previous, previous_want = colors.copy(), want
 
 
-extreme = st.one_of(
-    st.floats(-1e300, 1e300, allow_nan=False),
-    st.sampled_from([0.0, 1e-30, -1e-30, 1e20, -1e20, 1e6, 1e6 + 0.01, 5e-324]),
-)
-unit_ok = st.tuples(unit, unit, unit).filter(lambda n: max(map(abs, n)) > 1e-3)
-
-
 @settings(max_examples=150, deadline=None)
-@given(
-    verts=st.lists(st.tuples(st.tuples(extreme, extreme, extreme), unit_ok), min_size=1, max_size=12),
-    lights=st.lists(
-        st.builds(
-            PointLight,
-            position=st.tuples(extreme, extreme, extreme),
-            color=st.tuples(*[st.floats(0, 1e6)] * 3),
-            radius=st.one_of(st.floats(1e-300, 1e300), st.sampled_from([1e-30, 1e30, 5e-324, 1.7e308])),
-        ),
-        max_size=4,
-    ),
-)
+@given(verts=extreme_vertices, lights=extreme_lights)
 def test_extreme_coordinates_match_shade(verts, lights):
     mesh = Mesh([v for v, _ in verts], [n for _, n in verts], np.zeros((0, 3), int))
     engine = Lighting(mesh)

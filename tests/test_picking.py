@@ -20,18 +20,9 @@ from app.picking import (
     project,
     ray_from_pixel,
 )
+from tests.strategies import cameras
 
 W, H = 1280, 720
-coords = st.floats(-100, 100)
-cameras = st.builds(
-    OrbitCamera,
-    target=st.tuples(coords, coords, coords),
-    distance=st.floats(0.1, 100),
-    yaw=st.floats(-math.pi, math.pi),
-    pitch=st.floats(-MAX_PITCH, MAX_PITCH),
-    fov_y=st.floats(20, 90),
-    scene_radius=st.floats(0.05, 50),
-)
 pixels = st.tuples(st.floats(0, W), st.floats(0, H))
 
 

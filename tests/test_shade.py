@@ -10,6 +10,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from lighting import Mesh, PointLight, shade
+from tests.strategies import extreme_lights, extreme_vertices
 
 
 def reference_vertex(p, n, lights, ambient):
@@ -259,25 +260,8 @@ def test_thousand_lights_equal_the_sum_of_each_alone():
     np.testing.assert_allclose(total, reference(m, lights, ambient), rtol=1e-5, atol=1e-3)
 
 
-extreme = st.one_of(
-    st.floats(-1e300, 1e300, allow_nan=False),
-    st.sampled_from([0.0, 1e-30, -1e-30, 1e20, -1e20, 1e6, 1e6 + 0.01, 5e-324]),
-)
-
-
 @settings(max_examples=200, deadline=None)
-@given(
-    verts=st.lists(st.tuples(st.tuples(extreme, extreme, extreme), unit_ok), min_size=1, max_size=12),
-    lights=st.lists(
-        st.builds(
-            PointLight,
-            position=st.tuples(extreme, extreme, extreme),
-            color=st.tuples(*[st.floats(0, 1e6)] * 3),
-            radius=st.one_of(st.floats(1e-300, 1e300), st.sampled_from([1e-30, 1e30, 5e-324, 1.7e308])),
-        ),
-        max_size=4,
-    ),
-)
+@given(verts=extreme_vertices, lights=extreme_lights)
 def test_extreme_values_stay_finite_and_bounded(verts, lights):
     m = point_mesh([v for v, _ in verts], [n for _, n in verts])
     total = shade(m, lights).astype(np.float64)
