@@ -15,9 +15,9 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import time
-from collections.abc import Callable
 
 import numpy as np
+from machine import machine_name, median_ms
 
 from lighting import Lighting, Mesh, PointLight, shade
 from lighting.engine import vertex_grid
@@ -32,15 +32,6 @@ def height_field(side: int) -> Mesh:
         [-0.08 * np.cos(4 * x) * np.sin(4 * y), -0.08 * np.sin(4 * x) * np.cos(4 * y), np.ones_like(x)], 1
     )
     return Mesh(np.stack([x, y, z], axis=1), normals, np.zeros((0, 3), dtype=np.int64))
-
-
-def median_ms(run: Callable[[], object], repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        run()
-        times.append(time.perf_counter() - start)
-    return 1e3 * float(np.median(times))
 
 
 def large_lights(step: int) -> list[PointLight]:
@@ -181,6 +172,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="smaller meshes and fewer repeats")
     args = parser.parse_args()
     table: list[tuple[str, str, str]] = []
+    print(f"machine: {machine_name()}")
     print(f"{'case':<58} {'median':>14}  notes")
     if args.quick:
         bench_full(table, 316, 5)

@@ -14,6 +14,7 @@ import statistics
 import time
 
 import numpy as np
+from machine import machine_name
 
 import lighting
 
@@ -67,6 +68,7 @@ def main() -> None:
         times.append(time.perf_counter() - start)
     median = statistics.median(times)
     points = err.sampled * args.samples**2
+    print(f"machine: {machine_name()}")
     print(f"mesh: {mesh.triangle_count} triangles, {mesh.vertex_count} vertices; {len(lights)} lights")
     print(
         f"gouraud_error samples={args.samples}: median {median:.3f} s over {args.repeat} "

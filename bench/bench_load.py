@@ -11,13 +11,12 @@ Run: .venv/bin/python bench/bench_load.py [--runs N]
 from __future__ import annotations
 
 import argparse
-import statistics
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 import trimesh
+from machine import machine_name, median_seconds
 
 import lighting
 
@@ -82,27 +81,19 @@ def grid_obj(path: Path, form: str) -> None:
     path.write_text("\n".join(lines) + "\n")
 
 
-def median_seconds(load, path: Path, runs: int) -> float:
-    times = []
-    for _ in range(runs):
-        start = time.perf_counter()
-        load(path)
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=5, help="timed runs per loader and file (median reported)")
     args = parser.parse_args()
+    print(f"machine: {machine_name()}")
     with tempfile.TemporaryDirectory() as tmp:
         print(f"{'file':<30} {'MB':>6} {'tris':>8} {'verts':>8} {'load_obj ms':>12} {'trimesh ms':>11} {'speedup':>8}")
         for form, label in (("tri", "triangles v/vt/vn"), ("quad", "quads v/vt/vn"), ("smooth", "triangles v, s 1")):
             path = Path(tmp) / f"grid_{form}.obj"
             grid_obj(path, form)
             mesh = lighting.load_obj(path)
-            ours = median_seconds(lighting.load_obj, path, args.runs)
-            theirs = median_seconds(lambda p: trimesh.load(p, process=False), path, args.runs)
+            ours = median_seconds(lambda p=path: lighting.load_obj(p), args.runs, warmup=False)
+            theirs = median_seconds(lambda p=path: trimesh.load(p, process=False), args.runs, warmup=False)
             size = path.stat().st_size / 1e6
             print(
                 f"{label:<30} {size:6.1f} {mesh.triangle_count:8d} {mesh.vertex_count:8d} "
