@@ -42,6 +42,8 @@ KEYS = (
     ("N", "new light at the view target"),
     ("Delete / Backspace", "remove the selected light"),
     ("F / R", "frame the scene (from the current direction; R then returns there) / reset the view"),
+    ("T / Shift+T", "finer / coarser tessellation level (leaves auto mode)"),
+    ("E", "error heat map: each triangle colored by its error against exact lighting"),
     ("H", "hide / show the panel"),
     ("P", "save a screenshot next to the scene"),
     ("Esc", "quit"),
@@ -202,10 +204,11 @@ class Controls:
             self.quit_requested = True
 
     def char(self, codepoint: int) -> None:
-        """Printable commands, as typed in the user's layout: 1-9, + - N F R H P."""
+        """Printable commands, as typed in the user's layout: 1-9, + - N F R T H E P."""
         if self.gui_wants_keyboard:
             return
-        scene, ch = self.scene, chr(codepoint).lower()
+        scene, typed = self.scene, chr(codepoint)
+        ch = typed.lower()
         if "1" <= ch <= "9":
             scene.select(int(ch) - 1)
         elif ch in "+=-" and scene.selected is not None:
@@ -216,6 +219,10 @@ class Controls:
             self.frame_scene()
         elif ch == "r":
             scene.camera.reset()
+        elif ch == "t":
+            scene.step_tessellation(-1 if typed == "T" else 1)
+        elif ch == "e":
+            scene.toggle_error_view()
         elif ch == "h":
             scene.show_panel = not scene.show_panel
         elif ch == "p":

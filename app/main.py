@@ -63,11 +63,16 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Open the viewer as the options say; the exit status (1: no window, 2: bad input)."""
+    """Open the viewer as the options say; the exit status: 0, or 2 when it cannot run (bad input, no
+    display or no suitable OpenGL context, a screenshot that cannot be written), with one line on stderr."""
     # imported here: OpenGL and imgui load in ~0.5 s, which --help and `report` need not wait for
-    from app.screenshot import save_png
+    from app.screenshot import save_png, unwritable_reason
     from app.viewer import Viewer, ViewerOptions
 
+    problem = unwritable_reason(args.screenshot) if args.screenshot else None
+    if problem:
+        print(f"vertexlight: cannot write the screenshot {args.screenshot}: {problem}", file=sys.stderr)
+        return 2
     width, height = args.size
     try:
         scene = load_scene(args.scene, args.lights, args.render, aspect=width / height)
@@ -81,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
         viewer = Viewer(scene, ViewerOptions(size=args.size, vsync=frames is None, animate=args.animate))
     except WindowError as e:
         print(f"vertexlight: {e}", file=sys.stderr)
-        return 1
+        return 2
     with viewer:
         if frames is None:
             try:
@@ -95,8 +100,8 @@ def run(args: argparse.Namespace) -> int:
             if args.screenshot:
                 try:
                     save_png(pixels, args.screenshot)
-                except OSError as e:
-                    print(f"vertexlight: cannot write {args.screenshot}: {e}", file=sys.stderr)
+                except (OSError, ValueError) as e:
+                    print(f"vertexlight: screenshot not saved: {e}", file=sys.stderr)
                     return 2
                 print(f"screenshot saved to {args.screenshot}")
         if args.stats:

@@ -12,9 +12,12 @@ import numpy as np
 from imgui_bundle import imgui, implot
 
 from app.controls import KEYS
+from app.error_watch import ErrorWatch
+from app.heatmap import STOPS, heat_top
 from app.picking import project
 from app.scene import IMMEDIATE_MAX_TRIANGLES, RENDER_PATHS, Scene
 from app.stats import FrameStats
+from app.tessellation import level_label
 from lighting.light import MAX_COLOR
 
 PANEL_WIDTH = 380
@@ -22,6 +25,9 @@ _COLOR_FLAGS = imgui.ColorEditFlags_.float | imgui.ColorEditFlags_.hdr
 _LOG_SLIDER = imgui.SliderFlags_.logarithmic | imgui.SliderFlags_.no_round_to_format
 _ERROR = imgui.ImVec4(1.0, 0.45, 0.4, 1.0)
 _OK = imgui.ImVec4(0.6, 1.0, 0.6, 1.0)
+_STALE = imgui.ImVec4(1.0, 0.8, 0.35, 1.0)
+#: Range of the auto mode's target rms error slider.
+TARGET_RANGE = (1e-4, 0.5)
 
 
 def _color(values: list[float]) -> tuple[float, float, float]:
@@ -29,7 +35,7 @@ def _color(values: list[float]) -> tuple[float, float, float]:
     return tuple(float(v) for v in np.clip(values, 0.0, MAX_COLOR))  # type: ignore[return-value]
 
 
-def draw_panel(scene: Scene, stats: FrameStats) -> bool:
+def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch) -> bool:
     """The whole panel; True when its screenshot button was pressed."""
     height = imgui.get_io().display_size.y
     imgui.set_next_window_pos((10, 10), imgui.Cond_.first_use_ever)
@@ -40,7 +46,9 @@ def draw_panel(scene: Scene, stats: FrameStats) -> bool:
         _scene_section(scene)
         shot = imgui.button("Screenshot (P)")
         _notice(scene)
-        _stats_section(stats)
+        _stats_section(stats, watch)
+        _tessellation_section(scene, watch)
+        _error_view_section(scene, watch)
         _render_section(scene)
         _lights_section(scene)
         _rig_section(scene)
@@ -50,7 +58,7 @@ def draw_panel(scene: Scene, stats: FrameStats) -> bool:
 
 
 def _scene_section(scene: Scene) -> None:
-    mesh = scene.mesh
+    mesh = scene.tessellation.authored
     name = scene.path.name if scene.path else "(mesh)"
     imgui.text(f"{name}: {mesh.triangle_count} triangles, {mesh.vertex_count} vertices")
     texture = Path(mesh.texture).name if mesh.texture else "none"
@@ -142,10 +150,11 @@ def _rig_section(scene: Scene) -> None:
         scene.load_rig_file(scene.rig_path)
 
 
-def _stats_section(stats: FrameStats) -> None:
+def _stats_section(stats: FrameStats, watch: ErrorWatch) -> None:
     imgui.separator_text("Frame")
     m, c = stats.medians(), stats.counts
     imgui.text(f"{stats.fps():.1f} fps, frame {m['frame'] * 1e3:.2f} ms (median)")
+    _error_readout(watch)
     imgui.text(f"shading {m['shading'] * 1e3:6.2f} ms   drawing {m['drawing'] * 1e3:6.2f} ms")
     imgui.text(f"panel   {m['panel'] * 1e3:6.2f} ms   swap    {m['swap'] * 1e3:6.2f} ms")
     imgui.text(f"triangles {c.triangles}, vertices {c.vertices}")
@@ -157,6 +166,136 @@ def _stats_section(stats: FrameStats) -> None:
         implot.setup_axes_limits(0, len(times), 0, top, imgui.Cond_.always)
         implot.plot_line("frame", np.ascontiguousarray(times))
         implot.end_plot()
+
+
+def _error_readout(watch: ErrorWatch) -> None:
+    """The error of the level drawn against exact lighting, and how current it is."""
+    reading = watch.reading
+    if reading is None:
+        waiting = "computing..." if watch.computing or not watch.settling else "when the lights rest"
+        imgui.text(f"error rms -, max -  ({waiting})")
+    elif watch.stale:
+        imgui.text_colored(_STALE, f"error rms {reading.level.rms:.4f}, max {reading.level.max:.3f}  (stale)")
+    else:
+        imgui.text(f"error rms {reading.level.rms:.4f}, max {reading.level.max:.3f}")
+    s = watch.samples
+    if watch.stale:
+        imgui.text_disabled("  lights moved: recomputed when they rest")
+    imgui.text_disabled(f"  {s * s} points/triangle (samples={s}), in background")
+
+
+def _tessellation_section(scene: Scene, watch: ErrorWatch) -> None:
+    imgui.separator_text("Tessellation")
+    tessellation = scene.tessellation
+    changed, auto = imgui.checkbox("auto: the coarsest level with rms <", scene.auto_tessellation)
+    if changed:
+        scene.set_auto_tessellation(auto)
+    imgui.set_item_tooltip("chosen again each time the lights rest")
+    imgui.same_line()
+    imgui.set_next_item_width(-1)
+    changed, target = imgui.slider_float("##target", scene.target_error, *TARGET_RANGE, "%.4g", _LOG_SLIDER)
+    if changed:
+        scene.set_target_error(min(max(target, TARGET_RANGE[0]), TARGET_RANGE[1]))
+    imgui.set_item_tooltip("the rms error auto mode must stay below (Ctrl+click to type)")
+    imgui.set_next_item_width(-80)
+    preview = level_label(scene.max_edge) + (" (auto)" if scene.auto_tessellation else "")
+    if imgui.begin_combo("level (T)", preview):
+        for max_edge in tessellation.candidates:
+            built = tessellation.built(max_edge)
+            size = f", {built.triangle_count} triangles" if built is not None else ""
+            if imgui.selectable(level_label(max_edge) + size, max_edge == scene.max_edge)[0]:
+                scene.set_tessellation(max_edge)
+        imgui.end_combo()
+    imgui.text("custom max edge:")
+    imgui.same_line()
+    imgui.set_next_item_width(-80)
+    shown = scene.max_edge if scene.max_edge is not None else tessellation.longest_edge
+    flags = imgui.InputTextFlags_.enter_returns_true
+    changed, custom = imgui.input_float("(Enter)", shown, 0.0, 0.0, "%.4g", flags)
+    if changed:
+        scene.set_tessellation(custom)
+    imgui.set_item_tooltip("type any edge length (world units) and press Enter: subdivide until no edge is longer")
+    mesh = scene.mesh
+    imgui.text(f"drawing {mesh.triangle_count} triangles, {mesh.vertex_count} vertices")
+    if scene.auto_tessellation:
+        _auto_choice(watch)
+
+
+def _auto_choice(watch: ErrorWatch) -> None:
+    """Which level auto mode chose and why: its error against the target, and the levels it tried."""
+    auto = watch.auto
+    imgui.push_text_wrap_pos(0.0)
+    if auto is None:
+        imgui.text_disabled("auto: evaluating the levels..." if watch.computing else "auto: when the lights rest")
+    else:
+        chosen = auto.chosen
+        if auto.met:
+            why = f"rms {chosen.rms:.4f} < {auto.target:.4g}, the coarsest level that meets it"
+        else:
+            why = f"no level reaches rms < {auto.target:.4g}; this one has the least error ({chosen.rms:.4f})"
+        imgui.text(f"auto chose {chosen.label}: {why}")
+        if watch.auto_stale:
+            imgui.text_colored(_STALE, "stale: lights moved, evaluated again when they rest")
+        if auto.refused:
+            imgui.text_disabled(f"finer levels not tried: {auto.refused}")
+    imgui.pop_text_wrap_pos()
+    flags = imgui.TableFlags_.borders_inner_h | imgui.TableFlags_.sizing_fixed_fit
+    if auto is None or not imgui.begin_table("levels", 5, flags):
+        return
+    for name in ("max edge", "triangles", "rms", "max", "shade ms"):
+        imgui.table_setup_column(name)
+    imgui.table_headers_row()
+    for level in auto.levels:
+        imgui.table_next_row()
+        edge = "as authored" if level.max_edge is None else f"{level.max_edge:.4g}"
+        cells = (edge, str(level.triangles), f"{level.rms:.4f}", f"{level.max:.3f}", f"{level.shade_ms:.2f}")
+        for k, cell in enumerate(cells):
+            imgui.table_next_column()
+            if level is auto.chosen:
+                imgui.text_colored(_OK, cell)
+            elif k == 2 and level.rms >= auto.target:
+                imgui.text_colored(_ERROR, cell)
+            else:
+                imgui.text(cell)
+    imgui.end_table()
+    imgui.push_text_wrap_pos(0.0)
+    imgui.text_disabled("tried coarsest first, up to the first under the target")
+    imgui.pop_text_wrap_pos()
+
+
+def _error_view_section(scene: Scene, watch: ErrorWatch) -> None:
+    imgui.separator_text("Error view")
+    if imgui.checkbox("heat map of the error (E)", scene.show_error)[0]:
+        scene.toggle_error_view()
+    imgui.set_item_tooltip("each triangle flat in the color of its error, untextured: where vertex lighting fails")
+    if not scene.show_error:
+        return
+    reading = watch.reading
+    if reading is None:
+        imgui.text_disabled("waiting for the error of this level: drawing the lighting")
+        return
+    _legend(heat_top(reading.error.per_triangle))
+    imgui.text_disabled("per-triangle rms error, flat, untextured" + (" (stale)" if watch.stale else ""))
+
+
+def _legend(top: float) -> None:
+    """The heat map's color ramp from 0 to `top`, labelled at both ends."""
+    draw = imgui.get_window_draw_list()
+    x, y = imgui.get_cursor_screen_pos()
+    width, height = imgui.get_content_region_avail().x, 14.0
+    colors = [imgui.IM_COL32(*(round(255 * c) for c in stop), 255) for stop in STOPS.tolist()]
+    segment = width / (len(STOPS) - 1)
+    for k in range(len(STOPS) - 1):
+        left, right = colors[k], colors[k + 1]
+        draw.add_rect_filled_multi_color(
+            (x + k * segment, y), (x + (k + 1) * segment, y + height), left, right, right, left
+        )
+    imgui.dummy((width, height))
+    start = imgui.get_cursor_pos_x()
+    imgui.text("0")
+    label = f"{top:.3g}"
+    imgui.same_line(start + max(0.0, width - imgui.calc_text_size(label).x))
+    imgui.text(label)
 
 
 def _notice(scene: Scene) -> None:

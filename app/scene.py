@@ -1,4 +1,5 @@
-"""The plain-data scene the viewer edits: mesh, lights, ambient, selection, render path, camera.
+"""The plain-data scene the viewer edits: mesh, lights, ambient, selection, render path, camera,
+tessellation and the error view.
 
 Every edit goes through a method here, so the keyboard, the mouse and the panel
 change the scene the same way and each edit is testable without a window.
@@ -17,7 +18,8 @@ import numpy as np
 
 import lighting
 from app.camera import OrbitCamera
-from lighting.light import PointLight, color_vector
+from app.tessellation import Tessellation, level_label
+from lighting.light import PointLight, color_vector, positive_radius
 from lighting.obj import ObjWarning
 from lighting.rig import Rig, RigError, load_rig, save_rig
 
@@ -31,6 +33,8 @@ DEFAULT_AMBIENT = (0.15, 0.15, 0.15)
 RIG_SUFFIX = "_rig.json"
 #: Radii the panel slider offers, in multiples of the scene size.
 RADIUS_RANGE = (1e-3, 1e2)
+#: Auto tessellation keeps the coarsest level whose rms error is below this (editable).
+DEFAULT_TARGET_ERROR = 0.02
 
 
 def choose_render_path(triangle_count: int) -> str:
@@ -74,6 +78,11 @@ class Scene:
     `lights` (or is None); `render_path` is one of RENDER_PATHS, chosen from the
     mesh size unless `render_forced`; `cull_back_faces` hides faces seen from
     behind (the lighting is one-sided).
+
+    `mesh` is the level of `tessellation` being drawn (`max_edge`, None: as
+    authored); with `auto_tessellation` the error watcher picks it, the coarsest
+    level whose rms error is below `target_error`. Assigning `mesh` loads a new
+    authored mesh. `show_error` draws the error heat map instead of the lighting.
     """
 
     def __init__(
@@ -87,21 +96,73 @@ class Scene:
         render: str | None = None,
         aspect: float = 16 / 9,
     ) -> None:
+        self.render_forced = False
         self.mesh = mesh
         self.lights = list(default_lights(mesh) if lights is None else lights)
         self.ambient = color_vector(ambient, "ambient")
         self.path = path
         self.rig_path = rig_path if rig_path is not None else (default_rig_path(path) if path else None)
-        self.size = scene_size(mesh)
         self.camera = OrbitCamera.framing(*mesh.bounds, aspect=aspect)
-        self.auto_render_path = choose_render_path(mesh.triangle_count)
         self.set_render_path(render)
         self.selected: int | None = 0 if self.lights else None
         self.show_panel = True
         self.cull_back_faces = True
         self.notice: Notice | None = None
+        self.auto_tessellation = False
+        self.target_error = DEFAULT_TARGET_ERROR
+        self.show_error = False
 
-    # ----- messages, render path --------------------------------------------------------
+    # ----- mesh and tessellation --------------------------------------------------------
+
+    @property
+    def mesh(self) -> lighting.Mesh:
+        """The mesh drawn and shaded: the current level of `tessellation`."""
+        return self._mesh
+
+    @mesh.setter
+    def mesh(self, mesh: lighting.Mesh) -> None:
+        """A new authored mesh, drawn as authored (its levels are built anew when asked for)."""
+        self.tessellation = Tessellation(mesh)
+        self.size = scene_size(mesh)
+        self._show(None, mesh)
+
+    def _show(self, max_edge: float | None, mesh: lighting.Mesh) -> None:
+        self._mesh = mesh
+        self.max_edge = max_edge
+        self.auto_render_path = choose_render_path(mesh.triangle_count)
+        if not self.render_forced:
+            self.render_path = self.auto_render_path
+
+    def show_level(self, max_edge: float | None) -> bool:
+        """Draw level `max_edge` (None: as authored), subdividing it on first use; the render
+        path follows the new size unless forced. A refused limit is reported in the notice and
+        the current level kept (False)."""
+        try:
+            mesh = self.tessellation.mesh(max_edge)
+        except ValueError as e:
+            self.notify(f"tessellation refused, {level_label(self.max_edge)} kept: {e}", error=True)
+            return False
+        self._show(max_edge, mesh)
+        return True
+
+    def set_tessellation(self, max_edge: float | None) -> bool:
+        """The user's choice of level: leaves auto mode and shows it (see `show_level`)."""
+        self.auto_tessellation = False
+        return self.show_level(max_edge)
+
+    def set_auto_tessellation(self, enabled: bool) -> None:
+        """Auto mode on or off; off keeps the level auto chose last."""
+        self.auto_tessellation = bool(enabled)
+
+    def step_tessellation(self, step: int) -> bool:
+        """T / Shift+T: the next finer (step 1) or coarser (-1) offered level; leaves auto mode."""
+        return self.set_tessellation(self.tessellation.finer(self.max_edge, step))
+
+    def set_target_error(self, target: float) -> None:
+        """The rms error auto mode must stay below: finite and > 0, else ValueError naming it."""
+        self.target_error = positive_radius(target, "target_error")
+
+    # ----- messages, render path, error view --------------------------------------------
 
     def notify(self, text: str, error: bool = False) -> None:
         """Show `text` in the panel's status line."""
@@ -113,6 +174,10 @@ class Scene:
             raise ValueError(f"render: expected one of {', '.join(RENDER_PATHS)}, got {path!r}")
         self.render_path = path or self.auto_render_path
         self.render_forced = path is not None
+
+    def toggle_error_view(self) -> None:
+        """E: the error heat map instead of the lighting, and back."""
+        self.show_error = not self.show_error
 
     # ----- selection --------------------------------------------------------------------
 

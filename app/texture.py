@@ -7,29 +7,64 @@ or unreadable becomes a white one plus a warning: the lighting still shows.
 
 from __future__ import annotations
 
+import io
+import warnings
 from pathlib import Path
 
 import numpy as np
 from OpenGL import GL
-from PIL import Image
+from PIL import Image, UnidentifiedImageError
 
 import lighting
+from lighting.obj import read_file
 
 WHITE = np.full((1, 1, 4), 255, dtype=np.uint8)
+#: Grey levels of one channel at full intensity, for the modes Pillow's own conversion to 8 bits
+#: clips at 255 instead of scaling: 16-bit grey (32-bit integer grey is read as 16-bit, its usual
+#: source) and float grey (taken as [0, 1]).
+_GREY_FULL_SCALE = {"I": 65535.0, "I;16": 65535.0, "I;16L": 65535.0, "I;16B": 65535.0, "I;16N": 65535.0, "F": 1.0}
+#: Largest texture file read (bytes); the decoded size is bounded apart (Image.MAX_IMAGE_PIXELS).
+MAX_TEXTURE_BYTES = 256 * 2**20
 
 
 def read_image(path: str | Path, max_size: int) -> np.ndarray:
     """The image as (H, W, 4) uint8 RGBA, bottom row first (uv (0, 0) is the image's
-    lower-left corner, as in OBJ), shrunk to fit `max_size`. Raises OSError or
-    ValueError for a missing or unreadable file."""
+    lower-left corner, as in OBJ), shrunk to fit `max_size`. Any mode is converted (palette,
+    grey with or without alpha, 16-bit, CMYK...). Raises ValueError saying why a file cannot
+    be used: missing, not a regular file, empty, not an image, truncated or corrupt, too large
+    to decode safely (over MAX_TEXTURE_BYTES, or Pillow's decompression-bomb limit
+    Image.MAX_IMAGE_PIXELS), or a mode with no RGB meaning."""
+    data = read_file(Path(path), MAX_TEXTURE_BYTES, "a texture image")
     try:
-        with Image.open(path) as image:
-            rgba = image.convert("RGBA")
-    except Image.DecompressionBombError as e:
-        raise ValueError(str(e)) from None
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", Image.DecompressionBombWarning)  # over the limit: refused, not decoded
+            with Image.open(io.BytesIO(data)) as image:
+                rgba = _rgba(image)
+    except (Image.DecompressionBombError, Image.DecompressionBombWarning) as e:
+        raise ValueError(f"too large to decode safely: {e}") from None
+    except UnidentifiedImageError:
+        raise ValueError("the file is empty" if not data else "not an image file that Pillow can read") from None
+    except MemoryError:
+        raise ValueError("not enough memory to decode it") from None
+    except OSError as e:  # truncated or corrupt data
+        raise ValueError(e.strerror or str(e)) from None
     if max(rgba.size) > max_size:
         rgba.thumbnail((max_size, max_size))
     return np.ascontiguousarray(np.flipud(np.asarray(rgba)))
+
+
+def _rgba(image: Image.Image) -> Image.Image:
+    """`image` as 8-bit RGBA; ValueError for a mode that has no RGB meaning."""
+    if image.mode == "LAB":  # Pillow would copy L, a, b into R, G, B
+        raise ValueError("CIELAB images are not supported: save the texture as RGB")
+    full = _GREY_FULL_SCALE.get(image.mode)
+    if full is not None:
+        grey = np.nan_to_num(np.asarray(image, dtype=np.float64) * (255.0 / full))
+        image = Image.fromarray(np.clip(np.round(grey), 0, 255).astype(np.uint8), "L")
+    try:
+        return image.convert("RGBA")
+    except ValueError:
+        raise ValueError(f"images of mode {image.mode} cannot be converted to RGB") from None
 
 
 class Texture:
@@ -74,6 +109,6 @@ def load_texture(mesh: lighting.Mesh) -> tuple[Texture | None, str | None]:
     max_size = int(GL.glGetIntegerv(GL.GL_MAX_TEXTURE_SIZE))
     try:
         pixels, warning = read_image(mesh.texture, max_size), None
-    except (OSError, ValueError) as e:
+    except ValueError as e:
         pixels, warning = WHITE, f"texture {mesh.texture} unreadable ({e}): drawing it white"
     return Texture(pixels), warning

@@ -1,11 +1,14 @@
 """The interactive viewer: one window, one scene, one frame per `step()`.
 
-Each frame: poll input (glfw callbacks -> `Controls` -> scene edits), shade the
-vertices through `lighting.Lighting` (only what changed), clamp the colors for
-display, draw the mesh on the scene's render path, the light markers, the imgui
-panel, and swap. Drivable in-process: the input handlers are methods
-(`on_key`, `on_char`, `on_cursor`, `on_mouse_button`, `on_scroll`) that tests
-call with synthetic events, and `screenshot()` renders a frame and returns it.
+Each frame: poll input (glfw callbacks -> `Controls` -> scene edits), let the
+error watcher take in its background results (in auto mode it may switch the
+tessellation level: engine and renderer are then made anew for the new mesh),
+shade the vertices through `lighting.Lighting` (only what changed), clamp the
+colors for display, draw the mesh on the scene's render path (or its error heat
+map), the light markers, the imgui panel, and swap. Drivable in-process: the
+input handlers are methods (`on_key`, `on_char`, `on_cursor`, `on_mouse_button`,
+`on_scroll`) that tests call with synthetic events, and `screenshot()` renders a
+frame and returns it.
 """
 
 from __future__ import annotations
@@ -23,7 +26,9 @@ from imgui_bundle.python_backends.glfw_backend import GlfwRenderer
 
 import lighting
 from app.controls import Controls
+from app.error_watch import ErrorWatch, Reading
 from app.gl_view import begin_scene, cull_back_faces
+from app.heatmap import heat_colors, heat_top
 from app.markers import draw_markers, draw_radius
 from app.panel import PANEL_WIDTH, draw_marker_labels, draw_panel
 from app.render_arrays import ArraysRenderer
@@ -63,7 +68,10 @@ class Viewer:
         self.window = open_window(*self.options.size, title)
         self._gui: GlfwRenderer | None = None
         self._renderer: ImmediateRenderer | ArraysRenderer | None = None
+        self._drawn: tuple | None = None  # what the renderer's colors were last prepared from
+        self._heat: tuple[Reading, np.ndarray] | None = None  # a reading and its heat-map colors
         self.texture: Texture | None = None
+        self.watch: ErrorWatch | None = None
         try:
             glfw.swap_interval(1 if self.options.vsync else 0)
             imgui.create_context()
@@ -75,8 +83,8 @@ class Viewer:
             if warning:
                 print(f"vertexlight: warning: {warning}", file=sys.stderr)
                 scene.notify(warning, error=True)
-            self.engine = lighting.Lighting(scene.mesh)
-            self._display = np.zeros((scene.mesh.vertex_count, 3), dtype=np.float32)  # clamped colors
+            self._build_engine()
+            self.watch = ErrorWatch(scene)
             self.controls = Controls(scene)
             self.controls.panel_margin = PANEL_WIDTH + 10
             self.controls.window_size = glfw.get_window_size(self.window)
@@ -142,7 +150,9 @@ class Viewer:
         self.controls.window_size = glfw.get_window_size(self.window)
         polled = time.perf_counter()
 
-        changed = self._shade()
+        self.watch.tick()
+        rebuilt = self._sync_mesh()
+        changed = self._shade() or rebuilt
         shaded = time.perf_counter()
 
         if begin_scene(self.scene.camera, self.scene.mesh.frame, width, height):
@@ -174,6 +184,23 @@ class Viewer:
         """Render one frame and return it as (H, W, 3) uint8, top row first."""
         return self.step(capture=True)
 
+    def _build_engine(self) -> None:
+        """A lighting engine and display buffer for the scene's current mesh."""
+        self.engine = lighting.Lighting(self.scene.mesh)
+        self._mesh = self.scene.mesh
+        self._display = np.zeros((self._mesh.vertex_count, 3), dtype=np.float32)  # clamped colors
+
+    def _sync_mesh(self) -> bool:
+        """After a change of tessellation level: engine and renderer for the new mesh (same
+        lights, camera and texture); True if rebuilt."""
+        if self.scene.mesh is self._mesh:
+            return False
+        self._build_engine()
+        if self._renderer is not None:
+            self._renderer.delete()
+            self._renderer = None
+        return True
+
     def _shade(self) -> bool:
         """Recompute the vertex colors if the lights or ambient changed; True if they did."""
         scene = self.scene
@@ -192,19 +219,39 @@ class Viewer:
         return True
 
     def _draw_mesh(self, changed: bool) -> None:
+        """The mesh on the scene's render path: lit and textured, or flat in heat-map colors."""
         path = self.scene.render_path
         if self._renderer is None or self._renderer.name != path:
             if self._renderer is not None:
                 self._renderer.delete()
             self._renderer = RENDERERS[path](self.scene.mesh, textured=self.texture is not None)
-            changed = True
+            self._drawn = None
+        heat = self.heat_map()
+        source = ("heat", heat) if heat is not None else ("lit", self.engine)
+        changed = changed or source != self._drawn
+        self._drawn = source
         cull_back_faces(self.scene.cull_back_faces)
-        if self.texture is not None:
-            self.texture.bind()
-        self._renderer.draw(self._display, changed)
-        if self.texture is not None:
-            Texture.unbind()
+        if heat is not None:
+            self._renderer.draw_flat(self._heat_colors(heat), changed)
+        else:
+            if self.texture is not None:
+                self.texture.bind()
+            self._renderer.draw(self._display, changed)
+            if self.texture is not None:
+                Texture.unbind()
         cull_back_faces(False)
+
+    def heat_map(self) -> Reading | None:
+        """The reading the heat map shows (E): the latest of the level drawn, None when the
+        heat map is off or no reading of this level exists yet (the lighting is drawn then)."""
+        return self.watch.reading if self.scene.show_error else None
+
+    def _heat_colors(self, reading: Reading) -> np.ndarray:
+        """(F, 3) heat-map colors of a reading, from 0 to its largest per-triangle error; kept."""
+        if self._heat is None or self._heat[0] is not reading:
+            per_triangle = reading.error.per_triangle
+            self._heat = (reading, heat_colors(per_triangle, heat_top(per_triangle)))
+        return self._heat[1]
 
     def _draw_gui(self) -> bool:
         """The imgui frame (panel and marker labels); True if a screenshot was asked for."""
@@ -212,7 +259,7 @@ class Viewer:
         imgui.new_frame()
         shot = False
         if self.scene.show_panel:
-            shot = draw_panel(self.scene, self.stats)
+            shot = draw_panel(self.scene, self.stats, self.watch)
         draw_marker_labels(self.scene, *self.controls.window_size)
         imgui.render()
         self._gui.render(imgui.get_draw_data())
@@ -250,6 +297,9 @@ class Viewer:
         """Free the GL objects and imgui, destroy the window, terminate glfw. Idempotent."""
         if self.window is None:
             return
+        if self.watch is not None:
+            self.watch.close()
+            self.watch = None
         if self._renderer is not None:
             self._renderer.delete()
             self._renderer = None

@@ -1,20 +1,29 @@
-"""The glfw window and its OpenGL context: compatibility profile, version 3.3 or newer.
+"""The glfw window and its OpenGL context: compatibility profile, version 3.3 or newer, GLSL 3.30.
 
 glBegin/glEnd and the fixed-function pipeline need the compatibility profile;
 imgui-bundle's Python renderer needs GLSL 330, i.e. OpenGL 3.3. Where either is
-missing, `open_window` raises WindowError saying what is missing and what to do.
+missing, `open_window` raises WindowError saying what is needed, what the driver
+offers instead, and what to do.
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from typing import TypeVar
 
 import glfw
+from OpenGL import GL
 
 T = TypeVar("T")
 
 GL_VERSION = (3, 3)
+#: The panel's shaders are `#version 330`.
+GLSL_VERSION = (3, 30)
+_ADVICE = (
+    "vertexlight draws with legacy OpenGL (glBegin) and its panel needs GLSL 330: use a driver offering "
+    "both, e.g. Mesa (llvmpipe works; macOS offers no compatibility profile above 2.1)."
+)
 
 
 class WindowError(RuntimeError):
@@ -38,11 +47,38 @@ def _glfw_call(call: Callable[..., T], *args: object) -> tuple[T, str | None]:
     return result, text
 
 
+def _gl_string(name: int) -> str:
+    value = GL.glGetString(name)
+    return value.decode(errors="replace") if value else "?"
+
+
+def _offered_context() -> str:
+    """What the driver gives when asked for no particular version, e.g. "OpenGL 3.2 (Compatibility
+    Profile) Mesa 22.3.6 on llvmpipe": the "found" of the message when the needed context is refused."""
+    glfw.default_window_hints()
+    glfw.window_hint(glfw.VISIBLE, False)
+    window, problem = _glfw_call(glfw.create_window, 16, 16, "vertexlight probe", None, None)
+    if not window:
+        return f"no OpenGL context at all ({problem or 'glfw.create_window failed'})"
+    try:
+        glfw.make_context_current(window)
+        return f"OpenGL {_gl_string(GL.GL_VERSION)} on {_gl_string(GL.GL_RENDERER)}"
+    finally:
+        glfw.make_context_current(None)
+        glfw.destroy_window(window)
+
+
+def _glsl_version() -> tuple[int, int] | None:
+    """The current context's GLSL version ("4.50 ..." -> (4, 50)); None if it does not say."""
+    found = re.match(r"\s*(\d+)\.(\d+)", _gl_string(GL.GL_SHADING_LANGUAGE_VERSION))
+    return (int(found[1]), int(found[2])) if found else None
+
+
 def open_window(width: int, height: int, title: str, visible: bool = True) -> object:
     """A window of width x height with a current OpenGL >= 3.3 compatibility context.
 
     Initialises glfw (call `close_window` to terminate it). Raises WindowError when
-    there is no display or no such context.
+    there is no display or no such context; glfw is then terminated.
     """
     ok, problem = _glfw_call(glfw.init)
     if not ok:
@@ -57,15 +93,22 @@ def open_window(width: int, height: int, title: str, visible: bool = True) -> ob
     glfw.window_hint(glfw.VISIBLE, visible)
     glfw.window_hint(glfw.DEPTH_BITS, 24)
     window, problem = _glfw_call(glfw.create_window, width, height, title, None, None)
+    needed = f"OpenGL {GL_VERSION[0]}.{GL_VERSION[1]} compatibility-profile context"
     if not window:
+        offered = _offered_context()
         glfw.terminate()
         raise WindowError(
-            f"no OpenGL {GL_VERSION[0]}.{GL_VERSION[1]} compatibility-profile context "
-            f"({problem or 'glfw.create_window failed'}). vertexlight draws with legacy OpenGL "
-            "(glBegin) and its panel needs GLSL 330: use a driver offering both, e.g. Mesa "
-            "(llvmpipe works; macOS offers no compatibility profile above 2.1)."
+            f"no {needed} (version {GL_VERSION[0]}.{GL_VERSION[1]} or newer needed): the driver offers "
+            f"{offered} (glfw: {problem or 'glfw.create_window failed'}). {_ADVICE}"
         )
     glfw.make_context_current(window)
+    glsl = _glsl_version()
+    if glsl is not None and glsl < GLSL_VERSION:
+        found = f"OpenGL {_gl_string(GL.GL_VERSION)} with GLSL {_gl_string(GL.GL_SHADING_LANGUAGE_VERSION)}"
+        close_window(window)
+        raise WindowError(
+            f"no GLSL {GLSL_VERSION[0]}.{GLSL_VERSION[1]} in the {needed}: the driver offers {found}. {_ADVICE}"
+        )
     return window
 
 

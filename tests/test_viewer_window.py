@@ -317,7 +317,7 @@ def test_cli_with_a_malformed_rig_warns_and_renders_with_the_scene_rig(tmp_path)
 def test_cli_without_a_display_exits_with_a_clear_message():
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     done = run_cli("--frames", "1", env=env)
-    assert done.returncode == 1
+    assert done.returncode == 2
     assert "no display" in done.stderr and "xvfb-run" in done.stderr and "Traceback" not in done.stderr
 
 

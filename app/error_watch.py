@@ -1,0 +1,319 @@
+"""The error of what the viewer shows, computed in a background thread once the lights rest.
+
+The viewer calls `tick()` every frame. While the lighting (lights, ambient)
+keeps changing, as when a light is dragged, nothing is computed and the last
+reading is marked stale. Once it has rested `settle` seconds, one job goes to a
+worker thread:
+- a fixed tessellation: the error of the level shown;
+- auto mode: the offered levels, coarsest first, until one meets the target
+  (triangle counts only grow along the series, so none after it can be
+  coarser); `lighting.tradeoff.coarsest_under` then picks among those
+  evaluated and the scene switches to it. The levels' readings come back too,
+  so the error of the level switched to shows at once.
+`tick` never waits for the worker: it hands jobs over and takes finished
+results from a queue. numpy releases the GIL for most of the work, so frames
+keep coming meanwhile; on Linux the worker thread also runs at a lower CPU
+priority (WORKER_NICE), so that on a busy machine the frames come first (with
+Mesa's llvmpipe the frames themselves need the CPU to rasterise). A result for
+a lighting state other than the current one is discarded when it arrives; a
+job still waiting when a newer one is handed over is dropped, and a running
+auto evaluation stops before its next level.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import queue
+import sys
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import lighting
+from app.scene import Scene
+from app.tessellation import Tessellation
+from lighting.error import ErrorResult
+from lighting.light import PointLight
+from lighting.tradeoff import Level, coarsest_under, shade_milliseconds
+
+#: Sample steps per triangle edge in the live readout (64 points per triangle; the report
+#: uses 16, 256 points): about 4 times faster, rms within about 1% of it on the default scene.
+LIVE_SAMPLES = 8
+#: Seconds the lighting must stay unchanged before its error is computed.
+SETTLE_SECONDS = 0.3
+#: Shading updates timed per level (their median is the level's shade_ms).
+SHADE_REPEAT = 3
+#: How long `close` waits for a running computation to finish.
+CLOSE_SECONDS = 5.0
+#: The worker thread's nice value (Linux, where each thread has its own). Measured on 2 busy
+#: cores with llvmpipe: the default scene's frames went from 20 to 37 ms while an error ran at
+#: nice 0 and stayed at 20-25 ms at 10. The price is latency when the frames take all the CPU:
+#: the error of 200k triangles (0.4 s alone) came after 1.2 s at nice 0 (frames 58 -> 120 ms
+#: meanwhile), 2.8 s at 5 (72 ms), 7.9 s at 10 (62 ms).
+WORKER_NICE = 10
+
+Evaluate = Callable[..., ErrorResult]
+
+
+@dataclass(frozen=True)
+class LightingState:
+    """What the error depends on besides the mesh: compared by value (light names aside)."""
+
+    lights: tuple[PointLight, ...]
+    ambient: tuple[float, float, float]
+
+    @classmethod
+    def of(cls, scene: Scene) -> LightingState:
+        return cls(tuple(scene.lights), scene.ambient)
+
+
+@dataclass(frozen=True, eq=False)
+class Reading:
+    """The error of one level under one lighting state, and its cost."""
+
+    state: LightingState
+    mesh: lighting.Mesh
+    level: Level  # max_edge, triangles, vertices, rms, max, shade_ms
+    error: ErrorResult
+    seconds: float  # wall time of the error computation (in the background)
+
+
+@dataclass(frozen=True, eq=False)
+class AutoChoice:
+    """The levels auto mode evaluated for one lighting state and target, and the one it chose:
+    the coarsest under the target, or the least wrong evaluated when none is."""
+
+    state: LightingState
+    tessellation: Tessellation
+    target: float
+    levels: tuple[Level, ...]  # coarsest first
+    chosen: Level
+    refused: str | None  # why finer levels were not evaluated (too many triangles), if so
+
+    @property
+    def met(self) -> bool:
+        return self.chosen.rms < self.target
+
+
+@dataclass(frozen=True, eq=False)
+class _Job:
+    key: tuple
+    state: LightingState
+    shown: tuple[float | None, lighting.Mesh] | None  # a fixed level: its limit and mesh
+    auto: tuple[Tessellation, float] | None  # auto mode: the levels and the target
+    known: dict  # Mesh -> Reading already computed for this state
+
+
+@dataclass(frozen=True)
+class _Done:
+    key: tuple
+
+
+@dataclass(frozen=True)
+class _Failed:
+    state: LightingState
+    message: str
+
+
+class ErrorWatch:
+    """Keeps the error of `scene`'s shown level and, in auto mode, its level choice up to date.
+
+    `reading` is the error of the level shown (None until one is computed for it),
+    `stale` whether the lights changed since; `auto` the last auto evaluation;
+    `computing` whether a job is out; `discarded` counts results that came back
+    for a lighting state no longer current. `evaluate` and `clock` are
+    replaceable for tests.
+    """
+
+    def __init__(
+        self,
+        scene: Scene,
+        samples: int = LIVE_SAMPLES,
+        settle: float = SETTLE_SECONDS,
+        clock: Callable[[], float] = time.monotonic,
+        evaluate: Evaluate = lighting.gouraud_error,
+    ) -> None:
+        self.scene = scene
+        self.samples = samples
+        self.settle = settle
+        self._clock = clock
+        self._evaluate = evaluate
+        self._state: LightingState | None = None
+        self._changed_at = -math.inf
+        self._readings: dict[lighting.Mesh, Reading] = {}  # the current state's, per level mesh
+        self._shown: Reading | None = None
+        self.auto: AutoChoice | None = None
+        self.discarded = 0
+        self._submitted: tuple | None = None  # key of the last job handed over
+        self._outstanding: tuple | None = None  # ... while the worker has not finished it
+        self._results: queue.SimpleQueue = queue.SimpleQueue()
+        self._wake = threading.Condition()
+        self._next: _Job | None = None
+        self._closed = False
+        self._thread = threading.Thread(target=self._run, name="vertexlight-error", daemon=True)
+        self._thread.start()
+
+    # ----- main thread ----------------------------------------------------------------
+
+    @property
+    def reading(self) -> Reading | None:
+        """The latest reading of the level shown (possibly for older lights: see `stale`)."""
+        shown = self._shown
+        return shown if shown is not None and shown.mesh is self.scene.mesh else None
+
+    @property
+    def stale(self) -> bool:
+        """True when `reading` was computed for other lights or ambient than the current ones."""
+        return self.reading is not None and self.reading.state != self._state
+
+    @property
+    def auto_stale(self) -> bool:
+        """True when `auto` was evaluated for other lights or ambient than the current ones."""
+        return self.auto is not None and self.auto.state != self._state
+
+    @property
+    def computing(self) -> bool:
+        return self._outstanding is not None
+
+    @property
+    def settling(self) -> bool:
+        """True while the lights have changed within the last `settle` seconds."""
+        return self._clock() - self._changed_at < self.settle
+
+    def tick(self) -> None:
+        """Once per frame: note lighting edits, take finished results in (switching the level
+        in auto mode), hand over the job the rested lighting needs. Never waits."""
+        now = self._clock()
+        state = LightingState.of(self.scene)
+        if state != self._state:
+            if self._state is not None:
+                self._changed_at = now
+            self._state = state
+            self._readings = {}
+            self._submitted = None  # the same lights may come back: ask again then
+        self._collect()
+        if now - self._changed_at >= self.settle:
+            self._hand_over()
+        shown = self._readings.get(self.scene.mesh)
+        if shown is not None:
+            self._shown = shown
+
+    def _collect(self) -> None:
+        scene = self.scene
+        while True:
+            try:
+                item = self._results.get_nowait()
+            except queue.Empty:
+                return
+            if isinstance(item, _Done):
+                if item.key == self._outstanding:
+                    self._outstanding = None
+            elif item.state != self._state:
+                self.discarded += 1
+            elif isinstance(item, Reading):
+                self._readings[item.mesh] = item
+            elif isinstance(item, AutoChoice):
+                self.auto = item
+                if self._auto_current():
+                    scene.show_level(item.chosen.max_edge)
+            else:
+                scene.notify(f"error not computed: {item.message}", error=True)
+
+    def _auto_current(self) -> bool:
+        """Whether `auto` answers the scene's current auto question (lights, target, mesh)."""
+        scene, auto = self.scene, self.auto
+        return (
+            scene.auto_tessellation
+            and auto is not None
+            and auto.state == self._state
+            and auto.target == scene.target_error
+            and auto.tessellation is scene.tessellation
+        )
+
+    def _hand_over(self) -> None:
+        scene, state = self.scene, self._state
+        if scene.auto_tessellation:
+            if self._auto_current():
+                if scene.max_edge != self.auto.chosen.max_edge:  # auto switched back on: choice known
+                    scene.show_level(self.auto.chosen.max_edge)
+                return
+            key = (state, "auto", scene.tessellation, scene.target_error)
+            job = _Job(key, state, None, (scene.tessellation, scene.target_error), dict(self._readings))
+        else:
+            if scene.mesh in self._readings:
+                return
+            key = (state, "level", scene.mesh)
+            job = _Job(key, state, (scene.max_edge, scene.mesh), None, {})
+        if key == self._submitted:
+            return
+        self._submitted = self._outstanding = key
+        with self._wake:
+            self._next = job
+            self._wake.notify()
+
+    def close(self) -> None:
+        """Stop the worker (a computation under way is waited for, up to CLOSE_SECONDS)."""
+        with self._wake:
+            self._closed = True
+            self._next = None
+            self._wake.notify()
+        self._thread.join(CLOSE_SECONDS)
+
+    # ----- worker thread --------------------------------------------------------------
+
+    def _run(self) -> None:
+        if sys.platform.startswith("linux"):  # elsewhere a thread id is no process id to renice
+            with contextlib.suppress(OSError):  # a sandbox may forbid it: then at normal priority
+                os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), WORKER_NICE)
+        while True:
+            with self._wake:
+                while self._next is None and not self._closed:
+                    self._wake.wait()
+                if self._closed:
+                    return
+                job, self._next = self._next, None
+            try:
+                self._work(job)
+            except Exception as e:  # reported in the panel; the worker lives on
+                self._results.put(_Failed(job.state, f"{type(e).__name__}: {e}"))
+            self._results.put(_Done(job.key))
+
+    def _superseded(self, job: _Job) -> bool:
+        """A newer job waits, the lights changed since (the result would be discarded), or closing."""
+        return self._next is not None or self._closed or self._state != job.state
+
+    def _work(self, job: _Job) -> None:
+        if job.shown is not None:
+            self._results.put(self._measure(job.state, *job.shown))
+            return
+        tessellation, target = job.auto
+        levels: list[Level] = []
+        refused = None
+        for max_edge in tessellation.candidates:
+            if self._superseded(job):
+                return
+            try:
+                mesh = tessellation.mesh(max_edge)
+            except ValueError as e:  # too many triangles: so are the finer ones
+                refused = str(e)
+                break
+            reading = job.known.get(mesh)
+            if reading is None:
+                reading = self._measure(job.state, max_edge, mesh)
+                self._results.put(reading)
+            levels.append(reading.level)
+            if reading.level.rms < target:
+                break
+        chosen = coarsest_under(levels, target) or min(levels, key=lambda level: level.rms)
+        self._results.put(AutoChoice(job.state, tessellation, target, tuple(levels), chosen, refused))
+
+    def _measure(self, state: LightingState, max_edge: float | None, mesh: lighting.Mesh) -> Reading:
+        start = time.perf_counter()
+        error = self._evaluate(mesh, state.lights, state.ambient, self.samples)
+        seconds = time.perf_counter() - start
+        shade_ms = shade_milliseconds(mesh, state.lights, state.ambient, SHADE_REPEAT)
+        level = Level(max_edge, mesh.triangle_count, mesh.vertex_count, error.rms, error.max, shade_ms)
+        return Reading(state, mesh, level, error, seconds)

@@ -1,0 +1,119 @@
+"""GL frame time of each render path for a mesh: a hidden window, the viewer's renderers, glFinish.
+
+A timed frame is the viewer's drawing phase while a light moves: the mesh
+drawn from the scene's camera with fresh vertex colors (gathered again for
+immediate mode, uploaded again for arrays), textured as the scene is, back
+faces culled, then glFinish so that rasterising is counted. No panel, light
+markers or buffer swap (the window is hidden and vsync is off).
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections.abc import Callable, Sequence
+
+import glfw
+import numpy as np
+from OpenGL import GL
+
+import lighting
+from app.camera import OrbitCamera
+from app.gl_view import begin_scene, cull_back_faces
+from app.texture import Texture, load_texture
+from app.viewer import RENDERERS
+from app.window import close_window, open_window
+
+#: Immediate mode is not timed above this many triangles: at ~5.5 us per textured
+#: triangle (Mesa llvmpipe) one frame would take over a second.
+IMMEDIATE_MAX_TRIANGLES = 200_000
+#: Every draw is timed in ROUNDS interleaved rounds, so that all see the same machine
+#: load; per round, after one warm-up frame in the first, at least MIN_FRAMES frames,
+#: more while they take under ROUND_BUDGET_S, at most MAX_FRAMES.
+ROUNDS = 5
+MIN_FRAMES = 2
+MAX_FRAMES = 20
+ROUND_BUDGET_S = 0.08
+
+#: What to time: a mesh, its display colors ((V, 3) float32 in [0, 1]) and a render path.
+Draw = tuple[lighting.Mesh, np.ndarray, str]
+
+
+def skip_reason(path: str, triangles: int) -> str | None:
+    """Why a render path is not timed for a mesh of this size (None: it is timed)."""
+    if path == "immediate" and triangles > IMMEDIATE_MAX_TRIANGLES:
+        return f"immediate mode not timed above {IMMEDIATE_MAX_TRIANGLES:,} triangles (over a second per frame)"
+    return None
+
+
+class FrameTimer:
+    """A hidden window holding the scene's texture, timing frames of its tessellations.
+
+    Opening it initialises glfw and raises WindowError when there is no display
+    or no suitable OpenGL context; `close()` (or the `with` block) terminates glfw.
+    """
+
+    def __init__(self, mesh: lighting.Mesh, size: tuple[int, int]) -> None:
+        self.window = open_window(*size, "vertexlight report", visible=False)
+        try:
+            glfw.swap_interval(0)
+            self.size: tuple[int, int] = glfw.get_framebuffer_size(self.window)
+            self.gl_renderer = GL.glGetString(GL.GL_RENDERER).decode(errors="replace")
+            self.texture, self.warning = load_texture(mesh)
+        except BaseException:
+            close_window(self.window)
+            raise
+
+    def frame_ms(
+        self, draws: Sequence[Draw], camera: OrbitCamera, progress: Callable[[int, int], None] | None = None
+    ) -> list[float]:
+        """Median milliseconds of one frame of each draw, from `camera`; progress(done, total)
+        after each draw of each round. Each mesh carries the texture's uvs if the scene's does."""
+        renderers: list[object] = []
+        times: list[list[float]] = [[] for _ in draws]
+        try:
+            for round_ in range(ROUNDS):
+                for k, (mesh, colors, path) in enumerate(draws):
+                    if round_ == 0:
+                        renderers.append(RENDERERS[path](mesh, textured=self.texture is not None))
+                        self.draw(renderers[k], mesh, colors, camera)  # warm-up: first upload, driver state
+                    spent: list[float] = []
+                    while len(spent) < MIN_FRAMES or (sum(spent) < ROUND_BUDGET_S and len(spent) < MAX_FRAMES):
+                        start = time.perf_counter()
+                        self.draw(renderers[k], mesh, colors, camera)
+                        spent.append(time.perf_counter() - start)
+                    times[k] += spent
+                    if progress:
+                        progress(round_ * len(draws) + k + 1, ROUNDS * len(draws))
+        finally:
+            for renderer in renderers:
+                renderer.delete()
+        return [statistics.median(t) * 1e3 for t in times]
+
+    def draw(self, renderer: object, mesh: lighting.Mesh, colors: np.ndarray, camera: OrbitCamera) -> None:
+        """One frame into the back buffer, finished."""
+        if begin_scene(camera, mesh.frame, *self.size):
+            cull_back_faces(True)
+            if self.texture is not None:
+                self.texture.bind()
+            renderer.draw(colors, changed=True)
+            if self.texture is not None:
+                Texture.unbind()
+            cull_back_faces(False)
+        GL.glFinish()
+
+    def close(self) -> None:
+        """Free the texture, destroy the window, terminate glfw. Idempotent."""
+        if self.window is None:
+            return
+        if self.texture is not None:
+            self.texture.delete()
+            self.texture = None
+        close_window(self.window)
+        self.window = None
+
+    def __enter__(self) -> FrameTimer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

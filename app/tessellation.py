@@ -1,0 +1,101 @@
+"""The tessellations the viewer offers for one authored mesh, each built once and kept.
+
+A level is the mesh as authored (`max_edge` None) or `lighting.subdivide(authored,
+max_edge)`. The levels offered are `lighting.tradeoff.default_max_edges`, coarsest
+first: the series the report measures, which auto mode searches. The user may
+ask for any other limit; the last few of those are kept too. Meshes are built on
+first request, from the main thread (a choice in the panel) or from the error
+watcher's background thread (auto mode), so the cache is guarded by a lock; the
+subdivision itself runs outside it, so a frame never waits for the other thread.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+
+import lighting
+from lighting.light import positive_radius
+from lighting.tradeoff import default_max_edges, longest_edge
+
+#: Levels offered: half the longest edge, then halving this many times minus one.
+LEVELS = 6
+#: The viewer refuses a level of more triangles than this: its error takes seconds in the
+#: background and its buffers hundreds of MB (lighting.subdivide itself allows 20 million).
+MAX_TRIANGLES = 1_000_000
+#: Levels of the user's own limits kept besides the offered ones (least recently used go).
+CUSTOM_KEPT = 4
+
+
+def level_label(max_edge: float | None) -> str:
+    """How the panel names a level (as `lighting.tradeoff.Level.label` does)."""
+    return "as authored" if max_edge is None else f"max edge {max_edge:.4g}"
+
+
+def _coarseness(max_edge: float | None) -> float:
+    """Sort key of levels, coarsest first: as authored counts as an infinite limit."""
+    return math.inf if max_edge is None else max_edge
+
+
+class Tessellation:
+    """The authored mesh and its subdivided levels, built on demand and cached (thread-safe)."""
+
+    def __init__(self, authored: lighting.Mesh, levels: int = LEVELS, max_triangles: int = MAX_TRIANGLES) -> None:
+        self.authored = authored
+        self.longest_edge = longest_edge(authored)
+        self.max_edges = tuple(default_max_edges(authored, levels))
+        self.max_triangles = max_triangles
+        self._built: dict[float | None, lighting.Mesh] = {None: authored}
+        self._custom: list[float] = []  # the user's own limits kept, least recently used first
+        self._lock = threading.Lock()
+
+    @property
+    def candidates(self) -> tuple[float | None, ...]:
+        """The levels offered, coarsest first: as authored, then each default limit."""
+        return (None, *self.max_edges)
+
+    def built(self, max_edge: float | None) -> lighting.Mesh | None:
+        """The level's mesh if it is built already, else None (never builds)."""
+        with self._lock:
+            return self._built.get(max_edge)
+
+    def mesh(self, max_edge: float | None) -> lighting.Mesh:
+        """The level's mesh, subdivided on first request. Raises ValueError naming max_edge when
+        the limit is not finite and > 0 or the level would exceed `max_triangles`."""
+        if max_edge is not None:
+            max_edge = positive_radius(max_edge, "max_edge")
+        found = self._lookup(max_edge)
+        if found is not None:
+            return found
+        mesh = lighting.subdivide(self.authored, max_edge, self.max_triangles)
+        with self._lock:
+            mesh = self._built.setdefault(max_edge, mesh)  # the other thread may have built it meanwhile
+            self._keep(max_edge)
+        return mesh
+
+    def finer(self, max_edge: float | None, step: int = 1) -> float | None:
+        """The offered level next to `max_edge` (any limit): the next finer one (step 1) or the
+        next coarser one (step -1); `max_edge` itself at either end of the series."""
+        key = _coarseness(max_edge)
+        if step > 0:
+            finer = [m for m in self.candidates if _coarseness(m) < key]
+            return finer[0] if finer else max_edge
+        coarser = [m for m in self.candidates if _coarseness(m) > key]
+        return coarser[-1] if coarser else max_edge
+
+    def _lookup(self, max_edge: float | None) -> lighting.Mesh | None:
+        with self._lock:
+            found = self._built.get(max_edge)
+            if found is not None:
+                self._keep(max_edge)
+            return found
+
+    def _keep(self, max_edge: float | None) -> None:
+        """Mark a custom limit as just used; forget the oldest beyond CUSTOM_KEPT (lock held)."""
+        if max_edge is None or max_edge in self.max_edges:
+            return
+        if max_edge in self._custom:
+            self._custom.remove(max_edge)
+        self._custom.append(max_edge)
+        while len(self._custom) > CUSTOM_KEPT:
+            del self._built[self._custom.pop(0)]
