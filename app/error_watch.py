@@ -37,7 +37,7 @@ from app.scene import Scene
 from app.tessellation import Tessellation
 from lighting.error import ErrorResult
 from lighting.light import PointLight
-from lighting.tradeoff import Level, coarsest_under, shade_milliseconds
+from lighting.tradeoff import Level, coarsest_under, measure_level
 
 #: Sample steps per triangle edge in the live readout (64 points per triangle; the report
 #: uses 16, 256 points): about 4 times faster, rms within about 1% of it on the default scene.
@@ -78,7 +78,7 @@ class Reading:
     mesh: lighting.Mesh
     level: Level  # max_edge, triangles, vertices, rms, max, shade_ms
     error: ErrorResult
-    seconds: float  # wall time of the error computation (in the background)
+    seconds: float  # wall time of the measurement: error and shade timing (in the background)
 
 
 @dataclass(frozen=True, eq=False)
@@ -312,8 +312,7 @@ class ErrorWatch:
 
     def _measure(self, state: LightingState, max_edge: float | None, mesh: lighting.Mesh) -> Reading:
         start = time.perf_counter()
-        error = self._evaluate(mesh, state.lights, state.ambient, self.samples)
-        seconds = time.perf_counter() - start
-        shade_ms = shade_milliseconds(mesh, state.lights, state.ambient, SHADE_REPEAT)
-        level = Level(max_edge, mesh.triangle_count, mesh.vertex_count, error.rms, error.max, shade_ms)
-        return Reading(state, mesh, level, error, seconds)
+        level, error = measure_level(
+            mesh, max_edge, state.lights, state.ambient, self.samples, SHADE_REPEAT, self._evaluate
+        )
+        return Reading(state, mesh, level, error, time.perf_counter() - start)

@@ -17,8 +17,8 @@ from app.heatmap import STOPS, heat_top
 from app.picking import project
 from app.scene import IMMEDIATE_MAX_TRIANGLES, RENDER_PATHS, Scene
 from app.stats import FrameStats
-from app.tessellation import level_label
 from lighting.light import MAX_COLOR
+from lighting.tradeoff import level_label
 
 PANEL_WIDTH = 380
 _COLOR_FLAGS = imgui.ColorEditFlags_.float | imgui.ColorEditFlags_.hdr

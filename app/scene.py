@@ -18,10 +18,11 @@ import numpy as np
 
 import lighting
 from app.camera import OrbitCamera
-from app.tessellation import Tessellation, level_label
+from app.tessellation import Tessellation
 from lighting.light import PointLight, color_vector, positive_radius
 from lighting.obj import ObjWarning
 from lighting.rig import Rig, RigError, load_rig, save_rig
+from lighting.tradeoff import level_label
 
 RENDER_PATHS = ("immediate", "arrays")
 #: The automatic choice draws up to this many triangles in immediate mode: a textured

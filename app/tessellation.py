@@ -27,11 +27,6 @@ MAX_TRIANGLES = 1_000_000
 CUSTOM_KEPT = 4
 
 
-def level_label(max_edge: float | None) -> str:
-    """How the panel names a level (as `lighting.tradeoff.Level.label` does)."""
-    return "as authored" if max_edge is None else f"max edge {max_edge:.4g}"
-
-
 def _coarseness(max_edge: float | None) -> float:
     """Sort key of levels, coarsest first: as authored counts as an infinite limit."""
     return math.inf if max_edge is None else max_edge

@@ -15,7 +15,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .error import gouraud_error
+from .error import ErrorResult, gouraud_error
 from .light import PointLight
 from .mesh import Mesh, safe_norm
 from .shade import Scratch, shade_into
@@ -35,10 +35,15 @@ class Level:
 
     @property
     def label(self) -> str:
-        return "as authored" if self.max_edge is None else f"max edge {self.max_edge:.4g}"
+        return level_label(self.max_edge)
 
     def as_dict(self) -> dict:
         return asdict(self) | {"label": self.label}
+
+
+def level_label(max_edge: float | None) -> str:
+    """How reports and the panel name a level."""
+    return "as authored" if max_edge is None else f"max edge {max_edge:.4g}"
 
 
 def longest_edge(mesh: Mesh) -> float:
@@ -70,6 +75,21 @@ def shade_milliseconds(mesh: Mesh, lights: Sequence[PointLight], ambient: Sequen
     return statistics.median(times) * 1e3
 
 
+def measure_level(
+    mesh: Mesh,
+    max_edge: float | None,
+    lights: Sequence[PointLight],
+    ambient: Sequence[float],
+    samples: int = 16,
+    repeat: int = 15,
+    evaluate: Callable[..., ErrorResult] = gouraud_error,
+) -> tuple[Level, ErrorResult]:
+    """One level (`mesh` is the level itself, already tessellated to `max_edge`) and its full error."""
+    error = evaluate(mesh, lights, ambient, samples)
+    cost = shade_milliseconds(mesh, lights, ambient, repeat)
+    return Level(max_edge, mesh.triangle_count, mesh.vertex_count, error.rms, error.max, cost), error
+
+
 def measure(
     mesh: Mesh,
     lights: Sequence[PointLight],
@@ -84,11 +104,9 @@ def measure(
     levels = []
     for i, max_edge in enumerate(steps):
         if progress:
-            progress(i, len(steps), "as authored" if max_edge is None else f"max edge {max_edge:.4g}")
+            progress(i, len(steps), level_label(max_edge))
         fine = mesh if max_edge is None else subdivide(mesh, max_edge)
-        error = gouraud_error(fine, lights, ambient, samples)
-        cost = shade_milliseconds(fine, lights, ambient, repeat)
-        levels.append(Level(max_edge, fine.triangle_count, fine.vertex_count, error.rms, error.max, cost))
+        levels.append(measure_level(fine, max_edge, lights, ambient, samples, repeat)[0])
     if progress:
         progress(len(steps), len(steps), "done")
     return levels

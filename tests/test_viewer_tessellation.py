@@ -13,9 +13,9 @@ import lighting
 from app.controls import Controls
 from app.heatmap import COLD, HOT, STOPS, heat_colors, heat_top
 from app.scene import IMMEDIATE_MAX_TRIANGLES, Scene
-from app.tessellation import CUSTOM_KEPT, Tessellation, level_label
+from app.tessellation import CUSTOM_KEPT, Tessellation
 from lighting import PointLight
-from lighting.tradeoff import Level, default_max_edges, longest_edge
+from lighting.tradeoff import default_max_edges, level_label, longest_edge
 
 LIGHT = PointLight(position=(0.0, 0.5, 0.0), color=(1.0, 1.0, 1.0), radius=2.0)
 
@@ -63,7 +63,6 @@ def test_t_steps_through_the_offered_levels_from_any_limit(floor):
 def test_level_labels_name_the_limit():
     assert level_label(None) == "as authored"
     assert level_label(0.123456) == "max edge 0.1235"
-    assert Level(0.123456, 1, 1, 0, 0, 0).label == level_label(0.123456)  # the report's name
 
 
 def test_showing_a_level_swaps_the_mesh_keeps_lights_and_camera_and_picks_the_render_path(floor):
