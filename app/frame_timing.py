@@ -19,9 +19,9 @@ from OpenGL import GL
 
 import lighting
 from app.camera import OrbitCamera
-from app.gl_view import begin_scene, cull_back_faces
-from app.texture import Texture, load_texture
-from app.viewer import RENDERERS
+from app.gl_view import begin_scene, draw_mesh
+from app.renderers import RENDERERS, Renderer
+from app.texture import load_texture
 from app.window import close_window, open_window
 
 #: Immediate mode is not timed above this many triangles: at ~5.5 us per textured
@@ -69,7 +69,7 @@ class FrameTimer:
     ) -> list[float]:
         """Median milliseconds of one frame of each draw, from `camera`; progress(done, total)
         after each draw of each round. Each mesh carries the texture's uvs if the scene's does."""
-        renderers: list[object] = []
+        renderers: list[Renderer] = []
         times: list[list[float]] = [[] for _ in draws]
         try:
             for round_ in range(ROUNDS):
@@ -90,16 +90,10 @@ class FrameTimer:
                 renderer.delete()
         return [statistics.median(t) * 1e3 for t in times]
 
-    def draw(self, renderer: object, mesh: lighting.Mesh, colors: np.ndarray, camera: OrbitCamera) -> None:
+    def draw(self, renderer: Renderer, mesh: lighting.Mesh, colors: np.ndarray, camera: OrbitCamera) -> None:
         """One frame into the back buffer, finished."""
         if begin_scene(camera, mesh.frame, *self.size):
-            cull_back_faces(True)
-            if self.texture is not None:
-                self.texture.bind()
-            renderer.draw(colors, changed=True)
-            if self.texture is not None:
-                Texture.unbind()
-            cull_back_faces(False)
+            draw_mesh(renderer, colors, changed=True, texture=self.texture, cull=True)
         GL.glFinish()
 
     def close(self) -> None:

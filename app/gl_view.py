@@ -1,4 +1,4 @@
-"""GL state for drawing the scene from the camera: viewport, clear, matrices, depth.
+"""GL state for drawing the scene from the camera (viewport, clear, matrices, depth), and the lit mesh.
 
 Geometry is drawn in the mesh's local frame (`ShadingFrame`: small float32
 offsets from a float64 origin): the camera's view matrix takes those local
@@ -7,9 +7,12 @@ coordinates, formed in float64, so a scene far from the origin keeps its detail.
 
 from __future__ import annotations
 
+import numpy as np
 from OpenGL import GL
 
 from app.camera import OrbitCamera, gl_matrix
+from app.renderers import Renderer
+from app.texture import Texture
 from lighting.mesh import ShadingFrame
 
 BACKGROUND = (0.10, 0.11, 0.13)
@@ -46,3 +49,16 @@ def cull_back_faces(enabled: bool) -> None:
         GL.glFrontFace(GL.GL_CCW)
     else:
         GL.glDisable(GL.GL_CULL_FACE)
+
+
+def draw_mesh(renderer: Renderer, colors: np.ndarray, changed: bool, texture: Texture | None, cull: bool) -> None:
+    """The mesh in (V, 3) vertex `colors` (gathered again if `changed`), modulating `texture` when
+    there is one, back faces culled if `cull`; texturing and culling are off again afterwards.
+    The one lit draw of the viewer and of the report's frame timing, so both time the same thing."""
+    cull_back_faces(cull)
+    if texture is not None:
+        texture.bind()
+    renderer.draw(colors, changed)
+    if texture is not None:
+        Texture.unbind()
+    cull_back_faces(False)

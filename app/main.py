@@ -6,31 +6,10 @@ import argparse
 import sys
 from pathlib import Path
 
-from app.scene import RENDER_PATHS, load_scene
+from app.cli_args import positive_int, window_size
+from app.scene import DEFAULT_SCENE, RENDER_PATHS, load_scene
 from app.window import WindowError
 from lighting import ObjError
-
-DEFAULT_SCENE = Path(__file__).resolve().parent.parent / "assets" / "scene.obj"
-
-
-def _size(text: str) -> tuple[int, int]:
-    try:
-        width, height = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 1280x720, got {text!r}") from None
-    if not (0 < width <= 16384 and 0 < height <= 16384):
-        raise argparse.ArgumentTypeError(f"width and height must lie in 1..16384, got {text!r}")
-    return width, height
-
-
-def _positive(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
-    return value
 
 
 def parser() -> argparse.ArgumentParser:
@@ -40,11 +19,13 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument("scene", nargs="?", type=Path, default=DEFAULT_SCENE, help="OBJ file (default: the bundled scene)")
     p.add_argument("--render", choices=RENDER_PATHS, help="force a render path (default: chosen from the mesh size)")
-    p.add_argument("--size", type=_size, default=(1280, 720), metavar="WxH", help="window size (default 1280x720)")
+    p.add_argument(
+        "--size", type=window_size, default=(1280, 720), metavar="WxH", help="window size (default 1280x720)"
+    )
     p.add_argument("--lights", type=Path, metavar="RIG.json", help="light rig to start with (default: SCENE_rig.json)")
     p.add_argument("--screenshot", type=Path, metavar="OUT.png", help="render --frames frames, save the last, exit")
     p.add_argument(
-        "--frames", type=_positive, metavar="N", help="render N frames and exit (default 5 with --screenshot)"
+        "--frames", type=positive_int, metavar="N", help="render N frames and exit (default 5 with --screenshot)"
     )
     p.add_argument("--stats", action="store_true", help="print the frame-time split when exiting")
     p.add_argument("--animate", action="store_true", help="circle the selected light every frame (as when dragged)")
@@ -65,8 +46,8 @@ def main(argv: list[str] | None = None) -> int:
 def run(args: argparse.Namespace) -> int:
     """Open the viewer as the options say; the exit status: 0, or 2 when it cannot run (bad input, no
     display or no suitable OpenGL context, a screenshot that cannot be written), with one line on stderr."""
-    # imported here: OpenGL and imgui load in ~0.5 s, which --help and `report` need not wait for
-    from app.screenshot import save_png, unwritable_reason
+    # imported here: OpenGL and imgui (the viewer) load in ~0.5 s, which --help and `report` need not wait for
+    from app.png import save_png, unwritable_reason
     from app.viewer import Viewer, ViewerOptions
 
     problem = unwritable_reason(args.screenshot) if args.screenshot else None

@@ -25,9 +25,10 @@ from typing import TextIO
 import numpy as np
 
 import lighting
+from app.cli_args import positive_int
 from app.machine import machine_name
-from app.main import DEFAULT_SCENE, _positive
-from app.scene import RENDER_PATHS, Scene, choose_render_path, load_scene
+from app.png import save_png, unwritable_reason
+from app.scene import DEFAULT_SCENE, RENDER_PATHS, Scene, choose_render_path, load_scene
 from lighting.light import positive_radius
 from lighting.rig import RigError, load_rig
 from lighting.tradeoff import Level, coarsest_under, default_max_edges, measure
@@ -304,8 +305,6 @@ def write_plot(report: Report, out: Path) -> None:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from app.screenshot import save_png
-
     figure = Figure(figsize=(8, 5.5), dpi=100)
     canvas = FigureCanvasAgg(figure)
     axes = figure.add_subplot()
@@ -421,12 +420,12 @@ def parser() -> argparse.ArgumentParser:
     series.add_argument("--max-edges", type=_max_edges, metavar="E1,E2,...", help="the levels' max edge lengths")
     series.add_argument(
         "--levels",
-        type=_positive,
+        type=positive_int,
         default=DEFAULT_LEVELS,
         metavar="N",
         help=f"N max edges halving from half the longest edge (default {DEFAULT_LEVELS})",
     )
-    p.add_argument("--samples", type=_positive, default=16, metavar="S", help="error samples per edge (default 16)")
+    p.add_argument("--samples", type=positive_int, default=16, metavar="S", help="error samples per edge (default 16)")
     p.add_argument(
         "--target", type=_positive_number, default=DEFAULT_TARGET, help=f"rms error to reach (default {DEFAULT_TARGET})"
     )
@@ -441,8 +440,6 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args = parser().parse_args(sys.argv[1:] if argv is None else argv)
         if args.plot is not None:
-            from app.screenshot import unwritable_reason
-
             reason = unwritable_reason(args.plot)
             if reason is not None:
                 raise _UsageError(f"--plot: cannot write {args.plot}: {reason}")

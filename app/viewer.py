@@ -27,19 +27,18 @@ from imgui_bundle.python_backends.glfw_backend import GlfwRenderer
 import lighting
 from app.controls import Controls
 from app.error_watch import ErrorWatch, Reading
-from app.gl_view import begin_scene, cull_back_faces
+from app.gl_view import begin_scene, cull_back_faces, draw_mesh
 from app.heatmap import heat_colors, heat_top
 from app.markers import draw_markers, draw_radius
 from app.panel import PANEL_WIDTH, draw_marker_labels, draw_panel
-from app.render_arrays import ArraysRenderer
-from app.render_immediate import ImmediateRenderer
+from app.png import save_png, timestamped_path
+from app.renderers import RENDERERS, Renderer
 from app.scene import Scene
-from app.screenshot import read_pixels, save_png, timestamped_path
+from app.screenshot import read_pixels
 from app.stats import FrameCounts, FrameStats
 from app.texture import Texture, load_texture
 from app.window import close_window, open_window
 
-RENDERERS = {"immediate": ImmediateRenderer, "arrays": ArraysRenderer}
 #: --animate: the light circles its start position once per this many frames.
 ANIMATION_FRAMES = 120
 
@@ -67,7 +66,7 @@ class Viewer:
         title = f"vertexlight - {scene.path.name}" if scene.path else "vertexlight"
         self.window = open_window(*self.options.size, title)
         self._gui: GlfwRenderer | None = None
-        self._renderer: ImmediateRenderer | ArraysRenderer | None = None
+        self._renderer: Renderer | None = None
         self._drawn: tuple | None = None  # what the renderer's colors were last prepared from
         self._heat: tuple[Reading, np.ndarray] | None = None  # a reading and its heat-map colors
         self.texture: Texture | None = None
@@ -230,16 +229,13 @@ class Viewer:
         source = ("heat", heat) if heat is not None else ("lit", self.engine)
         changed = changed or source != self._drawn
         self._drawn = source
-        cull_back_faces(self.scene.cull_back_faces)
-        if heat is not None:
-            self._renderer.draw_flat(self._heat_colors(heat), changed)
+        cull = self.scene.cull_back_faces
+        if heat is None:
+            draw_mesh(self._renderer, self._display, changed, self.texture, cull)
         else:
-            if self.texture is not None:
-                self.texture.bind()
-            self._renderer.draw(self._display, changed)
-            if self.texture is not None:
-                Texture.unbind()
-        cull_back_faces(False)
+            cull_back_faces(cull)
+            self._renderer.draw_flat(self._heat_colors(heat), changed)
+            cull_back_faces(False)
 
     def heat_map(self) -> Reading | None:
         """The reading the heat map shows (E): the latest of the level drawn, None when the
@@ -274,7 +270,7 @@ class Viewer:
         path = timestamped_path(self.scene.path)
         try:
             save_png(pixels, path)
-        except OSError as e:
+        except (OSError, ValueError) as e:  # ValueError: an empty frame (a minimised window)
             self.scene.notify(f"screenshot not saved: {e}", error=True)
             return None
         self.scene.notify(f"screenshot saved to {path}")

@@ -36,13 +36,23 @@ Decisions:
   order faces use them, that has one; resolved relative to its MTL file, `\\` read as `/`. The
   path is not checked (the viewer warns when it is missing). A material library that cannot be
   read, several textured materials (only one texture is drawn) or a texture with no uvs to map
-  it: a warning (`ObjWarning`), not an error.
+  it: a warning (`ObjWarning`), not an error. Each library is read once however often it is
+  named; an MTL says nothing of other files, so there is nothing to recurse into.
+
+Limits (module constants), so that any input ends quickly in a Mesh or one ObjError:
+- files: only regular files are read (a pipe, a device such as /dev/zero or a socket is refused
+  before reading, never waited on), an OBJ of at most MAX_OBJ_BYTES, an MTL of at most
+  MAX_MTL_BYTES, at most MAX_LIBRARIES distinct material libraries per OBJ;
+- faces: at most MAX_TRIANGLES triangles in all, counted before the corners are parsed (a
+  polygon of any size is fine within that). Peak memory is then bounded by a small multiple of
+  the file size plus about 0.7 KB per triangle (the loader's index arrays and the Mesh).
 """
 
 from __future__ import annotations
 
 import os
 import re
+import stat
 import warnings
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -65,9 +75,19 @@ class ObjWarning(UserWarning):
     """Something in an OBJ/MTL file that was left out or repaired; the mesh still loads."""
 
 
+#: Largest OBJ file read (bytes): a few million triangles with v/vt/vn.
+MAX_OBJ_BYTES = 256 * 2**20
+#: Largest MTL file read (bytes): real ones hold kilobytes.
+MAX_MTL_BYTES = 16 * 2**20
+#: Most distinct material libraries read for one OBJ.
+MAX_LIBRARIES = 100
+#: Most triangles a loaded mesh may have (after fan triangulation).
+MAX_TRIANGLES = 10_000_000
+
+
 _SP, _NL, _HASH, _SLASH, _PLUS, _MINUS, _ZERO = (ord(c) for c in " \n#/+-0")
-# Line kinds: the four parsed as numpy blocks, the rest one by one, blanks and comments skipped.
-_OTHER, _SKIP, _V, _VT, _VN, _F = range(6)
+# Line kinds: the five parsed as blocks, the rest one by one, blanks and comments skipped.
+_OTHER, _SKIP, _V, _VT, _VN, _F, _S = range(7)
 _BLANKS = bytes.maketrans(b"\t\v\f", b"   ")
 _INDENT = re.compile(rb"^ +", re.MULTILINE)
 _CONTINUATION = re.compile(rb"\\ *\n")
@@ -77,6 +97,8 @@ _CORNER = re.compile(rb"[+-]?[0-9]+(?:/(?:[+-]?[0-9]+)?){0,2}")
 _CORNER_BYTES = b"0123456789/+- \n"
 _TOKEN = re.compile(rb"[^ \n]+")
 _SLASH_TO_SPACE = bytes.maketrans(b"/", b" ")
+_LOWER = np.frombuffer(bytes(range(256)).lower(), np.uint8)
+_GROUP = re.compile(rb"[+-]?[0-9]+")
 
 
 def load_obj(path: str | Path) -> Mesh:
@@ -86,7 +108,11 @@ def load_obj(path: str | Path) -> Mesh:
     faces; repairs and omissions are reported as ObjWarning (see the module notes).
     """
     path = Path(path)
-    src = _Source(str(path), _read(path))
+    try:
+        data = read_file(path, MAX_OBJ_BYTES, "an OBJ file")
+    except ValueError as e:
+        raise ObjError(f"{path}: {e}") from None
+    src = _Source(str(path), data)
     notes: list[str] = []
     errors: list[ObjError] = []
 
@@ -118,15 +144,37 @@ def load_obj(path: str | Path) -> Mesh:
     return Mesh(mesh_v, mesh_n, triangles, uvs=mesh_uv, texture=texture)
 
 
-def _read(path: Path) -> bytes:
+def read_file(path: Path, limit: int, what: str) -> bytes:
+    """The bytes of a regular file of at most `limit` bytes, or ValueError saying why not (without the path).
+
+    Opened without blocking and checked before reading, so that a pipe (which would wait for a
+    writer), a device (/dev/zero never ends) or a file over the limit fails at once instead of
+    hanging or filling memory. `what` names the expected file in messages ("an OBJ file").
+    """
     try:
-        return path.read_bytes()
-    except IsADirectoryError:
-        raise ObjError(f"{path}: is a directory, not an OBJ file") from None
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
     except FileNotFoundError:
-        raise ObjError(f"{path}: no such file") from None
+        raise ValueError("no such file") from None
+    except (OSError, ValueError) as e:  # ValueError: a NUL byte in the path
+        if os.path.isdir(path):  # Windows does not open directories
+            raise ValueError(f"is a directory, not {what}") from None
+        raise ValueError(f"cannot be read: {getattr(e, 'strerror', None) or e}") from None
+    try:
+        info = os.fstat(fd)
+        if stat.S_ISDIR(info.st_mode):
+            raise ValueError(f"is a directory, not {what}")
+        if not stat.S_ISREG(info.st_mode):
+            raise ValueError(f"is not a regular file (a device, pipe or socket), not {what}")
+        size = info.st_size
+        with os.fdopen(fd, "rb", closefd=False) as f:
+            data = f.read(limit + 1) if size <= limit else b""
     except OSError as e:
-        raise ObjError(f"{path}: cannot be read: {e.strerror or e}") from None
+        raise ValueError(f"cannot be read: {e.strerror or e}") from None
+    finally:
+        os.close(fd)
+    if size > limit or len(data) > limit:  # len: the file grew while being read
+        raise ValueError(f"is {max(size, len(data)) / 2**20:.1f} MB, over the {limit / 2**20:g} MB limit for {what}")
+    return data
 
 
 class _Source:
@@ -165,7 +213,9 @@ class _Source:
         kind[v & (b1 == ord("t")) & (b2 == _SP)] = _VT
         kind[v & (b1 == ord("n")) & (b2 == _SP)] = _VN
         kind[(b0 == ord("f")) & (b1 == _SP)] = _F
+        kind[(b0 == ord("s")) & (b1 == _SP)] = _S
         self.kind = kind
+        self._buf = buf
 
     def lineno(self, index: int) -> int:
         return index + 1 if self._file_lines is None else int(self._file_lines[index])
@@ -174,11 +224,31 @@ class _Source:
         line = self.lineno(index)
         return ObjError(f"{self.name}:{line}: {message}", line)
 
-    def statements(self) -> Iterator[tuple[int, bytes, bytes]]:
-        """(line index, keyword, rest without comment) of each line not parsed as a block."""
-        for i in np.flatnonzero(self.kind == _OTHER).tolist():
-            keyword, _, rest = self.data[self.starts[i] : self.ends[i]].split(b" #", 1)[0].partition(b" ")
-            yield i, keyword, rest.strip()
+    def statements(self, keywords: tuple[bytes, ...], fold_case: bool = False) -> Iterator[tuple[int, bytes, bytes]]:
+        """(line index, keyword, rest without comment) of each line not parsed as a block whose
+        keyword is one of `keywords` (lower case when `fold_case`, which ignores the line's case).
+
+        The keywords are matched with numpy first: only the lines that matter reach Python,
+        however many `g` or `Kd` lines a file holds.
+        """
+        buf, last = self._buf, len(self._buf) - 1
+        lines = np.flatnonzero(self.kind == _OTHER)
+        first = buf[self.starts[lines]]
+        lines = lines[np.isin(_LOWER[first] if fold_case else first, [k[0] for k in keywords])]
+        starts = self.starts[lines]
+        wanted = np.zeros(len(lines), bool)
+        for keyword in keywords:
+            match = np.ones(len(lines), bool)
+            for k, byte in enumerate(keyword):
+                at = buf[np.minimum(starts + k, last)]
+                match &= (_LOWER[at] if fold_case else at) == byte
+            after = buf[np.minimum(starts + len(keyword), last)]  # the keyword ends the word
+            wanted |= match & ((after == _SP) | (after == _NL))
+        lines = lines[wanted]
+        data = self.data
+        for i, start, end in zip(lines.tolist(), self.starts[lines].tolist(), self.ends[lines].tolist(), strict=True):
+            keyword, _, rest = data[start:end].split(b" #", 1)[0].partition(b" ")
+            yield i, keyword.lower() if fold_case else keyword, rest.strip()
 
     def block(self, kind: int) -> _Block:
         """The lines of one kind as one writable byte array, keyword and comments blanked."""
@@ -190,7 +260,7 @@ class _Source:
         runs = zip(s[np.r_[0, cut]].tolist(), e[np.r_[cut - 1, len(lines) - 1]].tolist(), strict=True)
         block = _Block(bytearray(b"".join(self.data[a:b] for a, b in runs)), np.r_[0, np.cumsum(e - s)[:-1]], lines)
         arr, offsets = block.arr, block.offsets
-        for k in range(1 if kind in (_V, _F) else 2):
+        for k in range(1 if kind in (_V, _F, _S) else 2):
             arr[offsets + k] = _SP
         hashes = np.flatnonzero(arr == _HASH) if b"#" in block.data else np.zeros(0, np.int64)
         hashes = hashes[arr[hashes - 1] == _SP]
@@ -241,55 +311,91 @@ def _arity_error(src: _Source, line: int, kind: int, got: int) -> ObjError:
     return src.error(line, f"{_KEYWORDS[kind]}: expected {wanted} numbers, got {got}")
 
 
+#: Lines parsed per np.fromstring call: a bad line is looked for among this many only.
+_CHUNK_LINES = 1 << 16
+
+
 def _numbers(src: _Source, kind: int, finite: bool) -> np.ndarray:
     """The (n, 3) float64 values of the `v`, `vt` or `vn` lines (missing trailing ones 0).
 
-    All lines at once with np.fromstring; when that fails, line by line to name the bad line.
+    Chunks of lines at once with np.fromstring; a chunk that fails is read line by line to name
+    its bad line, so an error on the last of ten million lines costs one chunk, not the file.
     """
     block = src.block(kind)
     n, a = len(block.lines), block.arr
+    out = np.zeros((n, 3))
     if n == 0:
-        return np.zeros((0, 3))
+        return out
     least, most = _ARITY[kind]
     most = len(a) if most is None else most
     starts = _runs((a != _SP) & (a != _NL))[0]
     counts = np.diff(np.r_[np.searchsorted(starts, block.offsets), len(starts)])
-    try:
-        values = _fromstring(block.arr, np.float64)
-    except ValueError:
-        values = None
-    if (
-        values is None
-        or len(values) != len(starts)
-        or counts.min() < least
-        or counts.max() > most
-        or (finite and not np.isfinite(values).all())
-    ):
-        return _numbers_by_line(src, block, kind, least, most, finite)
-    out = np.zeros((n, 3))
     first = np.cumsum(counts) - counts
-    for k in range(min(3, most)):
-        has = counts > k
-        out[has, k] = values[first[has] + k]
+    ends = np.r_[block.offsets[1:], len(a)]
+    for j0 in range(0, n, _CHUNK_LINES):
+        j1 = min(j0 + _CHUNK_LINES, n)
+        count, chunk = counts[j0:j1], out[j0:j1]
+        try:
+            values = _fromstring(a[block.offsets[j0] : ends[j1 - 1]], np.float64)
+        except ValueError:
+            values = None
+        if (
+            values is None
+            or len(values) != count.sum()
+            or count.min() < least
+            or count.max() > most
+            or (finite and not np.isfinite(values).all())
+        ):
+            chunk[:] = _numbers_by_line(src, block, kind, range(j0, j1), finite)
+            continue
+        offset = first[j0:j1] - first[j0]
+        for k in range(min(3, most)):
+            has = count > k
+            chunk[has, k] = values[offset[has] + k]
     return out
 
 
-def _numbers_by_line(src: _Source, block: _Block, kind: int, least: int, most: int, finite: bool) -> np.ndarray:
+def _numbers_by_line(src: _Source, block: _Block, kind: int, lines: range, finite: bool) -> np.ndarray:
+    """The values of some lines of a block, read one by one; ObjError at the first bad one."""
     keyword = _KEYWORDS[kind]
-    out = np.zeros((len(block.lines), 3))
-    for j, line in enumerate(block.lines.tolist()):
+    least, most = _ARITY[kind]
+    out = np.zeros((len(lines), 3))
+    for row, j in enumerate(lines):
+        line = int(block.lines[j])
         tokens = block.text(j).split()
-        if not least <= len(tokens) <= most:
+        if not least <= len(tokens) <= (most or len(tokens)):
             raise _arity_error(src, line, kind, len(tokens))
-        for k, token in enumerate(tokens):
-            value = _number(token)
-            if value is None:
-                raise src.error(line, f"{keyword}: bad number {_show(token)}")
-            if finite and not np.isfinite(value):
-                raise src.error(line, f"{keyword}: {_show(token)} is not a finite number")
-            if k < 3:
-                out[j, k] = value
+        values = _parse(tokens, finite)
+        if values is None:
+            bad = _first_bad(tokens, finite)
+            if _number(bad) is None:
+                raise src.error(line, f"{keyword}: bad number {_show(bad)}")
+            raise src.error(line, f"{keyword}: {_show(bad)} is not a finite number")
+        out[row, : min(3, len(values))] = values[:3]
     return out
+
+
+def _parse(tokens: list[bytes], finite: bool) -> np.ndarray | None:
+    """The numbers the tokens hold, one each (and finite if asked), or None."""
+    try:
+        values = _fromstring(b" ".join(tokens), np.float64)
+    except ValueError:
+        return None
+    if len(values) != len(tokens) or (finite and not np.isfinite(values).all()):
+        return None
+    return values
+
+
+def _first_bad(tokens: list[bytes], finite: bool) -> bytes:
+    """The first token `_parse` refuses, by bisection: a line of millions of numbers costs a few passes."""
+    lo, hi = 0, len(tokens)  # the first bad token lies in tokens[lo:hi]
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if _parse(tokens[lo:mid], finite) is None:
+            hi = mid
+        else:
+            lo = mid
+    return tokens[lo]
 
 
 def _number(token: bytes) -> float | None:
@@ -311,8 +417,14 @@ def _fromstring(text: bytes | np.ndarray, dtype: type) -> np.ndarray:
             raise ValueError(str(e)) from None
 
 
-def _show(token: bytes) -> str:
-    return repr(token.decode("utf-8", "replace"))
+def _cut(token: bytes | str, limit: int = 40) -> str:
+    """A file's word for a message, cut short: a 50 MB word must not make a 50 MB message."""
+    text = token.decode("utf-8", "replace") if isinstance(token, bytes) else token
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _show(token: bytes | str) -> str:
+    return repr(_cut(token))
 
 
 def _short_face_error(src: _Source, line: int, got: int) -> ObjError:
@@ -335,6 +447,12 @@ class _Faces:
         if self.count == 0:
             return
         a = block.arr
+        words = np.count_nonzero((a[:-1] == _SP) & (a[1:] != _SP) & (a[1:] != _NL))  # corners, if well formed
+        if words - 2 * self.count > MAX_TRIANGLES:
+            raise ObjError(
+                f"{src.name}: the faces make {words - 2 * self.count} triangles, "
+                f"over the limit of {MAX_TRIANGLES} for a mesh"
+            )
         suspects = []  # face lines (indices into lines) that break the grammar
         if block.data.translate(None, _CORNER_BYTES):
             suspects.append(block.line_of(np.flatnonzero(~np.isin(a, np.frombuffer(_CORNER_BYTES, np.uint8)))))
@@ -392,23 +510,23 @@ class _Faces:
         index = np.where(raw > 0, raw - 1, before + raw)
         bad = present & ((raw == 0) | (index < 0) | (index >= total))
         if bad.any():
-            c = int(np.argmax(bad))
-            self._raise_range(c, column, kind, total, int(before[c]))
+            self._raise_range(int(np.argmax(bad)), column, kind, defined)
         return np.where(present, index, -1)
 
-    def _raise_range(self, c: int, column: int, kind: int, total: int, before: int) -> None:
+    def _raise_range(self, c: int, column: int, kind: int, defined: np.ndarray) -> None:
+        """ObjError for corner c's index out of range; from its text, as numbers past int64 saturate."""
         corner = self._corner_text(c)
-        value = corner.split(b"/")[column].decode()
+        value = corner.split(b"/")[column]
         keyword = _KEYWORDS[kind]
-        if int(value) == 0:
-            reason = "OBJ indices start at 1"
-        elif int(value) < 0:
-            reason = f"only {before} '{keyword}' precede this line"
-        else:
-            reason = f"the file has {total} '{keyword}'"
         line = int(self.lines[self.block.line_of(self.cstart[c])])
+        if not value.strip(b"+-0"):
+            reason = "OBJ indices start at 1"
+        elif value.startswith(b"-"):
+            reason = f"only {int(np.searchsorted(defined, line))} '{keyword}' precede this line"
+        else:
+            reason = f"the file has {len(defined)} '{keyword}'"
         raise self.src.error(
-            line, f"f: {_NAMES[column]} index {value} in corner {_show(corner)} is out of range: {reason}"
+            line, f"f: {_NAMES[column]} index {_cut(value)} in corner {_show(corner)} is out of range: {reason}"
         )
 
 
@@ -416,12 +534,26 @@ class _State:
     """What the rare statements set for the faces after them: smoothing group, material; and the libraries."""
 
     def __init__(self, src: _Source) -> None:
-        smooth_lines, smooth, material_lines, self.materials, self.libraries = [], [], [], [], []
-        for i, keyword, rest in src.statements():
-            if keyword == b"s":
-                smooth_lines.append(i)
-                smooth.append(_smoothing_group(src, i, rest))
-            elif keyword == b"usemtl":
+        errors = []
+        for read in (self._read_smoothing, self._read_statements):
+            try:
+                read(src)
+            except ObjError as e:
+                errors.append(e)
+        if errors:
+            raise min(errors, key=lambda e: e.line)
+
+    def _read_smoothing(self, src: _Source) -> None:
+        self._smooth_lines, self._group = _smoothing(src)
+
+    def _read_statements(self, src: _Source) -> None:
+        material_lines: list[int] = []
+        self.materials: list[bytes] = []
+        self.libraries: dict[bytes, int] = {}  # each `mtllib` text once, with its first line
+        for i, keyword, rest in src.statements(_STATE_KEYWORDS):
+            if keyword == b"s":  # `s` alone: those with a word are parsed by _smoothing
+                raise _smoothing_error(src, i, rest)
+            if keyword == b"usemtl":
                 if not rest:
                     raise src.error(i, "usemtl: no material name")
                 material_lines.append(i)
@@ -429,14 +561,11 @@ class _State:
             elif keyword == b"mtllib":
                 if not rest:
                     raise src.error(i, "mtllib: no file name")
-                self.libraries.append((i, rest))
+                self.libraries.setdefault(rest, i)
             elif keyword in (b"v", b"vt", b"vn"):
                 raise _arity_error(src, i, {b"v": _V, b"vt": _VT, b"vn": _VN}[keyword], 0)
             elif keyword == b"f":
                 raise _short_face_error(src, i, 0)
-        self._smooth_lines = np.array(smooth_lines, np.int64)
-        smooth = np.array(smooth, np.int64)  # dense ids per statement: 0 flat, 1.. one per group
-        self._group = np.where(smooth == 0, 0, np.unique(smooth, return_inverse=True)[1] + 1)
         self._material_lines = np.array(material_lines, np.int64)
 
     def smoothing(self, face_lines: np.ndarray) -> np.ndarray:
@@ -452,13 +581,39 @@ class _State:
         return list(dict.fromkeys(names))
 
 
-def _smoothing_group(src: _Source, i: int, rest: bytes) -> int:
-    if rest == b"off":
-        return 0
-    try:
-        return int(rest)
-    except ValueError:
-        raise src.error(i, f"s: expected a group number or 'off', got {_show(rest)}") from None
+#: The statements `_State` reads; `v`, `vt`, `vn` and `f` here are those without numbers or corners.
+_STATE_KEYWORDS = (b"s", b"usemtl", b"mtllib", b"v", b"vt", b"vn", b"f")
+
+
+def _smoothing(src: _Source) -> tuple[np.ndarray, np.ndarray]:
+    """Line index and dense group id (0 flat, 1.. one per group number) of each `s` statement.
+
+    Read as a block, as exporters may switch smoothing at every face: the words are split in
+    one call and each distinct one parsed once. Any integer is a group, however large.
+    """
+    block = src.block(_S)
+    a = block.arr
+    starts = _runs((a != _SP) & (a != _NL))[0]
+    words = np.diff(np.r_[np.searchsorted(starts, block.offsets), len(starts)])
+    if (words != 1).any():  # no word or several: not a group
+        j = int(np.argmax(words != 1))
+        raise _smoothing_error(src, int(block.lines[j]), block.text(j))
+    texts = bytes(block.data).split()
+    groups: dict[int, int] = {}  # group number -> dense id
+    ids: dict[bytes, int] = {}  # word -> dense id
+    for text in dict.fromkeys(texts):
+        try:
+            if text != b"off" and not _GROUP.fullmatch(text):  # int() alone would take "1_0"
+                raise ValueError
+            number = 0 if text == b"off" else int(text)  # ValueError past 4300 digits
+        except ValueError:
+            raise _smoothing_error(src, int(block.lines[texts.index(text)]), text) from None
+        ids[text] = groups.setdefault(number, len(groups) + 1) if number else 0
+    return block.lines, np.fromiter(map(ids.__getitem__, texts), np.int64, len(texts))
+
+
+def _smoothing_error(src: _Source, line: int, rest: bytes) -> ObjError:
+    return src.error(line, f"s: expected a group number or 'off', got {_show(rest)}")
 
 
 def _repair_normals(src: _Source, normals: np.ndarray, cn: np.ndarray, notes: list[str]) -> np.ndarray:
@@ -508,6 +663,9 @@ def _assemble(positions, texcoords, normals, faces: _Faces, cv, ct, cn, state: _
             rank = np.cumsum(group > 0) - 1  # a grouped corner's place in `grouped`
             vertex_normals[smooth] = around[around_id[rank[first[smooth]]]]
         vertex_normals[~given & ~(vertex_normals != 0).any(axis=1)] = (0.0, 0.0, 1.0)
+    # exactly rescaled by a power of two to a largest component in [0.5, 1): a subnormal normal
+    # (a `vn 1e-320 ...`, a tiny face in a huge mesh) would otherwise be normalised to the wrong length
+    vertex_normals = np.ldexp(vertex_normals, -np.frexp(np.abs(vertex_normals).max(axis=1))[1][:, None])
 
     uvs = None
     if (ct >= 0).any():
@@ -570,19 +728,14 @@ def _texture(src: _Source, state: _State, faces: _Faces, has_uvs: bool, notes: l
     if not state.libraries:
         return None
     textures: dict[bytes, str] = {}
-    for line, rest in state.libraries:
-        for name in _library_names(Path(src.name).parent, rest):
-            library = Path(src.name).parent / name
-            try:
-                data = library.read_bytes()
-            except OSError as e:
-                notes.append(
-                    f"{src.name}:{src.lineno(line)}: material library {name!r} cannot be read "
-                    f"({e.strerror or e}): no texture from it"
-                )
-                continue
-            for material, texture in _read_mtl(_Source(str(library), data)).items():
-                textures.setdefault(material, texture)
+    for where, name, library in _libraries(src, state, notes):
+        try:
+            data = read_file(library, MAX_MTL_BYTES, "a material library")
+        except ValueError as e:
+            notes.append(f"{where}: material library {_show(name)} cannot be read ({e}): no texture from it")
+            continue
+        for material, texture in _read_mtl(_Source(str(library), data)).items():
+            textures.setdefault(material, texture)
     used = [(m, textures[m]) for m in state.used_materials(faces.lines) if m in textures]
     if not used:
         return None
@@ -597,12 +750,37 @@ def _texture(src: _Source, state: _State, faces: _Faces, has_uvs: bool, notes: l
     return used[0][1]
 
 
-def _library_names(directory: Path, rest: bytes) -> list[str]:
-    """The file names a `mtllib` line gives: the whole rest if such a file exists, else each word."""
+def _libraries(src: _Source, state: _State, notes: list[str]) -> Iterator[tuple[str, str, Path]]:
+    """(file:line, name, path) of each distinct library the `mtllib` lines name, at most MAX_LIBRARIES.
+
+    Distinct by normalised path: a library named again (even as `./m.mtl`) is read once.
+    """
+    directory = Path(src.name).parent
+    seen: set[str] = set()
+    for rest, line in state.libraries.items():  # the first line naming each text
+        where = f"{src.name}:{src.lineno(line)}"
+        names, more = _library_names(directory, rest)
+        if more:
+            notes.append(f"{where}: mtllib names over {MAX_LIBRARIES} files: the rest are not read")
+        for name in names:
+            path = directory / name
+            if os.path.normpath(path) in seen:
+                continue
+            if len(seen) == MAX_LIBRARIES:
+                notes.append(f"{where}: over {MAX_LIBRARIES} material libraries: the rest are not read")
+                return
+            seen.add(os.path.normpath(path))
+            yield where, name, path
+
+
+def _library_names(directory: Path, rest: bytes) -> tuple[list[str], bool]:
+    """The file names a `mtllib` line gives: the whole rest if such a file exists, else each word;
+    at most MAX_LIBRARIES of them, and whether there were more."""
     whole = _file_name(rest)
-    if b" " not in rest or (directory / whole).is_file():
-        return [whole]
-    return [_file_name(word) for word in rest.split()]
+    if b" " not in rest or os.path.isfile(directory / whole):  # False, not OSError, for a name too long
+        return [whole], False
+    words = rest.split(None, MAX_LIBRARIES)
+    return [_file_name(word) for word in words[:MAX_LIBRARIES]], len(words) > MAX_LIBRARIES
 
 
 def _file_name(raw: bytes) -> str:
@@ -619,8 +797,7 @@ def _read_mtl(src: _Source) -> dict[bytes, str]:
     """Material name -> its `map_Kd` path (relative to the MTL file's directory)."""
     textures: dict[bytes, str] = {}
     material = None
-    for i, keyword, rest in src.statements():
-        keyword = keyword.lower()
+    for i, keyword, rest in src.statements((b"newmtl", b"map_kd"), fold_case=True):
         if keyword == b"newmtl":
             if not rest:
                 raise src.error(i, "newmtl: no material name")
@@ -629,14 +806,15 @@ def _read_mtl(src: _Source) -> dict[bytes, str]:
             if material is None:
                 raise src.error(i, "map_Kd before any newmtl")
             words = rest.split()
-            while words and words[0] in _MAP_OPTIONS:
-                take = _MAP_OPTIONS[words[0]]
-                if words[0] in _MAP_VECTORS:  # one to three numbers
+            start = 0  # the first word after the options
+            while start < len(words) and words[start] in _MAP_OPTIONS:
+                take = _MAP_OPTIONS[words[start]]
+                if words[start] in _MAP_VECTORS:  # one to three numbers
                     take = 2
-                    while take < 4 and take < len(words) and _number(words[take]) is not None:
+                    while take < 4 and start + take < len(words) and _number(words[start + take]) is not None:
                         take += 1
-                del words[:take]
-            if not words:
+                start += take
+            if start >= len(words):
                 raise src.error(i, "map_Kd: no file name")
-            textures.setdefault(material, str(Path(src.name).parent / _file_name(b" ".join(words))))
+            textures.setdefault(material, str(Path(src.name).parent / _file_name(b" ".join(words[start:]))))
     return textures

@@ -7,6 +7,9 @@ Format (version 1), every key required, unknown keys refused::
 
 Loading checks the JSON types here and the values with the validators of
 `lighting.light`, so a rig file accepts exactly what `PointLight` accepts.
+Only a regular file of at most MAX_RIG_BYTES is read (a pipe or /dev/zero is
+refused before reading); nesting deeper than Python's recursion limit and
+integers too long to convert are refused like any malformed value.
 Saving is atomic: the previous file survives any failed or interrupted save.
 """
 
@@ -15,14 +18,21 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import reprlib
 import secrets
 import stat
 from dataclasses import dataclass
 from pathlib import Path
 
 from .light import PointLight, color_vector
+from .obj import read_file
 
 VERSION = 1
+#: Largest rig file read (bytes): some hundred thousand lights.
+MAX_RIG_BYTES = 16 * 2**20
+#: JSON integers with more digits are read as floats (inf): int() refuses 4300 digits and more
+#: (640 at the least its limit can be set to).
+_INT_DIGITS = 600
 _RIG_KEYS = ("version", "ambient", "lights")
 _LIGHT_KEYS = ("name", "position", "color", "radius", "enabled")
 _JSON_TYPES = {
@@ -71,13 +81,14 @@ def save_rig(path: str | Path, rig: Rig) -> None:
     raises RigError, removes the temporary file and leaves the old file as it was.
     Saving through a symlink replaces the file it points to.
     """
-    target = Path(os.path.realpath(path))
-    data = _rig_to_json(rig).encode("utf-8")
-    tmp = target.with_name(f".{target.name}.{secrets.token_hex(6)}.tmp")
+    # a lone surrogate in a name (JSON allows "\\udc80") is written as that same escape
+    data = _rig_to_json(rig).encode("utf-8", "backslashreplace")
     try:
+        target = Path(os.path.realpath(path))
+        tmp = target.with_name(f".{target.name}.{secrets.token_hex(6)}.tmp")
         fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
-    except OSError as e:
-        raise RigError(f"{path}: cannot save: {e.strerror or e}") from None
+    except (OSError, ValueError) as e:  # ValueError: a NUL byte in the path
+        raise RigError(f"{path}: cannot save: {getattr(e, 'strerror', None) or e}") from None
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
@@ -93,32 +104,30 @@ def save_rig(path: str | Path, rig: Rig) -> None:
 
 
 def _read_json(path: Path) -> object:
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise ValueError("no such file") from None
-    except IsADirectoryError:
-        raise ValueError("is a directory, not a rig file") from None
-    except OSError as e:
-        raise ValueError(f"cannot read: {e.strerror or e}") from None
+    raw = read_file(path, MAX_RIG_BYTES, "a rig file")
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as e:
         raise ValueError(f"not UTF-8 text (invalid byte at offset {e.start})") from None
     try:
         # NaN and Infinity literals parse to non-finite floats, which the validators refuse by field
-        return json.loads(text, object_pairs_hook=_unique_keys)
+        return json.loads(text, object_pairs_hook=_unique_keys, parse_int=_parse_int)
     except json.JSONDecodeError as e:
         raise ValueError(f"not valid JSON: {e.msg} at line {e.lineno} column {e.colno}") from None
     except RecursionError:
         raise ValueError("JSON nested too deeply to be a rig") from None
 
 
+def _parse_int(text: str) -> int | float:
+    """A JSON integer; past _INT_DIGITS digits a float (inf), far beyond any valid value either way."""
+    return int(text) if len(text) <= _INT_DIGITS else float(text)
+
+
 def _unique_keys(pairs: list[tuple[str, object]]) -> dict[str, object]:
     result: dict[str, object] = {}
     for key, value in pairs:
         if key in result:
-            raise ValueError(f"duplicate key {key!r}")
+            raise ValueError(f"duplicate key {_show(key)}")
         result[key] = value
     return result
 
@@ -127,7 +136,7 @@ def _rig_from_json(data: object) -> Rig:
     data = _object(data, "rig", _RIG_KEYS)
     version = data["version"]
     if type(version) is not int or version != VERSION:
-        raise ValueError(f"version: this program reads version {VERSION}, got {version!r}")
+        raise ValueError(f"version: this program reads version {VERSION}, got {_show(version)}")
     ambient = color_vector(_numbers(data["ambient"], "ambient"), "ambient")
     lights = data["lights"]
     if not isinstance(lights, list):
@@ -140,11 +149,14 @@ def _light_from_json(data: object, field: str) -> PointLight:
     name = data["name"]
     if not isinstance(name, str):
         raise ValueError(f"{field}.name: expected a string, got {_json_type(name)}")
+    enabled = data["enabled"]
+    if not isinstance(enabled, bool):
+        raise ValueError(f"{field}.enabled: expected true or false, got {_show(enabled)}")
     position = _numbers(data["position"], f"{field}.position")
     color = _numbers(data["color"], f"{field}.color")
     radius = _number(data["radius"], f"{field}.radius")
     try:
-        return PointLight(position=position, color=color, radius=radius, enabled=data["enabled"], name=name)
+        return PointLight(position=position, color=color, radius=radius, enabled=enabled, name=name)
     except ValueError as e:  # the validator's message starts with the light's own field name
         raise ValueError(f"{field}.{e}") from None
 
@@ -158,7 +170,7 @@ def _object(data: object, field: str, keys: tuple[str, ...]) -> dict[str, object
             raise ValueError(f"{field}: missing key {key!r}")
     unknown = [key for key in data if key not in keys]
     if unknown:
-        raise ValueError(f"{field}: unknown key {unknown[0]!r} (expected {', '.join(keys)})")
+        raise ValueError(f"{field}: unknown key {_show(unknown[0])} (expected {', '.join(keys)})")
     return data
 
 
@@ -177,6 +189,12 @@ def _numbers(value: object, field: str) -> list[float]:
     if not isinstance(value, list):
         raise ValueError(f"{field}: expected an array of 3 numbers, got {_json_type(value)}")
     return [_number(v, f"{field}[{k}]") for k, v in enumerate(value)]
+
+
+def _show(value: object, limit: int = 60) -> str:
+    """A value from the file for a message, cut short: a 10 MB key or a deep array makes a short message."""
+    text = reprlib.repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _json_type(value: object) -> str:

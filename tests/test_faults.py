@@ -29,8 +29,8 @@ from PIL import Image
 import lighting
 from app import main as cli
 from app import window
+from app.png import save_png, timestamped_path
 from app.scene import Scene, load_scene
-from app.screenshot import save_png, timestamped_path
 from app.texture import read_image
 from app.window import WindowError
 from tests.conftest import DEFAULT_SCENE
@@ -199,6 +199,23 @@ def test_a_resize_storm_renders_every_size_and_ends_on_the_right_picture(open_vi
     expected = render(fresh)
     diff = np.abs(last - expected)
     assert expected.std() > 10 and diff.max() <= 2 and diff.mean() < 0.01
+
+
+def test_p_on_a_0x0_window_says_the_frame_is_empty_and_keeps_running(open_viewer, tmp_path, monkeypatch):
+    scene = load_scene(copy_default_scene(tmp_path / "room"), aspect=SIZE[0] / SIZE[1])
+    viewer = open_viewer(scene, SIZE)
+    viewer.step()
+    reported = ReportedSize(monkeypatch)
+    reported.zero = (0, 0)
+    viewer.on_char(ord("p"))
+    viewer.step()
+    assert not viewer.should_close
+    assert scene.notice.error and scene.notice.text.startswith("screenshot not saved: ")
+    assert "empty" in scene.notice.text
+    left = sorted(p.name for p in (tmp_path / "room").iterdir())
+    assert left == ["scene.mtl", "scene.obj", "scene_rig.json", "scene_texture.png"]  # no PNG, no temporary
+    reported.zero = None
+    assert viewer.screenshot().shape == (SIZE[1], SIZE[0], 3)  # still drawing once restored
 
 
 # ----- textures that cannot be decoded, and odd modes that can ------------------------------

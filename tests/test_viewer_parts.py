@@ -12,7 +12,7 @@ from PIL import Image
 
 from app import main as cli
 from app.markers import display_color
-from app.screenshot import save_png, timestamped_path
+from app.png import save_png, timestamped_path
 from app.stats import PHASES, FrameStats
 from app.texture import read_image
 

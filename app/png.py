@@ -1,0 +1,63 @@
+"""PNG files of frames and plots: encoded with Pillow, written whole or not at all, named next to
+the scene. No OpenGL here, so that `vertexlight report --plot` does not load it."""
+
+from __future__ import annotations
+
+import io
+import time
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from lighting.atomic import write_atomic
+
+
+def save_png(pixels: np.ndarray, path: Path) -> Path:
+    """Write `pixels` (H, W, 3 uint8) to `path`: encoded in memory, then `write_atomic` (an
+    existing file is replaced whole or not at all, keeping its permissions; through a symlink, the
+    file it points to). Raises OSError naming `path` (not the temporary file) when it cannot be
+    written, ValueError for an empty frame (a minimised window)."""
+    path = Path(path)
+    height, width = pixels.shape[:2]
+    if width == 0 or height == 0:
+        raise ValueError(f"{path}: the frame is empty ({width}x{height}: the window is minimised)")
+    png = io.BytesIO()
+    Image.fromarray(pixels, "RGB").save(png, format="PNG")
+    write_atomic(path, png.getvalue())
+    return path
+
+
+def unwritable_reason(path: Path) -> str | None:
+    """Why no file can be written at `path` whatever happens (its directory is missing, or a
+    directory stands in its place); None when it may be. Lets the CLI refuse before opening a
+    window; `save_png` still reports what this cannot foresee (permissions, a full disk)."""
+    folder = Path(path).parent
+    if Path(path).is_dir():
+        return "it is a directory"
+    if not folder.is_dir():
+        return f"{folder} is not a directory" if folder.exists() else f"no directory {folder}"
+    return None
+
+
+def timestamped_path(scene_path: Path | None, now: float | None = None) -> Path:
+    """A new file name SCENE-YYYYmmdd-HHMMSS.png (-2, -3... if taken) next to the scene; in the
+    current directory when there is no scene file or its directory has gone since it was loaded."""
+    folder = _screenshot_folder(scene_path)
+    stem = scene_path.stem if scene_path is not None else "vertexlight"
+    stamp = time.strftime("%Y%m%d-%H%M%S", time.localtime(now))
+    candidate = folder / f"{stem}-{stamp}.png"
+    n = 2
+    while candidate.exists():
+        candidate = folder / f"{stem}-{stamp}-{n}.png"
+        n += 1
+    return candidate
+
+
+def _screenshot_folder(scene_path: Path | None) -> Path:
+    if scene_path is not None and scene_path.parent.is_dir():
+        return scene_path.parent
+    try:
+        return Path.cwd()
+    except OSError:  # the current directory was deleted too: the save fails there and says so
+        return scene_path.parent if scene_path is not None else Path(".")
