@@ -14,8 +14,8 @@ fi
 extras=$(IFS=,; echo "$*")
 spec="."
 [ -n "$extras" ] && spec=".[$extras]"
-stamp=".venv/.vertexlight-installed"
-want="$(sha256sum pyproject.toml | cut -d' ' -f1) $extras"
+stamp=".venv/.vertexlight-installed-${extras:-base}"  # one per extras set: run and test don't undo each other
+want=$(sha256sum pyproject.toml | cut -d' ' -f1)
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   .venv/bin/python -m pip install --quiet --disable-pip-version-check --upgrade pip
   .venv/bin/python -m pip install --quiet --disable-pip-version-check -e "$spec"
