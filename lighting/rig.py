@@ -15,15 +15,12 @@ Saving is atomic: the previous file survives any failed or interrupted save.
 
 from __future__ import annotations
 
-import contextlib
 import json
-import os
 import reprlib
-import secrets
-import stat
 from dataclasses import dataclass
 from pathlib import Path
 
+from .atomic import write_atomic
 from .light import PointLight, color_vector
 from .obj import read_file
 
@@ -84,23 +81,9 @@ def save_rig(path: str | Path, rig: Rig) -> None:
     # a lone surrogate in a name (JSON allows "\\udc80") is written as that same escape
     data = _rig_to_json(rig).encode("utf-8", "backslashreplace")
     try:
-        target = Path(os.path.realpath(path))
-        tmp = target.with_name(f".{target.name}.{secrets.token_hex(6)}.tmp")
-        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        write_atomic(path, data)
     except (OSError, ValueError) as e:  # ValueError: a NUL byte in the path
         raise RigError(f"{path}: cannot save: {getattr(e, 'strerror', None) or e}") from None
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        with contextlib.suppress(FileNotFoundError):  # keep the old file's permissions
-            os.chmod(tmp, stat.S_IMODE(os.stat(target).st_mode))
-        os.replace(tmp, target)
-    except OSError as e:
-        tmp.unlink(missing_ok=True)
-        raise RigError(f"{path}: cannot save: {e.strerror or e}") from None
-    _sync_directory(target.parent)
 
 
 def _read_json(path: Path) -> object:
@@ -220,18 +203,3 @@ def _rig_to_json(rig: Rig) -> str:
     lights_text = "[\n    " + ",\n    ".join(lights) + "\n  ]" if lights else "[]"
     header = f'{{\n  "version": {VERSION},\n  "ambient": {json.dumps(list(rig.ambient))},\n'
     return f'{header}  "lights": {lights_text}\n}}\n'
-
-
-def _sync_directory(directory: Path) -> None:
-    """Make the rename durable where the OS allows syncing a directory (POSIX); best effort."""
-    if not hasattr(os, "O_DIRECTORY"):
-        return
-    try:
-        fd = os.open(directory, os.O_RDONLY | os.O_DIRECTORY)
-    except OSError:
-        return
-    try:
-        with contextlib.suppress(OSError):
-            os.fsync(fd)
-    finally:
-        os.close(fd)
