@@ -7,8 +7,8 @@ import sys
 from pathlib import Path
 
 from app.cli_args import positive_int, window_size
-from app.scene import DEFAULT_SCENE, RENDER_PATHS, load_scene
-from app.window import WindowError
+from app.gl.window import WindowError
+from app.model.scene import DEFAULT_SCENE, RENDER_PATHS, load_scene
 from lighting import ObjError
 
 
@@ -36,7 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     """Run the viewer (or the report); returns the process exit status."""
     argv = sys.argv[1:] if argv is None else argv
     if argv and argv[0] == "report":
-        from app.report import main as report_main
+        from app.report.report import main as report_main
 
         return report_main(argv[1:])
     args = parser().parse_args(argv)
@@ -47,8 +47,8 @@ def run(args: argparse.Namespace) -> int:
     """Open the viewer as the options say; the exit status: 0, or 2 when it cannot run (bad input, no
     display or no suitable OpenGL context, a screenshot that cannot be written), with one line on stderr."""
     # imported here: OpenGL and imgui (the viewer) load in ~0.5 s, which --help and `report` need not wait for
-    from app.png import save_png, unwritable_reason
-    from app.viewer import Viewer, ViewerOptions
+    from app.model.png import save_png, unwritable_reason
+    from app.ui.viewer import Viewer, ViewerOptions
 
     problem = unwritable_reason(args.screenshot) if args.screenshot else None
     if problem:

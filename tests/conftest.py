@@ -41,7 +41,7 @@ def hold_the_x_server() -> Iterator[None]:
 @pytest.fixture
 def open_viewer() -> Iterator[Callable]:
     """open_viewer(scene, size=(1280, 720)) -> a Viewer (vsync off), closed after the test."""
-    from app.viewer import Viewer, ViewerOptions
+    from app.ui.viewer import Viewer, ViewerOptions
 
     opened = []
 

@@ -6,7 +6,7 @@ import math
 
 from hypothesis import strategies as st
 
-from app.camera import MAX_PITCH, OrbitCamera
+from app.model.camera import MAX_PITCH, OrbitCamera
 from lighting import PointLight
 
 #: Coordinates from the ordinary to the absurd: tiny, huge, subnormal, far from the origin.

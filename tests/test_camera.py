@@ -10,8 +10,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from app.camera import MAX_DEPTH_RATIO, MAX_PITCH, ZOOM_FACTOR_PER_STEP, OrbitCamera, gl_matrix
-from app.picking import project, ray_from_pixel
+from app.model.camera import MAX_DEPTH_RATIO, MAX_PITCH, ZOOM_FACTOR_PER_STEP, OrbitCamera, gl_matrix
+from app.model.picking import project, ray_from_pixel
 from tests.strategies import cameras
 
 

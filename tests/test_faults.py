@@ -28,11 +28,11 @@ from PIL import Image
 
 import lighting
 from app import main as cli
-from app import window
-from app.png import save_png, timestamped_path
-from app.scene import Scene, load_scene
-from app.texture import read_image
-from app.window import WindowError
+from app.gl import window
+from app.gl.texture import read_image
+from app.gl.window import WindowError
+from app.model.png import save_png, timestamped_path
+from app.model.scene import Scene, load_scene
 from tests.conftest import DEFAULT_SCENE
 from tests.test_viewer_window import render
 
@@ -116,7 +116,7 @@ def test_a_driver_below_the_needed_version_is_refused_naming_the_minimum_and_wha
 
 
 def test_an_impossible_context_version_makes_main_return_2_and_leaves_glfw_clean(monkeypatch, capsys, floor):
-    from app.viewer import Viewer
+    from app.ui.viewer import Viewer
 
     monkeypatch.setattr(window, "GL_VERSION", (9, 9))  # no driver offers it
     assert cli.main(["--frames", "1"]) == 2

@@ -1,15 +1,30 @@
-"""The core must stay headless: importing it pulls in no GL, windowing or GUI library."""
+"""The headless layers stay headless: importing them pulls in no GL, windowing or GUI library."""
 
 import subprocess
 import sys
 
+import pytest
 
-def test_importing_lighting_imports_no_gl_glfw_or_imgui():
+#: The packages that must run without a display: the numpy core and the viewer's model.
+HEADLESS_PACKAGES = ("lighting", "app.model")
+
+#: Top-level names of the libraries a headless package must not load.
+GUI_LIBRARIES = "{'OpenGL', 'glfw', 'imgui_bundle', 'imgui'}"
+
+
+@pytest.mark.parametrize("package", HEADLESS_PACKAGES)
+def test_importing_every_module_of_a_headless_package_imports_no_gl_glfw_or_imgui(package):
     code = (
-        "import sys, lighting\n"
-        "lighting.shade\n"
-        "bad = sorted(m for m in sys.modules if m.split('.')[0] in {'OpenGL', 'glfw', 'imgui_bundle', 'imgui'})\n"
+        "import importlib, pkgutil, sys\n"
+        f"package = importlib.import_module({package!r})\n"
+        "names = [m.name for m in pkgutil.walk_packages(package.__path__, package.__name__ + '.')]\n"
+        "for name in names:\n"
+        "    importlib.import_module(name)\n"
+        f"bad = sorted(m for m in sys.modules if m.split('.')[0] in {GUI_LIBRARIES})\n"
+        "print(len(names))\n"
         "print(','.join(bad))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == ""
+    count, bad = out.stdout.split("\n")[:2]
+    assert int(count) >= 5, f"{package}: too few modules found to check ({count})"
+    assert bad == ""

@@ -9,8 +9,8 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from app.camera import MAX_PITCH, OrbitCamera
-from app.picking import (
+from app.model.camera import MAX_PITCH, OrbitCamera
+from app.model.picking import (
     MIN_VERTICAL_VIEW_ANGLE,
     drag_in_view_plane,
     drag_vertical,

@@ -20,9 +20,9 @@ from PIL import Image
 
 import lighting
 from app import main as cli
-from app import report
-from app.gl_view import BACKGROUND
-from app.scene import RENDER_PATHS, choose_render_path
+from app.gl.gl_view import BACKGROUND
+from app.model.scene import RENDER_PATHS, choose_render_path
+from app.report import report
 from lighting.light import PointLight
 from lighting.rig import Rig, load_rig, save_rig
 from lighting.tradeoff import Level, coarsest_under, default_max_edges, measure
@@ -269,7 +269,7 @@ def table_report(frame_ms: dict, not_timed: dict) -> report.Report:
 
 
 def test_a_path_not_timed_prints_a_dash_and_its_reason():
-    from app.frame_timing import IMMEDIATE_MAX_TRIANGLES, skip_reason
+    from app.gl.frame_timing import IMMEDIATE_MAX_TRIANGLES, skip_reason
 
     assert skip_reason("immediate", IMMEDIATE_MAX_TRIANGLES) is None
     assert skip_reason("arrays", 10 * IMMEDIATE_MAX_TRIANGLES) is None
@@ -307,9 +307,9 @@ def test_frame_times_are_positive_for_both_render_paths(quad, capsys, tmp_path, 
 def test_timed_frames_draw_the_mesh_with_its_colors(quad):
     """What is timed is really drawn: after timing, the back buffer shows the quad in the
     colors given to the last path timed, and the background around it."""
-    from app.frame_timing import FrameTimer
-    from app.scene import load_scene
-    from app.screenshot import read_pixels
+    from app.gl.frame_timing import FrameTimer
+    from app.gl.screenshot import read_pixels
+    from app.model.scene import load_scene
 
     scene = load_scene(quad, aspect=4 / 3)
     mesh = scene.mesh

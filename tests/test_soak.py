@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from app.scene import load_scene
+from app.model.scene import load_scene
 
 FRAMES = 20_000
 SIZE = (320, 240)  # small: llvmpipe's cost is per pixel, the test's is per frame

@@ -8,10 +8,10 @@ import glfw
 import numpy as np
 import pytest
 
-from app.camera import ORBIT_RADIANS_PER_PIXEL
-from app.controls import KEY_STEP, PICK_PIXELS, RADIUS_FACTOR, Controls
-from app.picking import project
-from app.scene import Scene
+from app.model.camera import ORBIT_RADIANS_PER_PIXEL
+from app.model.picking import project
+from app.model.scene import Scene
+from app.ui.controls import KEY_STEP, PICK_PIXELS, RADIUS_FACTOR, Controls
 from lighting import PointLight
 
 SIZE = (800, 600)

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 import lighting
-from app.error_watch import LIVE_SAMPLES, SETTLE_SECONDS, ErrorWatch
-from app.scene import Scene
+from app.model.error_watch import LIVE_SAMPLES, SETTLE_SECONDS, ErrorWatch
+from app.model.scene import Scene
 from lighting import PointLight
 from lighting.tradeoff import coarsest_under
 

@@ -11,10 +11,10 @@ import pytest
 from PIL import Image
 
 from app import main as cli
-from app.markers import display_color
-from app.png import save_png, timestamped_path
-from app.stats import PHASES, FrameStats
-from app.texture import read_image
+from app.gl.markers import display_color
+from app.gl.texture import read_image
+from app.model.png import save_png, timestamped_path
+from app.model.stats import PHASES, FrameStats
 
 
 def test_frame_stats_medians_fps_history_and_ring_buffer():
@@ -96,9 +96,9 @@ def test_cli_parses_sizes_and_refuses_bad_ones(capsys):
 
 def test_cli_dispatches_report_to_app_report(monkeypatch):
     seen = []
-    module = types.ModuleType("app.report")
+    module = types.ModuleType("app.report.report")
     module.main = lambda argv: seen.append(argv) or 7
-    monkeypatch.setitem(sys.modules, "app.report", module)
+    monkeypatch.setitem(sys.modules, "app.report.report", module)
     assert cli.main(["report", "--table", "x"]) == 7
     assert seen == [["--table", "x"]]
 

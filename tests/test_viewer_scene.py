@@ -9,7 +9,7 @@ import shutil
 import numpy as np
 import pytest
 
-from app.scene import (
+from app.model.scene import (
     IMMEDIATE_MAX_TRIANGLES,
     RADIUS_RANGE,
     Scene,

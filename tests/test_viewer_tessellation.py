@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 import lighting
-from app.controls import Controls
-from app.heatmap import COLD, HOT, STOPS, heat_colors, heat_top
-from app.scene import IMMEDIATE_MAX_TRIANGLES, Scene
-from app.tessellation import CUSTOM_KEPT, Tessellation
+from app.model.heatmap import COLD, HOT, STOPS, heat_colors, heat_top
+from app.model.scene import IMMEDIATE_MAX_TRIANGLES, Scene
+from app.model.tessellation import CUSTOM_KEPT, Tessellation
+from app.ui.controls import Controls
 from lighting import PointLight
 from lighting.tradeoff import default_max_edges, level_label, longest_edge
 
@@ -155,7 +155,7 @@ def test_heat_colors_clip_out_of_range_values_and_no_error_is_all_cold():
 
 def test_the_tradeoff_logic_is_headless():
     code = (
-        "import sys, app.error_watch, app.heatmap, app.tessellation\n"
+        "import sys, app.model.error_watch, app.model.heatmap, app.model.tessellation\n"
         "print(','.join(sorted(m for m in sys.modules if m.split('.')[0] in {'OpenGL', 'glfw', 'imgui_bundle'})))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

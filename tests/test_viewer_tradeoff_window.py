@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 import lighting
-from app.heatmap import COLD, heat_colors, heat_top
-from app.scene import Scene, load_scene
+from app.model.heatmap import COLD, heat_colors, heat_top
+from app.model.scene import Scene, load_scene
 from tests.conftest import DEFAULT_SCENE
 from tests.test_viewer_window import SIZE, hidden, on_screen, patch, render
 

@@ -20,10 +20,10 @@ import pytest
 from PIL import Image
 
 import lighting
-from app.gl_view import BACKGROUND
-from app.panel import PANEL_WIDTH
-from app.picking import project
-from app.scene import Scene, load_scene
+from app.gl.gl_view import BACKGROUND
+from app.model.picking import project
+from app.model.scene import Scene, load_scene
+from app.ui.panel import PANEL_WIDTH
 from tests.conftest import DEFAULT_SCENE
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -322,8 +322,8 @@ def test_cli_without_a_display_exits_with_a_clear_message():
 
 
 def test_without_the_required_gl_context_the_viewer_says_what_is_missing(monkeypatch, floor, open_viewer):
-    from app import window
-    from app.window import WindowError
+    from app.gl import window
+    from app.gl.window import WindowError
 
     monkeypatch.setattr(window, "GL_VERSION", (9, 9))  # no driver offers it
     with pytest.raises(WindowError, match=r"no OpenGL 9\.9 compatibility-profile context"):

@@ -1,7 +1,7 @@
 """Light markers: a disc in each light's color where it projects, and the selected light's radius.
 
 Markers are round GL points centred where the camera projects each light, the
-centres `app.picking.pick_marker` tests, so what is drawn is what can be
+centres `app.model.picking.pick_marker` tests, so what is drawn is what can be
 clicked; they stay on top of the geometry so a light inside or behind a wall
 can still be grabbed. The radius is a wire circle of that radius around the
 light, facing the camera: the outline of the sphere it reaches.
@@ -14,9 +14,9 @@ import math
 import numpy as np
 from OpenGL import GL
 
-from app.scene import Scene
+from app.model.scene import Scene
 
-#: Drawn disc radius (window pixels); `app.controls.PICK_PIXELS` is the click tolerance.
+#: Drawn disc radius (window pixels); `app.ui.controls.PICK_PIXELS` is the click tolerance.
 MARKER_PIXELS = 7.0
 _ANGLES = np.linspace(0.0, 2.0 * math.pi, 48, endpoint=False)
 _UNIT_CIRCLE = np.stack([np.cos(_ANGLES), np.sin(_ANGLES)], axis=1)

@@ -7,7 +7,7 @@ screens the framebuffer is larger; that size is for glViewport only).
 
 Every function returns finite numbers or None / the unchanged start point: a
 minimised (0x0) window, a ray parallel to a plane or a point behind the eye never
-yields NaN. Pure numpy on top of `app.camera`.
+yields NaN. Pure numpy on top of `app.model.camera`.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from app.camera import OrbitCamera
+from app.model.camera import OrbitCamera
 
 UP = np.array([0.0, 1.0, 0.0])
 #: Below this sine between the cursor ray and a line or plane, they count as parallel.

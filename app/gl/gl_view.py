@@ -10,9 +10,9 @@ from __future__ import annotations
 import numpy as np
 from OpenGL import GL
 
-from app.camera import OrbitCamera, gl_matrix
-from app.renderers import Renderer
-from app.texture import Texture
+from app.gl.renderers import Renderer
+from app.gl.texture import Texture
+from app.model.camera import OrbitCamera, gl_matrix
 from lighting.mesh import ShadingFrame
 
 BACKGROUND = (0.10, 0.11, 0.13)

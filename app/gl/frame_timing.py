@@ -18,11 +18,11 @@ import numpy as np
 from OpenGL import GL
 
 import lighting
-from app.camera import OrbitCamera
-from app.gl_view import begin_scene, draw_mesh
-from app.renderers import RENDERERS, Renderer
-from app.texture import load_texture
-from app.window import close_window, open_window
+from app.gl.gl_view import begin_scene, draw_mesh
+from app.gl.renderers import RENDERERS, Renderer
+from app.gl.texture import load_texture
+from app.gl.window import close_window, open_window
+from app.model.camera import OrbitCamera
 
 #: Immediate mode is not timed above this many triangles: at ~5.5 us per textured
 #: triangle (Mesa llvmpipe) one frame would take over a second.

@@ -11,12 +11,12 @@ from pathlib import Path
 import numpy as np
 from imgui_bundle import imgui, implot
 
-from app.controls import KEYS
-from app.error_watch import ErrorWatch
-from app.heatmap import STOPS, heat_top
-from app.picking import project
-from app.scene import IMMEDIATE_MAX_TRIANGLES, RENDER_PATHS, Scene
-from app.stats import FrameStats
+from app.model.error_watch import ErrorWatch
+from app.model.heatmap import STOPS, heat_top
+from app.model.picking import project
+from app.model.scene import IMMEDIATE_MAX_TRIANGLES, RENDER_PATHS, Scene
+from app.model.stats import FrameStats
+from app.ui.controls import KEYS
 from lighting.light import MAX_COLOR
 from lighting.tradeoff import level_label
 

@@ -1,6 +1,6 @@
 """The orbit camera: a target, a distance and two angles, plus the matrices legacy GL needs.
 
-Conventions (used by `app.picking` too):
+Conventions (used by `app.model.picking` too):
 - world y is up; the eye sits at `target + distance * (cos p sin y, sin p, cos p cos y)`
   for yaw y and pitch p, so yaw 0, pitch 0 looks down -z and pitch > 0 looks down
   onto the target;

@@ -17,15 +17,15 @@ from pathlib import Path
 import numpy as np
 
 import lighting
-from app.camera import OrbitCamera
-from app.tessellation import Tessellation
+from app.model.camera import OrbitCamera
+from app.model.tessellation import Tessellation
 from lighting.light import PointLight, color_vector, positive_radius
 from lighting.obj import ObjWarning
 from lighting.rig import Rig, RigError, load_rig, save_rig
 from lighting.tradeoff import level_label
 
 #: The scene `vertexlight` and `vertexlight report` open when given none.
-DEFAULT_SCENE = Path(__file__).resolve().parent.parent / "assets" / "scene.obj"
+DEFAULT_SCENE = Path(__file__).resolve().parents[2] / "assets" / "scene.obj"
 RENDER_PATHS = ("immediate", "arrays")
 #: The automatic choice draws up to this many triangles in immediate mode: a textured
 #: triangle is 9 PyOpenGL calls, measured ~5.5 us with Mesa llvmpipe, so about 14 ms

@@ -1,4 +1,4 @@
-"""Screenshots: the frame read back from GL (`app.png` writes it to a file)."""
+"""Screenshots: the frame read back from GL (`app.model.png` writes it to a file)."""
 
 from __future__ import annotations
 

@@ -18,8 +18,8 @@ from dataclasses import dataclass
 import glfw
 import numpy as np
 
-from app.picking import UP, drag_in_view_plane, drag_vertical, keyboard_move, pick_marker
-from app.scene import Scene
+from app.model.picking import UP, drag_in_view_plane, drag_vertical, keyboard_move, pick_marker
+from app.model.scene import Scene
 from lighting.light import PointLight
 
 #: A click this close (window pixels) to a marker's centre picks it (markers have a 7 px radius).

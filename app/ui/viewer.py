@@ -25,19 +25,19 @@ from imgui_bundle import imgui, implot
 from imgui_bundle.python_backends.glfw_backend import GlfwRenderer
 
 import lighting
-from app.controls import Controls
-from app.error_watch import ErrorWatch, Reading
-from app.gl_view import begin_scene, cull_back_faces, draw_mesh
-from app.heatmap import heat_colors, heat_top
-from app.markers import draw_markers, draw_radius
-from app.panel import PANEL_WIDTH, draw_marker_labels, draw_panel
-from app.png import save_png, timestamped_path
-from app.renderers import RENDERERS, Renderer
-from app.scene import Scene
-from app.screenshot import read_pixels
-from app.stats import FrameCounts, FrameStats
-from app.texture import Texture, load_texture
-from app.window import close_window, open_window
+from app.gl.gl_view import begin_scene, cull_back_faces, draw_mesh
+from app.gl.markers import draw_markers, draw_radius
+from app.gl.renderers import RENDERERS, Renderer
+from app.gl.screenshot import read_pixels
+from app.gl.texture import Texture, load_texture
+from app.gl.window import close_window, open_window
+from app.model.error_watch import ErrorWatch, Reading
+from app.model.heatmap import heat_colors, heat_top
+from app.model.png import save_png, timestamped_path
+from app.model.scene import Scene
+from app.model.stats import FrameCounts, FrameStats
+from app.ui.controls import Controls
+from app.ui.panel import PANEL_WIDTH, draw_marker_labels, draw_panel
 
 #: --animate: the light circles its start position once per this many frames.
 ANIMATION_FRAMES = 120

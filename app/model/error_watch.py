@@ -33,8 +33,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import lighting
-from app.scene import Scene
-from app.tessellation import Tessellation
+from app.model.scene import Scene
+from app.model.tessellation import Tessellation
 from lighting.error import ErrorResult
 from lighting.light import PointLight
 from lighting.tradeoff import Level, coarsest_under, measure_level

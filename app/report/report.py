@@ -3,12 +3,12 @@
 For the mesh as authored and then `subdivide` at each max edge: triangles,
 vertices, rms and max error (`lighting.tradeoff.measure`), shading time per
 update and, where a GL context opens, the frame time of each render path
-(`app.frame_timing`). One table (or one JSON object), an optional log-log plot
+(`app.gl.frame_timing`). One table (or one JSON object), an optional log-log plot
 of error against run time, and the coarsest tessellation under a target error
 with what it costs against the authored mesh.
 
 Run time per update is shading plus drawing one frame on the render path the
-viewer would choose for that size (`app.scene.choose_render_path`); without GL,
+viewer would choose for that size (`app.model.scene.choose_render_path`); without GL,
 shading alone, and the output says so.
 """
 
@@ -26,9 +26,9 @@ import numpy as np
 
 import lighting
 from app.cli_args import positive_int
-from app.machine import machine_name
-from app.png import save_png, unwritable_reason
-from app.scene import DEFAULT_SCENE, RENDER_PATHS, Scene, choose_render_path, load_scene
+from app.model.machine import machine_name
+from app.model.png import save_png, unwritable_reason
+from app.model.scene import DEFAULT_SCENE, RENDER_PATHS, Scene, choose_render_path, load_scene
 from lighting.light import positive_radius
 from lighting.rig import RigError, load_rig
 from lighting.tradeoff import Level, coarsest_under, default_max_edges, measure
@@ -196,8 +196,8 @@ def _frame_times(scene: Scene, levels: list[Level], progress: Progress) -> tuple
     try:
         from OpenGL.error import Error as GLError
 
-        from app.frame_timing import FrameTimer, skip_reason
-        from app.window import WindowError
+        from app.gl.frame_timing import FrameTimer, skip_reason
+        from app.gl.window import WindowError
     except ImportError as e:
         return None, FrameTiming(None, f"cannot load OpenGL ({e})")
     results: list[FrameTimes] = [(dict.fromkeys(RENDER_PATHS), {}) for _ in levels]

@@ -1,9 +1,0 @@
-"""The renderer class of each render path (`app.scene.RENDER_PATHS`), without the viewer's imgui."""
-
-from __future__ import annotations
-
-from app.render_arrays import ArraysRenderer
-from app.render_immediate import ImmediateRenderer
-
-Renderer = ImmediateRenderer | ArraysRenderer
-RENDERERS: dict[str, type[Renderer]] = {"immediate": ImmediateRenderer, "arrays": ArraysRenderer}
