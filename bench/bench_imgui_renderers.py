@@ -22,12 +22,12 @@ from imgui_bundle.python_backends.glfw_backend import GlfwRenderer
 from machine import machine_name
 from OpenGL import GL
 
-from app.error_watch import ErrorWatch
 from app.gl.imgui_fixed import FixedFunctionRenderer
-from app.panel import draw_panel
-from app.scene import Scene, load_scene
-from app.stats import FrameStats
-from app.window import close_window, open_window
+from app.gl.window import close_window, open_window
+from app.model.error_watch import ErrorWatch
+from app.model.scene import Scene, load_scene
+from app.model.stats import FrameStats
+from app.ui.panel import draw_panel
 
 SCENE = Path(__file__).resolve().parent.parent / "assets" / "scene.obj"
 RENDERERS = {"programmable (imgui-bundle, GLSL 330)": GlfwRenderer, "fixed function (ours)": FixedFunctionRenderer}

@@ -26,7 +26,7 @@ import numpy as np
 from imgui_bundle import imgui, implot
 from OpenGL import GL
 
-from app.screenshot import read_pixels
+from app.gl.screenshot import read_pixels
 
 #: Logical (window-coordinate) size of the frame.
 SIZE = (520, 420)
