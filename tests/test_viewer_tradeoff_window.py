@@ -42,14 +42,21 @@ def triangle_at(mesh: lighting.Mesh, point: np.ndarray, normal: np.ndarray) -> i
     p = mesh.positions[mesh.triangles]  # (F, 3, 3)
     facing = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]) @ normal > 0
     on_plane = np.abs((p - point) @ normal).max(axis=1) < 1e-9
-    e1, e2, d = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0], point - p[:, 0]
-    a, b, c = (np.einsum("ij,ij->i", x, y) for x, y in ((e1, e1), (e1, e2), (e2, e2)))
-    u_num, v_num = np.einsum("ij,ij->i", d, e1), np.einsum("ij,ij->i", d, e2)
+    inside = plane_barycentrics(np.broadcast_to(point, (len(p), 3)), p).min(axis=1) > 1e-6
+    (found,) = np.flatnonzero(facing & on_plane & inside)
+    return int(found)
+
+
+def plane_barycentrics(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """(F, 3) barycentrics of points (F, 3) projected on the planes of triangles (F, 3, 3); -1 for a
+    degenerate triangle."""
+    e1, e2, d = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0], points - corners[:, 0]
+    a, b, c = (np.einsum("ij,ij->i", u, v) for u, v in ((e1, e1), (e1, e2), (e2, e2)))
+    p, q = np.einsum("ij,ij->i", d, e1), np.einsum("ij,ij->i", d, e2)
     det = a * c - b * b
     with np.errstate(divide="ignore", invalid="ignore"):
-        u, v = (c * u_num - b * v_num) / det, (a * v_num - b * u_num) / det
-    (found,) = np.flatnonzero(facing & on_plane & (u > 1e-6) & (v > 1e-6) & (u + v < 1 - 1e-6))
-    return int(found)
+        u, v = (c * p - b * q) / det, (a * q - b * p) / det
+    return np.nan_to_num(np.stack([1 - u - v, u, v], axis=1), nan=-1.0)
 
 
 @pytest.fixture

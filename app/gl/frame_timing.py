@@ -4,7 +4,8 @@ A timed frame is the viewer's drawing phase while a light moves: the mesh
 drawn from the scene's camera with fresh vertex colors (gathered again for
 immediate mode, uploaded again for arrays), textured as the scene is, back
 faces culled, then glFinish so that rasterising is counted. No panel, light
-markers or buffer swap (the window is hidden and vsync is off).
+markers or buffer swap (the window is hidden and vsync is off). The per-pixel
+view (`exact_frame_ms`) is timed the same way: its lit draw, then glFinish.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from __future__ import annotations
 import statistics
 import time
 from collections.abc import Callable, Sequence
+from functools import partial
 
 import glfw
 import numpy as np
@@ -19,6 +21,7 @@ from OpenGL import GL
 
 import lighting
 from app.gl.gl_view import begin_scene, draw_mesh
+from app.gl.render_exact import open_exact_view
 from app.gl.renderers import RENDERERS, Renderer
 from app.gl.texture import load_texture
 from app.gl.window import close_window, open_window
@@ -70,24 +73,57 @@ class FrameTimer:
         """Median milliseconds of one frame of each draw, from `camera`; progress(done, total)
         after each draw of each round. Each mesh carries the texture's uvs if the scene's does."""
         renderers: list[Renderer] = []
-        times: list[list[float]] = [[] for _ in draws]
         try:
-            for round_ in range(ROUNDS):
-                for k, (mesh, colors, path) in enumerate(draws):
-                    if round_ == 0:
-                        renderers.append(RENDERERS[path](mesh, textured=self.texture is not None))
-                        self.draw(renderers[k], mesh, colors, camera)  # warm-up: first upload, driver state
-                    spent: list[float] = []
-                    while len(spent) < MIN_FRAMES or (sum(spent) < ROUND_BUDGET_S and len(spent) < MAX_FRAMES):
-                        start = time.perf_counter()
-                        self.draw(renderers[k], mesh, colors, camera)
-                        spent.append(time.perf_counter() - start)
-                    times[k] += spent
-                    if progress:
-                        progress(round_ * len(draws) + k + 1, ROUNDS * len(draws))
+            for mesh, _, path in draws:
+                renderers.append(RENDERERS[path](mesh, textured=self.texture is not None))
+            frames = [
+                partial(self.draw, renderer, mesh, colors, camera)
+                for renderer, (mesh, colors, _) in zip(renderers, draws, strict=True)
+            ]
+            return self.median_frame_ms(frames, progress)
         finally:
             for renderer in renderers:
                 renderer.delete()
+
+    def exact_frame_ms(
+        self, mesh: lighting.Mesh, lights: Sequence[lighting.PointLight], ambient: Sequence[float], camera: OrbitCamera
+    ) -> float | str:
+        """Median milliseconds of one frame of the per-pixel view (`app.gl.render_exact`) of `mesh`
+        under `lights` and `ambient`, from `camera`; or why that view cannot run here."""
+        view, reason = open_exact_view(mesh, textured=self.texture is not None)
+        if view is None:
+            return reason
+        colors = np.zeros((mesh.vertex_count, 3), dtype=np.float32)  # the exact view does not read them
+
+        def frame() -> None:
+            if begin_scene(camera, mesh.frame, *self.size):
+                view.draw("exact", lights, ambient, colors, changed=True, texture=self.texture, cull=True)
+            GL.glFinish()
+
+        try:
+            return self.median_frame_ms([frame])[0]
+        finally:
+            view.delete()
+
+    @staticmethod
+    def median_frame_ms(
+        frames: Sequence[Callable[[], None]], progress: Callable[[int, int], None] | None = None
+    ) -> list[float]:
+        """Median milliseconds of each of `frames` (each draws and finishes one frame), timed in
+        interleaved rounds after one warm-up frame each; progress(done, total) after each."""
+        times: list[list[float]] = [[] for _ in frames]
+        for round_ in range(ROUNDS):
+            for k, frame in enumerate(frames):
+                if round_ == 0:
+                    frame()  # warm-up: first upload, driver state
+                spent: list[float] = []
+                while len(spent) < MIN_FRAMES or (sum(spent) < ROUND_BUDGET_S and len(spent) < MAX_FRAMES):
+                    start = time.perf_counter()
+                    frame()
+                    spent.append(time.perf_counter() - start)
+                times[k] += spent
+                if progress:
+                    progress(round_ * len(frames) + k + 1, ROUNDS * len(frames))
         return [statistics.median(t) * 1e3 for t in times]
 
     def draw(self, renderer: Renderer, mesh: lighting.Mesh, colors: np.ndarray, camera: OrbitCamera) -> None:

@@ -6,6 +6,8 @@ draw call for the whole mesh instead of 6 to 9 PyOpenGL calls per triangle.
 Per-vertex colors draw indexed (glDrawElements); one color per triangle (the
 error heat map) needs the corners apart, so it draws from a second set of
 buffers, three vertices per triangle (glDrawArrays), built on its first use.
+Built with `normals`, it also sends the vertex normals (gl_Normal), for the
+per-pixel view's shader (`app.gl.render_exact`).
 """
 
 from __future__ import annotations
@@ -32,11 +34,20 @@ def _upload(handle: int, data: np.ndarray) -> None:
     GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)
 
 
-def _draw(colors: int, positions: int, uvs: int | None, count: int, indices: int | None) -> None:
+def _normal_pointer(size: int, kind: int, stride: int, pointer: ctypes.c_void_p) -> None:
+    """glNormalPointer in the shape of the other pointer calls (a normal always has 3 components)."""
+    GL.glNormalPointer(kind, stride, pointer)
+
+
+def _draw(
+    colors: int, positions: int, uvs: int | None, count: int, indices: int | None, normals: int | None = None
+) -> None:
     """Draw `count` vertices from these buffers: indexed when `indices` is a buffer."""
     arrays = [(colors, GL.GL_COLOR_ARRAY, GL.glColorPointer, 3), (positions, GL.GL_VERTEX_ARRAY, GL.glVertexPointer, 3)]
     if uvs is not None:
         arrays.append((uvs, GL.GL_TEXTURE_COORD_ARRAY, GL.glTexCoordPointer, 2))
+    if normals is not None:
+        arrays.append((normals, GL.GL_NORMAL_ARRAY, _normal_pointer, 3))
     for handle, kind, pointer, size in arrays:
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, handle)
         GL.glEnableClientState(kind)
@@ -54,11 +65,12 @@ def _draw(colors: int, positions: int, uvs: int | None, count: int, indices: int
 
 class ArraysRenderer:
     """Draws a mesh from GL buffers, with per-vertex colors (`draw`) or one color per
-    triangle, untextured (`draw_flat`); colors are float32 in [0, 1]."""
+    triangle, untextured (`draw_flat`); colors are float32 in [0, 1]. With `normals`, `draw`
+    also sends the unit vertex normals (float32, as the lighting core uses them)."""
 
     name = "arrays"
 
-    def __init__(self, mesh: lighting.Mesh, textured: bool) -> None:
+    def __init__(self, mesh: lighting.Mesh, textured: bool, normals: bool = False) -> None:
         frame = mesh.frame
         self._local = np.ascontiguousarray(np.stack([frame.x, frame.y, frame.z], axis=1))
         self._triangles = mesh.triangles
@@ -71,6 +83,10 @@ class ArraysRenderer:
         if textured:
             uvs = np.ascontiguousarray(mesh.uvs, dtype=np.float32)
             self._uvs = _buffer(GL.GL_ARRAY_BUFFER, uvs, GL.GL_STATIC_DRAW)
+        self._normals = None
+        if normals:
+            unit = np.ascontiguousarray(np.stack([frame.nx, frame.ny, frame.nz], axis=1))
+            self._normals = _buffer(GL.GL_ARRAY_BUFFER, unit, GL.GL_STATIC_DRAW)
         self._uploaded = False
         self._flat: tuple[int, int] | None = None  # (positions, colors) per corner, once drawn flat
         self._flat_colors: np.ndarray | None = None
@@ -81,7 +97,7 @@ class ArraysRenderer:
         if changed or not self._uploaded:
             _upload(self._colors, colors)
             self._uploaded = True
-        _draw(self._colors, self._positions, self._uvs, self._count, self._indices)
+        _draw(self._colors, self._positions, self._uvs, self._count, self._indices, self._normals)
 
     def draw_flat(self, colors: np.ndarray, changed: bool) -> None:
         """Draw triangle t all in (F, 3) `colors[t]`, untextured (uploaded again only when `changed`)."""
@@ -102,6 +118,8 @@ class ArraysRenderer:
     def delete(self) -> None:
         """Free the GL buffers (the context must be current)."""
         buffers = [
-            b for b in (self._positions, self._indices, self._colors, self._uvs, *(self._flat or ())) if b is not None
+            b
+            for b in (self._positions, self._indices, self._colors, self._uvs, self._normals, *(self._flat or ()))
+            if b is not None
         ]
         GL.glDeleteBuffers(len(buffers), buffers)
