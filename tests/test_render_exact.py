@@ -29,7 +29,7 @@ from app.gl.texture import Texture, load_texture
 from app.gl.window import close_window, open_window
 from app.model.heatmap import COLD, heat_colors
 from app.model.scene import Scene, load_scene
-from lighting.shade import Scratch, ShadeStats, reaching_lights, shade_points
+from lighting.shade import Scratch, ShadeStats, localize, reaching_lights, shade_points
 from tests.conftest import DEFAULT_SCENE
 from tests.test_viewer_tradeoff_window import WALL_LIGHT, WALL_Z, exact_ratio, plane_barycentrics
 from tests.test_viewer_window import ROOT, SIZE, on_screen, patch
@@ -163,19 +163,39 @@ def core_exact(scene: Scene, triangles: np.ndarray, barycentrics: np.ndarray) ->
     return np.clip(rgb.T, 0, 1)
 
 
-def test_the_exact_view_matches_the_cores_exact_evaluation_at_the_unprojected_surface_points(gl, room):
-    g = gl(room)
-    view = exact_view(room.mesh, textured=False)
+def far_from_the_origin(room: Scene) -> Scene:
+    """The room and its rig moved 1e6 away: float32 alone would lose its 0.06-wide steps there."""
+    offset = np.array([1e6, -3e5, -2e6])
+    mesh = room.mesh
+    moved = lighting.Mesh(mesh.positions + offset, mesh.normals, mesh.triangles, mesh.uvs, mesh.texture)
+    lights = [replace(light, position=tuple(np.add(light.position, offset))) for light in room.lights]
+    return Scene(moved, lights, room.ambient, aspect=SIZE[0] / SIZE[1])
+
+
+def far_and_touching_lights(room: Scene) -> Scene:
+    """A light so far above that the core takes it as a direction, and one exactly on a floor vertex (d == 0)."""
+    room.lights = [
+        lighting.PointLight(position=(0.0, 1e9, 0.0), color=(1.0, 1.0, 1.0), radius=3e9),
+        lighting.PointLight(position=(0.0, 0.0, 0.0), color=(0.2, 1.0, 0.4), radius=2.0),
+    ]
+    assert localize(room.mesh.frame, room.lights[0]).far_direction is not None
+    assert (room.mesh.positions == 0).all(axis=1).any()
+    return room
+
+
+@pytest.mark.parametrize("variant", [lambda room: room, far_from_the_origin, far_and_touching_lights])
+def test_the_exact_view_matches_the_cores_exact_evaluation_at_the_unprojected_surface_points(gl, room, variant):
+    scene = variant(room)
+    g = gl(scene)
+    view = exact_view(scene.mesh, textured=False)
     picture = g.frame(lambda: g.exact(view)).astype(np.float64)
-    pixels, triangles, barycentrics = surface_samples(room, g.depth())
+    assert view.stats.lights == len(scene.lights) and view.stats.skipped == 0
+    pixels, triangles, barycentrics = surface_samples(scene, g.depth())
     assert len(pixels) > 300  # floor, walls, boxes and sphere
-    expected = core_exact(room, triangles, barycentrics) * 255
+    expected = core_exact(scene, triangles, barycentrics) * 255
     shown = picture[pixels[:, 1], pixels[:, 0]]
     np.testing.assert_allclose(shown, expected, atol=EXACT_TOLERANCE)
-    assert (expected.max(axis=1) > 255 * (room.ambient[0] + 0.3)).sum() > 50  # the lights' pools are sampled
-    assert {"red", "blue", "white"} == {
-        light.name for light, _ in reaching_lights(room.mesh.frame, room.lights, *room.mesh.bounds, ShadeStats())
-    }
+    assert (expected.max(axis=1) > 255 * (scene.ambient[0] + 0.3)).sum() > 50  # the lights' pools are sampled
 
 
 def test_the_exact_view_lights_the_middle_of_the_big_back_wall_quad_where_the_vertex_view_misses_it(gl, wall_room):
@@ -244,6 +264,18 @@ def test_the_split_view_shows_the_vertex_view_left_of_the_divider_and_the_exact_
         np.testing.assert_array_equal(split[:, divider:], exact[:, divider:])
     differs = np.abs(exact.astype(int) - vertex.astype(int)).max(axis=(0, 2)) > 8
     assert differs[450:700].any()  # moving the divider from 700 to 450 changed what those columns show
+    for divider, whole in ((g.width + 50, vertex), (-50, exact), (float("nan"), None)):
+        split = g.frame(
+            lambda d=divider: draw_split(
+                d, g.width, g.height, lambda: g.vertex(g.texture), lambda: g.exact(view, g.texture)
+            )
+        )
+        if whole is not None:  # a divider off the framebuffer: one view only
+            np.testing.assert_array_equal(split, whole)
+        else:  # no divider position: the middle
+            middle = g.width // 2
+            np.testing.assert_array_equal(split[:, :middle], vertex[:, :middle])
+            np.testing.assert_array_equal(split[:, middle:], exact[:, middle:])
 
 
 @pytest.mark.parametrize("textured", [False, True])

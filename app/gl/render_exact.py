@@ -16,7 +16,7 @@ vertex-lit colors), transformed with ftransform() so that every fragment and its
 depth are the fixed-function pipeline's. The same program draws:
 - exact: the exact colors (`ExactView.draw("exact", ...)`);
 - difference: max over r, g, b of |vertex color·texel - exact·texel|, through
-  the heat map's ramp (`app.heatmap.STOPS`) from 0 to `top` (`ExactView.draw("difference", ...)`);
+  the heat map's ramp (`app.model.heatmap.STOPS`) from 0 to `top` (`ExactView.draw("difference", ...)`);
 - split: `draw_split` shows any two draws left and right of a divider with
   glScissor, so the vertex half is the normal vertex view's own draw, pixel for pixel.
 
@@ -269,7 +269,7 @@ class ExactView:
         r, g, b of |vertex color·texel - exact·texel| in the heat map's colors, from 0 (COLD) to `top`
         (HOT; all COLD when `top` <= 0 or is not finite). `colors` are the vertex view's (V, 3) float32
         display colors, `changed` since the last draw (sent only when the difference view reads them).
-        Call after `app.gl_view.begin_scene`. ValueError for another view or a bad ambient or light."""
+        Call after `app.gl.gl_view.begin_scene`. ValueError for another view or a bad ambient or light."""
         if view not in VIEWS:
             raise ValueError(f"view: expected one of {', '.join(VIEWS)}, got {view!r}")
         ambient = color_vector(ambient, "ambient")
