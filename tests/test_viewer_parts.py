@@ -109,3 +109,15 @@ def test_cli_refuses_a_malformed_obj_with_a_message_and_status_2(tmp_path, capsy
     assert cli.main([str(bad)]) == 2
     err = capsys.readouterr().err
     assert "cannot load" in err and "bad.obj" in err
+
+
+def test_every_render_path_has_a_renderer_of_that_name_with_the_renderer_protocols_methods():
+    from app.gl.renderers import RENDERERS, Renderer
+    from app.model.scene import RENDER_PATHS
+
+    assert tuple(RENDERERS) == RENDER_PATHS
+    protocol = [name for name in vars(Renderer) if not name.startswith("_")]
+    assert set(protocol) >= {"draw", "draw_flat", "delete"}
+    for path, factory in RENDERERS.items():
+        assert factory.name == path
+        assert all(callable(getattr(factory, method)) for method in ("draw", "draw_flat", "delete"))

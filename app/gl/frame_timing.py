@@ -75,7 +75,7 @@ class FrameTimer:
             for round_ in range(ROUNDS):
                 for k, (mesh, colors, path) in enumerate(draws):
                     if round_ == 0:
-                        renderers.append(RENDERERS[path](mesh, textured=self.texture is not None))
+                        renderers.append(RENDERERS[path](mesh, self.texture is not None))
                         self.draw(renderers[k], mesh, colors, camera)  # warm-up: first upload, driver state
                     spent: list[float] = []
                     while len(spent) < MIN_FRAMES or (sum(spent) < ROUND_BUDGET_S and len(spent) < MAX_FRAMES):

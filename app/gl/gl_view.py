@@ -51,14 +51,20 @@ def cull_back_faces(enabled: bool) -> None:
         GL.glDisable(GL.GL_CULL_FACE)
 
 
-def draw_mesh(renderer: Renderer, colors: np.ndarray, changed: bool, texture: Texture | None, cull: bool) -> None:
+def draw_mesh(
+    renderer: Renderer, colors: np.ndarray, changed: bool, texture: Texture | None, cull: bool, flat: bool = False
+) -> None:
     """The mesh in (V, 3) vertex `colors` (gathered again if `changed`), modulating `texture` when
-    there is one, back faces culled if `cull`; texturing and culling are off again afterwards.
-    The one lit draw of the viewer and of the report's frame timing, so both time the same thing."""
+    there is one, or with `flat` in (F, 3) per-triangle colors (the error heat map: pass no texture);
+    back faces culled if `cull`; texturing and culling are off again afterwards. The one mesh draw of
+    the viewer (lit or heat map) and of the report's frame timing, so both time the same thing."""
     cull_back_faces(cull)
     if texture is not None:
         texture.bind()
-    renderer.draw(colors, changed)
+    if flat:
+        renderer.draw_flat(colors, changed)
+    else:
+        renderer.draw(colors, changed)
     if texture is not None:
         Texture.unbind()
     cull_back_faces(False)

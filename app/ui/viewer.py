@@ -25,7 +25,7 @@ from imgui_bundle import imgui, implot
 from imgui_bundle.python_backends.glfw_backend import GlfwRenderer
 
 import lighting
-from app.gl.gl_view import begin_scene, cull_back_faces, draw_mesh
+from app.gl.gl_view import begin_scene, draw_mesh
 from app.gl.markers import draw_markers, draw_radius
 from app.gl.renderers import RENDERERS, Renderer
 from app.gl.screenshot import read_pixels
@@ -223,7 +223,7 @@ class Viewer:
         if self._renderer is None or self._renderer.name != path:
             if self._renderer is not None:
                 self._renderer.delete()
-            self._renderer = RENDERERS[path](self.scene.mesh, textured=self.texture is not None)
+            self._renderer = RENDERERS[path](self.scene.mesh, self.texture is not None)
             self._drawn = None
         heat = self.heat_map()
         source = ("heat", heat) if heat is not None else ("lit", self.engine)
@@ -233,9 +233,7 @@ class Viewer:
         if heat is None:
             draw_mesh(self._renderer, self._display, changed, self.texture, cull)
         else:
-            cull_back_faces(cull)
-            self._renderer.draw_flat(self._heat_colors(heat), changed)
-            cull_back_faces(False)
+            draw_mesh(self._renderer, self._heat_colors(heat), changed, None, cull, flat=True)
 
     def heat_map(self) -> Reading | None:
         """The reading the heat map shows (E): the latest of the level drawn, None when the
