@@ -16,7 +16,7 @@ import pytest
 
 import lighting
 from app.model.error_watch import LIVE_SAMPLES, SETTLE_SECONDS, ErrorWatch
-from app.model.scene import Scene
+from app.model.scene import Edit, Scene
 from lighting import PointLight
 from lighting.tradeoff import coarsest_under
 
@@ -35,12 +35,19 @@ class Clock:
         return self.now
 
 
+def tick(watch: ErrorWatch) -> list[Edit]:
+    """One frame of the watcher as the viewer runs it: its edits applied to the scene."""
+    edits = watch.tick()
+    watch.scene.apply(edits)
+    return edits
+
+
 def until(watch: ErrorWatch, done: Callable[[], bool]) -> None:
     """Tick until `done()` holds; fail after WAIT seconds."""
     deadline = time.monotonic() + WAIT
     while not done():
         assert time.monotonic() < deadline, "the worker never delivered"
-        watch.tick()
+        tick(watch)
         time.sleep(0.002)
 
 
@@ -75,7 +82,7 @@ def watches() -> Iterator[Callable[..., ErrorWatch]]:
 def test_the_reading_is_gouraud_error_of_the_level_shown_under_the_current_lights(floor, watches):
     scene = Scene(floor(4, 10.0), [CENTRED], AMBIENT)
     watch = watches(scene)
-    watch.tick()
+    tick(watch)
     until(watch, lambda: watch.reading is not None)
     reading = watch.reading
     expected = lighting.gouraud_error(scene.mesh, [CENTRED], AMBIENT, samples=LIVE_SAMPLES)
@@ -91,13 +98,13 @@ def test_tick_never_waits_for_the_worker_and_a_result_for_old_lights_is_discarde
     scene = Scene(floor(4, 10.0), [CENTRED], AMBIENT)
     gate, clock = Gate(), Clock()
     watch = watches(scene, evaluate=gate, clock=clock)
-    watch.tick()  # the first lights need no settling: handed over at once
+    tick(watch)  # the first lights need no settling: handed over at once
     assert gate.started.wait(WAIT)
-    watch.tick()  # returns while the worker is held inside the evaluation
+    tick(watch)  # returns while the worker is held inside the evaluation
     assert watch.computing and watch.reading is None and not gate.go.is_set()
 
     scene.update_light(0, position=(1.0, 0.5, 0.0))  # the lights move meanwhile
-    watch.tick()
+    tick(watch)
     gate.go.set()
     until(watch, lambda: watch.discarded == 1)
     assert watch.reading is None and len(gate.calls) == 1  # nothing shown for the old lights
@@ -114,19 +121,19 @@ def test_nothing_is_computed_while_the_lights_move_and_the_last_reading_turns_st
     clock = Clock()
     calls = []
     watch = watches(scene, clock=clock, evaluate=lambda *a: calls.append(a) or lighting.gouraud_error(*a))
-    watch.tick()
+    tick(watch)
     until(watch, lambda: watch.reading is not None and not watch.computing)
     first = watch.reading
     for step in range(1, 20):  # a drag: a new position each frame, frames 10 ms apart
         scene.update_light(0, position=(0.05 * step, 0.5, 0.0))
         clock.now += 0.01
-        watch.tick()
+        tick(watch)
         assert watch.reading is first and watch.stale and watch.settling
     time.sleep(0.05)
-    watch.tick()
+    tick(watch)
     assert len(calls) == 1 and not watch.computing  # none handed over during the drag
     clock.now += SETTLE_SECONDS - 0.02
-    watch.tick()
+    tick(watch)
     assert len(calls) == 1 and watch.settling
     clock.now += 0.04
     until(watch, lambda: not watch.stale)
@@ -138,16 +145,16 @@ def test_switching_back_to_a_level_already_read_needs_no_new_computation(floor, 
     scene = Scene(floor(4, 10.0), [CENTRED], AMBIENT)
     calls = []
     watch = watches(scene, evaluate=lambda *a: calls.append(a[0]) or lighting.gouraud_error(*a))
-    watch.tick()
+    tick(watch)
     until(watch, lambda: watch.reading is not None)
     authored = watch.reading
     scene.set_tessellation(scene.tessellation.max_edges[2])
-    watch.tick()
+    tick(watch)
     assert watch.reading is None  # the reading of another mesh is not shown for this one
     until(watch, lambda: watch.reading is not None)
     assert watch.reading.mesh is scene.mesh and watch.reading.level.max_edge == scene.max_edge
     scene.set_tessellation(None)
-    watch.tick()
+    tick(watch)
     assert watch.reading is authored and calls == [
         scene.mesh,
         scene.tessellation.built(scene.tessellation.max_edges[2]),
@@ -175,7 +182,7 @@ def test_auto_switches_to_the_coarsest_level_under_the_target_trying_coarsest_fi
     calls = []
     watch = watches(scene, evaluate=lambda *a: calls.append(a[0].triangle_count) or lighting.gouraud_error(*a))
     scene.set_auto_tessellation(True)
-    watch.tick()
+    tick(watch)
     until(watch, lambda: watch.auto is not None)
     auto = watch.auto
     assert auto.met and auto.target == target and auto.chosen.max_edge == max_edge and auto.chosen.rms == rms
@@ -183,9 +190,28 @@ def test_auto_switches_to_the_coarsest_level_under_the_target_trying_coarsest_fi
     assert calls == [level[1] for level in levels[: index + 1]]  # cheap first, none finer than needed
     assert coarsest_under(auto.levels, target) is auto.chosen
     assert scene.max_edge == max_edge and scene.mesh.triangle_count == triangles and scene.auto_tessellation
-    watch.tick()
+    tick(watch)
     assert watch.reading.mesh is scene.mesh and watch.reading.level is auto.chosen  # its error, at once
     assert not watch.computing and len(calls) == index + 1
+
+
+def test_the_watcher_returns_the_auto_level_switch_and_leaves_the_scene_to_the_viewer(floor, watches):
+    scene = Scene(floor(1, 10.0), [CENTRED], AMBIENT)
+    (max_edge, _, _), _ = expected_auto_choice(scene, scene.target_error)
+    watch = watches(scene)
+    scene.set_auto_tessellation(True)
+    decided: list[Edit] = []
+    deadline = time.monotonic() + WAIT
+    while watch.auto is None:
+        assert time.monotonic() < deadline, "the worker never delivered"
+        decided += watch.tick()
+        time.sleep(0.002)
+    assert decided == [Edit(Scene.show_level, (max_edge,))]
+    assert scene.max_edge is None  # not applied by the watcher
+    scene.apply(decided)
+    assert scene.max_edge == max_edge
+    assert watch.reading is not None and watch.reading.level is watch.auto.chosen  # its error, before the next tick
+    assert watch.tick() == []
 
 
 def test_auto_without_a_level_meeting_the_target_keeps_the_least_wrong(floor, watches):
@@ -196,7 +222,7 @@ def test_auto_without_a_level_meeting_the_target_keeps_the_least_wrong(floor, wa
     least = min(levels, key=lambda level: level[2])
     watch = watches(scene)
     scene.set_auto_tessellation(True)
-    watch.tick()
+    tick(watch)
     until(watch, lambda: watch.auto is not None)
     assert not watch.auto.met and len(watch.auto.levels) == len(levels)
     assert scene.max_edge == least[0] and watch.auto.chosen.rms == least[2]
@@ -209,7 +235,7 @@ def test_auto_keeps_the_authored_mesh_when_it_already_meets_the_target(floor, wa
     calls = []
     watch = watches(scene, evaluate=lambda *a: calls.append(a[0]) or lighting.gouraud_error(*a))
     scene.set_auto_tessellation(True)
-    watch.tick()
+    tick(watch)
     until(watch, lambda: watch.auto is not None)
     assert watch.auto.chosen.max_edge is None and scene.max_edge is None
     assert calls == [scene.tessellation.authored]  # no finer level built nor evaluated
@@ -226,20 +252,20 @@ def test_a_failed_computation_is_reported_and_not_retried_until_the_lights_chang
         raise MemoryError("out of memory")
 
     watch = watches(scene, evaluate=broken, clock=clock)
-    watch.tick()
+    tick(watch)
     until(watch, lambda: scene.notice is not None and not watch.computing)
     assert scene.notice.error and "MemoryError" in scene.notice.text and "out of memory" in scene.notice.text
     for _ in range(5):
-        watch.tick()
+        tick(watch)
     assert len(calls) == 1 and watch.reading is None and not watch.computing
     scene.set_ambient((0.2, 0.2, 0.2))
-    watch.tick()
+    tick(watch)
     clock.now += SETTLE_SECONDS + 0.01
     until(watch, lambda: len(calls) == 2)
 
 
 def test_close_stops_the_worker(floor):
     watch = ErrorWatch(Scene(floor(2, 4.0), [CENTRED]))
-    watch.tick()
+    tick(watch)
     watch.close()
     assert not watch._thread.is_alive()

@@ -12,6 +12,7 @@ import pytest
 from app.model.scene import (
     IMMEDIATE_MAX_TRIANGLES,
     RADIUS_RANGE,
+    Edit,
     Scene,
     choose_render_path,
     default_rig_path,
@@ -157,3 +158,19 @@ def test_obj_warnings_become_the_scene_notice(tmp_path):
     obj.write_text("mtllib missing.mtl\nv 0 0 0\nv 1 0 0\nv 1 0 -1\nvn 0 1 0\nf 1//1 2//1 3//1\n")
     scene = load_scene(obj)
     assert scene.notice.error and "missing.mtl" in scene.notice.text
+
+
+def test_apply_makes_the_edits_in_order_and_turns_a_refused_value_into_a_notice_when_asked(floor):
+    scene = Scene(floor(1, 10.0))
+    light = scene.lights[0]
+    scene.apply(
+        [
+            Edit(Scene.add_light, ((1.0, 1.0, 1.0),)),
+            Edit(Scene.select, (0,)),
+            Edit(Scene.update_light, (0,), {"radius": -1.0}, refused="light 1"),
+        ]
+    )
+    assert len(scene.lights) == 2 and scene.selected == 0 and scene.lights[0] == light
+    assert scene.notice.error and scene.notice.text.startswith("light 1: ") and "radius" in scene.notice.text
+    with pytest.raises(ValueError, match="radius"):
+        scene.apply([Edit(Scene.update_light, (0,), {"radius": -1.0})])

@@ -8,8 +8,9 @@ worker thread:
 - auto mode: the offered levels, coarsest first, until one meets the target
   (triangle counts only grow along the series, so none after it can be
   coarser); `lighting.tradeoff.coarsest_under` then picks among those
-  evaluated and the scene switches to it. The levels' readings come back too,
-  so the error of the level switched to shows at once.
+  evaluated, and `tick` returns the switch to it as an `Edit` for the viewer to
+  apply. The levels' readings come back too, so the error of the level
+  switched to shows at once.
 `tick` never waits for the worker: it hands jobs over and takes finished
 results from a queue. numpy releases the GIL for most of the work, so frames
 keep coming meanwhile; on Linux the worker thread also runs at a lower CPU
@@ -33,7 +34,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import lighting
-from app.model.scene import Scene
+from app.model.scene import Edit, Scene
 from app.model.tessellation import Tessellation
 from lighting.error import ErrorResult
 from lighting.light import PointLight
@@ -161,6 +162,9 @@ class ErrorWatch:
     @property
     def reading(self) -> Reading | None:
         """The latest reading of the level shown (possibly for older lights: see `stale`)."""
+        current = self._readings.get(self.scene.mesh)  # the level may have switched since `tick`
+        if current is not None:
+            return current
         shown = self._shown
         return shown if shown is not None and shown.mesh is self.scene.mesh else None
 
@@ -183,9 +187,10 @@ class ErrorWatch:
         """True while the lights have changed within the last `settle` seconds."""
         return self._clock() - self._changed_at < self.settle
 
-    def tick(self) -> None:
-        """Once per frame: note lighting edits, take finished results in (switching the level
-        in auto mode), hand over the job the rested lighting needs. Never waits."""
+    def tick(self) -> list[Edit]:
+        """Once per frame: note lighting edits, take finished results in, hand over the job the
+        rested lighting needs. Never waits. Returns the scene edits decided: in auto mode the
+        switch to the level chosen, and a notice when a computation failed."""
         now = self._clock()
         state = LightingState.of(self.scene)
         if state != self._state:
@@ -194,20 +199,21 @@ class ErrorWatch:
             self._state = state
             self._readings = {}
             self._submitted = None  # the same lights may come back: ask again then
-        self._collect()
+        edits = self._collect()
         if now - self._changed_at >= self.settle:
-            self._hand_over()
+            edits += self._hand_over(switching=any(edit.method is Scene.show_level for edit in edits))
         shown = self._readings.get(self.scene.mesh)
         if shown is not None:
             self._shown = shown
+        return edits
 
-    def _collect(self) -> None:
-        scene = self.scene
+    def _collect(self) -> list[Edit]:
+        edits: list[Edit] = []
         while True:
             try:
                 item = self._results.get_nowait()
             except queue.Empty:
-                return
+                return edits
             if isinstance(item, _Done):
                 if item.key == self._outstanding:
                     self._outstanding = None
@@ -218,9 +224,9 @@ class ErrorWatch:
             elif isinstance(item, AutoChoice):
                 self.auto = item
                 if self._auto_current():
-                    scene.show_level(item.chosen.max_edge)
+                    edits.append(Edit(Scene.show_level, (item.chosen.max_edge,)))
             else:
-                scene.notify(f"error not computed: {item.message}", error=True)
+                edits.append(Edit(Scene.notify, (f"error not computed: {item.message}",), {"error": True}))
 
     def _auto_current(self) -> bool:
         """Whether `auto` answers the scene's current auto question (lights, target, mesh)."""
@@ -233,26 +239,29 @@ class ErrorWatch:
             and auto.tessellation is scene.tessellation
         )
 
-    def _hand_over(self) -> None:
+    def _hand_over(self, switching: bool) -> list[Edit]:
+        """Hand over the job the current question needs, if not yet asked; in auto mode with the
+        answer known (auto switched back on) the switch to its level, unless `switching` already."""
         scene, state = self.scene, self._state
         if scene.auto_tessellation:
             if self._auto_current():
-                if scene.max_edge != self.auto.chosen.max_edge:  # auto switched back on: choice known
-                    scene.show_level(self.auto.chosen.max_edge)
-                return
+                if scene.max_edge != self.auto.chosen.max_edge and not switching:  # auto back on: choice known
+                    return [Edit(Scene.show_level, (self.auto.chosen.max_edge,))]
+                return []
             key = (state, "auto", scene.tessellation, scene.target_error)
             job = _Job(key, state, None, (scene.tessellation, scene.target_error), dict(self._readings))
         else:
             if scene.mesh in self._readings:
-                return
+                return []
             key = (state, "level", scene.mesh)
             job = _Job(key, state, (scene.max_edge, scene.mesh), None, {})
         if key == self._submitted:
-            return
+            return []
         self._submitted = self._outstanding = key
         with self._wake:
             self._next = job
             self._wake.notify()
+        return []
 
     def close(self) -> None:
         """Stop the worker (a computation under way is waited for, up to CLOSE_SECONDS)."""

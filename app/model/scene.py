@@ -2,7 +2,9 @@
 tessellation and the error view.
 
 Every edit goes through a method here, so the keyboard, the mouse and the panel
-change the scene the same way and each edit is testable without a window.
+change the scene the same way and each edit is testable without a window. The
+stages that run inside a frame (the error watcher, the panel) do not edit the
+scene themselves: they return `Edit`s, which the viewer hands to `Scene.apply`.
 Lights are immutable `PointLight`s: an edit replaces one, which is how the
 lighting engine tells what changed.
 """
@@ -11,7 +13,8 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, replace
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -72,6 +75,18 @@ class Notice:
 
     text: str
     error: bool = False
+
+
+@dataclass(frozen=True)
+class Edit:
+    """A change a frame stage decided on: `method` (a Scene method) called with `args` and `kwargs`
+    when the viewer applies it. With `refused` set, a ValueError from it (a value the scene refuses)
+    becomes an error notice starting with `refused` instead of propagating."""
+
+    method: Callable[..., object]
+    args: tuple = ()
+    kwargs: Mapping[str, object] = field(default_factory=dict)
+    refused: str | None = None
 
 
 class Scene:
@@ -167,6 +182,16 @@ class Scene:
 
     # ----- messages, render path, error view --------------------------------------------
 
+    def apply(self, edits: Iterable[Edit]) -> None:
+        """Make the edits a frame stage returned, in order (see `Edit`)."""
+        for edit in edits:
+            try:
+                edit.method(self, *edit.args, **edit.kwargs)
+            except ValueError as e:
+                if edit.refused is None:
+                    raise
+                self.notify(f"{edit.refused}: {e}", error=True)
+
     def notify(self, text: str, error: bool = False) -> None:
         """Show `text` in the panel's status line."""
         self.notice = Notice(text, error)
@@ -177,6 +202,14 @@ class Scene:
             raise ValueError(f"render: expected one of {', '.join(RENDER_PATHS)}, got {path!r}")
         self.render_path = path or self.auto_render_path
         self.render_forced = path is not None
+
+    def set_cull_back_faces(self, enabled: bool) -> None:
+        """Hide faces seen from behind (see `app.gl.gl_view.cull_back_faces`), or draw them."""
+        self.cull_back_faces = bool(enabled)
+
+    def set_rig_path(self, path: Path | None) -> None:
+        """The rig file the panel's Save and Load use (None: none entered)."""
+        self.rig_path = path
 
     def toggle_error_view(self) -> None:
         """E: the error heat map instead of the lighting, and back."""

@@ -1,11 +1,13 @@
-"""The imgui panel: one function per section, each reading the scene and writing edits back.
+"""The imgui panel: one function per section, each reading the scene and adding the edits its widgets ask for.
 
 No widget state is kept outside the scene: every frame the widgets show the
-scene's current values, and a change goes through a `Scene` method.
+scene's current values. The panel does not edit the scene: `draw_panel` returns
+the edits (`Scene` methods to call) and the viewer applies them after the frame.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +16,7 @@ from imgui_bundle import imgui, implot
 from app.model.error_watch import ErrorWatch
 from app.model.heatmap import STOPS, heat_top
 from app.model.picking import project
-from app.model.scene import IMMEDIATE_MAX_TRIANGLES, RENDER_PATHS, Scene
+from app.model.scene import IMMEDIATE_MAX_TRIANGLES, RENDER_PATHS, Edit, Scene
 from app.model.stats import FrameStats
 from app.ui.controls import KEYS
 from lighting.light import MAX_COLOR
@@ -35,26 +37,35 @@ def _color(values: list[float]) -> tuple[float, float, float]:
     return tuple(float(v) for v in np.clip(values, 0.0, MAX_COLOR))  # type: ignore[return-value]
 
 
-def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch) -> bool:
-    """The whole panel; True when its screenshot button was pressed."""
+@dataclass
+class PanelInput:
+    """What the user asked for in the panel this frame: scene edits, in order, and a screenshot."""
+
+    edits: list[Edit] = field(default_factory=list)
+    screenshot: bool = False
+
+
+def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch) -> PanelInput:
+    """The whole panel, and what the user asked for in it."""
     height = imgui.get_io().display_size.y
     imgui.set_next_window_pos((10, 10), imgui.Cond_.first_use_ever)
     imgui.set_next_window_size((PANEL_WIDTH, max(100.0, height - 20)), imgui.Cond_.first_use_ever)
-    shot = False
+    asked = PanelInput()
+    edits = asked.edits
     expanded, _ = imgui.begin("vertexlight")
     if expanded:
         _scene_section(scene)
-        shot = imgui.button("Screenshot (P)")
+        asked.screenshot = imgui.button("Screenshot (P)")
         _notice(scene)
         _stats_section(stats, watch)
-        _tessellation_section(scene, watch)
-        _error_view_section(scene, watch)
-        _render_section(scene)
-        _lights_section(scene)
-        _rig_section(scene)
+        _tessellation_section(scene, watch, edits)
+        _error_view_section(scene, watch, edits)
+        _render_section(scene, edits)
+        _lights_section(scene, edits)
+        _rig_section(scene, edits)
         _help_section()
     imgui.end()
-    return shot
+    return asked
 
 
 def _scene_section(scene: Scene) -> None:
@@ -65,40 +76,42 @@ def _scene_section(scene: Scene) -> None:
     imgui.text(f"texture: {texture}")
 
 
-def _render_section(scene: Scene) -> None:
+def _render_section(scene: Scene, edits: list[Edit]) -> None:
     imgui.separator_text("Render path")
     auto = f"auto ({scene.auto_render_path})"
     if imgui.radio_button(auto, not scene.render_forced):
-        scene.set_render_path(None)
+        edits.append(Edit(Scene.set_render_path, (None,)))
     for path in RENDER_PATHS:
         imgui.same_line()
         if imgui.radio_button(path, scene.render_forced and scene.render_path == path):
-            scene.set_render_path(path)
+            edits.append(Edit(Scene.set_render_path, (path,)))
     imgui.push_text_wrap_pos(0.0)
     imgui.text_disabled(f"drawing with {scene.render_path}; auto: immediate up to {IMMEDIATE_MAX_TRIANGLES} triangles")
     imgui.pop_text_wrap_pos()
-    scene.cull_back_faces = imgui.checkbox("hide faces seen from behind", scene.cull_back_faces)[1]
+    changed, cull = imgui.checkbox("hide faces seen from behind", scene.cull_back_faces)
+    if changed:
+        edits.append(Edit(Scene.set_cull_back_faces, (cull,)))
 
 
-def _lights_section(scene: Scene) -> None:
+def _lights_section(scene: Scene, edits: list[Edit]) -> None:
     imgui.separator_text("Lighting")
     changed, ambient = imgui.color_edit3("ambient", list(scene.ambient), _COLOR_FLAGS)
     if changed:
-        scene.set_ambient(_color(ambient))
+        edits.append(Edit(Scene.set_ambient, (_color(ambient),)))
     remove = None
     for index in range(len(scene.lights)):
         imgui.push_id(index)
-        if _light_widgets(scene, index):
+        if _light_widgets(scene, index, edits):
             remove = index
         imgui.pop_id()
     if remove is not None:
-        scene.remove_light(remove)
+        edits.append(Edit(Scene.remove_light, (remove,)))
     if imgui.button("Add light (N)"):
-        scene.add_light(scene.camera.target)
+        edits.append(Edit(Scene.add_light, (scene.camera.target,)))
 
 
-def _light_widgets(scene: Scene, index: int) -> bool:
-    """The editors of light `index`, applied as one edit (a refused value is reported, the
+def _light_widgets(scene: Scene, index: int, edits: list[Edit]) -> bool:
+    """The editors of light `index`, asked for as one edit (a refused value is reported, the
     light kept); True when its remove button was pressed."""
     light, changes = scene.lights[index], {}
     changed, enabled = imgui.checkbox("##enabled", light.enabled)
@@ -109,7 +122,7 @@ def _light_widgets(scene: Scene, index: int) -> bool:
     title = f"{index + 1}: {light.name or 'light'}" + ("" if light.enabled else " (off)")
     width = imgui.get_content_region_avail().x - 70
     if imgui.selectable(title, index == scene.selected, 0, (width, 0))[0]:
-        scene.select(index)
+        edits.append(Edit(Scene.select, (index,)))
     imgui.same_line()
     removed = imgui.small_button("remove")
     imgui.indent()
@@ -126,28 +139,27 @@ def _light_widgets(scene: Scene, index: int) -> bool:
         changes["position"] = tuple(position)
     imgui.unindent()
     if changes:
-        scene.select(index)
-        try:
-            scene.update_light(index, **changes)
-        except ValueError as e:
-            scene.notify(f"light {index + 1}: {e}", error=True)
+        edits.append(Edit(Scene.select, (index,)))
+        edits.append(Edit(Scene.update_light, (index,), changes, refused=f"light {index + 1}"))
     return removed
 
 
-def _rig_section(scene: Scene) -> None:
+def _rig_section(scene: Scene, edits: list[Edit]) -> None:
     imgui.separator_text("Light rig (JSON)")
-    changed, text = imgui.input_text("file", str(scene.rig_path or ""))
+    rig_path = scene.rig_path
+    changed, text = imgui.input_text("file", str(rig_path or ""))
     if changed:
-        scene.rig_path = Path(text) if text.strip() else None
+        rig_path = Path(text) if text.strip() else None
+        edits.append(Edit(Scene.set_rig_path, (rig_path,)))
     save = imgui.button("Save rig")
     imgui.same_line()
     load = imgui.button("Load rig")
-    if (save or load) and scene.rig_path is None:
-        scene.notify("rig: enter a file name first", error=True)
+    if (save or load) and rig_path is None:
+        edits.append(Edit(Scene.notify, ("rig: enter a file name first",), {"error": True}))
     elif save:
-        scene.save_rig_file(scene.rig_path)
+        edits.append(Edit(Scene.save_rig_file, (rig_path,)))
     elif load:
-        scene.load_rig_file(scene.rig_path)
+        edits.append(Edit(Scene.load_rig_file, (rig_path,)))
 
 
 def _stats_section(stats: FrameStats, watch: ErrorWatch) -> None:
@@ -184,18 +196,18 @@ def _error_readout(watch: ErrorWatch) -> None:
     imgui.text_disabled(f"  {s * s} points/triangle (samples={s}), in background")
 
 
-def _tessellation_section(scene: Scene, watch: ErrorWatch) -> None:
+def _tessellation_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) -> None:
     imgui.separator_text("Tessellation")
     tessellation = scene.tessellation
     changed, auto = imgui.checkbox("auto: the coarsest level with rms <", scene.auto_tessellation)
     if changed:
-        scene.set_auto_tessellation(auto)
+        edits.append(Edit(Scene.set_auto_tessellation, (auto,)))
     imgui.set_item_tooltip("chosen again each time the lights rest")
     imgui.same_line()
     imgui.set_next_item_width(-1)
     changed, target = imgui.slider_float("##target", scene.target_error, *TARGET_RANGE, "%.4g", _LOG_SLIDER)
     if changed:
-        scene.set_target_error(min(max(target, TARGET_RANGE[0]), TARGET_RANGE[1]))
+        edits.append(Edit(Scene.set_target_error, (min(max(target, TARGET_RANGE[0]), TARGET_RANGE[1]),)))
     imgui.set_item_tooltip("the rms error auto mode must stay below (Ctrl+click to type)")
     imgui.set_next_item_width(-80)
     preview = level_label(scene.max_edge) + (" (auto)" if scene.auto_tessellation else "")
@@ -204,7 +216,7 @@ def _tessellation_section(scene: Scene, watch: ErrorWatch) -> None:
             built = tessellation.built(max_edge)
             size = f", {built.triangle_count} triangles" if built is not None else ""
             if imgui.selectable(level_label(max_edge) + size, max_edge == scene.max_edge)[0]:
-                scene.set_tessellation(max_edge)
+                edits.append(Edit(Scene.set_tessellation, (max_edge,)))
         imgui.end_combo()
     imgui.text("custom max edge:")
     imgui.same_line()
@@ -213,7 +225,7 @@ def _tessellation_section(scene: Scene, watch: ErrorWatch) -> None:
     flags = imgui.InputTextFlags_.enter_returns_true
     changed, custom = imgui.input_float("(Enter)", shown, 0.0, 0.0, "%.4g", flags)
     if changed:
-        scene.set_tessellation(custom)
+        edits.append(Edit(Scene.set_tessellation, (custom,)))
     imgui.set_item_tooltip("type any edge length (world units) and press Enter: subdivide until no edge is longer")
     mesh = scene.mesh
     imgui.text(f"drawing {mesh.triangle_count} triangles, {mesh.vertex_count} vertices")
@@ -263,10 +275,10 @@ def _auto_choice(watch: ErrorWatch) -> None:
     imgui.pop_text_wrap_pos()
 
 
-def _error_view_section(scene: Scene, watch: ErrorWatch) -> None:
+def _error_view_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) -> None:
     imgui.separator_text("Error view")
     if imgui.checkbox("heat map of the error (E)", scene.show_error)[0]:
-        scene.toggle_error_view()
+        edits.append(Edit(Scene.toggle_error_view))
     imgui.set_item_tooltip("each triangle flat in the color of its error, untextured: where vertex lighting fails")
     if not scene.show_error:
         return

@@ -1,11 +1,12 @@
 """The interactive viewer: one window, one scene, one frame per `step()`.
 
-Each frame: poll input (glfw callbacks -> `Controls` -> scene edits), let the
-error watcher take in its background results (in auto mode it may switch the
-tessellation level: engine and renderer are then made anew for the new mesh),
-shade the vertices through `lighting.Lighting` (only what changed), clamp the
-colors for display, draw the mesh on the scene's render path (or its error heat
-map), the light markers, the imgui panel, and swap. Drivable in-process: the
+Each frame (`step`): poll input (glfw callbacks -> `Controls` -> scene edits),
+let the error watcher take in its background results and apply what it decided
+(in auto mode a switch of tessellation level: engine and renderer are then made
+anew for the new mesh), shade the vertices through `lighting.Lighting` (only
+what changed), clamp the colors for display, draw the mesh on the scene's
+render path (or its error heat map) and the light markers, draw the imgui panel
+and apply the edits it returns, and swap. Drivable in-process: the
 input handlers are methods (`on_key`, `on_char`, `on_cursor`, `on_mouse_button`,
 `on_scroll`) that tests call with synthetic events, and `screenshot()` renders a
 frame and returns it.
@@ -37,7 +38,7 @@ from app.model.png import save_png, timestamped_path
 from app.model.scene import Scene
 from app.model.stats import FrameCounts, FrameStats
 from app.ui.controls import Controls
-from app.ui.panel import PANEL_WIDTH, draw_marker_labels, draw_panel
+from app.ui.panel import PANEL_WIDTH, PanelInput, draw_marker_labels, draw_panel
 
 #: --animate: the light circles its start position once per this many frames.
 ANIMATION_FRAMES = 120
@@ -149,7 +150,7 @@ class Viewer:
         self.controls.window_size = glfw.get_window_size(self.window)
         polled = time.perf_counter()
 
-        self.watch.tick()
+        self.scene.apply(self.watch.tick())  # in auto mode: the level chosen
         rebuilt = self._sync_mesh()
         changed = self._shade() or rebuilt
         shaded = time.perf_counter()
@@ -160,7 +161,13 @@ class Viewer:
             draw_markers(self.scene, height / max(1, self.controls.window_size[1]))
         drawn = time.perf_counter()
 
-        shot = self._draw_gui()
+        asked = self._draw_gui()
+        self.scene.apply(asked.edits)
+        shot = asked.screenshot or self.controls.screenshot_requested
+        self.controls.screenshot_requested = False
+        # the input the panel uses does not reach the scene: for the events of the next frame
+        self.controls.gui_wants_mouse = self._io.want_capture_mouse
+        self.controls.gui_wants_keyboard = self._io.want_capture_keyboard
         gui = time.perf_counter()
 
         pixels = read_pixels(width, height) if capture or shot else None
@@ -247,21 +254,15 @@ class Viewer:
             self._heat = (reading, heat_colors(per_triangle, heat_top(per_triangle)))
         return self._heat[1]
 
-    def _draw_gui(self) -> bool:
-        """The imgui frame (panel and marker labels); True if a screenshot was asked for."""
+    def _draw_gui(self) -> PanelInput:
+        """The imgui frame (panel and marker labels); what the user asked for in the panel."""
         self._gui.process_inputs()
         imgui.new_frame()
-        shot = False
-        if self.scene.show_panel:
-            shot = draw_panel(self.scene, self.stats, self.watch)
+        asked = draw_panel(self.scene, self.stats, self.watch) if self.scene.show_panel else PanelInput()
         draw_marker_labels(self.scene, *self.controls.window_size)
         imgui.render()
         self._gui.render(imgui.get_draw_data())
-        self.controls.gui_wants_mouse = self._io.want_capture_mouse
-        self.controls.gui_wants_keyboard = self._io.want_capture_keyboard
-        shot = shot or self.controls.screenshot_requested
-        self.controls.screenshot_requested = False
-        return shot
+        return asked
 
     def _save_screenshot(self, pixels: np.ndarray) -> Path | None:
         """P or the panel button: the frame as a timestamped PNG next to the scene."""
