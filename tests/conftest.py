@@ -15,7 +15,9 @@ from pathlib import Path
 
 import pytest
 
-DEFAULT_SCENE = Path(__file__).resolve().parent.parent / "assets" / "scene.obj"
+#: The repository root, and the scene `vertexlight` opens by default.
+ROOT = Path(__file__).resolve().parent.parent
+DEFAULT_SCENE = ROOT / "assets" / "scene.obj"
 
 
 @pytest.fixture(scope="session", autouse=True)

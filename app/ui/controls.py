@@ -3,8 +3,9 @@
 Mouse: left-drag on empty space orbits, right or middle drag pans, the wheel
 zooms; a left press on a light marker selects it and dragging moves it in the
 plane through the light facing the camera (with Shift: along the vertical).
-Keys: see KEYS. Printable commands come from glfw's char events, so they follow
-the user's keyboard layout; the others (arrows, Tab...) from key events.
+Keys: the table `app.model.keys.KEYS` maps them to the commands here (`_command_*`).
+Printable commands come from glfw's char events, so they follow the user's
+keyboard layout; the others (arrows, Tab...) from key events.
 
 Input the panel is using (`gui_wants_mouse` / `gui_wants_keyboard`, set each
 frame from imgui) does not reach the scene, except that a drag begun in the
@@ -18,6 +19,7 @@ from dataclasses import dataclass
 import glfw
 import numpy as np
 
+from app.model.keys import KEYS, Binding
 from app.model.picking import UP, drag_in_view_plane, drag_vertical, keyboard_move, pick_marker
 from app.model.scene import Scene
 from lighting.light import PointLight
@@ -28,30 +30,12 @@ PICK_PIXELS = 12.0
 KEY_STEP = 0.02
 #: + and - multiply or divide the selected light's radius by this.
 RADIUS_FACTOR = 1.1
-#: The controls table (README and panel help).
-KEYS = (
-    ("left drag", "orbit around the target; on a light marker: select it and move it facing the camera"),
-    ("Shift + left drag", "move the light along the vertical"),
-    ("right / middle drag", "pan"),
-    ("wheel", "zoom"),
-    ("1-9, Tab", "select light 1-9, the next light (Shift+Tab: previous)"),
-    ("arrows", "move the selected light horizontally, relative to the view"),
-    ("PageUp / PageDown", "move the selected light up / down"),
-    ("+ / -", "scale the selected light's radius"),
-    ("Space", "switch the selected light on / off"),
-    ("N", "new light at the view target"),
-    ("Delete / Backspace", "remove the selected light"),
-    ("F / R", "frame the scene (from the current direction; R then returns there) / reset the view"),
-    ("T / Shift+T", "finer / coarser tessellation level (leaves auto mode)"),
-    ("E", "error heat map: each triangle colored by its error against exact lighting"),
-    ("H", "hide / show the panel"),
-    ("P", "save a screenshot next to the scene"),
-    ("Esc", "quit"),
-)
-
 _SHIFT_KEYS = (glfw.KEY_LEFT_SHIFT, glfw.KEY_RIGHT_SHIFT)
 _ARROWS = {glfw.KEY_LEFT: (-1, 0), glfw.KEY_RIGHT: (1, 0), glfw.KEY_UP: (0, 1), glfw.KEY_DOWN: (0, -1)}
 _PAGES = {glfw.KEY_PAGE_UP: 1, glfw.KEY_PAGE_DOWN: -1}
+#: glfw key code -> its binding, and typed character (lower case) -> its binding, from the table.
+_BY_KEY: dict[int, Binding] = {getattr(glfw, f"KEY_{name}"): b for b in KEYS for name in b.keys}
+_BY_CHAR: dict[str, Binding] = {char: b for b in KEYS for char in b.chars}
 
 
 @dataclass
@@ -183,47 +167,74 @@ class Controls:
             if isinstance(self.drag, LightDrag):
                 self._move_dragged_light()
             return
-        if action == glfw.RELEASE or self.gui_wants_keyboard:
+        binding = _BY_KEY.get(key)
+        if action == glfw.RELEASE or self.gui_wants_keyboard or binding is None:
             return
-        scene, light = self.scene, self.scene.selected_light
-        step = KEY_STEP * scene.size
-        if key in _ARROWS and light is not None:
-            dx, dz = _ARROWS[key]
-            scene.move_light(scene.selected, keyboard_move(scene.camera, np.array(light.position), dx, dz, step))
-        elif key in _PAGES and light is not None:
-            scene.move_light(scene.selected, np.array(light.position) + step * _PAGES[key] * UP)
-        elif action == glfw.REPEAT:
-            return  # the keys below act once per press
-        elif key == glfw.KEY_TAB:
-            scene.select_next(-1 if mods & glfw.MOD_SHIFT else 1)
-        elif key == glfw.KEY_SPACE and light is not None:
-            scene.toggle_light(scene.selected)
-        elif key in (glfw.KEY_DELETE, glfw.KEY_BACKSPACE) and light is not None:
-            scene.remove_light(scene.selected)
-        elif key == glfw.KEY_ESCAPE:
-            self.quit_requested = True
+        if action == glfw.REPEAT and not binding.repeat:
+            return  # acts once per press
+        getattr(self, f"_command_{binding.command}")(key, mods)
 
     def char(self, codepoint: int) -> None:
         """Printable commands, as typed in the user's layout: 1-9, + - N F R T H E P."""
         if self.gui_wants_keyboard:
             return
-        scene, typed = self.scene, chr(codepoint)
-        ch = typed.lower()
-        if "1" <= ch <= "9":
-            scene.select(int(ch) - 1)
-        elif ch in "+=-" and scene.selected is not None:
-            scene.scale_radius(scene.selected, RADIUS_FACTOR if ch in "+=" else 1 / RADIUS_FACTOR)
-        elif ch == "n":
-            scene.add_light(scene.camera.target)
-        elif ch == "f":
-            self.frame_scene()
-        elif ch == "r":
-            scene.camera.reset()
-        elif ch == "t":
-            scene.step_tessellation(-1 if typed == "T" else 1)
-        elif ch == "e":
-            scene.toggle_error_view()
-        elif ch == "h":
-            scene.show_panel = not scene.show_panel
-        elif ch == "p":
-            self.screenshot_requested = True
+        typed = chr(codepoint)
+        binding = _BY_CHAR.get(typed.lower())
+        if binding is not None:
+            getattr(self, f"_command_{binding.command}")(typed)
+
+    # ----- the commands of the key table (key commands get the key and mods, char commands what was typed) --
+
+    def _command_move_horizontally(self, key: int, mods: int) -> None:
+        scene, light = self.scene, self.scene.selected_light
+        if light is not None:
+            dx, dz = _ARROWS[key]
+            step = KEY_STEP * scene.size
+            scene.move_light(scene.selected, keyboard_move(scene.camera, np.array(light.position), dx, dz, step))
+
+    def _command_move_vertically(self, key: int, mods: int) -> None:
+        scene, light = self.scene, self.scene.selected_light
+        if light is not None:
+            scene.move_light(scene.selected, np.array(light.position) + KEY_STEP * scene.size * _PAGES[key] * UP)
+
+    def _command_select_next(self, key: int, mods: int) -> None:
+        self.scene.select_next(-1 if mods & glfw.MOD_SHIFT else 1)
+
+    def _command_toggle_light(self, key: int, mods: int) -> None:
+        if self.scene.selected is not None:
+            self.scene.toggle_light(self.scene.selected)
+
+    def _command_remove_light(self, key: int, mods: int) -> None:
+        if self.scene.selected is not None:
+            self.scene.remove_light(self.scene.selected)
+
+    def _command_quit(self, key: int, mods: int) -> None:
+        self.quit_requested = True
+
+    def _command_select_light(self, typed: str) -> None:
+        self.scene.select(int(typed) - 1)
+
+    def _command_scale_radius(self, typed: str) -> None:
+        if self.scene.selected is not None:
+            self.scene.scale_radius(self.scene.selected, RADIUS_FACTOR if typed in "+=" else 1 / RADIUS_FACTOR)
+
+    def _command_add_light(self, typed: str) -> None:
+        self.scene.add_light(self.scene.camera.target)
+
+    def _command_frame(self, typed: str) -> None:
+        self.frame_scene()
+
+    def _command_reset_view(self, typed: str) -> None:
+        self.scene.camera.reset()
+
+    def _command_step_tessellation(self, typed: str) -> None:
+        self.scene.step_tessellation(-1 if typed == "T" else 1)
+
+    def _command_error_view(self, typed: str) -> None:
+        self.scene.toggle_error_view()
+
+    def _command_toggle_panel(self, typed: str) -> None:
+        self.scene.show_panel = not self.scene.show_panel
+
+    def _command_screenshot(self, typed: str) -> None:
+        self.screenshot_requested = True

@@ -15,10 +15,10 @@ from imgui_bundle import imgui, implot
 
 from app.model.error_watch import ErrorWatch
 from app.model.heatmap import STOPS, heat_top
+from app.model.keys import KEYS
 from app.model.picking import project
 from app.model.scene import IMMEDIATE_MAX_TRIANGLES, RENDER_PATHS, Edit, Scene
 from app.model.stats import FrameStats
-from app.ui.controls import KEYS
 from lighting.light import MAX_COLOR
 from lighting.tradeoff import level_label
 
@@ -319,8 +319,8 @@ def _notice(scene: Scene) -> None:
 
 def _help_section() -> None:
     if imgui.collapsing_header("Controls"):
-        for keys, action in KEYS:
-            imgui.bullet_text(f"{keys}: {action}")
+        for binding in KEYS:
+            imgui.bullet_text(f"{binding.inputs}: {binding.action}")
 
 
 def draw_marker_labels(scene: Scene, width: float, height: float) -> None:

@@ -1,0 +1,66 @@
+"""The controls table: every mouse and keyboard input of the viewer, what it does, and which command it runs.
+
+One table drives three things: `app.ui.controls.Controls` dispatches keys and
+typed characters through it, the panel's Controls help lists it, and the
+README's controls table is checked against it (tests/test_keys.py). Keys are
+named as glfw names them (`KEY_` + name), so this module needs no glfw.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Binding:
+    """One row of the controls table.
+
+    `inputs` and `action` are the row as shown; `command` the `Controls` command
+    it runs (None: mouse input, which the drag code handles); `chars` the typed
+    characters that run it (either case: they follow the keyboard layout); `keys`
+    the glfw key names that run it; `repeat` whether a held key runs it again.
+    """
+
+    inputs: str
+    action: str
+    command: str | None = None
+    chars: str = ""
+    keys: tuple[str, ...] = ()
+    repeat: bool = False
+
+
+KEYS = (
+    Binding(
+        "left drag", "orbit around the target; on a light marker: select it and move it in the plane facing the camera"
+    ),
+    Binding("Shift + left drag", "move the light along the vertical"),
+    Binding("right / middle drag", "pan"),
+    Binding("wheel", "zoom"),
+    Binding("1-9", "select light 1-9", "select_light", chars="123456789"),
+    Binding("Tab / Shift+Tab", "select the next / previous light", "select_next", keys=("TAB",)),
+    Binding(
+        "arrows",
+        "move the selected light horizontally, relative to the view",
+        "move_horizontally",
+        keys=("LEFT", "RIGHT", "UP", "DOWN"),
+        repeat=True,
+    ),
+    Binding(
+        "PageUp / PageDown",
+        "move the selected light up / down",
+        "move_vertically",
+        keys=("PAGE_UP", "PAGE_DOWN"),
+        repeat=True,
+    ),
+    Binding("+ / -", "scale the selected light's radius (x1.1)", "scale_radius", chars="+=-"),
+    Binding("Space", "switch the selected light on / off", "toggle_light", keys=("SPACE",)),
+    Binding("N", "new white light at the view target", "add_light", chars="n"),
+    Binding("Delete / Backspace", "remove the selected light", "remove_light", keys=("DELETE", "BACKSPACE")),
+    Binding("T / Shift+T", "finer / coarser tessellation level (leaves auto mode)", "step_tessellation", chars="t"),
+    Binding("E", "error heat map on / off: each triangle colored by its error", "error_view", chars="e"),
+    Binding("F", "frame the scene from the current direction (R then returns there)", "frame", chars="f"),
+    Binding("R", "reset the view", "reset_view", chars="r"),
+    Binding("H", "hide / show the panel", "toggle_panel", chars="h"),
+    Binding("P", "save a screenshot SCENE-YYYYmmdd-HHMMSS.png next to the scene", "screenshot", chars="p"),
+    Binding("Esc", "quit", "quit", keys=("ESCAPE",)),
+)
