@@ -36,7 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     """Run the viewer (or the report); returns the process exit status."""
     argv = sys.argv[1:] if argv is None else argv
     if argv and argv[0] == "report":
-        from app.report.report import main as report_main
+        from app.report.command import main as report_main
 
         return report_main(argv[1:])
     args = parser().parse_args(argv)

@@ -22,7 +22,9 @@ import lighting
 from app import main as cli
 from app.gl.gl_view import BACKGROUND
 from app.model.scene import RENDER_PATHS, choose_render_path
-from app.report import report
+from app.report.command import main as report_main
+from app.report.measure import FRAME_SIZE, FrameTiming, Report, Row
+from app.report.table import format_table
 from lighting.light import PointLight
 from lighting.rig import Rig, load_rig, save_rig
 from lighting.tradeoff import Level, coarsest_under, default_max_edges, measure
@@ -57,7 +59,7 @@ def expected_levels(path: Path, max_edges=MAX_EDGES, samples=SAMPLES) -> list[Le
 
 
 def run(capsys, *argv: str) -> tuple[int, str, str]:
-    status = report.main(list(argv))
+    status = report_main(list(argv))
     out, err = capsys.readouterr()
     return status, out, err
 
@@ -236,7 +238,7 @@ class Terminal(io.StringIO):
 def test_progress_bar_on_a_terminal_stays_off_stdout(quad, capsys, monkeypatch):
     terminal = Terminal()
     monkeypatch.setattr("sys.stderr", terminal)
-    status = report.main(series_args(quad, "--no-gl", "--json"))
+    status = report_main(series_args(quad, "--no-gl", "--json"))
     out = capsys.readouterr().out
     assert status == 0 and len(json.loads(out)["levels"]) == len(MAX_EDGES) + 1
     shown = terminal.getvalue()
@@ -262,10 +264,10 @@ def test_without_a_display_the_table_has_no_gl_columns_and_says_why(quad, capsys
     assert not any(path in header for path in RENDER_PATHS)
 
 
-def table_report(frame_ms: dict, not_timed: dict) -> report.Report:
+def table_report(frame_ms: dict, not_timed: dict) -> Report:
     level = Level(None, 300_000, 150_000, 0.05, 0.1, 3.0)  # over the 0.02 target: no "<- coarsest" marker
-    row = report.Row(level, choose_render_path(level.triangles), frame_ms, not_timed)
-    return report.Report("big.obj", 1, "a machine", 4, 0.02, [row], report.FrameTiming("llvmpipe"))
+    row = Row(level, choose_render_path(level.triangles), frame_ms, not_timed)
+    return Report("big.obj", 1, "a machine", 4, 0.02, [row], FrameTiming("llvmpipe"))
 
 
 def test_a_path_not_timed_prints_a_dash_and_its_reason():
@@ -275,7 +277,7 @@ def test_a_path_not_timed_prints_a_dash_and_its_reason():
     assert skip_reason("arrays", 10 * IMMEDIATE_MAX_TRIANGLES) is None
     reason = skip_reason("immediate", IMMEDIATE_MAX_TRIANGLES + 1)
     assert reason is not None and f"{IMMEDIATE_MAX_TRIANGLES:,}" in reason
-    text = report.format_table(table_report({"immediate": None, "arrays": 12.5}, {"immediate": reason}))
+    text = format_table(table_report({"immediate": None, "arrays": 12.5}, {"immediate": reason}))
     row = next(line for line in text.splitlines() if line.startswith("as authored"))
     assert row.split()[-4:] == ["-*", "12.5", "arrays", "15.5"]  # total = shade 3.0 + arrays 12.5
     assert f"* {reason}" in text.splitlines()
@@ -295,7 +297,7 @@ def test_frame_times_are_positive_for_both_render_paths(quad, capsys, tmp_path, 
     assert sorted(p.name for p in tmp_path.iterdir()) == ["quad.obj", "quad_rig.json", "timed.png"]
     data = json.loads(out)
     assert data["gl"], f"no GL frame times: {data['gl_note']}"
-    assert data["frame_size"] == list(report.FRAME_SIZE)
+    assert data["frame_size"] == list(FRAME_SIZE)
     for level in data["levels"]:
         for path in RENDER_PATHS:
             ms = level["frame_ms"][path]

@@ -96,9 +96,9 @@ def test_cli_parses_sizes_and_refuses_bad_ones(capsys):
 
 def test_cli_dispatches_report_to_app_report(monkeypatch):
     seen = []
-    module = types.ModuleType("app.report.report")
+    module = types.ModuleType("app.report.command")
     module.main = lambda argv: seen.append(argv) or 7
-    monkeypatch.setitem(sys.modules, "app.report.report", module)
+    monkeypatch.setitem(sys.modules, "app.report.command", module)
     assert cli.main(["report", "--table", "x"]) == 7
     assert seen == [["--table", "x"]]
 

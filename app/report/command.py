@@ -1,0 +1,150 @@
+"""The `vertexlight report` command line: parse, load the scene, measure with a progress bar, print
+the table (or JSON) and write the plot; bad input is one line on stderr and exit status 2."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import TextIO
+
+import lighting
+from app.cli_args import positive_int
+from app.model.png import unwritable_reason
+from app.model.scene import DEFAULT_SCENE, load_scene
+from app.report.measure import DEFAULT_TARGET, FRAME_SIZE, build_report
+from app.report.plot import write_plot
+from app.report.table import format_table
+from lighting.light import positive_radius
+from lighting.rig import RigError, load_rig
+from lighting.tradeoff import default_max_edges
+
+PROG = "vertexlight report"
+DEFAULT_LEVELS = 6
+
+
+class ProgressBar:
+    """A text bar redrawn on one line of `stream` (stderr), only when it is a terminal."""
+
+    WIDTH = 30
+
+    def __init__(self, stream: TextIO) -> None:
+        self.stream = stream
+        self.enabled = stream.isatty()
+        self._shown = 0
+
+    def __call__(self, done: int, total: int, label: str) -> None:
+        if not self.enabled:
+            return
+        filled = self.WIDTH * done // max(1, total)
+        text = f"[{'#' * filled}{'.' * (self.WIDTH - filled)}] {done}/{total} {label}"
+        self.stream.write("\r" + text.ljust(self._shown))
+        self.stream.flush()
+        self._shown = len(text)
+
+    def clear(self) -> None:
+        if self.enabled and self._shown:
+            self.stream.write("\r" + " " * self._shown + "\r")
+            self.stream.flush()
+            self._shown = 0
+
+
+class _UsageError(Exception):
+    """A bad command line: one line on stderr, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise _UsageError(message)
+
+
+def _positive_number(text: str) -> float:
+    try:
+        return positive_radius(text, "value")
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}") from None
+
+
+def _max_edges(text: str) -> list[float]:
+    try:
+        return [positive_radius(item, "value") for item in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected finite numbers > 0 separated by commas (such as 2,1,0.5), got {text!r}"
+        ) from None
+
+
+def parser() -> argparse.ArgumentParser:
+    p = _Parser(prog=PROG, description="Vertex-lighting error against run time over a series of tessellations.")
+    p.add_argument("scene", nargs="?", type=Path, default=DEFAULT_SCENE, help="OBJ file (default: the bundled scene)")
+    p.add_argument("--lights", type=Path, metavar="RIG.json", help="light rig (default: SCENE_rig.json)")
+    series = p.add_mutually_exclusive_group()
+    series.add_argument("--max-edges", type=_max_edges, metavar="E1,E2,...", help="the levels' max edge lengths")
+    series.add_argument(
+        "--levels",
+        type=positive_int,
+        default=DEFAULT_LEVELS,
+        metavar="N",
+        help=f"N max edges halving from half the longest edge (default {DEFAULT_LEVELS})",
+    )
+    p.add_argument("--samples", type=positive_int, default=16, metavar="S", help="error samples per edge (default 16)")
+    p.add_argument(
+        "--target", type=_positive_number, default=DEFAULT_TARGET, help=f"rms error to reach (default {DEFAULT_TARGET})"
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    p.add_argument("--plot", type=Path, metavar="OUT.png", help="write the log-log plot of error against run time")
+    p.add_argument("--no-gl", action="store_true", help="no frame times (shading and error only)")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the report; the exit status (2: bad arguments or input)."""
+    try:
+        args = parser().parse_args(sys.argv[1:] if argv is None else argv)
+        if args.plot is not None:
+            reason = unwritable_reason(args.plot)
+            if reason is not None:
+                raise _UsageError(f"--plot: cannot write {args.plot}: {reason}")
+        if args.lights is not None:
+            load_rig(args.lights)  # refuse a bad rig here: load_scene would fall back to another
+        scene = load_scene(args.scene, args.lights, aspect=FRAME_SIZE[0] / FRAME_SIZE[1])
+    except _UsageError as e:
+        return _fail(str(e))
+    except RigError as e:
+        return _fail(f"cannot use the rig: {e}")
+    except (lighting.ObjError, OSError, ValueError) as e:
+        return _fail(f"cannot load {args.scene}: {e}")
+    if scene.notice is not None:
+        print(f"{PROG}: warning: {scene.notice.text}", file=sys.stderr)
+    max_edges = args.max_edges if args.max_edges is not None else default_max_edges(scene.mesh, args.levels)
+    bar = ProgressBar(sys.stderr)
+    try:
+        try:
+            report = build_report(scene, str(args.scene), max_edges, args.samples, args.target, not args.no_gl, bar)
+        finally:
+            bar.clear()
+    except ValueError as e:
+        return _fail(str(e))
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+    for warning in report.timing.warnings:
+        print(f"{PROG}: warning: {warning}", file=sys.stderr)
+    print(json.dumps(report.as_dict(), indent=2, allow_nan=False) if args.json else format_table(report))
+    if args.plot is not None:
+        try:
+            write_plot(report, args.plot)
+        except OSError as e:
+            return _fail(f"cannot write the plot {args.plot}: {e}")
+        print(f"plot written to {args.plot}", file=sys.stderr if args.json else sys.stdout)
+    return 0
+
+
+def _fail(message: str) -> int:
+    print(f"{PROG}: error: {message}", file=sys.stderr)
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,213 @@
+"""`vertexlight report`, measuring: vertex-lighting error and run time over a series of tessellations.
+
+For the mesh as authored and then `subdivide` at each max edge: triangles,
+vertices, rms and max error (`lighting.tradeoff.measure`), shading time per
+update and, where a GL context opens, the frame time of each render path
+(`app.gl.frame_timing`), gathered in a `Report`: the coarsest tessellation under
+a target error and what it costs against the authored mesh. `table`, `plot` and
+`command` show it.
+
+Run time per update is shading plus drawing one frame on the render path the
+viewer would choose for that size (`app.model.scene.choose_render_path`); without GL,
+shading alone, and the report says so.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+import lighting
+from app.model.machine import machine_name
+from app.model.scene import RENDER_PATHS, Scene, choose_render_path
+from lighting.tradeoff import Level, coarsest_under, measure
+
+#: Framebuffer the frames are timed at.
+FRAME_SIZE = (1280, 720)
+DEFAULT_TARGET = 0.02
+
+Progress = Callable[[int, int, str], None]
+
+
+@dataclass(frozen=True)
+class Row:
+    """One level of the table: the headless measures plus the GL frame times."""
+
+    level: Level
+    render_path: str  # the viewer's automatic choice for this many triangles
+    frame_ms: dict[str, float | None] = field(default_factory=dict)  # per path; None: not timed
+    not_timed: dict[str, str] = field(default_factory=dict)  # per path left out: why
+
+    @property
+    def run_ms(self) -> float | None:
+        """Shading plus a frame on `render_path`; None when that path has no frame time."""
+        frame = self.frame_ms.get(self.render_path)
+        return None if frame is None else self.level.shade_ms + frame
+
+    def as_dict(self) -> dict:
+        return self.level.as_dict() | {
+            "render_path": self.render_path,
+            "frame_ms": self.frame_ms,
+            "not_timed": self.not_timed,
+            "run_ms": self.run_ms,
+        }
+
+
+@dataclass(frozen=True)
+class Cost:
+    """What the chosen level costs against the authored mesh."""
+
+    triangles_ratio: float
+    extra_ms: float
+    basis: str  # what extra_ms counts: "shade + frame" or "shade"
+
+
+@dataclass(frozen=True)
+class FrameTiming:
+    """How the frames were timed, or why they were not."""
+
+    renderer: str | None  # the GL renderer; None: no frame times
+    note: str | None = None  # why there are no frame times
+    size: tuple[int, int] = FRAME_SIZE  # the framebuffer drawn into
+    warnings: tuple[str, ...] = ()  # such as an unreadable texture, drawn white
+
+
+@dataclass(frozen=True)
+class Report:
+    """Everything `vertexlight report` prints, plots and writes as JSON."""
+
+    scene: str
+    lights: int
+    machine: str
+    samples: int
+    target: float
+    rows: list[Row]
+    timing: FrameTiming
+
+    @property
+    def timed(self) -> bool:
+        """Whether the rows hold GL frame times."""
+        return self.timing.renderer is not None
+
+    @property
+    def notes(self) -> list[str]:
+        """Why frame times are missing: the footnotes of the "-" cells, in order of appearance."""
+        return list(dict.fromkeys(reason for row in self.rows for reason in row.not_timed.values()))
+
+    @property
+    def chosen(self) -> Row | None:
+        """The coarsest level whose rms error is under the target."""
+        level = coarsest_under([row.level for row in self.rows], self.target)
+        return None if level is None else next(row for row in self.rows if row.level is level)
+
+    def run_ms(self, row: Row) -> float | None:
+        """The plot's x: shading plus a frame when frames were timed, else shading alone."""
+        return row.run_ms if self.timed else row.level.shade_ms
+
+    def cost(self) -> Cost | None:
+        """The chosen level against the authored mesh (None when no level meets the target)."""
+        chosen, authored = self.chosen, self.rows[0]
+        if chosen is None:
+            return None
+        ratio = chosen.level.triangles / max(1, authored.level.triangles)
+        if self.timed and chosen.run_ms is not None and authored.run_ms is not None:
+            return Cost(ratio, chosen.run_ms - authored.run_ms, "shade + frame")
+        return Cost(ratio, chosen.level.shade_ms - authored.level.shade_ms, "shade")
+
+    def as_dict(self) -> dict:
+        chosen, cost = self.chosen, self.cost()
+        return {
+            "scene": self.scene,
+            "lights": self.lights,
+            "machine": self.machine,
+            "gl": self.timing.renderer,
+            "gl_note": self.timing.note,
+            "frame_size": list(self.timing.size),
+            "samples": self.samples,
+            "target": self.target,
+            "levels": [row.as_dict() for row in self.rows],
+            "notes": self.notes,
+            "warnings": list(self.timing.warnings),
+            "chosen": None
+            if chosen is None
+            else {
+                "index": self.rows.index(chosen),
+                "label": chosen.level.label,
+                "triangles_ratio": cost.triangles_ratio,
+                "extra_ms": cost.extra_ms,
+                "extra_ms_counts": cost.basis,
+            },
+        }
+
+
+def build_report(
+    scene: Scene,
+    scene_name: str,
+    max_edges: Sequence[float],
+    samples: int = 16,
+    target: float = DEFAULT_TARGET,
+    gl: bool = True,
+    progress: Progress | None = None,
+) -> Report:
+    """Measure every level (ValueError naming the field for bad input), then time its frames.
+
+    progress(done, total, label) goes through two phases: error and shading, then frame times."""
+    coarsest_under([], target)  # refuse a bad target before the long part
+    tell = progress or (lambda _done, _total, _label: None)
+    levels = measure(
+        scene.mesh,
+        scene.lights,
+        scene.ambient,
+        max_edges,
+        samples,
+        progress=lambda done, total, label: tell(done, total, f"error and shading: {label}"),
+    )
+    times, timing = _frame_times(scene, levels, tell) if gl else (None, FrameTiming(None, "--no-gl given"))
+    rows = [
+        Row(level, choose_render_path(level.triangles), *(times[i] if times else ({}, {})))
+        for i, level in enumerate(levels)
+    ]
+    return Report(scene_name, len(scene.lights), machine_name(), samples, target, rows, timing)
+
+
+FrameTimes = tuple[dict[str, float | None], dict[str, str]]  # ms per render path, why a path is not timed
+
+
+def _frame_times(scene: Scene, levels: list[Level], progress: Progress) -> tuple[list[FrameTimes] | None, FrameTiming]:
+    """Per level, the frame times of each render path (None: no GL), and how they were taken.
+
+    Each level's mesh is subdivided again (deterministic: the very mesh `measure` used)."""
+    try:
+        from OpenGL.error import Error as GLError
+
+        from app.gl.frame_timing import FrameTimer, skip_reason
+        from app.gl.window import WindowError
+    except ImportError as e:
+        return None, FrameTiming(None, f"cannot load OpenGL ({e})")
+    results: list[FrameTimes] = [(dict.fromkeys(RENDER_PATHS), {}) for _ in levels]
+    draws, cells = [], []
+    for i, level in enumerate(levels):
+        mesh = scene.mesh if level.max_edge is None else lighting.subdivide(scene.mesh, level.max_edge)
+        colors = np.clip(lighting.shade(mesh, scene.lights, scene.ambient), 0.0, 1.0)
+        for path in RENDER_PATHS:
+            reason = skip_reason(path, mesh.triangle_count)
+            if reason is None:
+                draws.append((mesh, colors, path))
+                cells.append((i, path, f"frame times: {level.label}, {path}"))
+            else:
+                results[i][1][path] = reason
+    try:
+        with FrameTimer(scene.mesh, FRAME_SIZE) as timer:
+            milliseconds = timer.frame_ms(
+                draws, scene.camera, lambda done, total: progress(done, total, cells[(done - 1) % len(cells)][2])
+            )
+            timing = FrameTiming(timer.gl_renderer, None, timer.size, (timer.warning,) if timer.warning else ())
+    except WindowError as e:
+        return None, FrameTiming(None, str(e))
+    except GLError as e:
+        return None, FrameTiming(None, f"OpenGL error while timing frames ({e})")
+    for (i, path, _), ms in zip(cells, milliseconds, strict=True):
+        results[i][0][path] = ms
+    return results, timing

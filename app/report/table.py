@@ -1,0 +1,75 @@
+"""`vertexlight report`, the table: one row per level, footnotes for what was not timed, the verdict."""
+
+from __future__ import annotations
+
+from app.model.scene import RENDER_PATHS
+from app.report.measure import Report
+
+
+def _ms(value: float) -> str:
+    return f"{value:.3f}" if value < 10 else f"{value:.1f}"
+
+
+def format_table(report: Report) -> str:
+    """The report as text: header, one row per level, footnotes, the chosen level."""
+    timed, timing = report.timed, report.timing
+    frames = (
+        f"frames at {timing.size[0]}x{timing.size[1]} on {timing.renderer}"
+        if timed
+        else f"no GL frame times: {timing.note}"
+    )
+    lines = [
+        f"scene: {report.scene}, {report.lights} lights, error sampled {report.samples}x{report.samples} per triangle",
+        f"machine: {report.machine}",
+        frames,
+        "",
+    ]
+    header = ["level", "triangles", "vertices", "rms error", "max error", "shade ms"]
+    if timed:
+        header += [f"{path} ms" for path in RENDER_PATHS] + ["path", "total ms"]
+    table = [header]
+    chosen, notes = report.chosen, report.notes
+    for row in report.rows:
+        level = row.level
+        cells = [level.label, f"{level.triangles:,}", f"{level.vertices:,}", f"{level.rms:.4g}", f"{level.max:.4g}"]
+        cells.append(_ms(level.shade_ms))
+        if timed:
+            for path in RENDER_PATHS:
+                value = row.frame_ms.get(path)
+                why = row.not_timed.get(path)
+                cells.append(_ms(value) if value is not None else "-" + "*" * (notes.index(why) + 1 if why else 0))
+            cells += [row.render_path, "-" if row.run_ms is None else _ms(row.run_ms)]
+        if row is chosen:
+            cells.append("<- coarsest under target")
+        table.append(cells)
+    widths = [max(len(cells[j]) for cells in table if j < len(cells)) for j in range(len(header))]
+    for cells in table:
+        text = [c.ljust(widths[0]) if j == 0 else c.rjust(widths[j]) for j, c in enumerate(cells[: len(header)])]
+        lines.append("  ".join(text + cells[len(header) :]).rstrip())
+    lines += [f"{'*' * (k + 1)} {note}" for k, note in enumerate(notes)]
+    if timed:
+        lines.append(
+            "frame ms: drawing one frame with fresh colors (as while a light moves), glFinish included; "
+            "total = shade + frame on the path the viewer picks for that size"
+        )
+    lines += ["", _verdict(report)]
+    return "\n".join(lines)
+
+
+def _verdict(report: Report) -> str:
+    """The chosen level and its cost, in one line."""
+    chosen, cost, authored = report.chosen, report.cost(), report.rows[0].level
+    if chosen is None:
+        lowest = min(report.rows, key=lambda row: row.level.rms).level
+        return (
+            f"no level has an rms error under {report.target:g} (lowest: {lowest.label}, rms {lowest.rms:.4g}): "
+            "try smaller --max-edges or more --levels"
+        )
+    if chosen is report.rows[0]:
+        return f"the mesh as authored is under rms {report.target:g} (rms {authored.rms:.4g}): nothing to tessellate"
+    what = "per frame (shade + draw)" if cost.basis == "shade + frame" else "of shading per update (no GL frame times)"
+    return (
+        f"coarsest under rms {report.target:g}: {chosen.level.label} (rms {chosen.level.rms:.4g}), "
+        f"{chosen.level.triangles:,} triangles: {cost.triangles_ratio:.3g}x the authored {authored.triangles:,}, "
+        f"{cost.extra_ms:+.3f} ms {what}"
+    )
