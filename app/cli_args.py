@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from lighting.light import positive_radius
+
 
 def window_size(text: str) -> tuple[int, int]:
     """WIDTHxHEIGHT such as 1280x720, each in 1..16384."""
@@ -25,3 +27,21 @@ def positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
     return value
+
+
+def positive_float(text: str) -> float:
+    """A finite number > 0."""
+    try:
+        return positive_radius(text, "value")
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}") from None
+
+
+def positive_floats(text: str) -> list[float]:
+    """Finite numbers > 0 separated by commas, such as 2,1,0.5."""
+    try:
+        return [positive_radius(item, "value") for item in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected finite numbers > 0 separated by commas (such as 2,1,0.5), got {text!r}"
+        ) from None

@@ -271,12 +271,12 @@ def table_report(frame_ms: dict, not_timed: dict) -> Report:
 
 
 def test_a_path_not_timed_prints_a_dash_and_its_reason():
-    from app.gl.frame_timing import IMMEDIATE_MAX_TRIANGLES, skip_reason
+    from app.gl.frame_timing import TIMED_IMMEDIATE_MAX_TRIANGLES, skip_reason
 
-    assert skip_reason("immediate", IMMEDIATE_MAX_TRIANGLES) is None
-    assert skip_reason("arrays", 10 * IMMEDIATE_MAX_TRIANGLES) is None
-    reason = skip_reason("immediate", IMMEDIATE_MAX_TRIANGLES + 1)
-    assert reason is not None and f"{IMMEDIATE_MAX_TRIANGLES:,}" in reason
+    assert skip_reason("immediate", TIMED_IMMEDIATE_MAX_TRIANGLES) is None
+    assert skip_reason("arrays", 10 * TIMED_IMMEDIATE_MAX_TRIANGLES) is None
+    reason = skip_reason("immediate", TIMED_IMMEDIATE_MAX_TRIANGLES + 1)
+    assert reason is not None and f"{TIMED_IMMEDIATE_MAX_TRIANGLES:,}" in reason
     text = format_table(table_report({"immediate": None, "arrays": 12.5}, {"immediate": reason}))
     row = next(line for line in text.splitlines() if line.startswith("as authored"))
     assert row.split()[-4:] == ["-*", "12.5", "arrays", "15.5"]  # total = shade 3.0 + arrays 12.5

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from app.model.scene import (
-    IMMEDIATE_MAX_TRIANGLES,
+    AUTO_IMMEDIATE_MAX_TRIANGLES,
     RADIUS_RANGE,
     Edit,
     Scene,
@@ -31,8 +31,8 @@ def scene_with(floor, lights=(RED, BLUE), **kwargs) -> Scene:
 
 
 def test_render_path_is_immediate_up_to_the_threshold_then_arrays():
-    assert choose_render_path(IMMEDIATE_MAX_TRIANGLES) == "immediate"
-    assert choose_render_path(IMMEDIATE_MAX_TRIANGLES + 1) == "arrays"
+    assert choose_render_path(AUTO_IMMEDIATE_MAX_TRIANGLES) == "immediate"
+    assert choose_render_path(AUTO_IMMEDIATE_MAX_TRIANGLES + 1) == "arrays"
 
 
 def test_forced_render_path_and_back_to_automatic(floor):

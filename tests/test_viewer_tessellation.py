@@ -11,7 +11,7 @@ import pytest
 
 import lighting
 from app.model.heatmap import COLD, HOT, STOPS, heat_colors, heat_top
-from app.model.scene import IMMEDIATE_MAX_TRIANGLES, Scene
+from app.model.scene import AUTO_IMMEDIATE_MAX_TRIANGLES, Scene
 from app.model.tessellation import CUSTOM_KEPT, Tessellation
 from app.ui.controls import Controls
 from lighting import PointLight
@@ -73,7 +73,7 @@ def test_showing_a_level_swaps_the_mesh_keeps_lights_and_camera_and_picks_the_re
     big = next(e for e in scene.tessellation.max_edges if scene.tessellation.mesh(e).triangle_count > 2500)
     assert scene.render_path == "immediate"
     assert scene.set_tessellation(big)
-    assert scene.mesh is scene.tessellation.built(big) and scene.mesh.triangle_count > IMMEDIATE_MAX_TRIANGLES
+    assert scene.mesh is scene.tessellation.built(big) and scene.mesh.triangle_count > AUTO_IMMEDIATE_MAX_TRIANGLES
     assert (scene.max_edge, scene.render_path, scene.auto_render_path) == (big, "arrays", "arrays")
     assert scene.lights == [LIGHT] and scene.camera is camera and camera.yaw == yaw
     np.testing.assert_array_equal(camera.target, target)
@@ -105,7 +105,7 @@ def test_assigning_a_mesh_loads_it_as_authored_with_its_own_levels(floor):
     scene = Scene(floor(2, 4.0), [LIGHT])
     scene.set_tessellation(scene.tessellation.max_edges[1])
     other = floor(4, 8.0)
-    scene.mesh = other
+    scene.replace_mesh(other)
     assert scene.mesh is other and scene.max_edge is None and scene.tessellation.authored is other
     assert scene.size == pytest.approx(np.linalg.norm(other.bounds[1] - other.bounds[0]) / 2)
 

@@ -224,7 +224,7 @@ def test_immediate_and_arrays_paths_draw_the_same_image(open_viewer, default_sce
     scene = default_scene
     if not textured:
         m = scene.mesh
-        scene.mesh = lighting.Mesh(m.positions, m.normals, m.triangles)
+        scene.replace_mesh(lighting.Mesh(m.positions, m.normals, m.triangles))
     viewer = open_viewer(scene, SIZE)
     assert (viewer.texture is not None) == textured
     scene.set_render_path("immediate")

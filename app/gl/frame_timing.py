@@ -26,7 +26,7 @@ from app.model.camera import OrbitCamera
 
 #: Immediate mode is not timed above this many triangles: at ~5.5 us per textured
 #: triangle (Mesa llvmpipe) one frame would take over a second.
-IMMEDIATE_MAX_TRIANGLES = 200_000
+TIMED_IMMEDIATE_MAX_TRIANGLES = 200_000
 #: Every draw is timed in ROUNDS interleaved rounds, so that all see the same machine
 #: load; per round, after one warm-up frame in the first, at least MIN_FRAMES frames,
 #: more while they take under ROUND_BUDGET_S, at most MAX_FRAMES.
@@ -41,8 +41,8 @@ Draw = tuple[lighting.Mesh, np.ndarray, str]
 
 def skip_reason(path: str, triangles: int) -> str | None:
     """Why a render path is not timed for a mesh of this size (None: it is timed)."""
-    if path == "immediate" and triangles > IMMEDIATE_MAX_TRIANGLES:
-        return f"immediate mode not timed above {IMMEDIATE_MAX_TRIANGLES:,} triangles (over a second per frame)"
+    if path == "immediate" and triangles > TIMED_IMMEDIATE_MAX_TRIANGLES:
+        return f"immediate mode not timed above {TIMED_IMMEDIATE_MAX_TRIANGLES:,} triangles (over a second per frame)"
     return None
 
 

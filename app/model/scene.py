@@ -33,19 +33,20 @@ RENDER_PATHS = ("immediate", "arrays")
 #: The automatic choice draws up to this many triangles in immediate mode: a textured
 #: triangle is 9 PyOpenGL calls, measured ~5.5 us with Mesa llvmpipe, so about 14 ms
 #: of drawing, which with shading, the panel and the swap keeps 30 fps or more.
-IMMEDIATE_MAX_TRIANGLES = 2500
+AUTO_IMMEDIATE_MAX_TRIANGLES = 2500
 DEFAULT_AMBIENT = (0.15, 0.15, 0.15)
 #: Where a scene's own rig is looked for: next to SCENE.obj, named SCENE_rig.json.
 RIG_SUFFIX = "_rig.json"
 #: Radii the panel slider offers, in multiples of the scene size.
 RADIUS_RANGE = (1e-3, 1e2)
-#: Auto tessellation keeps the coarsest level whose rms error is below this (editable).
+#: The rms error a level must stay below: auto tessellation's starting target (editable) and the
+#: report's default --target.
 DEFAULT_TARGET_ERROR = 0.02
 
 
 def choose_render_path(triangle_count: int) -> str:
     """The render path for a mesh of this size: immediate (the reference) while it stays interactive."""
-    return "immediate" if triangle_count <= IMMEDIATE_MAX_TRIANGLES else "arrays"
+    return "immediate" if triangle_count <= AUTO_IMMEDIATE_MAX_TRIANGLES else "arrays"
 
 
 def default_rig_path(scene_path: Path) -> Path:
@@ -99,7 +100,7 @@ class Scene:
 
     `mesh` is the level of `tessellation` being drawn (`max_edge`, None: as
     authored); with `auto_tessellation` the error watcher picks it, the coarsest
-    level whose rms error is below `target_error`. Assigning `mesh` loads a new
+    level whose rms error is below `target_error`. `replace_mesh` loads a new
     authored mesh. `show_error` draws the error heat map instead of the lighting.
     """
 
@@ -115,7 +116,7 @@ class Scene:
         aspect: float = 16 / 9,
     ) -> None:
         self.render_forced = False
-        self.mesh = mesh
+        self.replace_mesh(mesh)
         self.lights = list(default_lights(mesh) if lights is None else lights)
         self.ambient = color_vector(ambient, "ambient")
         self.path = path
@@ -137,8 +138,7 @@ class Scene:
         """The mesh drawn and shaded: the current level of `tessellation`."""
         return self._mesh
 
-    @mesh.setter
-    def mesh(self, mesh: lighting.Mesh) -> None:
+    def replace_mesh(self, mesh: lighting.Mesh) -> None:
         """A new authored mesh, drawn as authored (its levels are built anew when asked for)."""
         self.tessellation = Tessellation(mesh)
         self.size = scene_size(mesh)

@@ -22,7 +22,7 @@ from lighting.tradeoff import default_max_edges, longest_edge
 LEVELS = 6
 #: The viewer refuses a level of more triangles than this: its error takes seconds in the
 #: background and its buffers hundreds of MB (lighting.subdivide itself allows 20 million).
-MAX_TRIANGLES = 1_000_000
+LEVEL_MAX_TRIANGLES = 1_000_000
 #: Levels of the user's own limits kept besides the offered ones (least recently used go).
 CUSTOM_KEPT = 4
 
@@ -35,7 +35,7 @@ def _coarseness(max_edge: float | None) -> float:
 class Tessellation:
     """The authored mesh and its subdivided levels, built on demand and cached (thread-safe)."""
 
-    def __init__(self, authored: lighting.Mesh, levels: int = LEVELS, max_triangles: int = MAX_TRIANGLES) -> None:
+    def __init__(self, authored: lighting.Mesh, levels: int = LEVELS, max_triangles: int = LEVEL_MAX_TRIANGLES) -> None:
         self.authored = authored
         self.longest_edge = longest_edge(authored)
         self.max_edges = tuple(default_max_edges(authored, levels))

@@ -10,13 +10,12 @@ from pathlib import Path
 from typing import TextIO
 
 import lighting
-from app.cli_args import positive_int
+from app.cli_args import positive_float, positive_floats, positive_int
 from app.model.png import unwritable_reason
-from app.model.scene import DEFAULT_SCENE, load_scene
-from app.report.measure import DEFAULT_TARGET, FRAME_SIZE, build_report
+from app.model.scene import DEFAULT_SCENE, DEFAULT_TARGET_ERROR, load_scene
+from app.report.measure import FRAME_SIZE, build_report
 from app.report.plot import write_plot
 from app.report.table import format_table
-from lighting.light import positive_radius
 from lighting.rig import RigError, load_rig
 from lighting.tradeoff import default_max_edges
 
@@ -59,28 +58,12 @@ class _Parser(argparse.ArgumentParser):
         raise _UsageError(message)
 
 
-def _positive_number(text: str) -> float:
-    try:
-        return positive_radius(text, "value")
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}") from None
-
-
-def _max_edges(text: str) -> list[float]:
-    try:
-        return [positive_radius(item, "value") for item in text.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected finite numbers > 0 separated by commas (such as 2,1,0.5), got {text!r}"
-        ) from None
-
-
 def parser() -> argparse.ArgumentParser:
     p = _Parser(prog=PROG, description="Vertex-lighting error against run time over a series of tessellations.")
     p.add_argument("scene", nargs="?", type=Path, default=DEFAULT_SCENE, help="OBJ file (default: the bundled scene)")
     p.add_argument("--lights", type=Path, metavar="RIG.json", help="light rig (default: SCENE_rig.json)")
     series = p.add_mutually_exclusive_group()
-    series.add_argument("--max-edges", type=_max_edges, metavar="E1,E2,...", help="the levels' max edge lengths")
+    series.add_argument("--max-edges", type=positive_floats, metavar="E1,E2,...", help="the levels' max edge lengths")
     series.add_argument(
         "--levels",
         type=positive_int,
@@ -90,7 +73,10 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--samples", type=positive_int, default=16, metavar="S", help="error samples per edge (default 16)")
     p.add_argument(
-        "--target", type=_positive_number, default=DEFAULT_TARGET, help=f"rms error to reach (default {DEFAULT_TARGET})"
+        "--target",
+        type=positive_float,
+        default=DEFAULT_TARGET_ERROR,
+        help=f"rms error to reach (default {DEFAULT_TARGET_ERROR})",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.add_argument("--plot", type=Path, metavar="OUT.png", help="write the log-log plot of error against run time")

@@ -21,12 +21,11 @@ import numpy as np
 
 import lighting
 from app.model.machine import machine_name
-from app.model.scene import RENDER_PATHS, Scene, choose_render_path
+from app.model.scene import DEFAULT_TARGET_ERROR, RENDER_PATHS, Scene, choose_render_path
 from lighting.tradeoff import Level, coarsest_under, measure
 
 #: Framebuffer the frames are timed at.
 FRAME_SIZE = (1280, 720)
-DEFAULT_TARGET = 0.02
 
 Progress = Callable[[int, int, str], None]
 
@@ -147,7 +146,7 @@ def build_report(
     scene_name: str,
     max_edges: Sequence[float],
     samples: int = 16,
-    target: float = DEFAULT_TARGET,
+    target: float = DEFAULT_TARGET_ERROR,
     gl: bool = True,
     progress: Progress | None = None,
 ) -> Report:

@@ -17,7 +17,7 @@ from app.model.error_watch import ErrorWatch
 from app.model.heatmap import STOPS, heat_top
 from app.model.keys import KEYS
 from app.model.picking import project
-from app.model.scene import IMMEDIATE_MAX_TRIANGLES, RENDER_PATHS, Edit, Scene
+from app.model.scene import AUTO_IMMEDIATE_MAX_TRIANGLES, RENDER_PATHS, Edit, Scene
 from app.model.stats import FrameStats
 from lighting.light import MAX_COLOR
 from lighting.tradeoff import level_label
@@ -86,7 +86,8 @@ def _render_section(scene: Scene, edits: list[Edit]) -> None:
         if imgui.radio_button(path, scene.render_forced and scene.render_path == path):
             edits.append(Edit(Scene.set_render_path, (path,)))
     imgui.push_text_wrap_pos(0.0)
-    imgui.text_disabled(f"drawing with {scene.render_path}; auto: immediate up to {IMMEDIATE_MAX_TRIANGLES} triangles")
+    auto_limit = AUTO_IMMEDIATE_MAX_TRIANGLES
+    imgui.text_disabled(f"drawing with {scene.render_path}; auto: immediate up to {auto_limit} triangles")
     imgui.pop_text_wrap_pos()
     changed, cull = imgui.checkbox("hide faces seen from behind", scene.cull_back_faces)
     if changed:
