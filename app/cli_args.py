@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from lighting.light import positive_radius
+from lighting.light import positive_finite
 
 
 def window_size(text: str) -> tuple[int, int]:
@@ -32,7 +32,7 @@ def positive_int(text: str) -> int:
 def positive_float(text: str) -> float:
     """A finite number > 0."""
     try:
-        return positive_radius(text, "value")
+        return positive_finite(text, "value")
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}") from None
 
@@ -40,7 +40,7 @@ def positive_float(text: str) -> float:
 def positive_floats(text: str) -> list[float]:
     """Finite numbers > 0 separated by commas, such as 2,1,0.5."""
     try:
-        return [positive_radius(item, "value") for item in text.split(",")]
+        return [positive_finite(item, "value") for item in text.split(",")]
     except ValueError:
         raise argparse.ArgumentTypeError(
             f"expected finite numbers > 0 separated by commas (such as 2,1,0.5), got {text!r}"

@@ -6,7 +6,7 @@ import statistics
 import time
 from collections.abc import Callable
 
-from app.model.machine import machine_name
+from lighting.machine import machine_name
 
 __all__ = ["machine_name", "median_ms", "median_seconds"]
 

@@ -33,8 +33,8 @@ def color_vector(value: Iterable[float], name: str = "color") -> tuple[float, fl
     return items  # type: ignore[return-value]
 
 
-def positive_radius(value: float, name: str = "radius") -> float:
-    """A validated radius: a finite number > 0."""
+def positive_finite(value: float, name: str) -> float:
+    """`value` as a finite float > 0 (a radius, distance, aspect ratio, edge length...), or ValueError naming `name`."""
     try:
         r = float(value)
     except (TypeError, ValueError, OverflowError):
@@ -61,6 +61,6 @@ class PointLight:
     def __post_init__(self) -> None:
         object.__setattr__(self, "position", finite_vector(self.position, "position"))
         object.__setattr__(self, "color", color_vector(self.color))
-        object.__setattr__(self, "radius", positive_radius(self.radius))
+        object.__setattr__(self, "radius", positive_finite(self.radius, "radius"))
         if not isinstance(self.enabled, bool):
             raise ValueError(f"enabled: expected true or false, got {self.enabled!r}")

@@ -43,7 +43,7 @@ Limits (module constants), so that any input ends quickly in a Mesh or one ObjEr
 - files: only regular files are read (a pipe, a device such as /dev/zero or a socket is refused
   before reading, never waited on), an OBJ of at most MAX_OBJ_BYTES, an MTL of at most
   MAX_MTL_BYTES, at most MAX_LIBRARIES distinct material libraries per OBJ;
-- faces: at most MAX_TRIANGLES triangles in all, counted before the corners are parsed (a
+- faces: at most OBJ_MAX_TRIANGLES triangles in all, counted before the corners are parsed (a
   polygon of any size is fine within that). Peak memory is then bounded by a small multiple of
   the file size plus about 0.7 KB per triangle (the loader's index arrays and the Mesh).
 """
@@ -52,7 +52,6 @@ from __future__ import annotations
 
 import os
 import re
-import stat
 import warnings
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -60,6 +59,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .files import read_file
 from .mesh import Mesh
 
 
@@ -82,7 +82,7 @@ MAX_MTL_BYTES = 16 * 2**20
 #: Most distinct material libraries read for one OBJ.
 MAX_LIBRARIES = 100
 #: Most triangles a loaded mesh may have (after fan triangulation).
-MAX_TRIANGLES = 10_000_000
+OBJ_MAX_TRIANGLES = 10_000_000
 
 
 _SP, _NL, _HASH, _SLASH, _PLUS, _MINUS, _ZERO = (ord(c) for c in " \n#/+-0")
@@ -142,39 +142,6 @@ def load_obj(path: str | Path) -> Mesh:
     for note in notes:
         warnings.warn(note, ObjWarning, stacklevel=2)
     return Mesh(mesh_v, mesh_n, triangles, uvs=mesh_uv, texture=texture)
-
-
-def read_file(path: Path, limit: int, what: str) -> bytes:
-    """The bytes of a regular file of at most `limit` bytes, or ValueError saying why not (without the path).
-
-    Opened without blocking and checked before reading, so that a pipe (which would wait for a
-    writer), a device (/dev/zero never ends) or a file over the limit fails at once instead of
-    hanging or filling memory. `what` names the expected file in messages ("an OBJ file").
-    """
-    try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
-    except FileNotFoundError:
-        raise ValueError("no such file") from None
-    except (OSError, ValueError) as e:  # ValueError: a NUL byte in the path
-        if os.path.isdir(path):  # Windows does not open directories
-            raise ValueError(f"is a directory, not {what}") from None
-        raise ValueError(f"cannot be read: {getattr(e, 'strerror', None) or e}") from None
-    try:
-        info = os.fstat(fd)
-        if stat.S_ISDIR(info.st_mode):
-            raise ValueError(f"is a directory, not {what}")
-        if not stat.S_ISREG(info.st_mode):
-            raise ValueError(f"is not a regular file (a device, pipe or socket), not {what}")
-        size = info.st_size
-        with os.fdopen(fd, "rb", closefd=False) as f:
-            data = f.read(limit + 1) if size <= limit else b""
-    except OSError as e:
-        raise ValueError(f"cannot be read: {e.strerror or e}") from None
-    finally:
-        os.close(fd)
-    if size > limit or len(data) > limit:  # len: the file grew while being read
-        raise ValueError(f"is {max(size, len(data)) / 2**20:.1f} MB, over the {limit / 2**20:g} MB limit for {what}")
-    return data
 
 
 class _Source:
@@ -448,10 +415,10 @@ class _Faces:
             return
         a = block.arr
         words = np.count_nonzero((a[:-1] == _SP) & (a[1:] != _SP) & (a[1:] != _NL))  # corners, if well formed
-        if words - 2 * self.count > MAX_TRIANGLES:
+        if words - 2 * self.count > OBJ_MAX_TRIANGLES:
             raise ObjError(
                 f"{src.name}: the faces make {words - 2 * self.count} triangles, "
-                f"over the limit of {MAX_TRIANGLES} for a mesh"
+                f"over the limit of {OBJ_MAX_TRIANGLES} for a mesh"
             )
         suspects = []  # face lines (indices into lines) that break the grammar
         if block.data.translate(None, _CORNER_BYTES):

@@ -20,9 +20,8 @@ import reprlib
 from dataclasses import dataclass
 from pathlib import Path
 
-from .atomic import write_atomic
+from .files import read_file, write_atomic
 from .light import PointLight, color_vector
-from .obj import read_file
 
 VERSION = 1
 #: Largest rig file read (bytes): some hundred thousand lights.
@@ -110,7 +109,7 @@ def _unique_keys(pairs: list[tuple[str, object]]) -> dict[str, object]:
     result: dict[str, object] = {}
     for key, value in pairs:
         if key in result:
-            raise ValueError(f"duplicate key {_show(key)}")
+            raise ValueError(f"duplicate key {_cut_repr(key)}")
         result[key] = value
     return result
 
@@ -119,8 +118,8 @@ def _rig_from_json(data: object) -> Rig:
     data = _object(data, "rig", _RIG_KEYS)
     version = data["version"]
     if type(version) is not int or version != VERSION:
-        raise ValueError(f"version: this program reads version {VERSION}, got {_show(version)}")
-    ambient = color_vector(_numbers(data["ambient"], "ambient"), "ambient")
+        raise ValueError(f"version: this program reads version {VERSION}, got {_cut_repr(version)}")
+    ambient = color_vector(_json_numbers(data["ambient"], "ambient"), "ambient")
     lights = data["lights"]
     if not isinstance(lights, list):
         raise ValueError(f"lights: expected an array of lights, got {_json_type(lights)}")
@@ -134,10 +133,10 @@ def _light_from_json(data: object, field: str) -> PointLight:
         raise ValueError(f"{field}.name: expected a string, got {_json_type(name)}")
     enabled = data["enabled"]
     if not isinstance(enabled, bool):
-        raise ValueError(f"{field}.enabled: expected true or false, got {_show(enabled)}")
-    position = _numbers(data["position"], f"{field}.position")
-    color = _numbers(data["color"], f"{field}.color")
-    radius = _number(data["radius"], f"{field}.radius")
+        raise ValueError(f"{field}.enabled: expected true or false, got {_cut_repr(enabled)}")
+    position = _json_numbers(data["position"], f"{field}.position")
+    color = _json_numbers(data["color"], f"{field}.color")
+    radius = _json_number(data["radius"], f"{field}.radius")
     try:
         return PointLight(position=position, color=color, radius=radius, enabled=enabled, name=name)
     except ValueError as e:  # the validator's message starts with the light's own field name
@@ -153,11 +152,11 @@ def _object(data: object, field: str, keys: tuple[str, ...]) -> dict[str, object
             raise ValueError(f"{field}: missing key {key!r}")
     unknown = [key for key in data if key not in keys]
     if unknown:
-        raise ValueError(f"{field}: unknown key {_show(unknown[0])} (expected {', '.join(keys)})")
+        raise ValueError(f"{field}: unknown key {_cut_repr(unknown[0])} (expected {', '.join(keys)})")
     return data
 
 
-def _number(value: object, field: str) -> float:
+def _json_number(value: object, field: str) -> float:
     """A JSON number as a float (booleans and strings refused; range checks are the validators')."""
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ValueError(f"{field}: expected a number, got {_json_type(value)}")
@@ -167,14 +166,14 @@ def _number(value: object, field: str) -> float:
         raise ValueError(f"{field}: number too large") from None
 
 
-def _numbers(value: object, field: str) -> list[float]:
+def _json_numbers(value: object, field: str) -> list[float]:
     """A JSON array of numbers as floats (its length is checked by the validators)."""
     if not isinstance(value, list):
         raise ValueError(f"{field}: expected an array of 3 numbers, got {_json_type(value)}")
-    return [_number(v, f"{field}[{k}]") for k, v in enumerate(value)]
+    return [_json_number(v, f"{field}[{k}]") for k, v in enumerate(value)]
 
 
-def _show(value: object, limit: int = 60) -> str:
+def _cut_repr(value: object, limit: int = 60) -> str:
     """A value from the file for a message, cut short: a 10 MB key or a deep array makes a short message."""
     text = reprlib.repr(value)
     return text if len(text) <= limit else text[: limit - 3] + "..."

@@ -22,19 +22,19 @@ import math
 
 import numpy as np
 
-from .light import positive_radius
+from .light import positive_finite
 from .mesh import Mesh, safe_norm
 
 #: Refuse a subdivision whose result would hold more triangles than this
 #: (about 2 GiB of arrays once positions, normals and uvs are counted).
-MAX_TRIANGLES = 20_000_000
+SUBDIVIDE_MAX_TRIANGLES = 20_000_000
 
 #: Two endpoint normals whose sum is shorter than this point opposite ways:
 #: the midpoint takes the normal of the endpoint with the lower index.
 _OPPOSITE = 1e-12
 
 
-def subdivide(mesh: Mesh, max_edge: float, max_triangles: int = MAX_TRIANGLES) -> Mesh:
+def subdivide(mesh: Mesh, max_edge: float, max_triangles: int = SUBDIVIDE_MAX_TRIANGLES) -> Mesh:
     """A mesh covering the same surface with no edge longer than `max_edge`.
 
     New vertices interpolate normals (renormalised) and uvs at edge midpoints;
@@ -42,7 +42,7 @@ def subdivide(mesh: Mesh, max_edge: float, max_triangles: int = MAX_TRIANGLES) -
     Raises ValueError naming max_edge when it is not finite and > 0, or when
     the result would exceed `max_triangles` (checked before allocating).
     """
-    limit = positive_radius(max_edge, "max_edge")
+    limit = positive_finite(max_edge, "max_edge")
     _check_area_bound(mesh, limit, max_triangles)
     positions, normals, uvs = mesh.positions, mesh.normals, mesh.uvs
     finished: list[np.ndarray] = []

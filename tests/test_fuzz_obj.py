@@ -282,7 +282,7 @@ def test_directory_as_material_library_is_a_warning(tmp_path):
 
 
 def test_triangle_limit_is_checked_before_the_corners(tmp_path, monkeypatch):
-    monkeypatch.setattr(obj, "MAX_TRIANGLES", 100)
+    monkeypatch.setattr(obj, "OBJ_MAX_TRIANGLES", 100)
     polygon = b"".join(b"v %d %d 0\n" % (i % 2, i) for i in range(103))
     at_limit = write(tmp_path, polygon + b"f " + b" ".join(b"%d" % (i + 1) for i in range(102)) + b"\n")
     assert load_obj(at_limit).triangle_count == 100

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import lighting
-from lighting.subdivide import MAX_TRIANGLES
+from lighting.subdivide import SUBDIVIDE_MAX_TRIANGLES
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -282,7 +282,7 @@ def test_bad_max_edge_is_refused(bad):
 
 def test_runaway_is_refused_before_work():
     big = grid_mesh(1, 1000.0)  # area 1e6: at max_edge 0.1 it needs over 2e8 triangles
-    with pytest.raises(ValueError, match=f"limit of {MAX_TRIANGLES}"):
+    with pytest.raises(ValueError, match=f"limit of {SUBDIVIDE_MAX_TRIANGLES}"):
         lighting.subdivide(big, 0.1)
 
 

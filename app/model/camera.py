@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lighting.light import finite_vector, positive_radius
+from lighting.light import finite_vector, positive_finite
 
 DEFAULT_YAW = math.radians(30.0)
 DEFAULT_PITCH = math.radians(25.0)
@@ -73,7 +73,7 @@ class OrbitCamera:
 
     def __post_init__(self) -> None:
         self.target = np.array(finite_vector(self.target, "target"))
-        self.distance = positive_radius(self.distance, "distance")
+        self.distance = positive_finite(self.distance, "distance")
         self.yaw = _angle(self.yaw, "yaw")
         self.pitch = min(MAX_PITCH, max(-MAX_PITCH, _angle(self.pitch, "pitch")))
         self.fov_y = _angle(self.fov_y, "fov_y")
@@ -81,7 +81,7 @@ class OrbitCamera:
             raise ValueError(f"fov_y: must lie in [1, 179] degrees, got {self.fov_y}")
         center = self.target if self.scene_center is None else self.scene_center
         self.scene_center = np.array(finite_vector(center, "scene_center"))
-        self.scene_radius = positive_radius(self.scene_radius, "scene_radius")
+        self.scene_radius = positive_finite(self.scene_radius, "scene_radius")
         _check_reach(self.target, self.scene_radius, self.distance, "distance/scene_radius")
         self.set_home()
 
@@ -111,7 +111,7 @@ class OrbitCamera:
         hi = np.array(finite_vector(hi, "hi"))
         if not (lo <= hi).all():
             raise ValueError(f"lo/hi: expected lo <= hi on every axis, got {lo} and {hi}")
-        aspect = positive_radius(aspect, "aspect")
+        aspect = positive_finite(aspect, "aspect")
         center = lo / 2 + hi / 2
         radius = math.hypot(*(hi / 2 - lo / 2))  # halves and hypot: no overflow near 1e308
         # float64 must still tell the eye from the target at this radius.

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from lighting.atomic import write_atomic
+from lighting.files import write_atomic
 
 
 def save_png(pixels: np.ndarray, path: Path) -> Path:

@@ -22,7 +22,7 @@ import numpy as np
 import lighting
 from app.model.camera import OrbitCamera
 from app.model.tessellation import Tessellation
-from lighting.light import PointLight, color_vector, positive_radius
+from lighting.light import PointLight, color_vector, positive_finite
 from lighting.obj import ObjWarning
 from lighting.rig import Rig, RigError, load_rig, save_rig
 from lighting.tradeoff import level_label
@@ -178,7 +178,7 @@ class Scene:
 
     def set_target_error(self, target: float) -> None:
         """The rms error auto mode must stay below: finite and > 0, else ValueError naming it."""
-        self.target_error = positive_radius(target, "target_error")
+        self.target_error = positive_finite(target, "target_error")
 
     # ----- messages, render path, error view --------------------------------------------
 

@@ -15,7 +15,7 @@ import math
 import threading
 
 import lighting
-from lighting.light import positive_radius
+from lighting.light import positive_finite
 from lighting.tradeoff import default_max_edges, longest_edge
 
 #: Levels offered: half the longest edge, then halving this many times minus one.
@@ -58,7 +58,7 @@ class Tessellation:
         """The level's mesh, subdivided on first request. Raises ValueError naming max_edge when
         the limit is not finite and > 0 or the level would exceed `max_triangles`."""
         if max_edge is not None:
-            max_edge = positive_radius(max_edge, "max_edge")
+            max_edge = positive_finite(max_edge, "max_edge")
         found = self._lookup(max_edge)
         if found is not None:
             return found

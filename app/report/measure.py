@@ -20,8 +20,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 import lighting
-from app.model.machine import machine_name
 from app.model.scene import DEFAULT_TARGET_ERROR, RENDER_PATHS, Scene, choose_render_path
+from lighting.machine import machine_name
 from lighting.tradeoff import Level, coarsest_under, measure
 
 #: Framebuffer the frames are timed at.

@@ -1,4 +1,5 @@
-"""Writing a file whole or not at all: the one atomic save behind rig files, screenshots and plots."""
+"""The core's file access: reading a bounded regular file (`read_file`: OBJ, MTL, rigs, textures) and
+writing one whole or not at all (`write_atomic`: rigs, screenshots, plots)."""
 
 from __future__ import annotations
 
@@ -7,6 +8,39 @@ import os
 import secrets
 import stat
 from pathlib import Path
+
+
+def read_file(path: Path, limit: int, what: str) -> bytes:
+    """The bytes of a regular file of at most `limit` bytes, or ValueError saying why not (without the path).
+
+    Opened without blocking and checked before reading, so that a pipe (which would wait for a
+    writer), a device (/dev/zero never ends) or a file over the limit fails at once instead of
+    hanging or filling memory. `what` names the expected file in messages ("an OBJ file").
+    """
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+    except FileNotFoundError:
+        raise ValueError("no such file") from None
+    except (OSError, ValueError) as e:  # ValueError: a NUL byte in the path
+        if os.path.isdir(path):  # Windows does not open directories
+            raise ValueError(f"is a directory, not {what}") from None
+        raise ValueError(f"cannot be read: {getattr(e, 'strerror', None) or e}") from None
+    try:
+        info = os.fstat(fd)
+        if stat.S_ISDIR(info.st_mode):
+            raise ValueError(f"is a directory, not {what}")
+        if not stat.S_ISREG(info.st_mode):
+            raise ValueError(f"is not a regular file (a device, pipe or socket), not {what}")
+        size = info.st_size
+        with os.fdopen(fd, "rb", closefd=False) as f:
+            data = f.read(limit + 1) if size <= limit else b""
+    except OSError as e:
+        raise ValueError(f"cannot be read: {e.strerror or e}") from None
+    finally:
+        os.close(fd)
+    if size > limit or len(data) > limit:  # len: the file grew while being read
+        raise ValueError(f"is {max(size, len(data)) / 2**20:.1f} MB, over the {limit / 2**20:g} MB limit for {what}")
+    return data
 
 
 def write_atomic(path: str | Path, data: bytes) -> None:

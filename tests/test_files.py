@@ -1,4 +1,4 @@
-"""lighting.atomic.write_atomic: a file replaced whole or not at all, whatever fails on the way."""
+"""lighting.files.write_atomic: a file replaced whole or not at all, whatever fails on the way."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import stat
 
 import pytest
 
-from lighting.atomic import write_atomic
+from lighting.files import write_atomic
 
 
 def raising(code: int):
