@@ -11,13 +11,10 @@ import ctypes
 import ctypes.util
 import os
 from collections.abc import Callable, Iterator
-from pathlib import Path
 
 import pytest
 
-#: The repository root, and the scene `vertexlight` opens by default.
-ROOT = Path(__file__).resolve().parent.parent
-DEFAULT_SCENE = ROOT / "assets" / "scene.obj"
+from tests.builders import floor_mesh
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -57,25 +54,14 @@ def open_viewer() -> Iterator[Callable]:
         viewer.close()
 
 
-def floor_mesh(cells: int = 8, size: float = 4.0, uvs: bool = False, texture: str | Path | None = None):
-    """A flat square floor (y = 0, normals up, centred on the origin) of cells x cells quads,
-    wound counter-clockwise seen from above; uvs span [0, 1] over it."""
-    import numpy as np
-
-    import lighting
-
-    s = np.linspace(-size / 2, size / 2, cells + 1)
-    x, z = np.meshgrid(s, s, indexing="ij")
-    positions = np.stack([x.ravel(), np.zeros(x.size), z.ravel()], axis=1)
-    normals = np.tile([0.0, 1.0, 0.0], (len(positions), 1))
-    i, j = (a.ravel() for a in np.meshgrid(np.arange(cells), np.arange(cells), indexing="ij"))
-    a, b, c, d = i * (cells + 1) + j, (i + 1) * (cells + 1) + j, (i + 1) * (cells + 1) + j + 1, i * (cells + 1) + j + 1
-    triangles = np.concatenate([np.stack([a, d, c], 1), np.stack([a, c, b], 1)])
-    uv = positions[:, [0, 2]] / size + 0.5 if uvs else None
-    return lighting.Mesh(positions, normals, triangles, uvs=uv, texture=texture)
-
-
 @pytest.fixture
 def floor() -> Callable:
     """The `floor_mesh` factory."""
     return floor_mesh
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Every test that opens a viewer (the `open_viewer` fixture) is a `window` test, marked or not."""
+    for item in items:
+        if "open_viewer" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.window)

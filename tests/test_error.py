@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import itertools
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,15 +13,7 @@ from hypothesis import strategies as st
 import lighting
 from lighting.error import centroid_barycentrics
 from lighting.rig import load_rig
-from tests.test_subdivide import grid_mesh, icosahedron
-
-ROOT = Path(__file__).resolve().parent.parent
-
-
-def square(a: float = 1.0, offset=(0.0, 0.0, 0.0)) -> lighting.Mesh:
-    """The square [-a, a]² in the plane z = 0 as two triangles, normal +z."""
-    corners = np.array([[-a, -a, 0], [a, -a, 0], [a, a, 0], [-a, a, 0]]) + offset
-    return lighting.Mesh(corners, [[0, 0, 1]] * 4, [[0, 1, 2], [0, 2, 3]])
+from tests.builders import ROOT, icosahedron, square_facing_z, triangle_grid
 
 
 def spot_over_square(a: float, h: float, r: float) -> tuple[float, float]:
@@ -86,15 +77,15 @@ def test_closed_form_spot_on_a_dark_square():
     a, h, r = 1.0, 0.25, 1.0
     rms, peak = spot_over_square(a, h, r)
     light = lighting.PointLight((0, 0, h), (1, 1, 1), r)
-    assert (lighting.shade(square(a), [light]) == 0).all()  # the vertices see nothing
+    assert (lighting.shade(square_facing_z(a), [light]) == 0).all()  # the vertices see nothing
     gaps = []
     for s in (4, 16, 64):
-        err = lighting.gouraud_error(square(a), [light], (0, 0, 0), samples=s)
+        err = lighting.gouraud_error(square_facing_z(a), [light], (0, 0, 0), samples=s)
         gaps.append(abs(err.rms - rms))
         assert err.max <= peak + 1e-6
     assert gaps[0] > gaps[1] > gaps[2]
     assert gaps[1] < 1e-5 * rms and gaps[2] < 1e-6 * rms
-    fine = lighting.gouraud_error(square(a), [light], (0, 0, 0), samples=256)
+    fine = lighting.gouraud_error(square_facing_z(a), [light], (0, 0, 0), samples=256)
     assert peak - 1e-3 < fine.max <= peak + 1e-6
     np.testing.assert_allclose(fine.per_triangle, rms, rtol=1e-6)  # the two halves mirror each other
 
@@ -104,7 +95,7 @@ def test_closed_form_takes_the_largest_channel_over_ambient():
     a, h, r = 1.0, 0.3, 1.0
     rms, peak = spot_over_square(a, h, r)
     light = lighting.PointLight((0, 0, h), (0.2, 1.0, 0.5), r)
-    err = lighting.gouraud_error(square(a), [light], (0.1, 0.1, 0.1), samples=64)
+    err = lighting.gouraud_error(square_facing_z(a), [light], (0.1, 0.1, 0.1), samples=64)
     assert err.rms == pytest.approx(rms, rel=1e-5)
     assert err.max == pytest.approx(peak, rel=1e-2)
 
@@ -114,7 +105,7 @@ def test_closed_form_far_from_the_origin():
     rms, _ = spot_over_square(a, h, r)
     offset = np.array([1e6, -2e6, 3e6])
     light = lighting.PointLight(offset + np.array([0, 0, h]), (1, 1, 1), r)
-    err = lighting.gouraud_error(square(a, offset), [light], (0, 0, 0), samples=64)
+    err = lighting.gouraud_error(square_facing_z(a, offset), [light], (0, 0, 0), samples=64)
     assert err.rms == pytest.approx(rms, rel=1e-5)
 
 
@@ -122,7 +113,7 @@ def test_dark_triangles_are_skipped_and_weigh_their_area():
     """A second, unlit square of 3 times the area divides rms² by 4; its triangles are not sampled."""
     a, h, r = 1.0, 0.25, 1.0
     rms, _ = spot_over_square(a, h, r)
-    lit, dark = square(a), square(a * math.sqrt(3), offset=(10, 0, 0))
+    lit, dark = square_facing_z(a), square_facing_z(a * math.sqrt(3), offset=(10, 0, 0))
     both = lighting.Mesh(
         np.concatenate([lit.positions, dark.positions]),
         np.concatenate([lit.normals, dark.normals]),
@@ -139,7 +130,7 @@ def test_dark_triangles_are_skipped_and_weigh_their_area():
 
 def test_constant_exact_lighting_has_no_error():
     """A light 1e9 sizes away lights a flat mesh uniformly (direction and distance fixed): f is constant, so is g."""
-    mesh = grid_mesh(4, 0.5)
+    mesh = triangle_grid(4, 0.5)
     light = lighting.PointLight((3e8, 0, 4e8), (1.0, 0.6, 0.2), 1e9)
     colors = np.clip(lighting.shade(mesh, [light], (0.1, 0, 0)), 0, 1)
     np.testing.assert_allclose(
@@ -153,14 +144,14 @@ def test_constant_exact_lighting_has_no_error():
 def test_saturated_lighting_has_no_error():
     """A light of color 40 close over a small square saturates vertices and points alike: both display 1."""
     light = lighting.PointLight((0, 0, 0.5), (40, 40, 40), 3)
-    mesh = square(0.5)
+    mesh = square_facing_z(0.5)
     assert (lighting.shade(mesh, [light]) > 1).all()
     err = lighting.gouraud_error(mesh, [light], (0, 0, 0), samples=16)
     assert err.sampled == 2 and err.rms == 0 and err.max == 0
 
 
 def test_error_converges_as_samples_grow():
-    mesh = square(1.0)
+    mesh = square_facing_z(1.0)
     lights = [
         lighting.PointLight((0.3, 0.1, 0.2), (1, 0.5, 0.2), 2.5),
         lighting.PointLight((-0.6, -0.5, 0.4), (0, 0.3, 1), 1.2),
@@ -173,7 +164,7 @@ def test_error_converges_as_samples_grow():
 
 def test_error_falls_as_tessellation_refines():
     """The known weakness: a light in the middle of a big quad that no vertex sees."""
-    mesh = square(2.0)
+    mesh = square_facing_z(2.0)
     lights = [lighting.PointLight((0.2, -0.3, 0.3), (1, 1, 1), 1.5), lighting.PointLight((1, 1, 0.5), (1, 0, 0), 1)]
     values = [lighting.gouraud_error(mesh, lights, (0.05, 0.05, 0.05), samples=8).rms]
     for max_edge in (2.0, 1.0, 0.5, 0.25, 0.125):
@@ -226,16 +217,16 @@ def test_no_light_means_no_error():
 @pytest.mark.parametrize("bad", [0, -3, 1025, 2.5, True, "16", None])
 def test_bad_samples_are_refused(bad):
     with pytest.raises(ValueError, match="samples"):
-        lighting.gouraud_error(square(), [], (0, 0, 0), samples=bad)
+        lighting.gouraud_error(square_facing_z(), [], (0, 0, 0), samples=bad)
 
 
 def test_bad_ambient_and_lights_are_refused():
     with pytest.raises(ValueError, match="ambient"):
-        lighting.gouraud_error(square(), [], (-1, 0, 0))
+        lighting.gouraud_error(square_facing_z(), [], (-1, 0, 0))
     with pytest.raises(ValueError, match="lights"):
-        lighting.gouraud_error(square(), [None], (0, 0, 0))
+        lighting.gouraud_error(square_facing_z(), [None], (0, 0, 0))
     with pytest.raises(ValueError, match="lights"):
-        lighting.gouraud_error(square(), 3, (0, 0, 0))
+        lighting.gouraud_error(square_facing_z(), 3, (0, 0, 0))
 
 
 @settings(max_examples=40, deadline=None)

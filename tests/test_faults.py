@@ -33,7 +33,7 @@ from app.gl.texture import read_image
 from app.gl.window import WindowError
 from app.model.png import save_png, timestamped_path
 from app.model.scene import Scene, load_scene
-from tests.conftest import DEFAULT_SCENE
+from tests.builders import DEFAULT_SCENE
 from tests.test_viewer_window import render
 
 VERTEXLIGHT = Path(sys.executable).with_name("vertexlight")  # the installed command

@@ -21,11 +21,11 @@ from hypothesis import strategies as st
 
 from lighting import Mesh, ObjError, load_obj, obj
 from lighting.obj import ObjWarning
+from tests.builders import DEFAULT_SCENE, ROOT
 from tests.test_properties import assert_valid_mesh
 
-ROOT = Path(__file__).resolve().parent.parent
 CUBE = ROOT / "tests" / "fixtures" / "obj" / "cube.obj"
-SCENE = ROOT / "assets" / "scene.obj"
+SCENE = DEFAULT_SCENE
 FUZZ = settings(derandomize=True, database=None, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 TRIANGLE = b"v 0 0 0\nv 1 0 0\nv 0 1 0\n"
 

@@ -19,9 +19,9 @@ from hypothesis import strategies as st
 
 from lighting import MAX_COLOR, PointLight, RigError, rig
 from lighting.rig import Rig, load_rig, save_rig
+from tests.builders import ROOT
 from tests.test_fuzz_obj import mutate, mutation
 
-ROOT = Path(__file__).resolve().parent.parent
 SHIPPED = ROOT / "assets" / "scene_rig.json"
 FUZZ = settings(derandomize=True, database=None, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 

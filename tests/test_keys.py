@@ -8,7 +8,7 @@ import glfw
 
 from app.model.keys import KEYS
 from app.ui.controls import Controls
-from tests.conftest import ROOT
+from tests.builders import ROOT
 
 
 def readme_controls_table() -> list[tuple[str, str]]:

@@ -10,6 +10,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from lighting import Mesh, PointLight, shade
+from tests.builders import point_grid, point_mesh, square_facing_y
 from tests.strategies import extreme_lights, extreme_vertices
 
 
@@ -34,18 +35,6 @@ def reference(mesh, lights, ambient):
     return np.array(
         [reference_vertex(p, n, lights, ambient) for p, n in zip(mesh.positions, mesh.normals, strict=True)]
     )
-
-
-def point_mesh(positions, normals) -> Mesh:
-    """A mesh of loose vertices: shading needs no triangles."""
-    return Mesh(np.asarray(positions, float), np.asarray(normals, float), np.zeros((0, 3), int))
-
-
-def quad(size=1.0, offset=(0.0, 0.0, 0.0)) -> Mesh:
-    """A square in the y=0 plane facing +y, centred on offset."""
-    s = size / 2
-    p = np.array([[-s, 0, -s], [s, 0, -s], [s, 0, s], [-s, 0, s]]) + offset
-    return Mesh(p, np.tile([0.0, 1.0, 0.0], (4, 1)), [[0, 2, 1], [0, 3, 2]])
 
 
 UP = (0.0, 1.0, 0.0)
@@ -94,13 +83,13 @@ def test_light_exactly_on_vertex_gives_full_color():
 
 
 def test_disabled_light_is_ignored():
-    m = quad()
+    m = square_facing_y()
     off = PointLight((0, 1, 0), (1, 1, 1), 5, enabled=False)
     np.testing.assert_array_equal(shade(m, [off], (0.2, 0.2, 0.2)), np.full((4, 3), 0.2, np.float32))
 
 
 def test_output_is_float32_vertex_rows_and_not_clamped():
-    m = quad()
+    m = square_facing_y()
     got = shade(m, [PointLight((0, 1, 0), (50, 50, 50), 100)])
     assert got.dtype == np.float32 and got.shape == (4, 3) and got.flags.c_contiguous
     assert got.max() > 1
@@ -131,7 +120,7 @@ def test_invalid_light_is_refused_naming_the_field(field, kwargs):
 @pytest.mark.parametrize("ambient", [(float("nan"), 0, 0), (-1, 0, 0), (0, 0)])
 def test_invalid_ambient_is_refused(ambient):
     with pytest.raises(ValueError, match=r"^ambient:"):
-        shade(quad(), [], ambient)
+        shade(square_facing_y(), [], ambient)
 
 
 @pytest.mark.parametrize(
@@ -188,20 +177,10 @@ def test_matches_scalar_reference_on_random_scenes(verts, lights, ambient):
 # --- extremes ----------------------------------------------------------------------------
 
 
-def grid_mesh(n=8, size=1.0, offset=(0.0, 0.0, 0.0)) -> Mesh:
-    """An n x n grid of vertices in the y=0 plane, normals up, plus a few tilted normals."""
-    t = np.linspace(-size / 2, size / 2, n)
-    x, z = np.meshgrid(t, t)
-    p = np.stack([x.ravel(), np.zeros(n * n), z.ravel()], axis=1) + offset
-    normals = np.tile([0.0, 1.0, 0.0], (n * n, 1))
-    normals[::3] = [0.3, 1.0, -0.2]
-    return point_mesh(p, normals)
-
-
 def test_far_from_origin_lights_like_at_origin():
     """Features of 0.01 at 1e6: float32 alone would quantise them to 0.06."""
-    near = grid_mesh(size=0.07)
-    far = grid_mesh(size=0.07, offset=(1e6, -1e6, 1e6))
+    near = point_grid(size=0.07)
+    far = point_grid(size=0.07, offset=(1e6, -1e6, 1e6))
     light = PointLight((0.01, 0.02, 0.005), (1, 0.5, 0.25), 0.05)
     moved = PointLight(tuple(np.add(light.position, (1e6, -1e6, 1e6))), light.color, light.radius)
     a, b = shade(near, [light]), shade(far, [moved])
@@ -212,7 +191,7 @@ def test_far_from_origin_lights_like_at_origin():
 
 @pytest.mark.parametrize("radius", [1e-30, 1e-300, 5e-324])
 def test_tiny_radius_lights_only_the_vertex_it_sits_on(radius):
-    m = grid_mesh()
+    m = point_grid()
     on = tuple(m.positions[10])
     got = shade(m, [PointLight(on, (1, 2, 3), radius)])
     assert np.isfinite(got).all()
@@ -225,7 +204,7 @@ def test_tiny_radius_lights_only_the_vertex_it_sits_on(radius):
 
 @pytest.mark.parametrize("distance", [1.0, 1e10, 1e25, 1e29])
 def test_huge_radius_is_finite_and_matches_reference(distance):
-    m = grid_mesh()
+    m = point_grid()
     light = PointLight((0.2, distance, -0.1), (1, 1, 1), 1e30)
     got = shade(m, [light])
     assert np.isfinite(got).all()
@@ -236,7 +215,7 @@ def test_huge_radius_is_finite_and_matches_reference(distance):
 @pytest.mark.parametrize("scale", [1e20, 1e-20, 1e300])
 def test_extreme_coordinates_scale_invariant(scale):
     """The formula is scale-free: scaling the scene and radii changes nothing."""
-    m = grid_mesh(size=2.0)
+    m = point_grid(size=2.0)
     lights = [PointLight((0.3, 0.5, 0.1), (1, 0.5, 0.2), 1.2), PointLight((-0.5, 0.2, 0.4), (0.1, 0.7, 0.9), 0.8)]
     big = point_mesh(m.positions * scale, m.normals)
     big_lights = [PointLight(tuple(np.multiply(li.position, scale)), li.color, li.radius * scale) for li in lights]
@@ -247,7 +226,7 @@ def test_extreme_coordinates_scale_invariant(scale):
 
 def test_thousand_lights_equal_the_sum_of_each_alone():
     rng = np.random.default_rng(7)
-    m = grid_mesh(n=20, size=4.0)
+    m = point_grid(n=20, size=4.0)
     lights = [
         PointLight(tuple(rng.uniform(-2.5, 2.5, 3)), tuple(rng.uniform(0, 3, 3)), float(rng.uniform(0.1, 3)))
         for _ in range(1000)

@@ -9,18 +9,21 @@ from __future__ import annotations
 
 import math
 import os
-from pathlib import Path
 
 import numpy as np
+import pytest
 
 from app.model.scene import load_scene
+from tests.builders import DEFAULT_SCENE
+
+pytestmark = pytest.mark.window
 
 FRAMES = 20_000
 SIZE = (320, 240)  # small: llvmpipe's cost is per pixel, the test's is per frame
 #: Growth of resident memory allowed between frame WARMUP and the end.
 MAX_GROWTH_MB = 40
 WARMUP = 2_000
-SCENE = Path(__file__).resolve().parent.parent / "assets" / "scene.obj"
+SCENE = DEFAULT_SCENE
 
 
 def resident_mb() -> float:

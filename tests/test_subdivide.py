@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,65 +11,7 @@ from hypothesis import strategies as st
 
 import lighting
 from lighting.subdivide import SUBDIVIDE_MAX_TRIANGLES
-
-ROOT = Path(__file__).resolve().parent.parent
-
-
-def grid_mesh(n: int, h: float = 1.0, z: float = 0.0) -> lighting.Mesh:
-    """An n x n grid of squares of side h in the plane z, two triangles per square, shared vertices.
-
-    uv = (0.25 x - 0.5 y + 1, 0.75 y + 0.1 x): an affine function of position.
-    """
-    u = np.arange(n + 1) * h
-    x, y = (c.ravel() for c in np.meshgrid(u, u, indexing="ij"))
-    positions = np.stack([x, y, np.full_like(x, z)], axis=1)
-    idx = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
-    a, b, c, d = (idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel())
-    triangles = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
-    normals = np.tile([0.0, 0.0, 1.0], (len(positions), 1))
-    return lighting.Mesh(positions, normals, triangles, affine_uv(positions), texture="checker.png")
-
-
-def affine_uv(positions: np.ndarray) -> np.ndarray:
-    x, y = positions[:, 0], positions[:, 1]
-    return np.stack([0.25 * x - 0.5 * y + 1, 0.75 * y + 0.1 * x], axis=1)
-
-
-def icosahedron(jitter: float = 0.0, seed: int = 0) -> lighting.Mesh:
-    """A closed icosahedron with shared vertices and smooth normals; `jitter` moves its vertices randomly."""
-    t = (1 + math.sqrt(5)) / 2
-    p = np.array(
-        [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t],
-         [0, -1, -t], [0, 1, -t], [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]], dtype=float,
-    )  # fmt: skip
-    faces = [
-        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2],
-        [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5],
-        [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
-    ]  # fmt: skip
-    p = p / np.linalg.norm(p, axis=1, keepdims=True)
-    p = p * (1 + jitter * np.random.default_rng(seed).uniform(-1, 1, (12, 1)))
-    uvs = np.stack([np.arctan2(p[:, 1], p[:, 0]), p[:, 2]], axis=1)
-    return lighting.Mesh(p, p, faces, uvs)
-
-
-def cube_with_seams() -> lighting.Mesh:
-    """A closed cube of side 2 with one normal per face: 24 vertices, positions shared across faces only."""
-    positions, normals, uvs, triangles = [], [], [], []
-    for axis in range(3):
-        for sign in (-1.0, 1.0):
-            n = np.zeros(3)
-            n[axis] = sign
-            u, v = np.eye(3)[(axis + 1) % 3], np.eye(3)[(axis + 2) % 3]
-            if sign < 0:
-                u, v = v, u  # keep the winding outward
-            base = len(positions)
-            for du, dv in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
-                positions.append(n + du * u + dv * v)
-                normals.append(n)
-                uvs.append(((du + 1) / 2, (dv + 1) / 2))
-            triangles += [[base, base + 1, base + 2], [base, base + 2, base + 3]]
-    return lighting.Mesh(positions, normals, triangles, uvs)
+from tests.builders import ROOT, affine_uv, cube_with_seams, icosahedron, triangle_grid
 
 
 def edge_lengths(mesh: lighting.Mesh) -> np.ndarray:
@@ -115,7 +56,7 @@ def distinct_corner_count(mesh: lighting.Mesh) -> int:
 
 @pytest.mark.parametrize("max_edge", [1.5, 0.9, 0.4, 0.25, 0.1])
 def test_no_edge_longer_than_max_edge(max_edge):
-    for mesh in (icosahedron(jitter=0.3), cube_with_seams(), grid_mesh(3, 0.7)):
+    for mesh in (icosahedron(jitter=0.3), cube_with_seams(), triangle_grid(3, 0.7)):
         fine = lighting.subdivide(mesh, max_edge)
         assert edge_lengths(fine).max() <= max_edge
         np.testing.assert_allclose(fine.triangle_areas.sum(), mesh.triangle_areas.sum(), rtol=1e-12)
@@ -167,7 +108,7 @@ def test_regular_grid_counts(k):
     >= 2 h / k > max_edge and stop at s = h / k, where the diagonal 1.414 h / k <= max_edge.
     """
     n, h = 3, 1.0
-    fine = lighting.subdivide(grid_mesh(n, h), 1.5 * h / k)
+    fine = lighting.subdivide(triangle_grid(n, h), 1.5 * h / k)
     assert fine.vertex_count == (n * k + 1) ** 2
     assert fine.triangle_count == 2 * (n * k) ** 2
     lattice = np.round(fine.positions[:, :2] * k / h)
@@ -176,7 +117,7 @@ def test_regular_grid_counts(k):
 
 
 def test_uvs_interpolate_linearly_and_texture_is_kept():
-    fine = lighting.subdivide(grid_mesh(2, 1.0), 0.3)
+    fine = lighting.subdivide(triangle_grid(2, 1.0), 0.3)
     assert fine.texture == "checker.png"
     np.testing.assert_allclose(fine.uvs, affine_uv(fine.positions), atol=1e-12)
 
@@ -259,7 +200,7 @@ def test_extreme_scales_split_like_unit_scale(scale):
 
 
 def test_nothing_to_split_returns_the_mesh():
-    mesh = grid_mesh(2)
+    mesh = triangle_grid(2)
     assert lighting.subdivide(mesh, 2.0) is mesh
 
 
@@ -277,11 +218,11 @@ def test_degenerate_triangles_do_not_crash_or_make_nan():
 @pytest.mark.parametrize("bad", [0, -1.0, math.nan, math.inf, "far", None])
 def test_bad_max_edge_is_refused(bad):
     with pytest.raises(ValueError, match="max_edge"):
-        lighting.subdivide(grid_mesh(1), bad)
+        lighting.subdivide(triangle_grid(1), bad)
 
 
 def test_runaway_is_refused_before_work():
-    big = grid_mesh(1, 1000.0)  # area 1e6: at max_edge 0.1 it needs over 2e8 triangles
+    big = triangle_grid(1, 1000.0)  # area 1e6: at max_edge 0.1 it needs over 2e8 triangles
     with pytest.raises(ValueError, match=f"limit of {SUBDIVIDE_MAX_TRIANGLES}"):
         lighting.subdivide(big, 0.1)
 

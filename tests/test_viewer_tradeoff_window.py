@@ -16,8 +16,10 @@ import pytest
 import lighting
 from app.model.heatmap import COLD, heat_colors, heat_top
 from app.model.scene import Scene, load_scene
-from tests.conftest import DEFAULT_SCENE
+from tests.builders import DEFAULT_SCENE
 from tests.test_viewer_window import SIZE, hidden, on_screen, patch, render
+
+pytestmark = pytest.mark.window
 
 WALL_Z = -5.0  # the back wall's plane (scripts/make_scene.py: a 10 x 4 quad facing +z)
 WALL_LIGHT = lighting.PointLight(position=(0.0, 2.0, -4.4), color=(1.0, 1.0, 1.0), radius=1.5, name="wall")

@@ -12,7 +12,6 @@ import os
 import subprocess
 import sys
 from dataclasses import replace
-from pathlib import Path
 
 import glfw
 import numpy as np
@@ -24,9 +23,10 @@ from app.gl.gl_view import BACKGROUND
 from app.model.picking import project
 from app.model.scene import Scene, load_scene
 from app.ui.panel import PANEL_WIDTH
-from tests.conftest import DEFAULT_SCENE
+from tests.builders import DEFAULT_SCENE, ROOT
 
-ROOT = Path(__file__).resolve().parent.parent
+pytestmark = pytest.mark.window
+
 SIZE = (1280, 720)
 
 
