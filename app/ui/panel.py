@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from imgui_bundle import imgui, implot
+from imgui_bundle import imgui, imgui_ctx, implot
 
 from app.model.error_watch import ErrorWatch
 from app.model.heatmap import STOPS, heat_top
@@ -52,19 +52,18 @@ def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch) -> PanelInput
     imgui.set_next_window_size((PANEL_WIDTH, max(100.0, height - 20)), imgui.Cond_.first_use_ever)
     asked = PanelInput()
     edits = asked.edits
-    expanded, _ = imgui.begin("vertexlight")
-    if expanded:
-        _scene_section(scene)
-        asked.screenshot = imgui.button("Screenshot (P)")
-        _notice(scene)
-        _stats_section(stats, watch)
-        _tessellation_section(scene, watch, edits)
-        _error_view_section(scene, watch, edits)
-        _render_section(scene, edits)
-        _lights_section(scene, edits)
-        _rig_section(scene, edits)
-        _help_section()
-    imgui.end()
+    with imgui_ctx.begin("vertexlight") as window:
+        if window.expanded:
+            _scene_section(scene)
+            asked.screenshot = imgui.button("Screenshot (P)")
+            _notice(scene)
+            _stats_section(stats, watch)
+            _tessellation_section(scene, watch, edits)
+            _error_view_section(scene, watch, edits)
+            _render_section(scene, edits)
+            _lights_section(scene, edits)
+            _rig_section(scene, edits)
+            _help_section()
     return asked
 
 
@@ -85,10 +84,9 @@ def _render_section(scene: Scene, edits: list[Edit]) -> None:
         imgui.same_line()
         if imgui.radio_button(path, scene.render_forced and scene.render_path == path):
             edits.append(Edit(Scene.set_render_path, (path,)))
-    imgui.push_text_wrap_pos(0.0)
-    auto_limit = AUTO_IMMEDIATE_MAX_TRIANGLES
-    imgui.text_disabled(f"drawing with {scene.render_path}; auto: immediate up to {auto_limit} triangles")
-    imgui.pop_text_wrap_pos()
+    with imgui_ctx.push_text_wrap_pos(0.0):
+        auto_limit = AUTO_IMMEDIATE_MAX_TRIANGLES
+        imgui.text_disabled(f"drawing with {scene.render_path}; auto: immediate up to {auto_limit} triangles")
     changed, cull = imgui.checkbox("hide faces seen from behind", scene.cull_back_faces)
     if changed:
         edits.append(Edit(Scene.set_cull_back_faces, (cull,)))
@@ -101,10 +99,9 @@ def _lights_section(scene: Scene, edits: list[Edit]) -> None:
         edits.append(Edit(Scene.set_ambient, (_color(ambient),)))
     remove = None
     for index in range(len(scene.lights)):
-        imgui.push_id(index)
-        if _light_widgets(scene, index, edits):
-            remove = index
-        imgui.pop_id()
+        with imgui_ctx.push_id(str(index)):
+            if _light_widgets(scene, index, edits):
+                remove = index
     if remove is not None:
         edits.append(Edit(Scene.remove_light, (remove,)))
     if imgui.button("Add light (N)"):
@@ -237,43 +234,43 @@ def _tessellation_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) ->
 def _auto_choice(watch: ErrorWatch) -> None:
     """Which level auto mode chose and why: its error against the target, and the levels it tried."""
     auto = watch.auto
-    imgui.push_text_wrap_pos(0.0)
-    if auto is None:
-        imgui.text_disabled("auto: evaluating the levels..." if watch.computing else "auto: when the lights rest")
-    else:
-        chosen = auto.chosen
-        if auto.met:
-            why = f"rms {chosen.rms:.4f} < {auto.target:.4g}, the coarsest level that meets it"
+    with imgui_ctx.push_text_wrap_pos(0.0):
+        if auto is None:
+            imgui.text_disabled("auto: evaluating the levels..." if watch.computing else "auto: when the lights rest")
         else:
-            why = f"no level reaches rms < {auto.target:.4g}; this one has the least error ({chosen.rms:.4f})"
-        imgui.text(f"auto chose {chosen.label}: {why}")
-        if watch.auto_stale:
-            imgui.text_colored(_STALE, "stale: lights moved, evaluated again when they rest")
-        if auto.refused:
-            imgui.text_disabled(f"finer levels not tried: {auto.refused}")
-    imgui.pop_text_wrap_pos()
-    flags = imgui.TableFlags_.borders_inner_h | imgui.TableFlags_.sizing_fixed_fit
-    if auto is None or not imgui.begin_table("levels", 5, flags):
-        return
-    for name in ("max edge", "triangles", "rms", "max", "shade ms"):
-        imgui.table_setup_column(name)
-    imgui.table_headers_row()
-    for level in auto.levels:
-        imgui.table_next_row()
-        edge = "as authored" if level.max_edge is None else f"{level.max_edge:.4g}"
-        cells = (edge, str(level.triangles), f"{level.rms:.4f}", f"{level.max:.3f}", f"{level.shade_ms:.2f}")
-        for k, cell in enumerate(cells):
-            imgui.table_next_column()
-            if level is auto.chosen:
-                imgui.text_colored(_OK, cell)
-            elif k == 2 and level.rms >= auto.target:
-                imgui.text_colored(_ERROR, cell)
+            chosen = auto.chosen
+            if auto.met:
+                why = f"rms {chosen.rms:.4f} < {auto.target:.4g}, the coarsest level that meets it"
             else:
-                imgui.text(cell)
-    imgui.end_table()
-    imgui.push_text_wrap_pos(0.0)
-    imgui.text_disabled("tried coarsest first, up to the first under the target")
-    imgui.pop_text_wrap_pos()
+                why = f"no level reaches rms < {auto.target:.4g}; this one has the least error ({chosen.rms:.4f})"
+            imgui.text(f"auto chose {chosen.label}: {why}")
+            if watch.auto_stale:
+                imgui.text_colored(_STALE, "stale: lights moved, evaluated again when they rest")
+            if auto.refused:
+                imgui.text_disabled(f"finer levels not tried: {auto.refused}")
+    flags = imgui.TableFlags_.borders_inner_h | imgui.TableFlags_.sizing_fixed_fit
+    if auto is None:
+        return
+    with imgui_ctx.begin_table("levels", 5, flags) as table:
+        if not table:
+            return
+        for name in ("max edge", "triangles", "rms", "max", "shade ms"):
+            imgui.table_setup_column(name)
+        imgui.table_headers_row()
+        for level in auto.levels:
+            imgui.table_next_row()
+            edge = "as authored" if level.max_edge is None else f"{level.max_edge:.4g}"
+            cells = (edge, str(level.triangles), f"{level.rms:.4f}", f"{level.max:.3f}", f"{level.shade_ms:.2f}")
+            for k, cell in enumerate(cells):
+                imgui.table_next_column()
+                if level is auto.chosen:
+                    imgui.text_colored(_OK, cell)
+                elif k == 2 and level.rms >= auto.target:
+                    imgui.text_colored(_ERROR, cell)
+                else:
+                    imgui.text(cell)
+    with imgui_ctx.push_text_wrap_pos(0.0):
+        imgui.text_disabled("tried coarsest first, up to the first under the target")
 
 
 def _error_view_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) -> None:
@@ -313,9 +310,8 @@ def _legend(top: float) -> None:
 
 def _notice(scene: Scene) -> None:
     if scene.notice is not None:
-        imgui.push_text_wrap_pos(0.0)
-        imgui.text_colored(_ERROR if scene.notice.error else _OK, scene.notice.text)
-        imgui.pop_text_wrap_pos()
+        with imgui_ctx.push_text_wrap_pos(0.0):
+            imgui.text_colored(_ERROR if scene.notice.error else _OK, scene.notice.text)
 
 
 def _help_section() -> None:
