@@ -28,3 +28,28 @@ def test_importing_every_module_of_a_headless_package_imports_no_gl_glfw_or_imgu
     count, bad = out.stdout.split("\n")[:2]
     assert int(count) >= 5, f"{package}: too few modules found to check ({count})"
     assert bad == ""
+
+
+#: Each layer of app/ and the layers of app/ it must not import (the layers after it).
+LATER_LAYERS = {
+    "model": ("app.gl", "app.ui", "app.report"),
+    "gl": ("app.ui", "app.report"),
+    "ui": ("app.report",),
+}
+
+
+@pytest.mark.parametrize("layer", sorted(LATER_LAYERS))
+def test_a_layer_of_app_imports_no_layer_after_it(layer):
+    import ast
+
+    from tests.builders import ROOT
+
+    found = []
+    for path in sorted((ROOT / "app" / layer).glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else []
+            if isinstance(node, ast.ImportFrom) and node.module:
+                names = [node.module]
+            found += [f"{path.name}: {n}" for n in names if n.startswith(LATER_LAYERS[layer])]
+    assert len(list((ROOT / "app" / layer).glob("*.py"))) >= 3
+    assert found == []
