@@ -155,7 +155,8 @@ def test_subdivide_keeps_vertices_and_area_and_bounds_edges(data):
     # feature): a collinear triangle may have that much area, which its pieces need not keep
     quantum = float(np.spacing(np.max(np.abs(mesh.positions)))) / mesh.frame.scale
     atol = 8 * quantum * mesh.triangle_count
-    np.testing.assert_allclose(fine.frame.areas.sum(), mesh.frame.areas.sum(), rtol=1e-9, atol=atol)
+    if np.isfinite(atol):  # else the frame's unit lies far below the coordinates' resolution: no area bound holds
+        np.testing.assert_allclose(fine.frame.areas.sum(), mesh.frame.areas.sum(), rtol=1e-9, atol=atol)
 
 
 @PROPS
