@@ -21,11 +21,11 @@ from hypothesis import strategies as st
 
 from lighting import Mesh, ObjError, load_obj, obj
 from lighting.obj import ObjWarning
+from tests.builders import DEFAULT_SCENE, ROOT
 from tests.test_properties import assert_valid_mesh
 
-ROOT = Path(__file__).resolve().parent.parent
 CUBE = ROOT / "tests" / "fixtures" / "obj" / "cube.obj"
-SCENE = ROOT / "assets" / "scene.obj"
+SCENE = DEFAULT_SCENE
 FUZZ = settings(derandomize=True, database=None, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 TRIANGLE = b"v 0 0 0\nv 1 0 0\nv 0 1 0\n"
 
@@ -282,7 +282,7 @@ def test_directory_as_material_library_is_a_warning(tmp_path):
 
 
 def test_triangle_limit_is_checked_before_the_corners(tmp_path, monkeypatch):
-    monkeypatch.setattr(obj, "MAX_TRIANGLES", 100)
+    monkeypatch.setattr(obj, "OBJ_MAX_TRIANGLES", 100)
     polygon = b"".join(b"v %d %d 0\n" % (i % 2, i) for i in range(103))
     at_limit = write(tmp_path, polygon + b"f " + b" ".join(b"%d" % (i + 1) for i in range(102)) + b"\n")
     assert load_obj(at_limit).triangle_count == 100

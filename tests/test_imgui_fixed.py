@@ -22,6 +22,8 @@ from app.gl import imgui_fixed
 from app.gl.imgui_fixed import FixedFunctionRenderer, missing_entry_points, version_tuple
 from tests.imgui_scene import SIZE, hidden_window, render_frame
 
+pytestmark = pytest.mark.window
+
 ROOT = Path(__file__).resolve().parent.parent
 OPENGL_1_1 = {name for module in (GL_1_0, GL_1_1) for name in dir(module) if name.startswith("gl")}
 #: A 2.1 driver such as macOS's legacy context: GLSL 1.20, so imgui-bundle's `#version 330` shaders do not compile.

@@ -30,9 +30,11 @@ from app.gl.window import close_window, open_window
 from app.model.heatmap import COLD, heat_colors
 from app.model.scene import Scene, load_scene
 from lighting.shade import Scratch, ShadeStats, localize, reaching_lights, shade_points
-from tests.conftest import DEFAULT_SCENE
+from tests.builders import DEFAULT_SCENE, ROOT
 from tests.test_viewer_tradeoff_window import WALL_LIGHT, WALL_Z, exact_ratio, plane_barycentrics
-from tests.test_viewer_window import ROOT, SIZE, on_screen, patch
+from tests.test_viewer_window import SIZE, on_screen, patch
+
+pytestmark = pytest.mark.window
 
 #: An exact color and the core's agree within this (the issue's bound), in 8-bit steps.
 EXACT_TOLERANCE = 2

@@ -2,7 +2,9 @@
 tessellation and the error view.
 
 Every edit goes through a method here, so the keyboard, the mouse and the panel
-change the scene the same way and each edit is testable without a window.
+change the scene the same way and each edit is testable without a window. The
+stages that run inside a frame (the error watcher, the panel) do not edit the
+scene themselves: they return `Edit`s, which the viewer hands to `Scene.apply`.
 Lights are immutable `PointLight`s: an edit replaces one, which is how the
 lighting engine tells what changed.
 """
@@ -11,7 +13,8 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, replace
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +22,7 @@ import numpy as np
 import lighting
 from app.model.camera import OrbitCamera
 from app.model.tessellation import Tessellation
-from lighting.light import PointLight, color_vector, positive_radius
+from lighting.light import PointLight, color_vector, positive_finite
 from lighting.obj import ObjWarning
 from lighting.rig import Rig, RigError, load_rig, save_rig
 from lighting.tradeoff import level_label
@@ -30,19 +33,20 @@ RENDER_PATHS = ("immediate", "arrays")
 #: The automatic choice draws up to this many triangles in immediate mode: a textured
 #: triangle is 9 PyOpenGL calls, measured ~5.5 us with Mesa llvmpipe, so about 14 ms
 #: of drawing, which with shading, the panel and the swap keeps 30 fps or more.
-IMMEDIATE_MAX_TRIANGLES = 2500
+AUTO_IMMEDIATE_MAX_TRIANGLES = 2500
 DEFAULT_AMBIENT = (0.15, 0.15, 0.15)
 #: Where a scene's own rig is looked for: next to SCENE.obj, named SCENE_rig.json.
 RIG_SUFFIX = "_rig.json"
 #: Radii the panel slider offers, in multiples of the scene size.
 RADIUS_RANGE = (1e-3, 1e2)
-#: Auto tessellation keeps the coarsest level whose rms error is below this (editable).
+#: The rms error a level must stay below: auto tessellation's starting target (editable) and the
+#: report's default --target.
 DEFAULT_TARGET_ERROR = 0.02
 
 
 def choose_render_path(triangle_count: int) -> str:
     """The render path for a mesh of this size: immediate (the reference) while it stays interactive."""
-    return "immediate" if triangle_count <= IMMEDIATE_MAX_TRIANGLES else "arrays"
+    return "immediate" if triangle_count <= AUTO_IMMEDIATE_MAX_TRIANGLES else "arrays"
 
 
 def default_rig_path(scene_path: Path) -> Path:
@@ -74,6 +78,18 @@ class Notice:
     error: bool = False
 
 
+@dataclass(frozen=True)
+class Edit:
+    """A change a frame stage decided on: `method` (a Scene method) called with `args` and `kwargs`
+    when the viewer applies it. With `refused` set, a ValueError from it (a value the scene refuses)
+    becomes an error notice starting with `refused` instead of propagating."""
+
+    method: Callable[..., object]
+    args: tuple = ()
+    kwargs: Mapping[str, object] = field(default_factory=dict)
+    refused: str | None = None
+
+
 class Scene:
     """What the viewer shows and the user edits; plain data, no GL.
 
@@ -84,7 +100,7 @@ class Scene:
 
     `mesh` is the level of `tessellation` being drawn (`max_edge`, None: as
     authored); with `auto_tessellation` the error watcher picks it, the coarsest
-    level whose rms error is below `target_error`. Assigning `mesh` loads a new
+    level whose rms error is below `target_error`. `replace_mesh` loads a new
     authored mesh. `show_error` draws the error heat map instead of the lighting.
     """
 
@@ -100,7 +116,7 @@ class Scene:
         aspect: float = 16 / 9,
     ) -> None:
         self.render_forced = False
-        self.mesh = mesh
+        self.replace_mesh(mesh)
         self.lights = list(default_lights(mesh) if lights is None else lights)
         self.ambient = color_vector(ambient, "ambient")
         self.path = path
@@ -122,8 +138,7 @@ class Scene:
         """The mesh drawn and shaded: the current level of `tessellation`."""
         return self._mesh
 
-    @mesh.setter
-    def mesh(self, mesh: lighting.Mesh) -> None:
+    def replace_mesh(self, mesh: lighting.Mesh) -> None:
         """A new authored mesh, drawn as authored (its levels are built anew when asked for)."""
         self.tessellation = Tessellation(mesh)
         self.size = scene_size(mesh)
@@ -163,9 +178,19 @@ class Scene:
 
     def set_target_error(self, target: float) -> None:
         """The rms error auto mode must stay below: finite and > 0, else ValueError naming it."""
-        self.target_error = positive_radius(target, "target_error")
+        self.target_error = positive_finite(target, "target_error")
 
     # ----- messages, render path, error view --------------------------------------------
+
+    def apply(self, edits: Iterable[Edit]) -> None:
+        """Make the edits a frame stage returned, in order (see `Edit`)."""
+        for edit in edits:
+            try:
+                edit.method(self, *edit.args, **edit.kwargs)
+            except ValueError as e:
+                if edit.refused is None:
+                    raise
+                self.notify(f"{edit.refused}: {e}", error=True)
 
     def notify(self, text: str, error: bool = False) -> None:
         """Show `text` in the panel's status line."""
@@ -177,6 +202,14 @@ class Scene:
             raise ValueError(f"render: expected one of {', '.join(RENDER_PATHS)}, got {path!r}")
         self.render_path = path or self.auto_render_path
         self.render_forced = path is not None
+
+    def set_cull_back_faces(self, enabled: bool) -> None:
+        """Hide faces seen from behind (see `app.gl.gl_view.cull_back_faces`), or draw them."""
+        self.cull_back_faces = bool(enabled)
+
+    def set_rig_path(self, path: Path | None) -> None:
+        """The rig file the panel's Save and Load use (None: none entered)."""
+        self.rig_path = path
 
     def toggle_error_view(self) -> None:
         """E: the error heat map instead of the lighting, and back."""

@@ -15,14 +15,14 @@ import math
 import threading
 
 import lighting
-from lighting.light import positive_radius
+from lighting.light import positive_finite
 from lighting.tradeoff import default_max_edges, longest_edge
 
 #: Levels offered: half the longest edge, then halving this many times minus one.
 LEVELS = 6
 #: The viewer refuses a level of more triangles than this: its error takes seconds in the
 #: background and its buffers hundreds of MB (lighting.subdivide itself allows 20 million).
-MAX_TRIANGLES = 1_000_000
+LEVEL_MAX_TRIANGLES = 1_000_000
 #: Levels of the user's own limits kept besides the offered ones (least recently used go).
 CUSTOM_KEPT = 4
 
@@ -35,7 +35,7 @@ def _coarseness(max_edge: float | None) -> float:
 class Tessellation:
     """The authored mesh and its subdivided levels, built on demand and cached (thread-safe)."""
 
-    def __init__(self, authored: lighting.Mesh, levels: int = LEVELS, max_triangles: int = MAX_TRIANGLES) -> None:
+    def __init__(self, authored: lighting.Mesh, levels: int = LEVELS, max_triangles: int = LEVEL_MAX_TRIANGLES) -> None:
         self.authored = authored
         self.longest_edge = longest_edge(authored)
         self.max_edges = tuple(default_max_edges(authored, levels))
@@ -58,7 +58,7 @@ class Tessellation:
         """The level's mesh, subdivided on first request. Raises ValueError naming max_edge when
         the limit is not finite and > 0 or the level would exceed `max_triangles`."""
         if max_edge is not None:
-            max_edge = positive_radius(max_edge, "max_edge")
+            max_edge = positive_finite(max_edge, "max_edge")
         found = self._lookup(max_edge)
         if found is not None:
             return found
