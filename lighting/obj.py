@@ -1,12 +1,14 @@
 """Wavefront OBJ (with its MTL texture) into a Mesh: the subset real files use, parsed with numpy.
 
-Read: `v x y z` (a w or an r g b after them is ignored), `vt u [v [w]]` (v defaults to 0),
-`vn x y z`, `f` with corners `v`, `v/vt`, `v//vn` or `v/vt/vn` (empty trailing fields such as
+Read: `v x y z` (a w or an r g b after them is ignored, even nan), `vt u [v [w]]` (v defaults
+to 0), `vn x y z`, `f` with corners `v`, `v/vt`, `v//vn` or `v/vt/vn` (empty trailing fields such as
 `v/vt/` allowed), positive or negative (relative) indices, polygons fan-triangulated from their
-first corner (right for convex ones), `s`, `usemtl`, `mtllib`; `o`, `g` and every other statement
-are ignored. Blank lines, LF/CRLF/CR endings, tabs, indentation, comments (`#` at the start of a
-line or after a space, to the end of the line) and `\\` line continuation are accepted; a
-statement continued over several lines is reported at its first line.
+first corner (right for convex ones), `s`, `usemtl`, `mtllib` (a nameless `usemtl`/`newmtl`, as
+Blender 2.61 and Rhino write, names the material ""); `o`, `g` and every other statement are
+ignored. UTF-8 with or without a byte order mark, and UTF-16 with one, are read. Blank lines,
+LF/CRLF/CR endings, tabs, indentation, comments (`#` at the start of a line or after a space, to
+the end of the line) and `\\` line continuation are accepted; a statement continued over several
+lines is reported at its first line.
 
 How it is fast: the file is normalised once (as bytes), its lines classified by their first
 bytes with numpy, and each kind (`v`, `vt`, `vn`, `f`) parsed as one block: numbers with one
@@ -20,9 +22,14 @@ Decisions:
   most loaders read them); a negative one counts back from the last `v` before its face.
 - One mesh vertex per distinct (v, vt, normal) corner, by index. A normal computed from the
   geometry counts as its face's (flat) or as its smoothing group's (smooth).
-- Corners with no `vn` get a normal from the geometry: flat faces (no `s`, `s off`, `s 0`) their
-  polygon's normal; smooth faces (`s 1`, ...) the area-weighted sum of the normals of the faces of
-  the same group around that position.
+- Corners with no `vn` get a normal from the geometry: flat faces (`s off`, `s 0`, or no `s` in a
+  file that has `vn`) their polygon's normal; smooth faces (`s 1`, ...) the area-weighted sum of
+  the normals of the faces of the same group around that position. A file with neither `vn` nor
+  `s` (scans, most exports of positions only) is smooth, split where neighbouring polygons meet
+  at more than the crease angle (lighting.normals): a cube stays sharp, a bunny is smooth.
+  `load_obj(normals="smooth" | "flat")` applies one rule to every face instead.
+- A face corner naming a `vt` or `vn` in a file that has none loads without it, with a warning
+  (both peers, trimesh and tinyobjloader, do so); an index past the ones a file has is refused.
 - A zero-area face has no normal of its own: smooth, it takes its group's normal at that position;
   failing that, (0, 0, 1). It covers no pixel, so any unit normal draws the same picture; this
   one is simply finite and defined.
@@ -32,8 +39,10 @@ Decisions:
 - In a file where some corners have a `vt` and others not, the others get uv (0, 0): one texel
   of the texture rather than a refused file (exporters write this for unmapped parts).
   `Mesh.uvs` is None when no corner has a `vt`.
-- Texture: the `map_Kd` (options such as `-s 1 1 1` skipped) of the first material, in the
-  order faces use them, that has one; resolved relative to its MTL file, `\\` read as `/`. The
+- Texture: the `map_Kd` of the first material, in the order faces use them, that has one; its
+  options (-blendu -blendv -bm -boost -cc -clamp -colorspace -imfchan -mm -o -s -t -texres -type)
+  skipped with their arguments, the rest the file name; resolved relative to its MTL file,
+  `\\ ` read as an escaped space and any other `\\` as `/` (in `mtllib` names too). The
   path is not checked (the viewer warns when it is missing). A material library that cannot be
   read, several textured materials (only one texture is drawn) or a texture with no uvs to map
   it: a warning (`ObjWarning`), not an error. Each library is read once however often it is
@@ -50,6 +59,7 @@ Limits (module constants), so that any input ends quickly in a Mesh or one ObjEr
 
 from __future__ import annotations
 
+import itertools
 import os
 import re
 import stat
@@ -61,6 +71,7 @@ from pathlib import Path
 import numpy as np
 
 from .mesh import Mesh
+from .normals import CREASE_DEGREES, crease_clusters
 
 
 class ObjError(ValueError):
@@ -101,12 +112,21 @@ _LOWER = np.frombuffer(bytes(range(256)).lower(), np.uint8)
 _GROUP = re.compile(rb"[+-]?[0-9]+")
 
 
-def load_obj(path: str | Path) -> Mesh:
+#: The `normals` choices of load_obj.
+NORMALS = ("auto", "smooth", "flat")
+
+
+def load_obj(path: str | Path, normals: str = "auto") -> Mesh:
     """The mesh in an OBJ file, its texture from the first `map_Kd` its materials name.
 
+    `normals`: "auto" takes the file's `vn` and `s` groups, and for a file with neither
+    computes smooth normals split at the crease angle (lighting.normals.CREASE_DEGREES);
+    "smooth" and "flat" compute them from the geometry for every face, whatever the file says.
     Raises ObjError ("file:line: what") for a malformed file, a missing file or one without
     faces; repairs and omissions are reported as ObjWarning (see the module notes).
     """
+    if normals not in NORMALS:
+        raise ValueError(f"normals: expected one of {', '.join(map(repr, NORMALS))}, got {normals!r}")
     path = Path(path)
     try:
         data = read_file(path, MAX_OBJ_BYTES, "an OBJ file")
@@ -126,18 +146,27 @@ def load_obj(path: str | Path) -> Mesh:
     state = attempt(_State, src)
     positions = attempt(_numbers, src, _V, True)
     texcoords = attempt(_numbers, src, _VT, True)
-    normals = attempt(_numbers, src, _VN, False)
+    file_normals = attempt(_numbers, src, _VN, False)
     faces = attempt(_Faces, src)
     if faces is not None:
+        notes += filter(None, (faces.drop_missing(column, kind) for column, kind in ((1, _VT), (2, _VN))))
         corners = [attempt(faces.indices, column, kind) for column, kind in enumerate((_V, _VT, _VN))]
     if errors:
         raise min(errors, key=lambda e: e.line or 0)
     if faces.count == 0:
         raise ObjError(f"{src.name}: no faces: nothing to draw (a mesh needs at least one 'f' statement)")
     cv, ct, cn = corners
-    if cn is not None:
-        cn = _repair_normals(src, normals, cn, notes)
-    mesh_v, mesh_n, triangles, mesh_uv = _assemble(positions, texcoords, normals, faces, cv, ct, cn, state)
+    if normals != "auto":
+        cn = None  # computed from the geometry, whatever the file says
+    elif cn is not None:
+        cn = _repair_normals(src, file_normals, cn, notes)
+    if normals == "flat":
+        smoothing = np.zeros(faces.count, np.int64)
+    elif normals == "smooth" or not ((src.kind == _VN).any() or state.has_smoothing):
+        smoothing = None
+    else:
+        smoothing = state.smoothing(faces.lines)
+    mesh_v, mesh_n, triangles, mesh_uv = _assemble(positions, texcoords, file_normals, faces, cv, ct, cn, smoothing)
     texture = _texture(src, state, faces, has_uvs=mesh_uv is not None, notes=notes)
     for note in notes:
         warnings.warn(note, ObjWarning, stacklevel=2)
@@ -183,6 +212,7 @@ class _Source:
 
     def __init__(self, name: str, data: bytes) -> None:
         self.name = name
+        data = _without_bom(data)
         if b"\r" in data:
             data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
         if b"\t" in data or b"\v" in data or b"\f" in data:
@@ -274,6 +304,19 @@ class _Source:
         return block
 
 
+#: Byte order marks and their encodings; UTF-8's is dropped, UTF-16 text is re-encoded as UTF-8.
+_BOMS = ((b"\xef\xbb\xbf", None), (b"\xff\xfe", "utf-16-le"), (b"\xfe\xff", "utf-16-be"))
+
+
+def _without_bom(data: bytes) -> bytes:
+    """A file's bytes as UTF-8 without a byte order mark (editors on Windows write one)."""
+    for bom, encoding in _BOMS:
+        if data.startswith(bom):
+            data = data[len(bom) :]
+            return data if encoding is None else data.decode(encoding, "replace").encode()
+    return data
+
+
 @dataclass
 class _Block:
     data: bytearray  # the lines, each ending in "\n"
@@ -339,19 +382,15 @@ def _numbers(src: _Source, kind: int, finite: bool) -> np.ndarray:
             values = _fromstring(a[block.offsets[j0] : ends[j1 - 1]], np.float64)
         except ValueError:
             values = None
-        if (
-            values is None
-            or len(values) != count.sum()
-            or count.min() < least
-            or count.max() > most
-            or (finite and not np.isfinite(values).all())
-        ):
+        if values is None or len(values) != count.sum() or count.min() < least or count.max() > most:
             chunk[:] = _numbers_by_line(src, block, kind, range(j0, j1), finite)
             continue
         offset = first[j0:j1] - first[j0]
         for k in range(min(3, most)):
             has = count > k
             chunk[has, k] = values[offset[has] + k]
+        if finite and not np.isfinite(chunk).all():  # only the kept numbers: a `v`'s colors may be nan
+            chunk[:] = _numbers_by_line(src, block, kind, range(j0, j1), finite)
     return out
 
 
@@ -365,33 +404,31 @@ def _numbers_by_line(src: _Source, block: _Block, kind: int, lines: range, finit
         tokens = block.text(j).split()
         if not least <= len(tokens) <= (most or len(tokens)):
             raise _arity_error(src, line, kind, len(tokens))
-        values = _parse(tokens, finite)
+        values = _parse(tokens)
         if values is None:
-            bad = _first_bad(tokens, finite)
-            if _number(bad) is None:
-                raise src.error(line, f"{keyword}: bad number {_show(bad)}")
+            raise src.error(line, f"{keyword}: bad number {_show(_first_bad(tokens))}")
+        if finite and not np.isfinite(values[:3]).all():  # the numbers after the third are ignored
+            bad = tokens[int(np.argmin(np.isfinite(values[:3])))]
             raise src.error(line, f"{keyword}: {_show(bad)} is not a finite number")
         out[row, : min(3, len(values))] = values[:3]
     return out
 
 
-def _parse(tokens: list[bytes], finite: bool) -> np.ndarray | None:
-    """The numbers the tokens hold, one each (and finite if asked), or None."""
+def _parse(tokens: list[bytes]) -> np.ndarray | None:
+    """The numbers the tokens hold, one each, or None."""
     try:
         values = _fromstring(b" ".join(tokens), np.float64)
     except ValueError:
         return None
-    if len(values) != len(tokens) or (finite and not np.isfinite(values).all()):
-        return None
-    return values
+    return values if len(values) == len(tokens) else None
 
 
-def _first_bad(tokens: list[bytes], finite: bool) -> bytes:
+def _first_bad(tokens: list[bytes]) -> bytes:
     """The first token `_parse` refuses, by bisection: a line of millions of numbers costs a few passes."""
     lo, hi = 0, len(tokens)  # the first bad token lies in tokens[lo:hi]
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        if _parse(tokens[lo:mid], finite) is None:
+        if _parse(tokens[lo:mid]) is None:
             hi = mid
         else:
             lo = mid
@@ -491,6 +528,18 @@ class _Faces:
         bad = next(c for c in corners if not _CORNER.fullmatch(c))
         raise self.src.error(line, f"f: bad corner {_show(bad)} (expected v, v/vt, v//vn or v/vt/vn, integer indices)")
 
+    def drop_missing(self, column: int, kind: int) -> str | None:
+        """Forget the corners' vt or vn fields (column 1 or 2) when the file has no `vt` or `vn` at all,
+        as the peers do; a note saying so, or None when there was nothing to forget."""
+        if self.count == 0 or not self.present[:, column].any() or (self.src.kind == kind).any():
+            return None
+        line = int(self.lines[self.block.line_of(self.cstart[np.argmax(self.present[:, column])])])
+        self.present[:, column] = False
+        return (
+            f"{self.src.name}:{self.src.lineno(line)}: f: corners name {_NAMES[column]}s but the file has no "
+            f"'{_KEYWORDS[kind]}': loaded without them"
+        )
+
     def _corner_text(self, c: int) -> bytes:
         return _TOKEN.match(self.block.data, self.cstart[c])[0]
 
@@ -553,9 +602,7 @@ class _State:
         for i, keyword, rest in src.statements(_STATE_KEYWORDS):
             if keyword == b"s":  # `s` alone: those with a word are parsed by _smoothing
                 raise _smoothing_error(src, i, rest)
-            if keyword == b"usemtl":
-                if not rest:
-                    raise src.error(i, "usemtl: no material name")
+            if keyword == b"usemtl":  # a nameless one (Blender 2.61, Rhino) names the material ""
                 material_lines.append(i)
                 self.materials.append(rest)
             elif keyword == b"mtllib":
@@ -567,6 +614,11 @@ class _State:
             elif keyword == b"f":
                 raise _short_face_error(src, i, 0)
         self._material_lines = np.array(material_lines, np.int64)
+
+    @property
+    def has_smoothing(self) -> bool:
+        """Whether the file has any `s` statement."""
+        return len(self._smooth_lines) > 0
 
     def smoothing(self, face_lines: np.ndarray) -> np.ndarray:
         """Per face, a dense smoothing group id: 0 flat, 1.. smooth."""
@@ -631,24 +683,33 @@ def _repair_normals(src: _Source, normals: np.ndarray, cn: np.ndarray, notes: li
     return cn
 
 
-def _assemble(positions, texcoords, normals, faces: _Faces, cv, ct, cn, state: _State):
-    """Mesh arrays: one vertex per distinct (v, vt, normal source) corner, fan triangles."""
+def _assemble(positions, texcoords, normals, faces: _Faces, cv, ct, cn, smoothing: np.ndarray | None):
+    """Mesh arrays: one vertex per distinct (v, vt, normal source) corner, fan triangles.
+
+    `smoothing` is each face's group for corners without `vn` (0 flat, 1.. smooth around each
+    position), or None for smooth split at the crease angle (each corner's cluster its group).
+    """
     corners, n_faces, n_vn = len(cv), faces.count, len(normals)
     face = np.repeat(np.arange(n_faces), faces.counts)
     ct = np.full(corners, -1) if ct is None else ct
     cn = np.full(corners, -1) if cn is None else cn
+    tri, tri_face = _fan(faces.counts)
+    face_normals = None if (cn >= 0).all() else _face_normals(positions, cv, tri, tri_face, n_faces)
     # a corner's normal comes from its vn, else from its face (flat) or its (group, position) (smooth)
-    group = np.zeros(corners, np.int64) if (cn >= 0).all() else state.smoothing(faces.lines)[face]
+    if face_normals is None:
+        group = np.zeros(corners, np.int64)
+    elif smoothing is None:
+        group = 1 + crease_clusters(cv, faces.counts, face_normals, CREASE_DEGREES)
+    else:
+        group = smoothing[face]
     source = np.where(cn >= 0, cn, np.where(group == 0, n_vn + face, n_vn + n_faces + group))
     sizes = [len(positions), len(texcoords) + 1, n_vn + n_faces + int(group.max()) + 1]
     first, inverse = _dedupe(_combine([cv, ct + 1, source], sizes))
-    tri, tri_face = _fan(faces.counts)
 
     vertex_normals = np.zeros((len(first), 3))
     given = cn[first] >= 0
     vertex_normals[given] = normals[cn[first[given]]]
     if not given.all():
-        face_normals = _face_normals(positions, cv, tri, tri_face, n_faces)
         flat = ~given & (group[first] == 0)
         vertex_normals[flat] = face_normals[:, face[first[flat]]].T
         smooth = ~given & (group[first] > 0)
@@ -779,16 +840,23 @@ def _library_names(directory: Path, rest: bytes) -> tuple[list[str], bool]:
     whole = _file_name(rest)
     if b" " not in rest or os.path.isfile(directory / whole):  # False, not OSError, for a name too long
         return [whole], False
-    words = rest.split(None, MAX_LIBRARIES)
+    words = [m[0] for m in itertools.islice(_WORD.finditer(rest), MAX_LIBRARIES + 1)]
     return [_file_name(word) for word in words[:MAX_LIBRARIES]], len(words) > MAX_LIBRARIES
 
 
+#: A word of a file name list: a backslash before a space escapes it (`my\\ file.mtl` is one name).
+_WORD = re.compile(rb"(?:\\ |[^ ])+")
+_BACKSLASH = re.compile(rb"\\( ?)")
+
+
 def _file_name(raw: bytes) -> str:
-    return os.fsdecode(raw.replace(b"\\", b"/"))
+    """A file name as written in OBJ/MTL: `\\ ` an escaped space, any other `\\` a Windows separator."""
+    return os.fsdecode(_BACKSLASH.sub(lambda m: m[1] or b"/", raw))
 
 
-#: map_Kd options and how many words each takes with its arguments (-o, -s, -t: one to three numbers).
-_MAP_OPTIONS = {b"-blendu": 2, b"-blendv": 2, b"-boost": 2, b"-cc": 2, b"-clamp": 2, b"-bm": 2}
+#: Texture options and how many words each takes with its arguments (-o, -s, -t: one to three numbers);
+#: -colorspace is tinyobjloader's and -type that of reflection maps.
+_MAP_OPTIONS = {b"-blendu": 2, b"-blendv": 2, b"-boost": 2, b"-cc": 2, b"-clamp": 2, b"-bm": 2, b"-colorspace": 2}
 _MAP_OPTIONS |= {b"-imfchan": 2, b"-texres": 2, b"-type": 2, b"-mm": 3, b"-o": 4, b"-s": 4, b"-t": 4}
 _MAP_VECTORS = (b"-o", b"-s", b"-t")
 
@@ -798,14 +866,12 @@ def _read_mtl(src: _Source) -> dict[bytes, str]:
     textures: dict[bytes, str] = {}
     material = None
     for i, keyword, rest in src.statements((b"newmtl", b"map_kd"), fold_case=True):
-        if keyword == b"newmtl":
-            if not rest:
-                raise src.error(i, "newmtl: no material name")
+        if keyword == b"newmtl":  # nameless: the material "" that a nameless usemtl uses
             material = rest
         elif keyword == b"map_kd":
             if material is None:
                 raise src.error(i, "map_Kd before any newmtl")
-            words = rest.split()
+            words = _WORD.findall(rest)
             start = 0  # the first word after the options
             while start < len(words) and words[start] in _MAP_OPTIONS:
                 take = _MAP_OPTIONS[words[start]]

@@ -450,10 +450,10 @@ def test_many_chunks_of_vertices_parse_exactly(tmp_path):
 
 def test_first_bad_statement_is_reported_whichever_parser_finds_it(tmp_path):
     """`s` words are read as a block, the other statements one by one: the earliest line still wins."""
-    early_s = outcome(write(tmp_path, TRIANGLE + b"s x\nusemtl\nf 1 2 3\n"))
-    early_usemtl = outcome(write(tmp_path, TRIANGLE + b"usemtl\ns x\nf 1 2 3\n"))
+    early_s = outcome(write(tmp_path, TRIANGLE + b"s x\nmtllib\nf 1 2 3\n"))
+    early_mtllib = outcome(write(tmp_path, TRIANGLE + b"mtllib\ns x\nf 1 2 3\n"))
     assert str(early_s).endswith("m.obj:4: s: expected a group number or 'off', got 'x'")
-    assert str(early_usemtl).endswith("m.obj:4: usemtl: no material name")
+    assert str(early_mtllib).endswith("m.obj:4: mtllib: no file name")
 
 
 def test_long_bad_word_makes_a_short_message(tmp_path):

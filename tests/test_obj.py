@@ -312,7 +312,6 @@ def test_two_textured_materials_warn_and_keep_the_first(tmp_path):
     [
         ("newmtl m\nmap_Kd -s 1 1 1\n", 2, "map_Kd: no file name"),
         ("map_Kd a.png\n", 1, "map_Kd before any newmtl"),
-        ("# c\nnewmtl\n", 2, "newmtl: no material name"),
     ],
 )
 def test_malformed_mtl_names_its_file_and_line(tmp_path, mtl, line, message):
@@ -339,7 +338,11 @@ BAD = [
     (TRIANGLE + "f 1 0 3\n", 4, "f: vertex index 0 in corner '0' is out of range: OBJ indices start at 1"),
     (TRIANGLE + "f -1 -2 -4\nv 0 0 1\n", 4, "f: vertex index -4 in corner '-4' is out of range: only 3 'v' precede"),
     (TRIANGLE + "vt 0 0\nf 1/1 2/2 3/1\n", 5, "f: texture coordinate index 2 in corner '2/2' is out of range"),
-    (TRIANGLE + "f 1//1 2//1 3//1\n", 4, "f: normal index 1 in corner '1//1' is out of range: the file has 0 'vn'"),
+    (
+        TRIANGLE + "vn 0 0 1\nf 1//1 2//2 3//1\n",
+        5,
+        "f: normal index 2 in corner '2//2' is out of range: the file has 1 'vn'",
+    ),
     (TRIANGLE + "f 1 99999999999999999999 3\n", 4, "f: vertex index 99999999999999999999 in corner"),
     (TRIANGLE + "f 1 2\n", 4, "f: a face needs at least 3 corners, got 2"),
     (TRIANGLE + "f\n", 4, "f: a face needs at least 3 corners, got 0"),
@@ -353,7 +356,6 @@ BAD = [
     (TRIANGLE + "f 1 2-3 3\n", 4, "f: bad corner '2-3'"),
     (TRIANGLE + "f 1 +-2 3\n", 4, "f: bad corner '+-2'"),
     (TRIANGLE + "s smooth\nf 1 2 3\n", 4, "s: expected a group number or 'off', got 'smooth'"),
-    (TRIANGLE + "usemtl\nf 1 2 3\n", 4, "usemtl: no material name"),
     ("mtllib   \n" + TRIANGLE + "f 1 2 3\n", 1, "mtllib: no file name"),
     (b"v 0 0 0\nv 1 0 0\nv 0 1 \xff\nf 1 2 3\n", 3, "v: bad number '\ufffd'"),
     (TRIANGLE.encode() + b"f 1 2 3\xe9\n", 4, "f: bad corner '3\ufffd'"),
@@ -436,3 +438,173 @@ def test_combine_keys_equal_exactly_when_rows_are_equal_even_past_int64():
     stacked = np.stack(columns, axis=1)
     same_rows = (stacked[:, None] == stacked[None]).all(axis=2)
     np.testing.assert_array_equal(key[:, None] == key[None], same_rows)
+
+
+# --- what real exporters write (issue 11) ---------------------------------------------------------
+
+
+def test_nameless_usemtl_and_newmtl_load_and_name_the_same_material(tmp_path):
+    write(tmp_path, "# Blender MTL File: ''\nnewmtl \nmap_Kd t.png\n", "m.mtl")  # Blender 2.61 writes "newmtl "
+    mesh = load(tmp_path, "mtllib m.mtl\n" + TRIANGLE + "vt 0 0\nusemtl\nf 1/1 2/1 3/1\n")
+    assert mesh.texture == str(tmp_path / "t.png")
+    assert load(tmp_path, TRIANGLE + "usemtl \nf 1 2 3\n").triangle_count == 1  # Rhino, no library
+
+
+def test_nan_vertex_colors_are_ignored_but_a_nan_position_is_not(tmp_path):
+    mesh = load(tmp_path, "v 0 0 0 nan nan nan\nv 2 0 0 1 inf 0\nv 0 2 0 0.5 0.5 0.5\nf 1 2 3\n")
+    np.testing.assert_array_equal(corners(mesh)[0], [[0, 0, 0], [2, 0, 0], [0, 2, 0]])
+    # a chunk re-read line by line (for the bad line 4) accepts the nan colors too
+    path = write(tmp_path, "v 0 0 0 nan nan nan\nv 2 0 0\nv 0 2 0\nv 0 nan 0 1 1 1\nf 1 2 3\n")
+    with pytest.raises(ObjError, match=r"m\.obj:4: v: 'nan' is not a finite number"):
+        load_obj(path)
+
+
+@pytest.mark.parametrize(
+    "encode",
+    [
+        lambda text: b"\xef\xbb\xbf" + text.encode(),
+        lambda text: b"\xff\xfe" + text.encode("utf-16-le"),
+        lambda text: b"\xfe\xff" + text.encode("utf-16-be"),
+    ],
+    ids=["utf-8 bom", "utf-16-le bom", "utf-16-be bom"],
+)
+def test_byte_order_marks_are_decoded_in_obj_and_mtl(tmp_path, encode):
+    text = PLAIN.replace("v 0 0 0", "v 0 0 0.5") + "f -1/1 -3/2 -2/1\n"  # the first statement counts
+    write(tmp_path, encode("newmtl m\nmap_Kd t\u00e9.png\n"), "m.mtl")
+    mesh = load(tmp_path, encode("mtllib m.mtl\nusemtl m\n" + text))
+    same_mesh(mesh, load(tmp_path, "usemtl m\n" + text, "plain.obj"))
+    assert mesh.texture == str(tmp_path / "t\u00e9.png")
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        "-colorspace sRGB -o 0.1",
+        "-texres 512",
+        "-imfchan r -bm 1.5 -boost 2 -cc on -clamp on -blendv off -blendu on -mm 0 1",
+        "-o 1 -s 1 2 -t 1 2 3 -type sphere",
+    ],
+)
+def test_map_kd_options_take_their_arguments_and_leave_the_file_name(tmp_path, options):
+    write(tmp_path, f"newmtl m\nmap_Kd {options} diffuse map.jpg\n", "m.mtl")
+    mesh = load(tmp_path, "mtllib m.mtl\n" + TRIANGLE + "vt 0 0\nusemtl m\nf 1/1 2/1 3/1\n")
+    assert mesh.texture == str(tmp_path / "diffuse map.jpg")
+
+
+def test_backslash_escaped_spaces_name_files_with_spaces(tmp_path):
+    write(tmp_path, "newmtl m\nmap_Kd -s 2 my\\ tex.png\n", "my file.mtl")
+    write(tmp_path, "newmtl other\n", "other.mtl")
+    path = write(tmp_path, "mtllib my\\ file.mtl other.mtl\n" + TRIANGLE + "vt 0 0\nusemtl m\nf 1/1 2/1 3/1\n")
+    assert load_obj(path).texture == str(tmp_path / "my tex.png")
+    path = write(tmp_path, "mtllib dir\\my\\ file.mtl\n" + TRIANGLE + "f 1 2 3\n")  # not dir/my/ file.mtl
+    with pytest.warns(ObjWarning, match="'dir/my file.mtl' cannot be read"):
+        load_obj(path)
+
+
+@pytest.mark.parametrize(
+    ("face", "warning"),
+    [
+        ("f 1//1 2//2 3//3", "m.obj:4: f: corners name normals but the file has no 'vn'"),
+        ("f 1/1 2/2 3/3", "m.obj:4: f: corners name texture coordinates but the file has no 'vt'"),
+        ("f -3/-1 -2/-2 -1/-3", "m.obj:4: f: corners name texture coordinates but"),
+    ],
+)
+def test_faces_naming_vn_or_vt_in_a_file_without_any_load_without_them(tmp_path, face, warning):
+    path = write(tmp_path, TRIANGLE + face + "\n")
+    with pytest.warns(ObjWarning, match=re.escape(warning)):
+        mesh = load_obj(path)
+    same_mesh(mesh, load(tmp_path, TRIANGLE + "f 1 2 3\n", "plain.obj"))
+
+
+# --- normals for files without vn: smooth, split at the crease angle ------------------------------
+
+
+def sphere_obj(rings: int = 12, segments: int = 24) -> str:
+    """A UV sphere of radius 1 as quads and pole triangles, positions only, no `s`."""
+    lines = ["v 0 0 1"]
+    for i in range(1, rings):
+        theta = math.pi * i / rings
+        for j in range(segments):
+            phi = 2 * math.pi * j / segments
+            lines.append(
+                f"v {math.sin(theta) * math.cos(phi)!r} {math.sin(theta) * math.sin(phi)!r} {math.cos(theta)!r}"
+            )
+    lines.append("v 0 0 -1")
+    ring = lambda i, j: 2 + (i - 1) * segments + j % segments  # noqa: E731
+    for j in range(segments):
+        lines.append(f"f 1 {ring(1, j)} {ring(1, j + 1)}")
+        lines.append(f"f {ring(rings - 1, j + 1)} {ring(rings - 1, j)} {2 + (rings - 1) * segments}")
+        for i in range(1, rings - 1):
+            lines.append(f"f {ring(i, j)} {ring(i + 1, j)} {ring(i + 1, j + 1)} {ring(i, j + 1)}")
+    return "\n".join(lines) + "\n"
+
+
+def test_file_without_vn_and_s_is_smooth_with_one_vertex_per_position(tmp_path):
+    mesh = load(tmp_path, sphere_obj())
+    assert mesh.vertex_count == 2 + 11 * 24  # was one vertex per corner
+    # each normal is the area-weighted average of the faces around it: close to the radius
+    radial = mesh.positions / np.linalg.norm(mesh.positions, axis=1, keepdims=True)
+    assert np.einsum("ij,ij->i", mesh.normals, radial).min() > np.cos(np.radians(5))
+
+
+@pytest.mark.parametrize("flat", ["s off\n", "s 0\n"])
+def test_explicit_s_off_keeps_a_file_without_vn_flat(tmp_path, flat):
+    mesh = load(tmp_path, flat + sphere_obj())
+    assert mesh.vertex_count == 24 * 2 * 3 + 24 * 10 * 4
+    np.testing.assert_allclose(mesh.normals[mesh.triangles], np.repeat(geometric_normals(mesh)[:, None], 3, 1))
+
+
+def roof(degrees: float) -> str:
+    """Two unit right triangles folded along the shared edge (0,0,0)-(0,1,0) by `degrees`."""
+    a = math.radians(degrees)
+    return f"v 0 0 0\nv 0 1 0\nv 1 0 0\nv {-math.cos(a)!r} 0 {math.sin(a)!r}\nf 1 3 2\nf 1 2 4\n"
+
+
+@pytest.mark.parametrize(("degrees", "vertices"), [(0, 4), (39, 4), (41, 6), (90, 6), (179, 6)])
+def test_neighbours_share_normals_below_the_crease_angle_only(tmp_path, degrees, vertices):
+    mesh = load(tmp_path, roof(degrees))
+    assert mesh.vertex_count == vertices
+    if vertices == 4:  # the shared edge gets the bisector; the other corners their face's normal
+        half = math.radians(degrees / 2)
+        edge = np.flatnonzero(mesh.positions[:, 0] == 0)
+        np.testing.assert_allclose(mesh.normals[edge][:, [0, 2]], [[math.sin(half), math.cos(half)]] * 2, atol=1e-12)
+
+
+def test_cube_without_vn_stays_sharp_and_a_cylinder_has_smooth_sides_and_flat_caps(tmp_path):
+    cube = load(tmp_path, "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+                "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n")  # fmt: skip
+    assert cube.vertex_count == 24
+    assert (np.abs(cube.normals).max(axis=1) == 1).all()
+    n = 32
+    ring = [(math.cos(2 * math.pi * k / n), math.sin(2 * math.pi * k / n)) for k in range(n)]
+    text = "".join(f"v {x!r} {y!r} 0\nv {x!r} {y!r} 1\n" for x, y in ring)  # bottom 2k+1, top 2k+2
+    text += "".join(
+        f"f {2 * k + 1} {(2 * k + 2) % (2 * n) + 1} {(2 * k + 2) % (2 * n) + 2} {2 * k + 2}\n" for k in range(n)
+    )
+    text += "f " + " ".join(str(2 * k + 2) for k in range(n)) + "\n"
+    text += "f " + " ".join(str(2 * k + 1) for k in reversed(range(n))) + "\n"
+    mesh = load(tmp_path, text)
+    assert mesh.vertex_count == 2 * n + 2 * n  # the side: one per position; each cap: its own
+    side = np.abs(mesh.normals[:, 2]) < 0.5
+    np.testing.assert_allclose(mesh.normals[side][:, :2], mesh.positions[side][:, :2], atol=1e-12)
+    np.testing.assert_allclose(mesh.normals[~side], np.c_[np.zeros((2 * n, 2)), 2 * mesh.positions[~side, 2] - 1])
+
+
+def test_opposite_winding_neighbours_are_not_smoothed_into_a_zero_normal(tmp_path):
+    mesh = load(tmp_path, "v 0 0 0\nv 0 1 0\nv 1 0 0\nv -1 0 0\nf 1 3 2\nf 1 4 2\n")  # coplanar, flipped
+    assert mesh.vertex_count == 6
+    np.testing.assert_array_equal(np.abs(mesh.normals), [[0, 0, 1]] * 6)
+
+
+def test_normals_flat_and_smooth_override_the_file(tmp_path):
+    path = write(tmp_path, "vn 0 1 0\n" + sphere_obj().replace("\nf ", "\ns 1\nf ", 1))
+    assert load_obj(path).vertex_count == 2 + 11 * 24  # auto: the file's s 1
+    flat = load_obj(path, normals="flat")
+    assert flat.vertex_count == 24 * 2 * 3 + 24 * 10 * 4
+    smooth = load_obj(write(tmp_path, "s off\n" + sphere_obj()), normals="smooth")
+    assert smooth.vertex_count == 2 + 11 * 24
+    given = write(tmp_path, roof(90).replace("f 1 3 2\nf 1 2 4", "vn 0 1 0\nf 1//1 3//1 2//1\nf 1//1 2//1 4//1"))
+    np.testing.assert_array_equal(load_obj(given).normals, [[0, 1, 0]] * 4)
+    assert load_obj(given, normals="smooth").vertex_count == 6  # computed: the 90-degree fold stays sharp
+    with pytest.raises(ValueError, match="normals: expected one of 'auto', 'smooth', 'flat', got 'soft'"):
+        load_obj(given, normals="soft")
