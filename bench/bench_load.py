@@ -1,17 +1,20 @@
 """OBJ loading speed: lighting.load_obj against trimesh.load(path, process=False).
 
 Writes 200k-triangle OBJ files into a temporary directory (a wavy grid, as triangles with
-v/vt/vn, as quads with v/vt/vn, and as triangles with positions only in smoothing group 1 so
-normals are computed), times each loader (median of several runs) and prints a table; then
-cross-checks vertex and triangle counts against trimesh on a cube and on the grid.
+v/vt/vn, as quads with v/vt/vn, and as triangles with positions only, in smoothing group 1 and
+without `s`, so normals are computed), times each loader (median of several runs) and prints a
+table; then cross-checks vertex and triangle counts against trimesh on a cube and on the grid.
+Real models given on the command line (scanned ones: bunny, ogre, ...) get a table of their own,
+with trimesh's vertex count beside ours (ours splits vertices at creases and uv seams).
 
-Run: .venv/bin/python bench/bench_load.py [--runs N]
+Run: .venv/bin/python bench/bench_load.py [--runs N] [MODEL.obj ...]
 """
 
 from __future__ import annotations
 
 import argparse
 import tempfile
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +22,7 @@ import trimesh
 from machine import machine_name, median_seconds
 
 import lighting
+from lighting.obj import ObjWarning
 
 # 400 x 250 grid cells: 100k quads, 200k triangles.
 CELLS_U, CELLS_V = 400, 250
@@ -52,7 +56,7 @@ f 2/1/6 3/2/6 7/3/6 6/4/6
 
 
 def grid_obj(path: Path, form: str) -> None:
-    """A wavy height field; form is 'tri' or 'quad' (v/vt/vn) or 'smooth' (v only, s 1)."""
+    """A wavy height field; form is 'tri' or 'quad' (v/vt/vn), 'smooth' (v only, s 1) or 'plain' (v only)."""
     u, v = np.meshgrid(np.linspace(0, 1, CELLS_U + 1), np.linspace(0, 1, CELLS_V + 1), indexing="ij")
     z = 0.05 * np.sin(12 * u) * np.cos(9 * v)
     positions = np.stack([u * 4, v * 2.5, z], axis=-1).reshape(-1, 3)
@@ -65,8 +69,8 @@ def grid_obj(path: Path, form: str) -> None:
     a, b, c, d = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
     lines = ["# bench grid", "o grid"]
     lines += [f"v {x:.6f} {y:.6f} {w:.6f}" for x, y, w in positions.tolist()]
-    if form == "smooth":
-        lines.append("s 1")
+    if form in ("smooth", "plain"):
+        lines += ["s 1"] if form == "smooth" else []
         faces = np.stack([a, b, c, a, c, d], axis=1).reshape(-1, 3)
         lines += [f"f {i} {j} {k}" for i, j, k in faces.tolist()]
     else:
@@ -84,11 +88,13 @@ def grid_obj(path: Path, form: str) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=5, help="timed runs per loader and file (median reported)")
+    parser.add_argument("models", nargs="*", type=Path, help="real OBJ files to time as well")
     args = parser.parse_args()
     print(f"machine: {machine_name()}")
     with tempfile.TemporaryDirectory() as tmp:
         print(f"{'file':<30} {'MB':>6} {'tris':>8} {'verts':>8} {'load_obj ms':>12} {'trimesh ms':>11} {'speedup':>8}")
-        for form, label in (("tri", "triangles v/vt/vn"), ("quad", "quads v/vt/vn"), ("smooth", "triangles v, s 1")):
+        forms = [("tri", "triangles v/vt/vn"), ("quad", "quads v/vt/vn"), ("smooth", "triangles v, s 1")]
+        for form, label in [*forms, ("plain", "triangles v, no s (crease)")]:
             path = Path(tmp) / f"grid_{form}.obj"
             grid_obj(path, form)
             mesh = lighting.load_obj(path)
@@ -113,6 +119,28 @@ def main() -> None:
                 f"{label:<30} load_obj {mesh.vertex_count}/{mesh.triangle_count}  "
                 f"trimesh {len(other.vertices)}/{len(other.faces)}  {'same' if same else 'DIFFERENT'}"
             )
+    if args.models:
+        time_models(args.models, args.runs)
+
+
+def time_models(paths: list[Path], runs: int) -> None:
+    """A table of real models: sizes, counts by both loaders, median load times.
+
+    ObjWarnings (scanned models often name an MTL file that was not shipped) are not shown.
+    """
+    warnings.simplefilter("ignore", ObjWarning)
+    print(f"\n{'model':<22} {'MB':>6} {'tris':>8} {'verts':>8} {'tm verts':>8}", end=" ")
+    print(f"{'load_obj ms':>12} {'trimesh ms':>11} {'speedup':>8}")
+    for path in paths:
+        mesh = lighting.load_obj(path)
+        other = trimesh.load(path, process=False, force="mesh")
+        ours = median_seconds(lambda p=path: lighting.load_obj(p), runs, warmup=False)
+        theirs = median_seconds(lambda p=path: trimesh.load(p, process=False, force="mesh"), runs, warmup=False)
+        same = "" if mesh.triangle_count == len(other.faces) else f"  (trimesh: {len(other.faces)} triangles)"
+        print(
+            f"{path.name:<22} {path.stat().st_size / 1e6:6.1f} {mesh.triangle_count:8d} {mesh.vertex_count:8d} "
+            f"{len(other.vertices):8d} {ours * 1e3:12.0f} {theirs * 1e3:11.0f} {theirs / ours:7.2f}x{same}"
+        )
 
 
 if __name__ == "__main__":

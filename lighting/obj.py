@@ -687,7 +687,7 @@ def _assemble(positions, texcoords, normals, faces: _Faces, cv, ct, cn, smoothin
     """Mesh arrays: one vertex per distinct (v, vt, normal source) corner, fan triangles.
 
     `smoothing` is each face's group for corners without `vn` (0 flat, 1.. smooth around each
-    position), or None for smooth split at the crease angle (each corner's cluster its group).
+    position), or None for smooth split at the crease angle.
     """
     corners, n_faces, n_vn = len(cv), faces.count, len(normals)
     face = np.repeat(np.arange(n_faces), faces.counts)
@@ -695,13 +695,21 @@ def _assemble(positions, texcoords, normals, faces: _Faces, cv, ct, cn, smoothin
     cn = np.full(corners, -1) if cn is None else cn
     tri, tri_face = _fan(faces.counts)
     face_normals = None if (cn >= 0).all() else _face_normals(positions, cv, tri, tri_face, n_faces)
-    # a corner's normal comes from its vn, else from its face (flat) or its (group, position) (smooth)
+    # a corner's normal comes from its vn, else from its face (group 0, flat) or from the corners
+    # of its smooth vertex (group 1..): its (smoothing group, position) or its crease-angle cluster
     if face_normals is None:
         group = np.zeros(corners, np.int64)
     elif smoothing is None:
         group = 1 + crease_clusters(cv, faces.counts, face_normals, CREASE_DEGREES)
     else:
         group = smoothing[face]
+        grouped = group > 0
+        if grouped.any():
+            around = group[grouped] * len(positions) + cv[grouped]
+            around -= around.min()
+            if around.max() >= len(around):  # sparse ids (many groups): rank them
+                around = _dedupe(around)[1]
+            group[grouped] = 1 + around
     source = np.where(cn >= 0, cn, np.where(group == 0, n_vn + face, n_vn + n_faces + group))
     sizes = [len(positions), len(texcoords) + 1, n_vn + n_faces + int(group.max()) + 1]
     first, inverse = _dedupe(_combine([cv, ct + 1, source], sizes))
@@ -713,16 +721,11 @@ def _assemble(positions, texcoords, normals, faces: _Faces, cv, ct, cn, smoothin
         flat = ~given & (group[first] == 0)
         vertex_normals[flat] = face_normals[:, face[first[flat]]].T
         smooth = ~given & (group[first] > 0)
-        if smooth.any():  # sum the face normals around each (group, position)
+        if smooth.any():  # sum the face normals of the corners of each smooth vertex
             grouped = np.flatnonzero(group > 0)
-            around_id = group[grouped] * len(positions) + cv[grouped]
-            around_id -= around_id.min()
-            if around_id.max() >= len(around_id):  # sparse ids (many groups): rank them
-                around_id = _dedupe(around_id)[1]
             weights = face_normals[:, face[grouped]]
-            around = np.stack([np.bincount(around_id, weights=weights[k]) for k in range(3)], axis=1)
-            rank = np.cumsum(group > 0) - 1  # a grouped corner's place in `grouped`
-            vertex_normals[smooth] = around[around_id[rank[first[smooth]]]]
+            around = np.stack([np.bincount(group[grouped], weights=weights[k]) for k in range(3)], axis=1)
+            vertex_normals[smooth] = around[group[first[smooth]]]
         vertex_normals[~given & ~(vertex_normals != 0).any(axis=1)] = (0.0, 0.0, 1.0)
     # exactly rescaled by a power of two to a largest component in [0.5, 1): a subnormal normal
     # (a `vn 1e-320 ...`, a tiny face in a huge mesh) would otherwise be normalised to the wrong length
