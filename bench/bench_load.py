@@ -13,6 +13,7 @@ Run: .venv/bin/python bench/bench_load.py [--runs N] [MODEL.obj ...]
 from __future__ import annotations
 
 import argparse
+import statistics
 import tempfile
 import warnings
 from pathlib import Path
@@ -87,7 +88,7 @@ def grid_obj(path: Path, form: str) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", type=int, default=5, help="timed runs per loader and file (median reported)")
+    parser.add_argument("--runs", type=int, default=5, help="timed runs per loader and file, taken in turn")
     parser.add_argument("models", nargs="*", type=Path, help="real OBJ files to time as well")
     args = parser.parse_args()
     print(f"machine: {machine_name()}")
@@ -98,12 +99,11 @@ def main() -> None:
             path = Path(tmp) / f"grid_{form}.obj"
             grid_obj(path, form)
             mesh = lighting.load_obj(path)
-            ours = median_seconds(lambda p=path: lighting.load_obj(p), args.runs, warmup=False)
-            theirs = median_seconds(lambda p=path: trimesh.load(p, process=False), args.runs, warmup=False)
+            ours, theirs, speedup = race(path, args.runs)
             size = path.stat().st_size / 1e6
             print(
                 f"{label:<30} {size:6.1f} {mesh.triangle_count:8d} {mesh.vertex_count:8d} "
-                f"{ours * 1e3:12.0f} {theirs * 1e3:11.0f} {theirs / ours:7.2f}x"
+                f"{ours * 1e3:12.0f} {theirs * 1e3:11.0f} {speedup:7.2f}x"
             )
         print("\ncross-check against trimesh.load(process=False): vertices / triangles")
         cube = Path(tmp) / "cube.obj"
@@ -123,6 +123,22 @@ def main() -> None:
         time_models(args.models, args.runs)
 
 
+def race(path: Path, runs: int) -> tuple[float, float, float]:
+    """Median seconds of load_obj and of trimesh.load on one file, and the median of their ratios.
+
+    The two run in turn, so that a busy machine slows both alike and the ratio stays fair.
+    """
+    pairs = [
+        (
+            median_seconds(lambda: lighting.load_obj(path), 1, warmup=False),
+            median_seconds(lambda: trimesh.load(path, process=False, force="mesh"), 1, warmup=False),
+        )
+        for _ in range(runs)
+    ]
+    ours, theirs = (statistics.median(times) for times in zip(*pairs, strict=True))
+    return ours, theirs, statistics.median(t / o for o, t in pairs)
+
+
 def time_models(paths: list[Path], runs: int) -> None:
     """A table of real models: sizes, counts by both loaders, median load times.
 
@@ -134,12 +150,11 @@ def time_models(paths: list[Path], runs: int) -> None:
     for path in paths:
         mesh = lighting.load_obj(path)
         other = trimesh.load(path, process=False, force="mesh")
-        ours = median_seconds(lambda p=path: lighting.load_obj(p), runs, warmup=False)
-        theirs = median_seconds(lambda p=path: trimesh.load(p, process=False, force="mesh"), runs, warmup=False)
+        ours, theirs, speedup = race(path, runs)
         same = "" if mesh.triangle_count == len(other.faces) else f"  (trimesh: {len(other.faces)} triangles)"
         print(
             f"{path.name:<22} {path.stat().st_size / 1e6:6.1f} {mesh.triangle_count:8d} {mesh.vertex_count:8d} "
-            f"{len(other.vertices):8d} {ours * 1e3:12.0f} {theirs * 1e3:11.0f} {theirs / ours:7.2f}x{same}"
+            f"{len(other.vertices):8d} {ours * 1e3:12.0f} {theirs * 1e3:11.0f} {speedup:7.2f}x{same}"
         )
 
 
