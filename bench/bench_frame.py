@@ -10,7 +10,8 @@ For the bundled scene (~2k triangles) and the same scene subdivided to ~10k tria
 (`lighting.subdivide`, written as an OBJ for the viewer), it runs in interleaved rounds, so
 that all see the same load: the C program, then `vertexlight --screenshot ... --frames N
 --stats --animate --render immediate` (panel shown, the default stream), then the same with
-`--render arrays`; each a fresh process, N frames, the selected light circling. It prints the
+`--render arrays`, then immediate mode with the panel hidden (H; driven in a child process, as
+no option hides it); each a fresh process, N frames, the selected light circling. It prints the
 median frame of each and its ratio to C, then the submission (glBegin to glEnd) of each
 immediate-mode stream in this process.
 
@@ -152,10 +153,32 @@ def run_c(program: Path, scene_file: Path, frames: int, shot: Path | None) -> di
     return {ours: values[f"{theirs}_median"] for ours, theirs in names.items()}
 
 
-def run_viewer(obj: Path, rig: Path, path: str, frames: int, shot: Path) -> dict[str, float]:
-    """The viewer's median phases (ms) for one run, from its --stats table."""
-    command = [sys.executable, "-m", "app.main", str(obj), "--lights", str(rig), "--render", path]
-    command += ["--screenshot", str(shot), "--frames", str(frames), "--stats", "--animate"]
+#: The viewer with its panel hidden (H) after the first frame's layout, as --stats would print it:
+#: no command-line option hides the panel, so a child process drives the viewer itself.
+HIDDEN_PANEL = """
+import sys
+from pathlib import Path
+from app.scene import load_scene
+from app.viewer import Viewer, ViewerOptions
+obj, rig, path, frames = Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3], int(sys.argv[4])
+scene = load_scene(obj, rig, path, aspect={aspect})
+with Viewer(scene, ViewerOptions(size={size}, vsync=False, animate=True)) as viewer:
+    scene.show_panel = False
+    for _ in range(frames):
+        viewer.step()
+    print(viewer.stats.summary(path))
+"""
+
+
+def run_viewer(obj: Path, rig: Path, path: str, frames: int, shot: Path, panel: bool = True) -> dict[str, float]:
+    """The viewer's median phases (ms) for one run, from its --stats table; with `panel` False,
+    the same frames with the panel hidden (no screenshot)."""
+    if panel:
+        command = [sys.executable, "-m", "app.main", str(obj), "--lights", str(rig), "--render", path]
+        command += ["--screenshot", str(shot), "--frames", str(frames), "--stats", "--animate"]
+    else:
+        code = HIDDEN_PANEL.format(aspect=SIZE[0] / SIZE[1], size=SIZE)
+        command = [sys.executable, "-c", code, str(obj), str(rig), path, str(frames)]
     out = run(command)
     phases = re.findall(r"^(shading|drawing|panel|swap|frame)\s+([\d.]+)", out, re.MULTILINE)
     return {name: float(median) for name, median in phases}
@@ -227,6 +250,8 @@ def main(argv: list[str] | None = None) -> int:
                 for path in ("immediate", "arrays"):
                     png = (shot or tmp) / f"{obj.stem}_{path}.png"
                     runs.setdefault((obj.stem, path), []).append(run_viewer(obj, rig, path, args.frames, png))
+                hidden = run_viewer(obj, rig, "immediate", args.frames, tmp / "unused.png", panel=False)
+                runs.setdefault((obj.stem, "hidden"), []).append(hidden)
                 if c_ppm:
                     save_ppm_as_png(c_ppm, args.shots / f"{obj.stem}_c.png")
             print(f"round {round_ + 1}/{args.rounds} done", file=sys.stderr, flush=True)
@@ -241,6 +266,7 @@ def main(argv: list[str] | None = None) -> int:
             for program_name, label in (
                 ("C", "C, tutorial"),
                 ("immediate", "viewer immediate"),
+                ("hidden", "viewer immediate, panel hidden"),
                 ("arrays", "viewer arrays"),
             ):
                 rs = runs[(obj.stem, program_name)]
