@@ -12,9 +12,10 @@ corner costs, which is what immediate mode costs from Python:
 - "elements" (the default): glArrayElement(i) per corner, the client arrays pointing at the
   float32 arrays, so the driver fetches color, uv and position itself (1 call per corner).
 
-Every call goes straight to the driver's entry point through ctypes (PyOpenGL's wrappers add
-about 14 % a call): no error check per call, which is where none is allowed anyway (glGetError
-is an error between glBegin and glEnd); PyOpenGL's glEnd checks once per draw.
+Every per-corner call goes straight to the driver's entry point through ctypes (PyOpenGL's
+wrappers add about 14 % a call): no error check per call, which is where none is allowed anyway
+(glGetError is an error between glBegin and glEnd); glBegin, glEnd and the state around them are
+PyOpenGL's, whose glEnd checks for errors once per draw.
 """
 
 from __future__ import annotations
@@ -85,6 +86,7 @@ class _Corners:
         ]
         if self.uvs is not None:
             arrays.append((GL.GL_TEXTURE_COORD_ARRAY, GL.glTexCoordPointer, self.uvs))
+        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)  # the pointers are client memory, not offsets into a buffer
         for kind, pointer, data in arrays:
             GL.glEnableClientState(kind)
             pointer(data.shape[1], GL.GL_FLOAT, 0, data)
