@@ -36,13 +36,13 @@ import numpy as np
 from machine import machine_name
 
 import lighting
-from app.camera import gl_matrix
-from app.controls import Controls
-from app.gl_view import BACKGROUND
-from app.panel import PANEL_WIDTH
-from app.render_immediate import STREAMS
-from app.scene import DEFAULT_SCENE, Scene, load_scene
-from app.texture import read_image
+from app.gl.gl_view import BACKGROUND
+from app.gl.render_immediate import STREAMS
+from app.gl.texture import read_image
+from app.model.camera import gl_matrix
+from app.model.scene import DEFAULT_SCENE, Scene, load_scene
+from app.ui.controls import Controls
+from app.ui.panel import PANEL_WIDTH
 
 BENCH = Path(__file__).resolve().parent
 SOURCE = BENCH / "tutorial_frame.c"
@@ -158,8 +158,8 @@ def run_c(program: Path, scene_file: Path, frames: int, shot: Path | None) -> di
 HIDDEN_PANEL = """
 import sys
 from pathlib import Path
-from app.scene import load_scene
-from app.viewer import Viewer, ViewerOptions
+from app.model.scene import load_scene
+from app.ui.viewer import Viewer, ViewerOptions
 obj, rig, path, frames = Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3], int(sys.argv[4])
 scene = load_scene(obj, rig, path, aspect={aspect})
 with Viewer(scene, ViewerOptions(size={size}, vsync=False, animate=True)) as viewer:
@@ -186,7 +186,7 @@ def run_viewer(obj: Path, rig: Path, path: str, frames: int, shot: Path, panel: 
 
 def save_ppm_as_png(ppm: Path, png: Path) -> None:
     """The C program's last frame (binary PPM) as a PNG."""
-    from app.png import save_png
+    from app.model.png import save_png
 
     header, data = ppm.read_bytes().split(b"\n255\n", 1)
     width, height = map(int, header.split()[1:3])
@@ -198,8 +198,8 @@ def stream_submissions(mesh: lighting.Mesh, scene: Scene) -> dict[str, float]:
     process, hidden window, nothing else running in it."""
     from OpenGL import GL
 
-    from app.frame_timing import FrameTimer
-    from app.render_immediate import ImmediateRenderer
+    from app.gl.frame_timing import FrameTimer
+    from app.gl.render_immediate import ImmediateRenderer
 
     colors = np.clip(lighting.Lighting(mesh).update(scene.lights, scene.ambient), 0.0, 1.0).astype(np.float32)
     result = {}

@@ -15,13 +15,15 @@ import numpy as np
 import pytest
 
 import lighting
-from app.frame_timing import FrameTimer
-from app.gl_view import begin_scene, cull_back_faces
-from app.heatmap import heat_colors
-from app.render_immediate import STREAMS, ImmediateRenderer
-from app.scene import Scene, load_scene
-from app.screenshot import read_pixels
-from tests.conftest import DEFAULT_SCENE
+from app.gl.frame_timing import FrameTimer
+from app.gl.gl_view import begin_scene, cull_back_faces
+from app.gl.render_immediate import STREAMS, ImmediateRenderer
+from app.gl.screenshot import read_pixels
+from app.model.heatmap import heat_colors
+from app.model.scene import Scene, load_scene
+from tests.builders import DEFAULT_SCENE
+
+pytestmark = pytest.mark.window
 
 SIZE = (640, 360)
 REFERENCE = "tutorial"
