@@ -31,9 +31,10 @@ def display_color(color: tuple[float, float, float]) -> tuple[float, float, floa
     return tuple(c / peak for c in color) if peak > 1 else tuple(color)  # type: ignore[return-value]
 
 
-def draw_radius(scene: Scene) -> None:
+def draw_radius(scene: Scene, pixel_scale: float = 1.0) -> None:
     """The selected light's radius: a circle through the light, facing the camera, in the
-    mesh's local frame (the modelview that `begin_scene` loaded)."""
+    mesh's local frame (the modelview that `begin_scene` loaded); its lines `pixel_scale`
+    framebuffer pixels per window pixel wide (HiDPI)."""
     light = scene.selected_light
     if light is None:
         return
@@ -48,7 +49,7 @@ def draw_radius(scene: Scene) -> None:
         return
     GL.glDisable(GL.GL_DEPTH_TEST)
     for width, color in ((3.0, _OUTLINE), (1.0, display_color(light.color))):
-        GL.glLineWidth(width)
+        GL.glLineWidth(width * pixel_scale)
         GL.glColor3f(*color)
         GL.glBegin(GL.GL_LINE_LOOP)
         for x, y, z in ring.astype(np.float32).tolist():
@@ -71,11 +72,13 @@ def _points(local: np.ndarray, colors: np.ndarray, size: float) -> None:
     GL.glDisableClientState(GL.GL_VERTEX_ARRAY)
 
 
-def draw_markers(scene: Scene, pixel_scale: float = 1.0) -> None:
+def draw_markers(scene: Scene, pixel_scale: float = 1.0, depth_clamp: bool = True) -> None:
     """A disc per light where it projects, in one draw call per layer (thousands of lights
     stay cheap): filled with its color, grey inside when disabled, ringed when selected.
     `pixel_scale` is framebuffer pixels per window pixel (HiDPI). Drawn in the mesh's
-    local frame, over the geometry, not clipped by the near and far planes."""
+    local frame, over the geometry; with `depth_clamp` (OpenGL 3.2 or ARB_depth_clamp, see
+    `app.gl.capabilities`) not clipped by the near and far planes, without it a light
+    outside them has no marker."""
     if not scene.lights:
         return
     frame = scene.mesh.frame
@@ -89,7 +92,8 @@ def draw_markers(scene: Scene, pixel_scale: float = 1.0) -> None:
     if scene.selected is not None:
         selected[scene.selected] = True
     GL.glDisable(GL.GL_DEPTH_TEST)
-    GL.glEnable(GL.GL_DEPTH_CLAMP)
+    if depth_clamp:
+        GL.glEnable(GL.GL_DEPTH_CLAMP)
     GL.glEnable(GL.GL_POINT_SMOOTH)
     GL.glEnable(GL.GL_BLEND)
     GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
@@ -105,5 +109,6 @@ def draw_markers(scene: Scene, pixel_scale: float = 1.0) -> None:
         _points(local[mask], np.ascontiguousarray(fill), size)
     GL.glDisable(GL.GL_BLEND)
     GL.glDisable(GL.GL_POINT_SMOOTH)
-    GL.glDisable(GL.GL_DEPTH_CLAMP)
+    if depth_clamp:
+        GL.glDisable(GL.GL_DEPTH_CLAMP)
     GL.glPointSize(1.0)

@@ -68,21 +68,26 @@ def _rgba(image: Image.Image) -> Image.Image:
 
 
 class Texture:
-    """A GL texture object holding RGBA pixels, mipmapped, repeating, for GL_MODULATE."""
+    """A GL texture object holding RGBA pixels, repeating, for GL_MODULATE; mipmapped as the context
+    allows (`Features.mipmaps`: glGenerateMipmap from 3.0, GL_GENERATE_MIPMAP from 1.4, else none)."""
 
-    def __init__(self, pixels: np.ndarray) -> None:
+    def __init__(self, pixels: np.ndarray, mipmaps: str = "generate") -> None:
         self.height, self.width = pixels.shape[:2]
         self.gl_id = int(GL.glGenTextures(1))
         GL.glBindTexture(GL.GL_TEXTURE_2D, self.gl_id)
         GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 1)
         GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_S, GL.GL_REPEAT)
         GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_T, GL.GL_REPEAT)
-        GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MIN_FILTER, GL.GL_LINEAR_MIPMAP_LINEAR)
+        minify = GL.GL_LINEAR if mipmaps == "none" else GL.GL_LINEAR_MIPMAP_LINEAR
+        GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MIN_FILTER, minify)
         GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MAG_FILTER, GL.GL_LINEAR)
+        if mipmaps == "parameter":
+            GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_GENERATE_MIPMAP, GL.GL_TRUE)
         GL.glTexImage2D(
             GL.GL_TEXTURE_2D, 0, GL.GL_RGBA, self.width, self.height, 0, GL.GL_RGBA, GL.GL_UNSIGNED_BYTE, pixels
         )
-        GL.glGenerateMipmap(GL.GL_TEXTURE_2D)
+        if mipmaps == "generate":
+            GL.glGenerateMipmap(GL.GL_TEXTURE_2D)
         GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
 
     def bind(self) -> None:
@@ -100,9 +105,9 @@ class Texture:
         GL.glDeleteTextures([self.gl_id])
 
 
-def load_texture(mesh: lighting.Mesh) -> tuple[Texture | None, str | None]:
+def load_texture(mesh: lighting.Mesh, mipmaps: str = "generate") -> tuple[Texture | None, str | None]:
     """The mesh's texture and a warning (or None): no texture for a mesh without one or
-    without uvs; a white texture when its image cannot be read."""
+    without uvs; a white texture when its image cannot be read. `mipmaps`: see `Texture`."""
     if mesh.texture is None or mesh.uvs is None:
         warning = None if mesh.texture is None else f"texture {mesh.texture} ignored: the mesh has no uvs"
         return None, warning
@@ -111,4 +116,4 @@ def load_texture(mesh: lighting.Mesh) -> tuple[Texture | None, str | None]:
         pixels, warning = read_image(mesh.texture, max_size), None
     except ValueError as e:
         pixels, warning = WHITE, f"texture {mesh.texture} unreadable ({e}): drawing it white"
-    return Texture(pixels), warning
+    return Texture(pixels, mipmaps), warning

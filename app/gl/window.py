@@ -1,29 +1,29 @@
-"""The glfw window and its OpenGL context: compatibility profile, version 3.3 or newer, GLSL 3.30.
+"""The glfw window and its OpenGL context: whatever version the driver gives, OpenGL 1.2 or newer.
 
-glBegin/glEnd and the fixed-function pipeline need the compatibility profile;
-imgui-bundle's Python renderer needs GLSL 330, i.e. OpenGL 3.3. Where either is
-missing, `open_window` raises WindowError saying what is needed, what the driver
-offers instead, and what to do.
+No version or profile is asked for: glfw's defaults give the driver's highest context that
+keeps the legacy calls (a compatibility profile with Mesa, NVIDIA and AMD; the 2.1 legacy
+context on macOS; 1.4 over indirect GLX). The scene is drawn with OpenGL 1.x calls and the
+panel with `app.gl.imgui_fixed` (1.2), so 1.2 is the minimum. Where the context is older or
+lacks one of the entry points the panel calls, `open_window` raises WindowError naming what
+is needed and what the driver offers (GL_VERSION, GL_RENDERER). What more the context can do
+(buffers, shaders, ...) is `app.gl.capabilities`.
 """
 
 from __future__ import annotations
 
-import re
 from collections.abc import Callable
 from typing import TypeVar
 
 import glfw
 from OpenGL import GL
 
+from app.gl.imgui_fixed import MINIMUM_VERSION, context_version, missing_entry_points
+
 T = TypeVar("T")
 
-GL_VERSION = (3, 3)
-#: The panel's shaders are `#version 330`.
-GLSL_VERSION = (3, 30)
-_ADVICE = (
-    "vertexlight draws with legacy OpenGL (glBegin) and its panel needs GLSL 330: use a driver offering "
-    "both, e.g. Mesa (llvmpipe works; macOS offers no compatibility profile above 2.1)."
-)
+#: The oldest context the viewer runs on: the fixed-function imgui renderer's minimum.
+NEEDED_VERSION = MINIMUM_VERSION
+_ADVICE = "use a driver with OpenGL 1.2 or newer, e.g. Mesa (llvmpipe works)"
 
 
 class WindowError(RuntimeError):
@@ -52,30 +52,21 @@ def _gl_string(name: int) -> str:
     return value.decode(errors="replace") if value else "?"
 
 
-def _offered_context() -> str:
-    """What the driver gives when asked for no particular version, e.g. "OpenGL 3.2 (Compatibility
-    Profile) Mesa 22.3.6 on llvmpipe": the "found" of the message when the needed context is refused."""
-    glfw.default_window_hints()
-    glfw.window_hint(glfw.VISIBLE, False)
-    window, problem = _glfw_call(glfw.create_window, 16, 16, "vertexlight probe", None, None)
-    if not window:
-        return f"no OpenGL context at all ({problem or 'glfw.create_window failed'})"
-    try:
-        glfw.make_context_current(window)
-        return f"OpenGL {_gl_string(GL.GL_VERSION)} on {_gl_string(GL.GL_RENDERER)}"
-    finally:
-        glfw.make_context_current(None)
-        glfw.destroy_window(window)
-
-
-def _glsl_version() -> tuple[int, int] | None:
-    """The current context's GLSL version ("4.50 ..." -> (4, 50)); None if it does not say."""
-    found = re.match(r"\s*(\d+)\.(\d+)", _gl_string(GL.GL_SHADING_LANGUAGE_VERSION))
-    return (int(found[1]), int(found[2])) if found else None
+def context_problem() -> str | None:
+    """Why the current context cannot run the viewer (too old, or an entry point missing), None if it can."""
+    offered = f"the driver offers OpenGL {_gl_string(GL.GL_VERSION)} on {_gl_string(GL.GL_RENDERER)}"
+    needed = f"OpenGL {NEEDED_VERSION[0]}.{NEEDED_VERSION[1]}"
+    version = context_version()
+    if version is None or version < NEEDED_VERSION:
+        return f"vertexlight needs {needed} or newer: {offered}; {_ADVICE}"
+    missing = missing_entry_points()
+    if missing:
+        return f"vertexlight needs {needed} with {', '.join(missing)}: {offered} without them; {_ADVICE}"
+    return None
 
 
 def open_window(width: int, height: int, title: str, visible: bool = True) -> object:
-    """A window of width x height with a current OpenGL >= 3.3 compatibility context.
+    """A window of width x height with a current OpenGL context of version NEEDED_VERSION or newer.
 
     Initialises glfw (call `close_window` to terminate it). Raises WindowError when
     there is no display or no such context; glfw is then terminated.
@@ -87,28 +78,17 @@ def open_window(width: int, height: int, title: str, visible: bool = True) -> ob
             "Run vertexlight in a desktop session, or under a virtual X server: xvfb-run -a vertexlight ..."
         )
     glfw.default_window_hints()
-    glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, GL_VERSION[0])
-    glfw.window_hint(glfw.CONTEXT_VERSION_MINOR, GL_VERSION[1])
-    glfw.window_hint(glfw.OPENGL_PROFILE, glfw.OPENGL_COMPAT_PROFILE)
     glfw.window_hint(glfw.VISIBLE, visible)
     glfw.window_hint(glfw.DEPTH_BITS, 24)
     window, problem = _glfw_call(glfw.create_window, width, height, title, None, None)
-    needed = f"OpenGL {GL_VERSION[0]}.{GL_VERSION[1]} compatibility-profile context"
     if not window:
-        offered = _offered_context()
         glfw.terminate()
-        raise WindowError(
-            f"no {needed} (version {GL_VERSION[0]}.{GL_VERSION[1]} or newer needed): the driver offers "
-            f"{offered} (glfw: {problem or 'glfw.create_window failed'}). {_ADVICE}"
-        )
+        raise WindowError(f"no OpenGL context at all (glfw: {problem or 'glfw.create_window failed'}); {_ADVICE}")
     glfw.make_context_current(window)
-    glsl = _glsl_version()
-    if glsl is not None and glsl < GLSL_VERSION:
-        found = f"OpenGL {_gl_string(GL.GL_VERSION)} with GLSL {_gl_string(GL.GL_SHADING_LANGUAGE_VERSION)}"
+    problem = context_problem()
+    if problem is not None:
         close_window(window)
-        raise WindowError(
-            f"no GLSL {GLSL_VERSION[0]}.{GLSL_VERSION[1]} in the {needed}: the driver offers {found}. {_ADVICE}"
-        )
+        raise WindowError(problem)
     return window
 
 

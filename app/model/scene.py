@@ -29,6 +29,7 @@ from lighting.tradeoff import level_label
 
 #: The scene `vertexlight` and `vertexlight report` open when given none.
 DEFAULT_SCENE = Path(__file__).resolve().parents[2] / "assets" / "scene.obj"
+#: The first is the reference, drawable on any context; the others fall back to it (`turn_off_render_path`).
 RENDER_PATHS = ("immediate", "arrays")
 #: The automatic choice draws up to this many triangles in immediate mode: a textured
 #: triangle is 9 PyOpenGL calls, measured ~5.5 us with Mesa llvmpipe, so about 14 ms
@@ -116,6 +117,7 @@ class Scene:
         aspect: float = 16 / 9,
     ) -> None:
         self.render_forced = False
+        self.render_paths_off: dict[str, str] = {}  # path -> why the GL context cannot draw it
         self.replace_mesh(mesh)
         self.lights = list(default_lights(mesh) if lights is None else lights)
         self.ambient = color_vector(ambient, "ambient")
@@ -147,7 +149,7 @@ class Scene:
     def _show(self, max_edge: float | None, mesh: lighting.Mesh) -> None:
         self._mesh = mesh
         self.max_edge = max_edge
-        self.auto_render_path = choose_render_path(mesh.triangle_count)
+        self.auto_render_path = self._drawable(choose_render_path(mesh.triangle_count))
         if not self.render_forced:
             self.render_path = self.auto_render_path
 
@@ -197,11 +199,25 @@ class Scene:
         self.notice = Notice(text, error)
 
     def set_render_path(self, path: str | None) -> None:
-        """Force a render path, or with None go back to the automatic choice."""
+        """Force a render path, or with None go back to the automatic choice. A path the GL
+        context cannot draw (`render_paths_off`) leaves the automatic choice on, the notice saying why."""
         if path is not None and path not in RENDER_PATHS:
             raise ValueError(f"render: expected one of {', '.join(RENDER_PATHS)}, got {path!r}")
+        if path in self.render_paths_off:
+            self.notify(self.render_paths_off[path], error=True)
+            path = None
         self.render_path = path or self.auto_render_path
         self.render_forced = path is not None
+
+    def turn_off_render_path(self, path: str, reason: str) -> None:
+        """The GL context cannot draw `path` (e.g. no buffer objects for arrays), `reason` says why:
+        the automatic choice and a path forced to it fall back to immediate mode (which needs OpenGL 1.0)."""
+        self.render_paths_off[path] = reason
+        self.auto_render_path = self._drawable(self.auto_render_path)
+        self.set_render_path(self.render_path if self.render_forced else None)
+
+    def _drawable(self, path: str) -> str:
+        return RENDER_PATHS[0] if path in self.render_paths_off else path
 
     def set_cull_back_faces(self, enabled: bool) -> None:
         """Hide faces seen from behind (see `app.gl.gl_view.cull_back_faces`), or draw them."""

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 from imgui_bundle import imgui, imgui_ctx, implot
 
+from app.gl.capabilities import Features
 from app.model.error_watch import ErrorWatch
 from app.model.heatmap import STOPS, heat_top
 from app.model.keys import KEYS
@@ -45,8 +46,8 @@ class PanelInput:
     screenshot: bool = False
 
 
-def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch) -> PanelInput:
-    """The whole panel, and what the user asked for in it."""
+def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch, features: Features | None = None) -> PanelInput:
+    """The whole panel, and what the user asked for in it; `features`: the GL context's (shown with the render path)."""
     height = imgui.get_io().display_size.y
     imgui.set_next_window_pos((10, 10), imgui.Cond_.first_use_ever)
     imgui.set_next_window_size((PANEL_WIDTH, max(100.0, height - 20)), imgui.Cond_.first_use_ever)
@@ -60,7 +61,7 @@ def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch) -> PanelInput
             _stats_section(stats, watch)
             _tessellation_section(scene, watch, edits)
             _error_view_section(scene, watch, edits)
-            _render_section(scene, edits)
+            _render_section(scene, edits, features)
             _lights_section(scene, edits)
             _rig_section(scene, edits)
             _help_section()
@@ -75,18 +76,24 @@ def _scene_section(scene: Scene) -> None:
     imgui.text(f"texture: {texture}")
 
 
-def _render_section(scene: Scene, edits: list[Edit]) -> None:
+def _render_section(scene: Scene, edits: list[Edit], features: Features | None) -> None:
     imgui.separator_text("Render path")
     auto = f"auto ({scene.auto_render_path})"
     if imgui.radio_button(auto, not scene.render_forced):
         edits.append(Edit(Scene.set_render_path, (None,)))
     for path in RENDER_PATHS:
         imgui.same_line()
+        imgui.begin_disabled(path in scene.render_paths_off)  # the context cannot draw it: greyed, see below
         if imgui.radio_button(path, scene.render_forced and scene.render_path == path):
             edits.append(Edit(Scene.set_render_path, (path,)))
+        imgui.end_disabled()
     with imgui_ctx.push_text_wrap_pos(0.0):
         auto_limit = AUTO_IMMEDIATE_MAX_TRIANGLES
         imgui.text_disabled(f"drawing with {scene.render_path}; auto: immediate up to {auto_limit} triangles")
+        if features is not None:
+            imgui.set_item_tooltip(features.summary())
+            for reason in features.off():  # what the GL context lacks, e.g. the per-pixel view without GLSL 1.20
+                imgui.text_colored(_ERROR, reason)
     changed, cull = imgui.checkbox("hide faces seen from behind", scene.cull_back_faces)
     if changed:
         edits.append(Edit(Scene.set_cull_back_faces, (cull,)))

@@ -26,13 +26,16 @@ from imgui_bundle import imgui, implot
 from imgui_bundle.python_backends.glfw_backend import GlfwRenderer
 
 import lighting
+from app.gl.capabilities import Features, current_features
 from app.gl.gl_view import begin_scene, draw_mesh
+from app.gl.imgui_fixed import FixedFunctionRenderer
 from app.gl.markers import draw_markers, draw_radius
 from app.gl.renderers import RENDERERS, Renderer
 from app.gl.screenshot import read_pixels
 from app.gl.texture import Texture, load_texture
 from app.gl.window import close_window, open_window
 from app.model.error_watch import ErrorWatch, Reading
+from app.model.framebuffer import framebuffer_scale
 from app.model.heatmap import heat_colors, heat_top
 from app.model.png import save_png, timestamped_path
 from app.model.scene import Scene
@@ -57,8 +60,11 @@ class Viewer:
     """The window, GL resources, imgui and lighting engine around one `Scene`.
 
     Opening it initialises glfw (WindowError when there is no display or no
-    OpenGL 3.3 compatibility context); `close()` releases everything and
-    terminates glfw, so several viewers can run one after another in a process.
+    OpenGL 1.2 context) and reads what the context offers (`features`: the panel is
+    drawn by imgui-bundle's renderer where GLSL 3.30 runs, else by the fixed-function
+    one; the arrays path and the per-pixel view are off without what they need);
+    `close()` releases everything and terminates glfw, so several viewers can run
+    one after another in a process.
     """
 
     def __init__(self, scene: Scene, options: ViewerOptions | None = None) -> None:
@@ -66,6 +72,7 @@ class Viewer:
         self.options = options or ViewerOptions()
         title = f"vertexlight - {scene.path.name}" if scene.path else "vertexlight"
         self.window = open_window(*self.options.size, title)
+        self.features: Features = current_features()
         self._gui: GlfwRenderer | None = None
         self._renderer: Renderer | None = None
         self._drawn: tuple | None = None  # what the renderer's colors were last prepared from
@@ -78,8 +85,10 @@ class Viewer:
             implot.create_context()
             self._io = imgui.get_io()
             self._io.set_ini_filename(None)  # no imgui.ini left in the working directory
-            self._gui = GlfwRenderer(self.window, attach_callbacks=False)
-            self.texture, warning = load_texture(scene.mesh)
+            self._gui = self._panel_renderer()(self.window, attach_callbacks=False)
+            if self.features.arrays_off:
+                scene.turn_off_render_path("arrays", self.features.arrays_off)
+            self.texture, warning = load_texture(scene.mesh, self.features.mipmaps)
             if warning:
                 print(f"vertexlight: warning: {warning}", file=sys.stderr)
                 scene.notify(warning, error=True)
@@ -157,8 +166,9 @@ class Viewer:
 
         if begin_scene(self.scene.camera, self.scene.mesh.frame, width, height):
             self._draw_mesh(changed)
-            draw_radius(self.scene)
-            draw_markers(self.scene, height / max(1, self.controls.window_size[1]))
+            pixel_scale = framebuffer_scale(self.controls.window_size, (width, height))[1]
+            draw_radius(self.scene, pixel_scale)
+            draw_markers(self.scene, pixel_scale, self.features.depth_clamp)
         drawn = time.perf_counter()
 
         asked = self._draw_gui()
@@ -189,6 +199,10 @@ class Viewer:
     def screenshot(self) -> np.ndarray:
         """Render one frame and return it as (H, W, 3) uint8, top row first."""
         return self.step(capture=True)
+
+    def _panel_renderer(self) -> type[GlfwRenderer]:
+        """imgui-bundle's programmable renderer where it runs (a little faster), else ours: the same pixels."""
+        return GlfwRenderer if self.features.programmable_panel else FixedFunctionRenderer
 
     def _build_engine(self) -> None:
         """A lighting engine and display buffer for the scene's current mesh."""
@@ -258,7 +272,7 @@ class Viewer:
         """The imgui frame (panel and marker labels); what the user asked for in the panel."""
         self._gui.process_inputs()
         imgui.new_frame()
-        asked = draw_panel(self.scene, self.stats, self.watch) if self.scene.show_panel else PanelInput()
+        asked = draw_panel(self.scene, self.stats, self.watch, self.features) if self.scene.show_panel else PanelInput()
         draw_marker_labels(self.scene, *self.controls.window_size)
         imgui.render()
         self._gui.render(imgui.get_draw_data())
