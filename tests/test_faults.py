@@ -92,37 +92,47 @@ def test_without_a_display_the_command_exits_2_with_one_line_naming_the_display(
     assert "Traceback" not in done.stderr and done.stdout == "" and not out.exists()
 
 
-@pytest.mark.parametrize(
-    ("override", "expected"),
-    [
-        ({"MESA_GL_VERSION_OVERRIDE": "3.2"}, ("no OpenGL 3.3 compatibility-profile context", "offers OpenGL 3.2")),
-        (
-            {"MESA_GL_VERSION_OVERRIDE": "3.3COMPAT", "MESA_GLSL_VERSION_OVERRIDE": "150"},
-            ("no GLSL 3.30", "with GLSL 1.50"),
-        ),
-    ],
-    ids=["OpenGL 3.2", "GLSL 1.50"],
-)
-def test_a_driver_below_the_needed_version_is_refused_naming_the_minimum_and_what_it_offers(
-    tmp_path, override, expected
-):
-    """Mesa told to offer less than vertexlight needs: the real glfw (or GLSL check) failure path."""
+def test_a_driver_below_opengl_1_2_is_refused_naming_the_minimum_and_what_it_offers(tmp_path):
+    """Mesa told to offer OpenGL 1.1: the context glfw gives is checked after it is made current."""
     out = tmp_path / "x.png"
-    done = run_vertexlight("--screenshot", str(out), "--frames", "1", env=dict(os.environ) | override)
+    done = run_vertexlight(
+        "--screenshot", str(out), "--frames", "1", env=dict(os.environ, MESA_GL_VERSION_OVERRIDE="1.1")
+    )
     assert done.returncode == 2, done.stderr
     line = one_line(done.stderr)
-    assert all(part in line for part in expected), line
-    assert "3.3" in line and "compatibility" in line and "Traceback" not in done.stderr and not out.exists()
+    assert "vertexlight needs OpenGL 1.2 or newer: the driver offers OpenGL 1.1" in line, line
+    assert "llvmpipe" in line  # GL_RENDERER
+    assert "Traceback" not in done.stderr and not out.exists()
+
+
+@pytest.mark.parametrize("override", ["3.2", "2.1", "1.2"])
+def test_drivers_below_the_old_opengl_3_3_minimum_now_run_the_viewer(tmp_path, override):
+    """Each of these was refused while the viewer asked for a 3.3 compatibility context."""
+    out = tmp_path / "x.png"
+    env = dict(os.environ, MESA_GL_VERSION_OVERRIDE=override)
+    done = run_vertexlight("--screenshot", str(out), "--frames", "2", "--size", "960x540", env=env)
+    assert done.returncode == 0, done.stderr
+    with Image.open(out) as image:
+        pixels = np.asarray(image).astype(int)
+    assert pixels.shape == (540, 960, 3) and (pixels[..., 0] - pixels[..., 2]).max() > 80  # the red pool
+
+
+def test_a_missing_entry_point_is_named_with_what_the_driver_offers(monkeypatch, floor):
+    from app.ui.viewer import Viewer
+
+    monkeypatch.setattr(GL, "glPushClientAttrib", None)  # what a GL library without it would give
+    with pytest.raises(WindowError, match=r"needs OpenGL 1\.2 with glPushClientAttrib: the driver offers OpenGL \d"):
+        Viewer(Scene(floor()))
 
 
 def test_an_impossible_context_version_makes_main_return_2_and_leaves_glfw_clean(monkeypatch, capsys, floor):
     from app.ui.viewer import Viewer
 
-    monkeypatch.setattr(window, "GL_VERSION", (9, 9))  # no driver offers it
+    monkeypatch.setattr(window, "NEEDED_VERSION", (9, 9))  # no driver offers it
     assert cli.main(["--frames", "1"]) == 2
     line = one_line(capsys.readouterr().err)
-    assert "no OpenGL 9.9 compatibility-profile context" in line and "the driver offers OpenGL " in line
-    with pytest.raises(WindowError, match=r"9\.9 or newer needed\): the driver offers OpenGL \d+\.\d+"):
+    assert "vertexlight needs OpenGL 9.9 or newer: the driver offers OpenGL " in line
+    with pytest.raises(WindowError, match=r"needs OpenGL 9\.9 or newer: the driver offers OpenGL \d+\.\d+"):
         Viewer(Scene(floor()))
     monkeypatch.undo()
     with Viewer(Scene(floor())) as viewer:  # every failed attempt terminated glfw

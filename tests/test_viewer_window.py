@@ -325,8 +325,8 @@ def test_without_the_required_gl_context_the_viewer_says_what_is_missing(monkeyp
     from app.gl import window
     from app.gl.window import WindowError
 
-    monkeypatch.setattr(window, "GL_VERSION", (9, 9))  # no driver offers it
-    with pytest.raises(WindowError, match=r"no OpenGL 9\.9 compatibility-profile context"):
+    monkeypatch.setattr(window, "NEEDED_VERSION", (9, 9))  # no driver offers it
+    with pytest.raises(WindowError, match=r"needs OpenGL 9\.9 or newer"):
         open_viewer(Scene(floor()))
     monkeypatch.undo()
     assert open_viewer(Scene(floor())).screenshot().shape == (720, 1280, 3)  # glfw was left clean
