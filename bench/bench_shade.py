@@ -1,8 +1,12 @@
-"""Shade throughput: million vertex-light evaluations per second (not a test).
+"""Shade throughput against the C yardstick: million vertex-light evaluations per second (not a test).
 
-Compares `lighting.shade` (float32 structure-of-arrays, in-place ufuncs) with a
-plain numpy formulation of the same formula ((V, 3) float64 arrays, temporaries
-everywhere) and with the tutorial's way: a Python loop per face corner.
+Builds bench/shade_loop.c (the per-vertex loop in plain C) with gcc -O3 -march=native and times,
+in the same run and on the same float32 frame data:
+- C: the loop, single thread (the single-core anchor);
+- kernel 1T / 2T: the compiled kernel `lighting.kernels.shade_serial` / `shade_parallel` alone;
+- shade(): the public call (validation, light table, kernel choice by size, output transpose);
+- numpy: the formula as one would first write it in numpy ((V, 3) float64 temporaries).
+Peak is the process's resident high-water mark during the timed calls, above what it held before.
 
     .venv/bin/python bench/bench_shade.py [--repeat N]
 """
@@ -10,12 +14,17 @@ everywhere) and with the tutorial's way: a Python loop per face corner.
 from __future__ import annotations
 
 import argparse
-import math
+import ctypes
+import statistics
+import subprocess
+import tempfile
+from pathlib import Path
 
 import numpy as np
-from machine import machine_name, median_seconds
+from machine import PeakMemory, machine_name, median_seconds
 
-from lighting import Mesh, PointLight, shade
+from lighting import Mesh, PointLight, ShadeStats, kernels, shade
+from lighting.shade import light_table, reaching_lights
 
 LIGHTS = [
     PointLight((0.3, 0.8, 0.2), (1.0, 0.2, 0.2), 1.5),
@@ -23,6 +32,14 @@ LIGHTS = [
     PointLight((0.0, 1.2, 0.0), (1.0, 1.0, 1.0), 2.0),
 ]
 AMBIENT = (0.1, 0.1, 0.1)
+#: Table columns after the vertex count: case and whether its speed against "C vec" follows.
+CASES = [("c", False), ("vec", False), ("one", True), ("two", True), ("shade", True), ("numpy", False)]
+#: The yardsticks' build commands ({out} and {src} filled in): as asked, and with the one flag that
+#: lets gcc vectorise it (sqrtf need not set errno; results unchanged): the single-core anchor.
+BUILDS = {
+    "C": "gcc -O3 -march=native -shared -fPIC -o {out} {src} -lm",
+    "C vec": "gcc -O3 -march=native -fno-math-errno -shared -fPIC -o {out} {src} -lm",
+}
 
 
 def random_mesh(vertices: int, seed: int = 0) -> Mesh:
@@ -45,28 +62,56 @@ def plain_numpy(mesh: Mesh, lights: list[PointLight], ambient) -> np.ndarray:
     return colors.astype(np.float32)
 
 
-def tutorial_loop(mesh: Mesh, lights: list[PointLight], ambient) -> list[list[float]]:
-    """The tutorial's addLight: for each light, for each face, for each corner."""
-    pos, nor = mesh.positions.tolist(), mesh.normals.tolist()
-    colors = [[list(ambient) for _ in range(3)] for _ in range(mesh.triangle_count)]
-    tris = mesh.triangles.tolist()
-    for light in lights:
-        qx, qy, qz = light.position
-        for f, tri in enumerate(tris):
-            for j, v in enumerate(tri):
-                px, py, pz = pos[v]
-                nx, ny, nz = nor[v]
-                lx, ly, lz = qx - px, qy - py, qz - pz
-                d = math.sqrt(lx * lx + ly * ly + lz * lz)
-                att = 1.0 - d / light.radius
-                if d > 0:
-                    lx, ly, lz = lx / d, ly / d, lz / d
-                att = max(0.0, att) * max(0.0, lx * nx + ly * ny + lz * nz)
-                c = colors[f][j]
-                c[0] += light.color[0] * att
-                c[1] += light.color[1] * att
-                c[2] += light.color[2] * att
-    return colors
+def build_c_loop(folder: Path, name: str) -> ctypes.CDLL:
+    src = Path(__file__).with_name("shade_loop.c")
+    out = folder / f"shade_loop{len(name)}.so"
+    command = BUILDS[name].format(out=out, src=src)
+    subprocess.run(command.split(), check=True)
+    print(f"{name}: {command.replace(str(out), 'shade_loop.so').replace(str(src), 'bench/shade_loop.c')}")
+    lib = ctypes.CDLL(str(out))
+    lib.shade_loop.restype = None
+    return lib
+
+
+def c_caller(lib: ctypes.CDLL, mesh: Mesh):
+    """A no-argument call of the C loop on the mesh's frame data, and its output (3, V)."""
+    frame = mesh.frame
+    table = frame_lights(mesh)
+    columns = [*range(kernels.Q64, kernels.Q64 + 3), kernels.INV_R, *range(kernels.COLOR, kernels.COLOR + 3)]
+    rows = np.ascontiguousarray(table[:, columns], dtype=np.float32)
+    ambient = np.array(AMBIENT, dtype=np.float32)
+    rgb = np.empty((3, mesh.vertex_count), dtype=np.float32)
+    ptr = [a.ctypes.data_as(ctypes.c_void_p) for a in (frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz)]
+    args = (ctypes.c_int(mesh.vertex_count), *ptr, ctypes.c_int(len(rows)), rows.ctypes, ambient.ctypes)
+    outs = [rgb[k].ctypes for k in range(3)]
+    return (lambda: lib.shade_loop(*args, *outs)), rgb
+
+
+def kernel_caller(kernel, mesh: Mesh):
+    frame = mesh.frame
+    table = frame_lights(mesh)
+    rgb = np.empty((mesh.vertex_count, 3), dtype=np.float32)
+    args = (frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64, table, np.array(AMBIENT), rgb)
+    return (lambda: kernel(*args)), rgb
+
+
+def frame_lights(mesh: Mesh) -> np.ndarray:
+    """LIGHTS as the kernel's light table in the mesh's frame."""
+    return light_table(mesh.frame, reaching_lights(mesh.frame, LIGHTS, *mesh.bounds, ShadeStats()))
+
+
+def cell(t: dict[str, float], peak: dict[str, float], evals: int, name: str, ratio: bool = False) -> str:
+    """'ms (M eval/s) peak' of one case, and its speed against the vectorised C loop."""
+    text = f"{t[name] * 1e3:.3f} ({evals / t[name] / 1e6:.0f}) {peak[name]:.0f}M"
+    return f"{text:>22} | {t['vec'] / t[name]:>21.2f}x" if ratio else f"{text:>22}"
+
+
+def timed(fn, repeat: int) -> tuple[float, float]:
+    """Median seconds of `repeat` calls and the peak memory (MiB) above the start during them."""
+    fn()
+    with PeakMemory() as memory:
+        seconds = median_seconds(fn, repeat, warmup=False)
+    return seconds, memory.extra
 
 
 def main() -> None:
@@ -74,32 +119,36 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=21)
     args = ap.parse_args()
     print(f"machine: {machine_name()}")
-    print(
-        f"{'vertices':>9} {'lights':>6} {'shade ms':>9} {'M eval/s':>9} {'plain ms':>9} {'M eval/s':>9} {'speed-up':>8}"
-    )
-    for v in (10_000, 100_000, 1_000_000):
-        mesh = random_mesh(v)
-        np.testing.assert_allclose(shade(mesh, LIGHTS, AMBIENT), plain_numpy(mesh, LIGHTS, AMBIENT), atol=1e-5)
-        repeat = max(3, args.repeat * 10_000 // v) if v > 100_000 else args.repeat
-        t_fast = median_seconds(lambda m=mesh: shade(m, LIGHTS, AMBIENT), repeat)
-        t_plain = median_seconds(lambda m=mesh: plain_numpy(m, LIGHTS, AMBIENT), repeat)
-        evals = v * len(LIGHTS)
-        print(
-            f"{v:>9} {len(LIGHTS):>6} {t_fast * 1e3:>9.2f} {evals / t_fast / 1e6:>9.1f} "
-            f"{t_plain * 1e3:>9.2f} {evals / t_plain / 1e6:>9.1f} {t_plain / t_fast:>7.1f}x"
-        )
-    # the tutorial's loop on a small mesh: one evaluation per face corner
-    small = random_mesh(3_000, seed=1)
-    tris = np.random.default_rng(2).integers(0, small.vertex_count, (2_000, 3))
-    small = Mesh(small.positions, small.normals, tris)
-    t_loop = median_seconds(lambda: tutorial_loop(small, LIGHTS, AMBIENT), 5)
-    corner_evals = 3 * small.triangle_count * len(LIGHTS)
-    rate = corner_evals / t_loop / 1e6
-    print(
-        f"tutorial loop (Python, per face corner): {small.triangle_count} triangles x 3 corners x {len(LIGHTS)} "
-        f"lights in {t_loop * 1e3:.1f} ms = {rate:.2f} M eval/s; at that rate 100k vertices x 3 lights "
-        f"would take {100_000 * len(LIGHTS) / (rate * 1e6) * 1e3:.0f} ms per frame"
-    )
+    with tempfile.TemporaryDirectory() as folder:
+        libs = {name: build_c_loop(Path(folder), name) for name in BUILDS}
+        header = ["vertices", "C", "C vec", "kernel 1T", "x vs C vec", "kernel 2T", "x vs C vec", "shade()"]
+        header += ["x vs C vec", "numpy"]
+        print(f"{len(LIGHTS)} lights; each cell: ms (M eval/s), peak MiB above start")
+        print(" | ".join(f"{h:>22}" if i else f"{h:>9}" for i, h in enumerate(header)))
+        for v in (10_000, 100_000, 1_000_000):
+            mesh = random_mesh(v)
+            evals = v * len(LIGHTS)
+            repeat = max(5, args.repeat * 100_000 // v) if v > 100_000 else args.repeat
+            c_call, c_rgb = c_caller(libs["C"], mesh)
+            vec_call, vec_rgb = c_caller(libs["C vec"], mesh)
+            one, one_rgb = kernel_caller(kernels.shade_serial, mesh)
+            two, two_rgb = kernel_caller(kernels.shade_parallel, mesh)
+            cases = {"c": c_call, "vec": vec_call, "one": one, "two": two}
+            cases["shade"] = lambda m=mesh: shade(m, LIGHTS, AMBIENT)
+            cases["numpy"] = lambda m=mesh: plain_numpy(m, LIGHTS, AMBIENT)
+            runs: dict[str, list[tuple[float, float]]] = {name: [] for name in cases}
+            for _ in range(3):  # interleaved rounds: every case sees the same machine load
+                for name, fn in cases.items():
+                    runs[name].append(timed(fn, max(1, repeat // 3)))
+            t = {name: statistics.median(s for s, _ in r) for name, r in runs.items()}
+            peak = {name: max(m for _, m in r) for name, r in runs.items()}
+            wanted = shade(mesh, LIGHTS, AMBIENT)
+            assert np.array_equal(one_rgb, wanted) and np.array_equal(two_rgb, wanted)
+            for rgb in (c_rgb, vec_rgb):  # gcc fuses multiply-adds (-ffp-contract=fast): not bit-equal
+                np.testing.assert_allclose(rgb.T, wanted, atol=1e-5)
+
+            row = [cell(t, peak, evals, name, ratio) for name, ratio in CASES]
+            print(f"{v:>9} | " + " | ".join(row), flush=True)
 
 
 if __name__ == "__main__":

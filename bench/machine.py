@@ -5,10 +5,11 @@ from __future__ import annotations
 import statistics
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 from app.machine import machine_name
 
-__all__ = ["machine_name", "median_ms", "median_seconds"]
+__all__ = ["PeakMemory", "machine_name", "median_ms", "median_seconds"]
 
 
 def median_seconds(fn: Callable[[], object], repeat: int, warmup: bool = True) -> float:
@@ -26,3 +27,27 @@ def median_seconds(fn: Callable[[], object], repeat: int, warmup: bool = True) -
 def median_ms(fn: Callable[[], object], repeat: int) -> float:
     """Median milliseconds of `repeat` calls, no warm-up: for interleaved single calls."""
     return 1e3 * median_seconds(fn, repeat, warmup=False)
+
+
+class PeakMemory:
+    """Peak resident memory of the process within a `with` block, above what it held on entry (MiB).
+
+    Resets the kernel's high-water mark (/proc/self/clear_refs, Linux); reads VmHWM and VmRSS.
+    Counts every allocation: numpy's, numba's and the C library's alike.
+    """
+
+    def __enter__(self) -> PeakMemory:
+        Path("/proc/self/clear_refs").write_text("5")
+        self.before = _status_mib("VmRSS")
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.peak = _status_mib("VmHWM")
+        self.extra = self.peak - self.before
+
+
+def _status_mib(field: str) -> float:
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith(field + ":"):
+            return int(line.split()[1]) / 1024
+    raise RuntimeError(f"/proc/self/status has no {field}")

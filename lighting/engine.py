@@ -6,7 +6,7 @@ ambient)` while doing only the work the change since the last call needs:
 - culling: a light whose sphere misses the mesh box is skipped; otherwise a
   uniform grid over the vertices (`VertexGrid`, built once per mesh, on first
   need) yields the few contiguous runs of vertices whose cells overlap the
-  sphere, and only those go through the kernel (`shade.light_factor`);
+  sphere, and the compiled kernel (`kernels.footprint`) walks those runs alone;
 - caching: light is additive, so each light keeps its `Footprint`, the factors
   att * ndotl of the vertices it reaches; the color is applied only when
   accumulating, so a recolor or a toggle re-accumulates without the kernel;
@@ -23,6 +23,9 @@ The colors are the sum of two layers:
   edited in place (subtract the old contribution, add the new one) and
   re-summed from zero every `rebase_every` edits, when the edit costs more,
   or when its rounding-error bound nears float32 resolution of the colors.
+  It holds sums of non-negative terms: a value within its rounding bound of 0
+  is written as 0, so an edit never leaves a negative residue, and where no
+  light reaches a vertex the color is exactly `shade`'s ambient.
 A sparse edit rewrites only the output rows it touched.
 """
 
@@ -37,9 +40,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import kernels
 from .light import PointLight, color_vector
 from .mesh import Mesh, ShadingFrame
-from .shade import LocalLight, Scratch, add_light, light_factor, localize, reaches_box
+from .shade import light_table, localize, reaches_box
 
 #: Target number of vertices per occupied grid cell.
 PER_CELL = 16
@@ -50,10 +54,6 @@ DENSE_FRACTION = 0.2
 #: Cost of re-summing the local layer from zero, per vertex, in sparse elements
 #: (zero fill and the full output write against one 3-channel add.at element).
 _RESUM_COST = 0.5
-#: Elements per batch of the local layer's scatter (bounds its work buffers).
-_CHUNK = 1 << 16
-#: Candidates per batch of new sparse lights gathered and compacted together.
-_BATCH = 1 << 18
 #: Re-sum the local layer when its error bound exceeds this many float32 roundings.
 _ERROR_ULPS = 2.0
 _EPS32 = float(np.finfo(np.float32).eps)
@@ -214,8 +214,6 @@ _UNREACHED = Footprint(np.empty(0, dtype=np.intp), np.empty(0, dtype=np.float32)
 
 #: A sparse footprint and the color to add with it (negative to remove it).
 Delta = tuple[Footprint, np.ndarray]
-#: A light waiting for the kernel: its index, frame light, runs (starts, lengths), candidate count.
-_Planned = tuple[int, LocalLight, np.ndarray, np.ndarray, int]
 
 
 class _Entry:
@@ -296,25 +294,17 @@ class Lighting:
         n = mesh.vertex_count
         self._frame = mesh.frame
         self._grid: VertexGrid | None = None
-        self._scratch = Scratch(n)
         # allocated and touched here, not in the first frame
         self._base = np.zeros((3, n), dtype=np.float32)
         self._local = np.zeros((3, n), dtype=np.float64)
-        self._sum = np.zeros((3, n), dtype=np.float32)
         self._out = np.zeros((n, 3), dtype=np.float32)
-        for buffer in (self._base, self._local, self._sum, self._out):
+        for buffer in (self._base, self._local, self._out):
             buffer.fill(0)
-        # work buffers reused across lights and frames (fresh pages are costly), grown on demand
-        self._positions = np.empty(0, dtype=np.intp)
-        self._gathered = np.empty(0, dtype=np.float32)
-        self._indices = np.empty(_CHUNK, dtype=np.intp)
-        self._values = np.empty(_CHUNK, dtype=np.float64)
         self._view = self._out.view()
         self._view.flags.writeable = False
         self._entries: list[_Entry] = []
         self._totals = _Totals()
         self._ambient: tuple[float, float, float] | None = None  # None: nothing summed yet
-        self._local_empty = True  # the local layer is exactly zero
         self._error = 0.0  # bound on the local layer's accumulated rounding (absolute)
         self._edits = 0  # local edits since its last re-sum
         self.stats = EngineStats()
@@ -441,34 +431,16 @@ class Lighting:
         return entries, base_changed, _merge(deltas)  # type: ignore[arg-type]
 
     def _footprints(self, lights: list[PointLight], stats: EngineStats) -> list[Footprint | None]:
-        """Footprints of new lights (None when disabled): dense ones each alone, sparse ones batched."""
-        results: list[Footprint | None] = [None] * len(lights)
-        batch: list[_Planned] = []
-        size = 0
-        for j, light in enumerate(lights):
-            if not light.enabled:
-                continue
-            plan = self._plan(light, stats)
-            if isinstance(plan, Footprint):
-                results[j] = plan
-                continue
-            batch.append((j, *plan))
-            size += plan[-1]
-            if size >= _BATCH:
-                self._sparse_batch(batch, size, results, stats)
-                batch, size = [], 0
-        if batch:
-            self._sparse_batch(batch, size, results, stats)
-        return results
+        """Footprints of new lights (None when disabled)."""
+        return [self._footprint(light, stats) if light.enabled else None for light in lights]
 
-    def _plan(
-        self, light: PointLight, stats: EngineStats
-    ) -> Footprint | tuple[LocalLight, np.ndarray, np.ndarray, int]:
-        """A light's footprint if it needs no gathering (none, or dense), else its runs of candidates."""
+    def _footprint(self, light: PointLight, stats: EngineStats) -> Footprint:
+        """A light's factors: none, on every vertex (dense), or on the vertices of the cell runs it reaches."""
         frame = self._frame
         if not reaches_box(light, *self.mesh.bounds):
             return _UNREACHED
         local = localize(frame, light)
+        row = light_table(frame, [(light, local)])[0]
         stats.changed += 1
         n = self.mesh.vertex_count
         if local.far_direction is None:
@@ -478,50 +450,19 @@ class Lighting:
             center = [float(v) for v in local.position.astype(np.float32)]
             corner = [abs(c) + h for c, h in zip(center, frame.half_extent, strict=True)]
             if math.hypot(*corner) > reach:  # not trivially covering the whole mesh
-                starts, ends = self.grid.runs(center, reach)
+                grid = self.grid
+                starts, ends = grid.runs(center, reach)
                 lengths = ends - starts
-                total = int(lengths.sum())
-                if total == 0:
-                    return _UNREACHED
-                if total <= DENSE_FRACTION * n:
-                    return local, starts, lengths, total
-        factors = light_factor(
-            frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, local, np.empty(n, np.float32), self._scratch
-        )
+                if int(lengths.sum()) <= DENSE_FRACTION * n:
+                    vertices, factors, visited = kernels.footprint(
+                        grid.sorted, grid.order, frame.local64, row, starts, lengths
+                    )
+                    stats.vertices_visited += visited
+                    return Footprint(vertices, factors) if len(factors) else _UNREACHED
+        factors = np.empty(n, np.float32)
+        kernels.factors_all(frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64, row, factors)
         stats.vertices_visited += n
         return Footprint(None, factors)
-
-    def _sparse_batch(
-        self, batch: list[_Planned], total: int, results: list[Footprint | None], stats: EngineStats
-    ) -> None:
-        """The kernel over each light's candidates, gathered contiguous once for the batch; keep what it lights."""
-        grid = self.grid
-        if len(self._positions) < total:
-            self._positions = np.empty(2 * total, dtype=np.intp)
-            self._gathered = np.empty(2 * 7 * total, dtype=np.float32)
-        positions = _run_positions(
-            np.concatenate([b[2] for b in batch]), np.concatenate([b[3] for b in batch]), self._positions[:total]
-        )
-        gathered = self._gathered[: 6 * total].reshape(6, total)
-        np.take(grid.sorted, positions, axis=1, out=gathered, mode="clip")  # clip: unbuffered
-        factors = self._gathered[6 * total : 7 * total]
-        at = 0
-        for _, local, _, _, n in batch:
-            light_factor(*gathered[:, at : at + n], local, factors[at : at + n], self._scratch)
-            at += n
-        stats.vertices_visited += total
-        lit = factors > 0
-        vertices, kept = grid.order[positions[lit]], factors[lit]
-        if len(batch) == 1:
-            results[batch[0][0]] = Footprint(vertices, kept) if len(kept) else _UNREACHED
-            return
-        at = lit_at = 0
-        for j, *_, n in batch:
-            count = int(np.count_nonzero(lit[at : at + n]))
-            # own copies, so that a light's memory goes with it
-            ours = slice(lit_at, lit_at + count)
-            results[j] = Footprint(vertices[ours].copy(), kept[ours].copy()) if count else _UNREACHED
-            at, lit_at = at + n, lit_at + count
 
     # -- accumulation -------------------------------------------------------------------------
 
@@ -530,10 +471,9 @@ class Lighting:
         base = self._base
         for k in range(3):
             base[k].fill(ambient[k])
-        tmp = self._scratch.get(len(self._out))[3]
         for entry in entries:
             if entry.applied and entry.footprint.dense:
-                add_light(base, entry.light.color, entry.footprint.factors, tmp)
+                kernels.add_dense(base, entry.footprint.factors, np.array(entry.light.color))
         self._ambient = ambient
 
     def _local_due(self, entries: list[_Entry], deltas: list[Delta], ambient: Sequence[float]) -> bool:
@@ -553,58 +493,22 @@ class Lighting:
     def _rebase_local(self, entries: list[_Entry]) -> None:
         """local = every applied sparse light, summed from zero."""
         self._local.fill(0)
-        self._local_empty = True
         self._scatter([(e.footprint, e.color()) for e in entries if e.applied and not e.footprint.dense])
         self._error = 0.0
         self._edits = 0
 
     def _scatter(self, deltas: list[Delta]) -> None:
-        """local += color * factors for each delta, in batches of about `_CHUNK` elements."""
-        start, size = 0, 0
-        for i, (footprint, _) in enumerate(deltas):
-            size += len(footprint.factors)
-            if size >= _CHUNK or i == len(deltas) - 1:
-                self._scatter_batch(deltas[start : i + 1], size)
-                start, size = i + 1, 0
-        self._local_empty = self._local_empty and not deltas
-
-    def _scatter_batch(self, deltas: list[Delta], size: int) -> None:
-        if len(self._indices) < size:
-            self._indices = np.empty(size, dtype=np.intp)
-            self._values = np.empty(size, dtype=np.float64)
-        indices = np.concatenate([fp.vertices for fp, _ in deltas], out=self._indices[:size])
-        values = self._values[:size]
-        for k in range(3):
-            if any(dc[k] for _, dc in deltas):
-                at = 0
-                for footprint, dc in deltas:
-                    n = len(footprint.factors)
-                    np.multiply(footprint.factors, dc[k], out=values[at : at + n], dtype=np.float64)
-                    at += n
-                np.add.at(self._local[k], indices, values)
+        """local += color * factors for each delta, float64, in order."""
+        for footprint, color in deltas:
+            kernels.accumulate(self._local, footprint.vertices, footprint.factors, color)
 
     def _write_all(self) -> None:
         """out = base + local, every row."""
-        if self._local_empty:
-            np.copyto(self._out, self._base.T)
-            return
-        np.copyto(self._sum, self._local)
-        np.add(self._sum, self._base, out=self._sum)
-        np.copyto(self._out, self._sum.T)
+        kernels.write_all(self._out, self._base, self._local, self._error)
 
     def _write_rows(self, vertices: np.ndarray) -> None:
         """out = base + local on these rows only (rounded as `_write_all` rounds)."""
-        for k in range(3):
-            self._out[vertices, k] = self._base[k][vertices] + self._local[k][vertices].astype(np.float32)
-
-
-def _run_positions(starts: np.ndarray, lengths: np.ndarray, out: np.ndarray) -> np.ndarray:
-    """The positions start, start + 1, ... of each nonempty run, concatenated, into `out`."""
-    out.fill(1)
-    out[0] = starts[0]
-    ends = starts + lengths
-    out[np.cumsum(lengths[:-1])] = starts[1:] - ends[:-1] + 1  # the jump to the next run
-    return np.cumsum(out, out=out)
+        kernels.write_rows(self._out, self._base, self._local, self._error, vertices)
 
 
 def _merge(deltas: list[Delta]) -> list[Delta]:

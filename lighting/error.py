@@ -5,9 +5,9 @@ drawn color g(b) = Σ b_i c_i (c_i the displayed, clamped vertex colors) is
 compared with the exact color f(b) = clamp(shade(Σ b_i p_i, normalize(Σ b_i n_i))),
 e = max over r, g, b of |g - f|, weighted by sub-triangle area.
 
-The exact colors come from the same kernel as the vertex colors
-(`shade.light_factor` on float32 offsets in the mesh's `ShadingFrame`),
-evaluated for a bounded chunk of triangles at a time.
+The exact colors come from the same compiled kernel as the vertex colors
+(`kernels.block_factors` on float32 offsets in the mesh's `ShadingFrame`),
+one triangle's sample points at a time, on both cores for large meshes.
 
 Choices, documented because the formula leaves them open:
 - where the interpolated normal vanishes (corner normals cancelling, to
@@ -26,14 +26,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import kernels
 from .light import PointLight, color_vector
-from .mesh import Mesh, ShadingFrame
-from .shade import LocalLight, Scratch, ShadeStats, reaching_lights, shade, shade_points
+from .mesh import Mesh
+from .shade import ShadeStats, light_table, reaching_lights, shade
 
-#: Sample points evaluated at once: bounds memory to about 16 float32 arrays of this length.
-CHUNK_SAMPLES = 1 << 18
 #: Largest accepted `samples` (samples² points per triangle).
 MAX_SAMPLES = 1024
+#: Sample points from which both cores pay for waking the second thread (bench/bench_error.py).
+PARALLEL_POINTS = 1 << 14
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,31 +79,25 @@ def gouraud_error(
 
     areas = frame.areas  # frame units: finite at any scale, same ratios as world areas
     total_area = float(areas.sum())
-    per_triangle = np.zeros(mesh.triangle_count)
-    weighted = 0.0
-    largest = 0.0
-    sampled = 0
     positive = np.flatnonzero(areas > 0)
-    per_chunk = max(1, CHUNK_SAMPLES // steps**2)
-    sampler = _Sampler(mesh, displayed, ambient, centroid_barycentrics(steps), min(per_chunk, len(positive)))
-    for start in range(0, len(positive), per_chunk):
-        triangles = positive[start : start + per_chunk]
-        reach = _reach(frame, mesh.triangles[triangles], reaching)
-        lit = reach.any(axis=1)
-        if not lit.any():
-            continue
-        triangles = triangles[lit]
-        chunk_lights = [light for k, light in enumerate(reaching) if reach[lit, k].any()]
-        error = sampler.errors(triangles, chunk_lights)  # (k, S²) float32
-        mean_square = np.einsum("ts,ts->t", error, error, dtype=np.float64) / steps**2
-        per_triangle[triangles] = np.sqrt(mean_square)
-        weighted += float(mean_square @ areas[triangles])
-        largest = max(largest, float(error.max()))
-        sampled += len(triangles)
+    bary = centroid_barycentrics(steps)
+    mean_square = np.empty(len(positive))
+    largest = np.empty(len(positive), dtype=np.float32)
+    parallel = len(positive) * len(bary) >= PARALLEL_POINTS
+    kernel = kernels.triangle_errors_parallel if parallel else kernels.triangle_errors_serial
+    kernel(
+        mesh.triangles[positive], frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64,
+        displayed, bary, light_table(frame, reaching), np.array(ambient), mean_square, largest,
+    )  # fmt: skip
+    lit = mean_square >= 0
+    per_triangle = np.zeros(mesh.triangle_count)
+    per_triangle[positive[lit]] = np.sqrt(mean_square[lit])
+    weighted = float(mean_square[lit] @ areas[positive[lit]])
+    sampled = int(np.count_nonzero(lit))
     per_triangle.setflags(write=False)
     return ErrorResult(
         rms=float(np.sqrt(weighted / total_area)) if total_area > 0 else 0.0,
-        max=largest,
+        max=float(largest.max()) if len(largest) else 0.0,
         per_triangle=per_triangle,
         samples=steps,
         sampled=sampled,
@@ -132,81 +127,3 @@ def _light_list(lights: Iterable[PointLight]) -> list[PointLight]:
         if not isinstance(light, PointLight):
             raise ValueError(f"lights: item {k} is a {type(light).__name__}, not a PointLight")
     return lights
-
-
-def _reach(frame: ShadingFrame, corners: np.ndarray, lights: list[tuple[PointLight, LocalLight]]) -> np.ndarray:
-    """(k, lights) bool: whether each light's sphere reaches each triangle's box (frame units)."""
-    points = frame.local64[corners]  # (k, 3, 3)
-    lo, hi = points.min(axis=1), points.max(axis=1)
-    reach = np.empty((len(corners), len(lights)), dtype=bool)
-    for k, (light, local) in enumerate(lights):
-        if local.far_direction is not None:  # the mesh is a point from there: all or nothing
-            reach[:, k] = local.far_attenuation > 0
-            continue
-        gap = local.position - np.clip(local.position, lo, hi)
-        with np.errstate(over="ignore"):
-            reach[:, k] = np.einsum("ij,ij->i", gap, gap) < (light.radius / frame.scale) ** 2
-    return reach
-
-
-class _Sampler:
-    """Exact and interpolated colors at the sample points of a chunk of triangles, in reused buffers."""
-
-    def __init__(
-        self, mesh: Mesh, displayed: np.ndarray, ambient: Sequence[float], bary: np.ndarray, triangles: int
-    ) -> None:
-        frame = mesh.frame
-        self.mesh = mesh
-        self.ambient = ambient
-        # rows (1, b0, b1) against corner values (v2, v0 - v2, v1 - v2): exact where the corners agree
-        self.weights = np.vstack([np.ones(len(bary)), bary[:, 0], bary[:, 1]]).astype(np.float32)
-        self.point_sources = (frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz)
-        self.color_sources = tuple(np.ascontiguousarray(displayed[:, k]) for k in range(3))
-        size = triangles * self.weights.shape[1]
-        self.points = np.empty((6, size), dtype=np.float32)  # x y z nx ny nz
-        self.rgb = np.empty((3, size), dtype=np.float32)
-        self.factor = np.empty(size, dtype=np.float32)
-        self.scratch = Scratch(size)
-
-    def _interpolate(self, per_vertex: np.ndarray, corners: np.ndarray, out: np.ndarray) -> None:
-        """out[t * S² + s] = Σ_i b_i[s] per_vertex[corners[t, i]], sample s of triangle t."""
-        values = per_vertex[corners]
-        values[:, :2] -= values[:, 2:]
-        np.matmul(values[:, [2, 0, 1]], self.weights, out=out.reshape(len(corners), -1))
-
-    def errors(self, triangles: np.ndarray, lights: list[tuple[PointLight, LocalLight]]) -> np.ndarray:
-        """(k, S²) e = max over rgb |g - f| at each sample of each triangle."""
-        corners = self.mesh.triangles[triangles]
-        size = len(corners) * self.weights.shape[1]
-        x, y, z, nx, ny, nz = self.points[:, :size]
-        for source, out in zip(self.point_sources, (x, y, z, nx, ny, nz), strict=True):
-            self._interpolate(source, corners, out)
-        facing_nowhere = self._normalize(nx, ny, nz)
-        rgb, factor = self.rgb[:, :size], self.factor[:size]
-        shade_points((x, y, z, nx, ny, nz), lights, self.ambient, rgb, factor, self.scratch, unlit=facing_nowhere)
-        np.clip(rgb, 0, 1, out=rgb)
-        error, drawn = self.scratch.get(size)[:2]
-        for k in range(3):
-            self._interpolate(self.color_sources[k], corners, drawn)
-            np.subtract(drawn, rgb[k], out=drawn)
-            np.abs(drawn, out=drawn)
-            if k == 0:
-                error[:] = drawn
-            else:
-                np.maximum(error, drawn, out=error)
-        return error.reshape(len(corners), -1)
-
-    def _normalize(self, nx: np.ndarray, ny: np.ndarray, nz: np.ndarray) -> np.ndarray:
-        """Scale interpolated normals to unit length in place; indices of those of zero length."""
-        length, square = self.scratch.get(len(nx))[:2]
-        np.multiply(nx, nx, out=length)
-        np.multiply(ny, ny, out=square)
-        np.add(length, square, out=length)
-        np.multiply(nz, nz, out=square)
-        np.add(length, square, out=length)
-        np.sqrt(length, out=length)
-        zero = np.flatnonzero(length == 0)
-        length[zero] = 1
-        for n in (nx, ny, nz):
-            np.divide(n, length, out=n)
-        return zero

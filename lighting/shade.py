@@ -1,13 +1,13 @@
 """Vertex lighting: ambient plus, per light, color * max(0, 1 - d/r) * max(0, n.L/d).
 
-The kernel works on float32 structure-of-arrays offsets from a float64 origin
-(see `ShadingFrame`) with in-place ufuncs into reused buffers: about 27 passes
-over contiguous float32 arrays per light, no Python loop over vertices.
+The kernel (`kernels`, compiled) works on float32 structure-of-arrays offsets from a
+float64 origin (see `ShadingFrame`), block by block with every light per block.
 
 Edge cases, all finite by construction:
 - light exactly on a vertex (d == 0): the vertex gets the light's full color
   (att = 1, n.L/d taken as 1, its limit when approaching along the normal);
-  distances under float32 resolution of the mesh (~1e-19 of its size) count as 0;
+  vertices within `kernels.NEAR` of a light take the difference from their float64
+  offsets, so only a light within float64 resolution of the vertex counts as on it;
 - light beyond the float32 range of the frame (over 2**24 mesh sizes away):
   its direction and distance are taken once from the mesh centre in float64,
   exact to float32 precision at that distance;
@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import kernels
 from .light import PointLight, color_vector
 from .mesh import Mesh, ShadingFrame, safe_norm
 
@@ -65,68 +66,21 @@ def localize(frame: ShadingFrame, light: PointLight) -> LocalLight:
     return LocalLight(q_local, 0.0, direction, att)
 
 
-class Scratch:
-    """Reusable float32 work buffers for the kernel, grown on demand."""
-
-    def __init__(self, size: int = 0) -> None:
-        self._buffers = np.empty((4, size), dtype=np.float32)
-
-    def get(self, size: int) -> tuple[np.ndarray, ...]:
-        if self._buffers.shape[1] < size:
-            self._buffers = np.empty((4, size), dtype=np.float32)
-        return tuple(self._buffers[:, :size])
-
-
-def light_factor(
-    x: np.ndarray,
-    y: np.ndarray,
-    z: np.ndarray,
-    nx: np.ndarray,
-    ny: np.ndarray,
-    nz: np.ndarray,
-    light: LocalLight,
-    out: np.ndarray,
-    scratch: Scratch,
-) -> np.ndarray:
-    """att * ndotl for each vertex (float32 arrays of one length), written into `out`."""
-    a, b, c, t = scratch.get(len(x))
-    with np.errstate(all="ignore"):
-        if light.far_direction is not None:
-            fx, fy, fz = (np.float32(v) for v in light.far_direction)
-            np.multiply(nx, fx, out=out)
-            np.multiply(ny, fy, out=a)
-            np.add(out, a, out=out)
-            np.multiply(nz, fz, out=a)
-            np.add(out, a, out=out)
-            np.fmax(out, 0, out=out)
-            np.multiply(out, np.float32(light.far_attenuation), out=out)
-            return out
-        qx, qy, qz = (np.float32(v) for v in light.position)
-        np.subtract(qx, x, out=a)
-        np.subtract(qy, y, out=b)
-        np.subtract(qz, z, out=c)
-        # n . L
-        np.multiply(nx, a, out=out)
-        np.multiply(a, a, out=a)
-        np.multiply(ny, b, out=t)
-        np.add(out, t, out=out)
-        np.multiply(b, b, out=b)
-        np.add(a, b, out=a)
-        np.multiply(nz, c, out=t)
-        np.add(out, t, out=out)
-        np.multiply(c, c, out=c)
-        np.add(a, c, out=a)
-        np.sqrt(a, out=a)  # d
-        # ndotl = n.L / d; 0/0 (light on the vertex) is NaN, which fmin maps to 1
-        np.divide(out, a, out=out)
-        np.fmin(out, 1, out=out)
-        np.fmax(out, 0, out=out)
-        # att = 1 - d / r, clamped separately so two negatives never make a positive
-        np.multiply(a, np.float32(-light.inv_radius), out=a)
-        np.add(a, 1, out=a)
-        np.fmax(a, 0, out=a)
-        np.multiply(out, a, out=out)
-    return out
+def light_table(frame: ShadingFrame, lights: Sequence[tuple[PointLight, LocalLight]]) -> np.ndarray:
+    """(L, kernels.ROW) float64: the lights as the compiled kernels read them (see `kernels`)."""
+    table = np.zeros((len(lights), kernels.ROW))
+    for row, (light, local) in zip(table, lights, strict=True):
+        if local.far_direction is None:
+            row[kernels.Q64 : kernels.Q64 + 3] = local.position
+            row[kernels.INV_R] = local.inv_radius
+        else:
+            row[kernels.FAR] = 1
+            row[kernels.FAR_DIR : kernels.FAR_DIR + 3] = local.far_direction
+            row[kernels.FAR_ATT] = local.far_attenuation
+        row[kernels.COLOR : kernels.COLOR + 3] = light.color
+        with np.errstate(over="ignore"):
+            row[kernels.REACH] = light.radius / frame.scale
+    return table
 
 
 @dataclass
@@ -141,36 +95,6 @@ class ShadeStats:
     @property
     def skipped(self) -> int:
         return self.disabled + self.out_of_reach
-
-
-def add_light(rgb: np.ndarray, color: Sequence[float], factor: np.ndarray, tmp: np.ndarray) -> None:
-    """rgb[k] += color[k] * factor for k = r, g, b (rgb is (3, N) float32)."""
-    for k in range(3):
-        if color[k] != 0:
-            np.multiply(factor, np.float32(color[k]), out=tmp)
-            np.add(rgb[k], tmp, out=rgb[k])
-
-
-def shade_points(
-    points: Sequence[np.ndarray],
-    lights: Iterable[tuple[PointLight, LocalLight]],
-    ambient: Sequence[float],
-    rgb: np.ndarray,
-    factor: np.ndarray,
-    scratch: Scratch,
-    unlit: np.ndarray | None = None,
-) -> None:
-    """rgb (3, N) = ambient + the lights at points (x, y, z, nx, ny, nz), float32 arrays of length N.
-
-    `unlit` (indices) receive ambient only: points with no defined normal.
-    """
-    for k in range(3):
-        rgb[k].fill(ambient[k])
-    for light, local in lights:
-        light_factor(*points, local, factor, scratch)
-        if unlit is not None:
-            factor[unlit] = 0
-        add_light(rgb, light.color, factor, scratch.get(len(factor))[3])
 
 
 def reaching_lights(
@@ -189,26 +113,26 @@ def reaching_lights(
     return kept
 
 
-def shade_into(
-    mesh: Mesh,
-    lights: Iterable[PointLight],
-    ambient: Sequence[float],
-    rgb: np.ndarray,
-    scratch: Scratch,
-) -> ShadeStats:
-    """Fill rgb (3, V) float32 with ambient plus every light that reaches the mesh."""
+#: Vertex-light pairs from which both cores pay for waking the second thread (measured by
+#: bench/bench_shade.py: below it the parallel kernel is no faster).
+PARALLEL_PAIRS = 1 << 18
+
+
+def shade_into(mesh: Mesh, lights: Iterable[PointLight], ambient: Sequence[float], out: np.ndarray) -> ShadeStats:
+    """Fill out (V, 3) float32 with ambient plus every light that reaches the mesh."""
     frame = mesh.frame
     stats = ShadeStats()
     reaching = reaching_lights(frame, lights, *mesh.bounds, stats)
-    points = (frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz)
-    factor = np.empty(mesh.vertex_count, dtype=np.float32)
-    shade_points(points, reaching, color_vector(ambient, "ambient"), rgb, factor, scratch)
+    table = light_table(frame, reaching)
     stats.evaluations = len(reaching) * mesh.vertex_count
+    kernel = kernels.shade_parallel if stats.evaluations >= PARALLEL_PAIRS else kernels.shade_serial
+    ambient = np.array(color_vector(ambient, "ambient"))
+    kernel(frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64, table, ambient, out)
     return stats
 
 
 def shade(mesh: Mesh, lights: Iterable[PointLight], ambient: Sequence[float] = (0.0, 0.0, 0.0)) -> np.ndarray:
     """Vertex colors (V, 3) float32, unclamped and always finite."""
-    rgb = np.empty((3, mesh.vertex_count), dtype=np.float32)
-    shade_into(mesh, lights, ambient, rgb, Scratch(mesh.vertex_count))
-    return np.ascontiguousarray(rgb.T)
+    out = np.empty((mesh.vertex_count, 3), dtype=np.float32)
+    shade_into(mesh, lights, ambient, out)
+    return out

@@ -18,7 +18,7 @@ import numpy as np
 from .error import ErrorResult, gouraud_error
 from .light import PointLight
 from .mesh import Mesh, safe_norm
-from .shade import Scratch, shade_into
+from .shade import shade_into
 from .subdivide import subdivide
 
 
@@ -64,13 +64,12 @@ def default_max_edges(mesh: Mesh, levels: int = 6) -> list[float]:
 
 def shade_milliseconds(mesh: Mesh, lights: Sequence[PointLight], ambient: Sequence[float], repeat: int) -> float:
     """Median wall time of one full shading update of `mesh`, in reused buffers."""
-    rgb = np.empty((3, mesh.vertex_count), dtype=np.float32)
-    scratch = Scratch(mesh.vertex_count)
-    shade_into(mesh, lights, ambient, rgb, scratch)  # warm-up
+    rgb = np.empty((mesh.vertex_count, 3), dtype=np.float32)
+    shade_into(mesh, lights, ambient, rgb)  # warm-up
     times = []
     for _ in range(max(1, repeat)):
         start = time.perf_counter()
-        shade_into(mesh, lights, ambient, rgb, scratch)
+        shade_into(mesh, lights, ambient, rgb)
         times.append(time.perf_counter() - start)
     return statistics.median(times) * 1e3
 

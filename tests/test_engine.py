@@ -371,3 +371,26 @@ def test_bad_input_is_refused_and_leaves_the_engine_working():
     with pytest.raises(ValueError, match=r"lights\[1\]"):
         engine.update([lights[0], "a lamp", lights[2]])
     assert_same_colors(engine.update(lights[:2]), shade(mesh, lights[:2]))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_adding_and_removing_blinding_lights_leaves_no_negative_color_and_exact_darkness(seed):
+    mesh = wavy_grid(60)
+    dim = random_lights(mesh, 12, (0.1, 0.3), seed=seed)
+    rng = np.random.default_rng(seed)
+    engine = Lighting(mesh)
+    engine.update(dim)
+    for _ in range(5):  # overlapping blinding lights come together and go one by one, among the dim ones
+        x, y = rng.uniform(-0.8, 0.8, 2)
+        first, second = (
+            PointLight((x + dx, y, 0.1), tuple(rng.uniform(0.5, 1, 3) * MAX_COLOR), 0.4) for dx in (0, 0.1)
+        )
+        engine.update([*dim, first, second])
+        engine.update([*dim, second])
+        colors = engine.update(dim)
+    assert not engine.stats.rebased  # the local layer was edited, not re-summed
+    want = shade(mesh, dim)
+    assert colors.min() >= 0  # sums of non-negative terms
+    dark = want == 0
+    assert dark.any() and np.array_equal(colors[dark], want[dark])
+    assert_same_colors(colors, want)

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from lighting import Mesh, PointLight, shade
+from lighting import Lighting, Mesh, PointLight, shade
 from tests.strategies import extreme_lights, extreme_vertices
 
 
@@ -270,3 +270,20 @@ def test_extreme_values_stay_finite_and_bounded(verts, lights):
     for light, part in zip(lights, parts, strict=True):
         assert np.all(part >= 0) and np.all(part <= np.float32(light.color) * (1 + 1e-6))
     np.testing.assert_allclose(total, sum(parts, np.zeros_like(total)), rtol=1e-5)
+
+
+def box_corner_mesh() -> Mesh:
+    """Two opposite corners of a 2 x 2 x 2 box; the corner at (1, 1, 1) faces +x."""
+    return point_mesh([(-1, -1, -1), (1, 1, 1)], [(-1, 0, 0), (1, 0, 0)])
+
+
+@pytest.mark.parametrize("gap", [1.7e-12, 1e-9, 1e-15])
+def test_a_light_just_behind_a_corner_vertex_leaves_it_dark_and_just_in_front_lights_it(gap):
+    mesh = box_corner_mesh()
+    behind = PointLight((1 - gap, 1, 1), (1, 1, 1), 1.0)
+    in_front = PointLight((1 + gap, 1, 1), (1, 1, 1), 1.0)
+    np.testing.assert_array_equal(shade(mesh, [behind])[1], [0, 0, 0])
+    np.testing.assert_allclose(shade(mesh, [in_front])[1], [1, 1, 1], rtol=1e-6)
+    for light, want in ((behind, 0.0), (in_front, 1.0)):  # the engine shares the kernel
+        np.testing.assert_allclose(Lighting(mesh).update([light])[1], [want] * 3, rtol=1e-6)
+    np.testing.assert_allclose(shade(mesh, [in_front])[1], reference_vertex((1, 1, 1), (1, 0, 0), [in_front], (0,) * 3))

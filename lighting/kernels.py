@@ -1,0 +1,289 @@
+"""The one compiled implementation of the lighting formula, and the loops that use it.
+
+`attenuated_cosine` is the formula (att * ndotl of one point and one light); every
+loop here (all-pairs shading, the engine's culled cell runs, the error's sample
+points) calls it, in float32 on the frame's structure-of-arrays offsets, with no
+fastmath: its float32 roundings are those of one plain pass per operation.
+
+Near a light the float32 difference q - p loses its meaning (each coordinate is
+rounded to 2**-25 of the mesh half-size): points within `NEAR` of a light are
+evaluated again from their float64 offsets, so a light just behind a face gives 0.
+
+Compiled with numba (`cache=True`: once per machine; numba keeps the cache next to
+this file, or in the user's cache folder when the package folder is read-only).
+Every function takes and returns plain numpy arrays; `light_table` lays out lights.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+#: Frame units (mesh half-sizes): a point this close to a light is evaluated in float64.
+#: float32 differences carry an absolute error of about 2**-24 here, so beyond NEAR the
+#: cosine is within 2**-16 of its exact value; within it only a few vertices per light.
+NEAR = 2.0**-8
+_NEAR2 = np.float32(NEAR * NEAR)
+#: Points per block: the block's inputs and factors stay in the first-level cache
+#: while every light passes over them.
+BLOCK = 512
+#: Columns of a light table row (see `light_table`).
+Q64, INV_R, FAR, FAR_DIR, FAR_ATT, COLOR, REACH = 0, 3, 4, 5, 8, 9, 12
+ROW = 13
+
+_jit = {"cache": True, "nogil": True, "error_model": "numpy"}
+
+
+@njit(inline="always", **_jit)
+def attenuated_cosine(lx, ly, lz, nx, ny, nz, neg_inv_r, one):
+    """max(0, 1 - d/r) * max(0, n.L/d) for L = (lx, ly, lz), in the precision of the arguments.
+
+    d == 0 (light on the point) gives 1: n.L/d is 0/0, taken as its limit along the normal.
+    Clamped separately, so two negatives never make a positive.
+    """
+    zero = one - one
+    cosine = (nx * lx + ny * ly + nz * lz) / np.sqrt(lx * lx + ly * ly + lz * lz)
+    if not cosine <= one:  # above 1 by rounding, or NaN at d == 0
+        cosine = one
+    if cosine < zero:
+        cosine = zero
+    att = np.sqrt(lx * lx + ly * ly + lz * lz) * neg_inv_r + one
+    if not att > zero:
+        att = zero
+    return cosine * att
+
+
+@njit(inline="always", **_jit)
+def block_factors(x, y, z, nx, ny, nz, p64, ids, start, stop, light, out):
+    """out[:stop - start] = att * ndotl of points start..stop-1 under one light-table row.
+
+    Point i's float64 offset is p64[ids[i]] (p64[i] when `ids` is empty).
+    """
+    count = stop - start
+    one = np.float32(1.0)
+    if light[FAR] != 0:  # the mesh is a point from there: a direction and one attenuation
+        fx, fy, fz = np.float32(light[FAR_DIR]), np.float32(light[FAR_DIR + 1]), np.float32(light[FAR_DIR + 2])
+        att = np.float32(light[FAR_ATT])
+        for j in range(count):
+            i = start + j
+            cosine = nx[i] * fx + ny[i] * fy + nz[i] * fz
+            out[j] = (cosine if cosine > 0 else np.float32(0.0)) * att
+        return
+    qx, qy, qz = np.float32(light[Q64]), np.float32(light[Q64 + 1]), np.float32(light[Q64 + 2])
+    neg_inv_r = -np.float32(light[INV_R])
+    near = 0
+    for j in range(count):
+        i = start + j
+        lx, ly, lz = qx - x[i], qy - y[i], qz - z[i]
+        out[j] = attenuated_cosine(lx, ly, lz, nx[i], ny[i], nz[i], neg_inv_r, one)
+        near += lx * lx + ly * ly + lz * lz < _NEAR2
+    if near == 0:
+        return
+    for j in range(count):
+        i = start + j
+        lx, ly, lz = qx - x[i], qy - y[i], qz - z[i]
+        if lx * lx + ly * ly + lz * lz < _NEAR2:
+            v = ids[i] if len(ids) else i
+            out[j] = np.float32(
+                attenuated_cosine(
+                    light[Q64] - p64[v, 0],
+                    light[Q64 + 1] - p64[v, 1],
+                    light[Q64 + 2] - p64[v, 2],
+                    np.float64(nx[i]),
+                    np.float64(ny[i]),
+                    np.float64(nz[i]),
+                    -light[INV_R],
+                    1.0,
+                )
+            )
+
+
+def _shade(x, y, z, nx, ny, nz, p64, lights, ambient, out):
+    """out (V, 3) float32 = ambient + Σ color * factor over the light table, summed in table order.
+
+    Block by block: the block's colors stay in the first-level cache while every light passes.
+    """
+    empty = np.empty(0, dtype=np.int64)
+    count = len(x)
+    for b in prange((count + BLOCK - 1) // BLOCK):
+        start = b * BLOCK
+        size = min(BLOCK, count - start)
+        factor = np.empty(BLOCK, dtype=np.float32)
+        rgb = np.empty((3, BLOCK), dtype=np.float32)
+        for k in range(3):
+            rgb[k, :size] = np.float32(ambient[k])
+        for m in range(len(lights)):
+            light = lights[m]
+            block_factors(x, y, z, nx, ny, nz, p64, empty, start, start + size, light, factor)
+            for k in range(3):
+                c = np.float32(light[COLOR + k])
+                for j in range(size):
+                    rgb[k, j] += factor[j] * c
+        for j in range(size):
+            for k in range(3):
+                out[start + j, k] = rgb[k, j]
+
+
+shade_serial = njit(**_jit)(_shade)
+shade_parallel = njit(parallel=True, **_jit)(_shade)
+
+
+@njit(**_jit)
+def factors_all(x, y, z, nx, ny, nz, p64, light, out):
+    """out (V,) float32 = att * ndotl of every point under one light."""
+    empty = np.empty(0, dtype=np.int64)
+    for start in range(0, len(x), BLOCK):
+        stop = min(start + BLOCK, len(x))
+        block_factors(x, y, z, nx, ny, nz, p64, empty, start, stop, light, out[start:stop])
+
+
+@njit(**_jit)
+def footprint(sorted_points, order, p64, light, starts, lengths):
+    """(vertex ids, factors) of the points of the runs starts[r]..starts[r]+lengths[r] (grid order)
+    that the light lights (factor > 0), in run order; the candidate count visited."""
+    x, y, z = sorted_points[0], sorted_points[1], sorted_points[2]
+    nx, ny, nz = sorted_points[3], sorted_points[4], sorted_points[5]
+    total = 0
+    for r in range(len(starts)):
+        total += lengths[r]
+    vertices = np.empty(total, dtype=np.intp)
+    factors = np.empty(total, dtype=np.float32)
+    factor = np.empty(BLOCK, dtype=np.float32)
+    kept = 0
+    for r in range(len(starts)):
+        end = starts[r] + lengths[r]
+        for start in range(starts[r], end, BLOCK):
+            stop = min(start + BLOCK, end)
+            block_factors(x, y, z, nx, ny, nz, p64, order, start, stop, light, factor)
+            for j in range(stop - start):
+                if factor[j] > 0:
+                    vertices[kept] = order[start + j]
+                    factors[kept] = factor[j]
+                    kept += 1
+    return vertices[:kept].copy(), factors[:kept].copy(), total
+
+
+@njit(**_jit)
+def accumulate(layer, vertices, factors, color):
+    """layer[k, v] += float64(factor) * color[k] for each (v, factor), k = r, g, b, in order (float64)."""
+    for k in range(3):
+        c = color[k]
+        if c != 0:
+            for j in range(len(vertices)):
+                layer[k, vertices[j]] += np.float64(factors[j]) * c
+
+
+@njit(**_jit)
+def add_dense(base, factors, color):
+    """base[k] += factors * color[k] (float32, every vertex), skipping zero channels as `shade` sums."""
+    for k in range(3):
+        c = np.float32(color[k])
+        if c != 0:
+            for i in range(len(factors)):
+                base[k, i] += factors[i] * c
+
+
+@njit(inline="always", **_jit)
+def _layered(base, local, k, v, bound):
+    """base + local as float32, local taken as 0 within its rounding bound: it holds sums
+    of non-negative terms, so a value within the bound of 0 is 0 up to rounding."""
+    extra = local[k, v]
+    return base[k, v] + (np.float32(extra) if extra > bound else np.float32(0.0))
+
+
+@njit(**_jit)
+def write_all(out, base, local, bound):
+    """out (V, 3) = base + local of every vertex."""
+    for v in range(out.shape[0]):
+        for k in range(3):
+            out[v, k] = _layered(base, local, k, v, bound)
+
+
+@njit(**_jit)
+def write_rows(out, base, local, bound, vertices):
+    """out (V, 3) = base + local on these rows only."""
+    for j in range(len(vertices)):
+        v = vertices[j]
+        for k in range(3):
+            out[v, k] = _layered(base, local, k, v, bound)
+
+
+def _triangle_errors(triangles, x, y, z, nx, ny, nz, p64, displayed, weights, lights, ambient, mean_square, largest):
+    """Per triangle t (rows of `triangles`, corner ids): the mean of e² over its sample points and
+    the largest e; where no light reaches its box, -1 and 0 (not sampled).
+
+    weights (S, 3) float64: the barycentrics of the sample points. Points and normals are
+    interpolated as v2 + b0 (v0 - v2) + b1 (v1 - v2), exact where the corners agree; where the
+    interpolated normal vanishes the point faces nowhere and gets ambient only.
+    """
+    samples = weights.shape[0]
+    empty = np.empty(0, dtype=np.int64)
+    for t in prange(triangles.shape[0]):
+        corner = triangles[t]
+        reach = np.zeros(len(lights), dtype=np.bool_)
+        for m in range(len(lights)):
+            reach[m] = _reaches_triangle(lights[m], p64, corner)
+        if not reach.any():
+            mean_square[t] = -1.0
+            largest[t] = 0.0
+            continue
+        points = np.empty((6, samples), dtype=np.float32)
+        here = np.empty((samples, 3), dtype=np.float64)
+        rgb = np.empty((3, samples), dtype=np.float32)
+        factor = np.empty(samples, dtype=np.float32)
+        facing = np.empty(samples, dtype=np.bool_)
+        for s in range(samples):
+            w0, w1 = np.float32(weights[s, 0]), np.float32(weights[s, 1])
+            for k, source in enumerate((x, y, z, nx, ny, nz)):
+                a, b, c = source[corner[0]], source[corner[1]], source[corner[2]]
+                points[k, s] = c + w0 * (a - c) + w1 * (b - c)
+            for k in range(3):
+                a, b, c = p64[corner[0], k], p64[corner[1], k], p64[corner[2], k]
+                here[s, k] = c + weights[s, 0] * (a - c) + weights[s, 1] * (b - c)
+            length = np.sqrt(points[3, s] ** 2 + points[4, s] ** 2 + points[5, s] ** 2)
+            facing[s] = length > 0
+            for k in range(3, 6):
+                points[k, s] = points[k, s] / length if length > 0 else np.float32(0.0)
+            for k in range(3):
+                rgb[k, s] = np.float32(ambient[k])
+        px, py, pz, qx, qy, qz = points[0], points[1], points[2], points[3], points[4], points[5]
+        for m in range(len(lights)):
+            if reach[m]:
+                light = lights[m]
+                block_factors(px, py, pz, qx, qy, qz, here, empty, 0, samples, light, factor)
+                for k in range(3):
+                    color = np.float32(light[COLOR + k])
+                    for s in range(samples):
+                        if facing[s]:
+                            rgb[k, s] += factor[s] * color
+        total = 0.0
+        worst = np.float32(0.0)
+        for s in range(samples):
+            w0, w1 = np.float32(weights[s, 0]), np.float32(weights[s, 1])
+            e = np.float32(0.0)
+            for k in range(3):
+                exact = min(max(rgb[k, s], np.float32(0.0)), np.float32(1.0))
+                a, b, c = displayed[corner[0], k], displayed[corner[1], k], displayed[corner[2], k]
+                e = max(e, abs(c + w0 * (a - c) + w1 * (b - c) - exact))
+            total += np.float64(e) * np.float64(e)
+            worst = max(worst, e)
+        mean_square[t] = total / samples
+        largest[t] = worst
+
+
+@njit(inline="always", **_jit)
+def _reaches_triangle(light, p64, corner):
+    """Whether the light's sphere reaches the triangle's box (frame units); far lights all or nothing."""
+    if light[FAR] != 0:
+        return light[FAR_ATT] > 0
+    gap2 = 0.0
+    for k in range(3):
+        a, b, c = p64[corner[0], k], p64[corner[1], k], p64[corner[2], k]
+        q = light[Q64 + k]
+        g = q - min(max(q, min(a, b, c)), max(a, b, c))
+        gap2 += g * g
+    return gap2 < light[REACH] * light[REACH]
+
+
+triangle_errors_serial = njit(**_jit)(_triangle_errors)
+triangle_errors_parallel = njit(parallel=True, **_jit)(_triangle_errors)
