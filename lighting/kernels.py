@@ -42,12 +42,13 @@ def attenuated_cosine(lx, ly, lz, nx, ny, nz, neg_inv_r, one):
     Clamped separately, so two negatives never make a positive.
     """
     zero = one - one
-    cosine = (nx * lx + ny * ly + nz * lz) / np.sqrt(lx * lx + ly * ly + lz * lz)
+    d = np.sqrt(lx * lx + ly * ly + lz * lz)
+    cosine = (nx * lx + ny * ly + nz * lz) / d
     if not cosine <= one:  # above 1 by rounding, or NaN at d == 0
         cosine = one
     if cosine < zero:
         cosine = zero
-    att = np.sqrt(lx * lx + ly * ly + lz * lz) * neg_inv_r + one
+    att = d * neg_inv_r + one
     if not att > zero:
         att = zero
     return cosine * att
@@ -71,12 +72,12 @@ def block_factors(x, y, z, nx, ny, nz, p64, ids, start, stop, light, out):
         return
     qx, qy, qz = np.float32(light[Q64]), np.float32(light[Q64 + 1]), np.float32(light[Q64 + 2])
     neg_inv_r = -np.float32(light[INV_R])
-    near = 0
+    near = np.int32(0)
     for j in range(count):
         i = start + j
         lx, ly, lz = qx - x[i], qy - y[i], qz - z[i]
         out[j] = attenuated_cosine(lx, ly, lz, nx[i], ny[i], nz[i], neg_inv_r, one)
-        near += lx * lx + ly * ly + lz * lz < _NEAR2
+        near += np.int32(lx * lx + ly * ly + lz * lz < _NEAR2)
     if near == 0:
         return
     for j in range(count):
