@@ -2,7 +2,7 @@
 
 Prints one table (median milliseconds per update, speed-ups, cache memory):
 - full updates, 3 large lights all moving, 100k and 1M vertices: engine vs shade;
-- many lights: 256 small lights each reaching ~0.5% of a 1M-vertex grid:
+- many lights: 256 small lights each reaching ~0.5% of a 500k- and a 1M-vertex grid:
   index build, first full update of a fresh engine, vs all-pairs shade;
 - drag: the same 256 lights, one moving per frame;
 - the contribution cache and index memory of the many-lights case.
@@ -17,7 +17,7 @@ import dataclasses
 import time
 
 import numpy as np
-from machine import machine_name, median_ms
+from machine import PeakMemory, machine_name, median_ms
 
 from lighting import Lighting, Mesh, PointLight, shade
 from lighting.engine import vertex_grid
@@ -94,9 +94,10 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
     n = mesh.vertex_count
     lights = small_lights(count, reach)
     label = f"{n // 1000}k vertices, {count} lights of ~{100 * reach:g}%"
-    plain = float(np.median([median_ms(lambda: shade(mesh, lights), 1) for _ in range(3)]))
+    with PeakMemory() as memory:
+        plain = float(np.median([median_ms(lambda: shade(mesh, lights), 1) for _ in range(3)]))
     plain_colors = shade(mesh, lights)
-    row(table, f"{label}: shade (all pairs)", f"{plain:.1f} ms")
+    row(table, f"{label}: shade (all pairs)", f"{plain:.1f} ms", f"peak +{memory.extra:.0f} MiB")
 
     grid = vertex_grid(mesh)
     row(
@@ -105,13 +106,21 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
         f"{1e3 * grid.build_seconds:.1f} ms",
         f"cells {grid.dims.tolist()}, {n / grid.occupied:.1f} vertices per occupied cell",
     )
-    firsts, builds = [], []
-    for _ in range(5):
+    firsts, builds, fresh = [], [], []
+    with PeakMemory() as memory:
+        for _ in range(5):
+            start = time.perf_counter()
+            engine = Lighting(mesh)
+            builds.append(time.perf_counter() - start)
+            firsts.append(median_ms(lambda: engine.update(lights), 1))  # noqa: B023 - called right here
+    for _ in range(3):  # a fresh mesh each time: the first update builds the vertex grid too
+        twin = Mesh(mesh.positions, mesh.normals, mesh.triangles)
+        twin.frame  # noqa: B018 - the frame belongs to the mesh, not to the engine
         start = time.perf_counter()
-        engine = Lighting(mesh)
-        builds.append(time.perf_counter() - start)
-        firsts.append(median_ms(lambda: engine.update(lights), 1))  # noqa: B023 - called right here
+        Lighting(twin).update(lights)
+        fresh.append(1e3 * (time.perf_counter() - start))
     first = float(np.median(firsts))
+    with_index = float(np.median(fresh))
     row(table, f"{label}: engine construction (buffers)", f"{1e3 * float(np.median(builds)):.1f} ms")
     s = engine.stats
     worst = float(abs(engine.update(lights) - plain_colors).max())
@@ -120,7 +129,13 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
         f"{label}: engine, first full update",
         f"{first:.1f} ms",
         f"x{plain / first:.0f} vs shade (runs {', '.join(f'{t:.0f}' for t in firsts)});"
-        f" visited {s.vertices_visited / n:.2f} V; max |diff| {worst:.1e}",
+        f" visited {s.vertices_visited / n:.2f} V; max |diff| {worst:.1e}; peak +{memory.extra:.0f} MiB",
+    )
+    row(
+        table,
+        f"{label}: fresh engine, first update incl. index build",
+        f"{with_index:.1f} ms",
+        f"x{plain / with_index:.0f} vs shade",
     )
     steps = iter(range(1, 10**9))
 
@@ -141,12 +156,14 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
 
     times = []
     dragged = lights[0]
+    memory = PeakMemory().__enter__()
     for frame in range(frames):
         a = 0.02 * frame
         lights[0] = dragged = dataclasses.replace(dragged, position=(0.6 * np.cos(a), 0.6 * np.sin(a), 0.02))
         start = time.perf_counter()
         colors = engine.update(lights)
         times.append(time.perf_counter() - start)
+    memory.__exit__()
     drag = 1e3 * float(np.median(times))
     worst = float(abs(colors - shade(mesh, lights)).max())
     row(
@@ -154,7 +171,8 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
         f"{label}: drag one light, per frame",
         f"{drag:.3f} ms",
         f"x{plain / drag:.0f} vs shade; p95 {1e3 * np.percentile(times, 95):.3f} ms;"
-        f" max {1e3 * max(times):.2f} ms; {engine.stats.vertices_written} rows written; max |diff| {worst:.1e}",
+        f" max {1e3 * max(times):.2f} ms; {engine.stats.vertices_written} rows written; max |diff| {worst:.1e};"
+        f" peak +{memory.extra:.0f} MiB",
     )
     recolor = [0.0]
 
@@ -180,6 +198,7 @@ def main() -> None:
     else:
         bench_full(table, 316, 15)
         bench_full(table, 1000, 9)
+        bench_many(table, 707, 256, 0.005, 300)
         bench_many(table, 1000, 256, 0.005, 300)
 
 

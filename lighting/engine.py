@@ -295,8 +295,9 @@ class Lighting:
         self._frame = mesh.frame
         self._grid: VertexGrid | None = None
         # allocated and touched here, not in the first frame
-        self._base = np.zeros((3, n), dtype=np.float32)
-        self._local = np.zeros((3, n), dtype=np.float64)
+        # (V, 3): a vertex's three channels share a cache line when edited at random
+        self._base = np.zeros((n, 3), dtype=np.float32)
+        self._local = np.zeros((n, 3), dtype=np.float64)
         self._out = np.zeros((n, 3), dtype=np.float32)
         for buffer in (self._base, self._local, self._out):
             buffer.fill(0)
@@ -469,8 +470,7 @@ class Lighting:
     def _sum_base(self, entries: list[_Entry], ambient: tuple[float, float, float]) -> None:
         """base = ambient + every applied dense light, in list order, float32 as `shade` sums."""
         base = self._base
-        for k in range(3):
-            base[k].fill(ambient[k])
+        base[:] = ambient
         for entry in entries:
             if entry.applied and entry.footprint.dense:
                 kernels.add_dense(base, entry.footprint.factors, np.array(entry.light.color))

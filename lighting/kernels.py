@@ -133,9 +133,11 @@ shade_parallel = njit(parallel=True, **_jit)(_shade)
 def factors_all(x, y, z, nx, ny, nz, p64, light, out):
     """out (V,) float32 = att * ndotl of every point under one light."""
     empty = np.empty(0, dtype=np.int64)
+    factor = np.empty(BLOCK, dtype=np.float32)  # a buffer of its own: provably apart from the inputs
     for start in range(0, len(x), BLOCK):
         stop = min(start + BLOCK, len(x))
-        block_factors(x, y, z, nx, ny, nz, p64, empty, start, stop, light, out[start:stop])
+        block_factors(x, y, z, nx, ny, nz, p64, empty, start, stop, light, factor)
+        out[start:stop] = factor[: stop - start]
 
 
 @njit(**_jit)
@@ -166,30 +168,29 @@ def footprint(sorted_points, order, p64, light, starts, lengths):
 
 @njit(**_jit)
 def accumulate(layer, vertices, factors, color):
-    """layer[k, v] += float64(factor) * color[k] for each (v, factor), k = r, g, b, in order (float64)."""
-    for k in range(3):
-        c = color[k]
-        if c != 0:
-            for j in range(len(vertices)):
-                layer[k, vertices[j]] += np.float64(factors[j]) * c
+    """layer[v, k] += float64(factor) * color[k] for each (v, factor), k = r, g, b, in order (float64)."""
+    for j in range(len(vertices)):
+        v, f = vertices[j], np.float64(factors[j])
+        for k in range(3):
+            layer[v, k] += f * color[k]
 
 
 @njit(**_jit)
 def add_dense(base, factors, color):
-    """base[k] += factors * color[k] (float32, every vertex), skipping zero channels as `shade` sums."""
-    for k in range(3):
-        c = np.float32(color[k])
-        if c != 0:
-            for i in range(len(factors)):
-                base[k, i] += factors[i] * c
+    """base[v, k] += factors[v] * color[k] (float32, every vertex), as `shade` sums."""
+    c0, c1, c2 = np.float32(color[0]), np.float32(color[1]), np.float32(color[2])
+    for v in range(len(factors)):
+        base[v, 0] += factors[v] * c0
+        base[v, 1] += factors[v] * c1
+        base[v, 2] += factors[v] * c2
 
 
 @njit(inline="always", **_jit)
 def _layered(base, local, k, v, bound):
     """base + local as float32, local taken as 0 within its rounding bound: it holds sums
     of non-negative terms, so a value within the bound of 0 is 0 up to rounding."""
-    extra = local[k, v]
-    return base[k, v] + (np.float32(extra) if extra > bound else np.float32(0.0))
+    extra = local[v, k]
+    return base[v, k] + (np.float32(extra) if extra > bound else np.float32(0.0))
 
 
 @njit(**_jit)
