@@ -24,6 +24,10 @@ from numba import njit, prange
 #: cosine is within 2**-16 of its exact value; within it only a few vertices per light.
 NEAR = 2.0**-8
 _NEAR2 = np.float32(NEAR * NEAR)
+#: A triangle whose box is farther than this from every light has no sample point within NEAR.
+_NEAR_BOX2 = (2 * NEAR) ** 2
+#: Triangles per chunk of the error kernel (one set of work buffers each).
+_TRIANGLES = 64
 #: Points per block: the block's inputs and factors stay in the first-level cache
 #: while every light passes over them.
 BLOCK = 512
@@ -220,71 +224,94 @@ def _triangle_errors(triangles, x, y, z, nx, ny, nz, p64, displayed, weights, li
     """
     samples = weights.shape[0]
     empty = np.empty(0, dtype=np.int64)
-    for t in prange(triangles.shape[0]):
-        corner = triangles[t]
-        reach = np.zeros(len(lights), dtype=np.bool_)
-        for m in range(len(lights)):
-            reach[m] = _reaches_triangle(lights[m], p64, corner)
-        if not reach.any():
-            mean_square[t] = -1.0
-            largest[t] = 0.0
-            continue
+    bary32 = np.ascontiguousarray(weights[:, :2].T).astype(np.float32)
+    triangle_count = triangles.shape[0]
+    for chunk in prange((triangle_count + _TRIANGLES - 1) // _TRIANGLES):  # buffers per chunk, not per triangle
         points = np.empty((6, samples), dtype=np.float32)
         here = np.empty((samples, 3), dtype=np.float64)
         rgb = np.empty((3, samples), dtype=np.float32)
         factor = np.empty(samples, dtype=np.float32)
         facing = np.empty(samples, dtype=np.bool_)
-        for s in range(samples):
-            w0, w1 = np.float32(weights[s, 0]), np.float32(weights[s, 1])
+        values = np.empty((9, 3), dtype=np.float32)  # per quantity: v2, v0 - v2, v1 - v2
+        reach = np.empty(len(lights), dtype=np.bool_)
+        for t in range(chunk * _TRIANGLES, min((chunk + 1) * _TRIANGLES, triangle_count)):
+            corner = triangles[t]
+            exact = False  # a light within NEAR of the triangle's box: its points need float64 offsets
+            for m in range(len(lights)):
+                gap2 = _gap2(lights[m], p64, corner)
+                reach[m] = gap2 < lights[m, REACH] * lights[m, REACH]
+                exact |= gap2 < _NEAR_BOX2
+            if not reach.any():
+                mean_square[t] = -1.0
+                largest[t] = 0.0
+                continue
             for k, source in enumerate((x, y, z, nx, ny, nz)):
-                a, b, c = source[corner[0]], source[corner[1]], source[corner[2]]
-                points[k, s] = c + w0 * (a - c) + w1 * (b - c)
+                c = source[corner[2]]
+                values[k, 0], values[k, 1], values[k, 2] = c, source[corner[0]] - c, source[corner[1]] - c
             for k in range(3):
-                a, b, c = p64[corner[0], k], p64[corner[1], k], p64[corner[2], k]
-                here[s, k] = c + weights[s, 0] * (a - c) + weights[s, 1] * (b - c)
-            length = np.sqrt(points[3, s] ** 2 + points[4, s] ** 2 + points[5, s] ** 2)
-            facing[s] = length > 0
-            for k in range(3, 6):
-                points[k, s] = points[k, s] / length if length > 0 else np.float32(0.0)
+                c = displayed[corner[2], k]
+                values[6 + k, 0], values[6 + k, 1] = c, displayed[corner[0], k] - c
+                values[6 + k, 2] = displayed[corner[1], k] - c
+            w0, w1 = bary32[0], bary32[1]
+            for k in range(6):  # loops over contiguous sample arrays: vectorised
+                for s in range(samples):
+                    points[k, s] = values[k, 0] + w0[s] * values[k, 1] + w1[s] * values[k, 2]
+            if exact:
+                for s in range(samples):
+                    for k in range(3):
+                        a, b, c = p64[corner[0], k], p64[corner[1], k], p64[corner[2], k]
+                        here[s, k] = c + weights[s, 0] * (a - c) + weights[s, 1] * (b - c)
+            for s in range(samples):
+                length = np.sqrt(
+                    points[3, s] * points[3, s] + points[4, s] * points[4, s] + points[5, s] * points[5, s]
+                )
+                facing[s] = length > 0
+                scale = length if length > 0 else np.float32(1.0)
+                for k in range(3, 6):
+                    points[k, s] = points[k, s] / scale
             for k in range(3):
-                rgb[k, s] = np.float32(ambient[k])
-        px, py, pz, qx, qy, qz = points[0], points[1], points[2], points[3], points[4], points[5]
-        for m in range(len(lights)):
-            if reach[m]:
-                light = lights[m]
-                block_factors(px, py, pz, qx, qy, qz, here, empty, 0, samples, light, factor)
-                for k in range(3):
-                    color = np.float32(light[COLOR + k])
-                    for s in range(samples):
-                        if facing[s]:
-                            rgb[k, s] += factor[s] * color
-        total = 0.0
-        worst = np.float32(0.0)
-        for s in range(samples):
-            w0, w1 = np.float32(weights[s, 0]), np.float32(weights[s, 1])
-            e = np.float32(0.0)
+                for s in range(samples):
+                    rgb[k, s] = np.float32(ambient[k])
+            px, py, pz, qx, qy, qz = points[0], points[1], points[2], points[3], points[4], points[5]
+            for m in range(len(lights)):
+                if reach[m]:
+                    light = lights[m]
+                    block_factors(px, py, pz, qx, qy, qz, here, empty, 0, samples, light, factor)
+                    for k in range(3):
+                        color = np.float32(light[COLOR + k])
+                        for s in range(samples):
+                            rgb[k, s] += factor[s] * color if facing[s] else np.float32(0.0)
+            error = factor  # reused: e per sample
+            for s in range(samples):
+                error[s] = np.float32(0.0)
             for k in range(3):
-                exact = min(max(rgb[k, s], np.float32(0.0)), np.float32(1.0))
-                a, b, c = displayed[corner[0], k], displayed[corner[1], k], displayed[corner[2], k]
-                e = max(e, abs(c + w0 * (a - c) + w1 * (b - c) - exact))
-            total += np.float64(e) * np.float64(e)
-            worst = max(worst, e)
-        mean_square[t] = total / samples
-        largest[t] = worst
+                for s in range(samples):
+                    lit = min(max(rgb[k, s], np.float32(0.0)), np.float32(1.0))
+                    error[s] = max(
+                        error[s], abs(values[6 + k, 0] + w0[s] * values[6 + k, 1] + w1[s] * values[6 + k, 2] - lit)
+                    )
+            total = 0.0
+            worst = np.float32(0.0)
+            for s in range(samples):
+                total += np.float64(error[s]) * np.float64(error[s])
+                worst = max(worst, error[s])
+            mean_square[t] = total / samples
+            largest[t] = worst
 
 
 @njit(inline="always", **_jit)
-def _reaches_triangle(light, p64, corner):
-    """Whether the light's sphere reaches the triangle's box (frame units); far lights all or nothing."""
+def _gap2(light, p64, corner):
+    """Squared distance from the light to the triangle's box (frame units); far lights: 0 if they light
+    the mesh at all, else inf."""
     if light[FAR] != 0:
-        return light[FAR_ATT] > 0
+        return 0.0 if light[FAR_ATT] > 0 else np.inf
     gap2 = 0.0
     for k in range(3):
         a, b, c = p64[corner[0], k], p64[corner[1], k], p64[corner[2], k]
         q = light[Q64 + k]
         g = q - min(max(q, min(a, b, c)), max(a, b, c))
         gap2 += g * g
-    return gap2 < light[REACH] * light[REACH]
+    return gap2
 
 
 triangle_errors_serial = njit(**_jit)(_triangle_errors)
