@@ -103,7 +103,7 @@ def frame_lights(mesh: Mesh) -> np.ndarray:
 def cell(t: dict[str, float], peak: dict[str, float], evals: int, name: str, ratio: bool = False) -> str:
     """'ms (M eval/s) peak' of one case, and its speed against the vectorised C loop."""
     text = f"{t[name] * 1e3:.3f} ({evals / t[name] / 1e6:.0f}) {peak[name]:.0f}M"
-    return f"{text:>22} | {t['vec'] / t[name]:>21.2f}x" if ratio else f"{text:>22}"
+    return f"{text:>22} | {t['c'] / t[name]:>8.2f}x / {t['vec'] / t[name]:.2f}x" if ratio else f"{text:>22}"
 
 
 def timed(fn, repeat: int) -> tuple[float, float]:
@@ -121,8 +121,8 @@ def main() -> None:
     print(f"machine: {machine_name()}")
     with tempfile.TemporaryDirectory() as folder:
         libs = {name: build_c_loop(Path(folder), name) for name in BUILDS}
-        header = ["vertices", "C", "C vec", "kernel 1T", "x vs C vec", "kernel 2T", "x vs C vec", "shade()"]
-        header += ["x vs C vec", "numpy"]
+        header = ["vertices", "C", "C vec", "kernel 1T", "x vs C / C vec", "kernel 2T", "x vs C / C vec", "shade()"]
+        header += ["x vs C / C vec", "numpy"]
         print(f"{len(LIGHTS)} lights; each cell: ms (M eval/s), peak MiB above start")
         print(" | ".join(f"{h:>22}" if i else f"{h:>9}" for i, h in enumerate(header)))
         for v in (10_000, 100_000, 1_000_000):

@@ -503,8 +503,11 @@ class Lighting:
             kernels.accumulate(self._local, footprint.vertices, footprint.factors, color)
 
     def _write_all(self) -> None:
-        """out = base + local, every row."""
-        kernels.write_all(self._out, self._base, self._local, self._error)
+        """out = base + local, every row (base alone when no small light is applied: local is then 0)."""
+        if self._totals.local_lights == 0:
+            np.copyto(self._out, self._base)
+        else:
+            kernels.write_all(self._out, self._base, self._local, self._error)
 
     def _write_rows(self, vertices: np.ndarray) -> None:
         """out = base + local on these rows only (rounded as `_write_all` rounds)."""
