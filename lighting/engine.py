@@ -84,11 +84,9 @@ class VertexGrid:
         count = len(frame.x)
         self.cell, self.dims = _cell_size(coords, self.lo, span, count, per_cell)
         ids = self._cell_ids(coords)
-        self.order = np.argsort(ids, kind="stable")
+        self.order, self.offsets = kernels.counting_order(ids, int(np.prod(self.dims)))
         self.sorted = np.stack([c[self.order] for c in (*coords, frame.nx, frame.ny, frame.nz)])
-        counts = np.bincount(ids, minlength=int(np.prod(self.dims)))
-        self.offsets = np.concatenate([[0], np.cumsum(counts)])
-        self.occupied = int(np.count_nonzero(counts))
+        self.occupied = int(np.count_nonzero(np.diff(self.offsets)))
         self.build_seconds = time.perf_counter() - start
 
     @property

@@ -316,3 +316,20 @@ def _gap2(light, p64, corner):
 
 triangle_errors_serial = njit(**_jit)(_triangle_errors)
 triangle_errors_parallel = njit(parallel=True, **_jit)(_triangle_errors)
+
+
+@njit(**_jit)
+def counting_order(ids, cells):
+    """The stable sort order of `ids` (each in [0, cells)) and each cell's start (cells + 1 offsets):
+    a counting sort, linear in the count, the same order as a stable argsort."""
+    offsets = np.zeros(cells + 1, dtype=np.int64)
+    for i in range(len(ids)):
+        offsets[ids[i] + 1] += 1
+    for c in range(cells):
+        offsets[c + 1] += offsets[c]
+    order = np.empty(len(ids), dtype=np.intp)
+    fill = offsets[:-1].copy()
+    for i in range(len(ids)):
+        order[fill[ids[i]]] = i
+        fill[ids[i]] += 1
+    return order, offsets
