@@ -72,7 +72,6 @@ class Viewer:
         self.options = options or ViewerOptions()
         title = f"vertexlight - {scene.path.name}" if scene.path else "vertexlight"
         self.window = open_window(*self.options.size, title)
-        self.features: Features = current_features()
         self._gui: GlfwRenderer | None = None
         self._renderer: Renderer | None = None
         self._drawn: tuple | None = None  # what the renderer's colors were last prepared from
@@ -80,6 +79,7 @@ class Viewer:
         self.texture: Texture | None = None
         self.watch: ErrorWatch | None = None
         try:
+            self.features: Features = current_features()
             glfw.swap_interval(1 if self.options.vsync else 0)
             imgui.create_context()
             implot.create_context()
