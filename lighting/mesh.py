@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from functools import cached_property
 from pathlib import Path
 
@@ -45,11 +46,10 @@ class Mesh:
             raise ValueError("normals: every component must be finite")
         if triangles.size and (triangles.min() < 0 or triangles.max() >= len(positions)):
             raise ValueError(f"triangles: indices must lie in [0, {len(positions) - 1}]")
-        lengths = safe_norm(normals)
-        bad = ~(lengths > 0)
+        bad = ~(normals != 0).any(axis=1)
         if bad.any():
             raise ValueError(f"normals: vertex {int(np.argmax(bad))} has a zero-length normal")
-        normals = normals / lengths[:, None]
+        normals = unit_rows(normals)
         if uvs is not None:
             uvs = np.array(uvs, dtype=np.float64)
             if uvs.shape != (len(positions), 2):
@@ -81,8 +81,27 @@ class Mesh:
     @cached_property
     def triangle_areas(self) -> np.ndarray:
         """(F,) float64 triangle areas in world units (inf only where float64 itself overflows)."""
+        mantissa, exponent = self._area_parts
         with np.errstate(over="ignore"):
-            return _readonly(self.frame.areas * np.float64(self.frame.scale) ** 2)
+            return _readonly(np.ldexp(mantissa, exponent))
+
+    @cached_property
+    def _area_parts(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each triangle's area as mantissa * 2**exponent, from its own float64 edges.
+
+        Not from frame offsets: beside a triangle at 1e160, a unit triangle's
+        offsets from the frame's origin have lost its shape. The edges are
+        scaled exactly by a power of two of their largest component, so the
+        cross product neither overflows nor underflows at any scale.
+        """
+        corners = self.positions[self.triangles]  # (F, 3 corners, 3)
+        #: corners are halved (exactly) until under 2**1021, so that an edge never overflows
+        shift = np.maximum(np.frexp(np.abs(corners).max(axis=(1, 2), initial=0.0))[1] - 1021, 0)
+        corners = np.ldexp(corners, -shift[:, None, None])
+        edges = corners[:, 1:] - corners[:, :1]  # (F, 2, 3)
+        exponent = np.frexp(np.abs(edges).max(axis=(1, 2), initial=0.0))[1]
+        edges = np.ldexp(edges, -exponent[:, None, None])
+        return safe_norm(np.cross(edges[:, 0], edges[:, 1])), 2 * (exponent + shift) - 1
 
     @cached_property
     def frame(self) -> ShadingFrame:
@@ -94,15 +113,25 @@ class ShadingFrame:
 
     float32 cannot hold a feature of 0.01 at 1e6 (its step there is 0.06), nor
     square a coordinate of 1e20; offsets from the box centre, divided by a power
-    of two close to the box size, stay within [-1, 1] and keep full precision.
-    Arrays are structure-of-arrays (x, y, z separate) for contiguous ufuncs.
+    of two close to the box size, stay within [-1, 1] and keep full precision
+    (within [-2, 2] for half sizes above 2**1023, whose next power of two is
+    not a float). Arrays are structure-of-arrays (x, y, z separate) for
+    contiguous ufuncs. `areas` are the triangle areas over 2**area_exponent, the
+    power of two that puts the largest in [0.5, 1): the ratios of world areas at
+    full precision for every triangle down to 2**-1022 of the largest, at any scale
+    and spread (scale**2 units would not: a unit triangle beside a stray vertex at
+    1e160 would weigh a subnormal).
     """
 
     def __init__(self, mesh: Mesh) -> None:
         lo, hi = mesh.bounds
         self.origin = lo / 2 + hi / 2
         extent = float(np.max(hi / 2 - lo / 2))
-        self.scale = 2.0 ** int(np.ceil(np.log2(extent))) if extent > 0 else 1.0
+        #: scale = 2**ceil(log2(extent)) by frexp (extent = f * 2**e, 0.5 <= f < 1), at most the largest
+        #: finite power of two, 2**1023
+        fraction, exponent = math.frexp(extent)
+        self.scale_exponent = min(exponent - (fraction == 0.5), 1023) if extent > 0 else 0
+        self.scale = math.ldexp(1.0, self.scale_exponent)
         local64 = self.to_local(mesh.positions)
         self.local64 = _readonly(local64)
         self.x, self.y, self.z = (_readonly(np.ascontiguousarray(local64[:, k], dtype=np.float32)) for k in range(3))
@@ -110,8 +139,10 @@ class ShadingFrame:
             _readonly(np.ascontiguousarray(mesh.normals[:, k], dtype=np.float32)) for k in range(3)
         )
         self.half_extent = _readonly((hi / 2 - lo / 2) / self.scale)
-        a, b, c = (local64[mesh.triangles[:, k]] for k in range(3))
-        self.areas = _readonly(0.5 * safe_norm(np.cross(b - a, c - a)))
+        mantissa, exponent = mesh._area_parts
+        largest = np.frexp(mantissa)[1] + exponent  # each area is under 2**largest
+        self.area_exponent = int(largest[mantissa > 0].max(initial=0))
+        self.areas = _readonly(np.ldexp(mantissa, exponent - self.area_exponent))
 
     def to_local(self, point: np.ndarray) -> np.ndarray:
         """World points in this frame's units (float64), by the one formula used for
@@ -121,9 +152,22 @@ class ShadingFrame:
             return (np.asarray(point, dtype=np.float64) / 2 - self.origin / 2) / self.scale * 2
 
 
+def _scaled_rows(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """v's rows (last axis) scaled exactly by a power of two to a largest component in [0.5, 1),
+    and the exponents that undo it (0 for a zero row): no square of a scaled row overflows, and
+    a subnormal row keeps all its digits."""
+    exponent = np.frexp(np.max(np.abs(v), axis=-1))[1]
+    return np.ldexp(v, -exponent[..., None]), exponent
+
+
 def safe_norm(v: np.ndarray) -> np.ndarray:
     """Norms along the last axis of finite vectors, without overflow or underflow in the squares."""
-    m = np.max(np.abs(v), axis=-1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        s = np.where(m > 0, m, 1.0)
-        return m * np.sqrt(np.sum((v / s[..., None]) ** 2, axis=-1))
+    scaled, exponent = _scaled_rows(v)
+    return np.ldexp(np.sqrt(np.sum(scaled**2, axis=-1)), exponent)
+
+
+def unit_rows(v: np.ndarray) -> np.ndarray:
+    """v's non-zero rows divided by their norms: unit to float64 rounding at any scale, subnormal included
+    (dividing by `safe_norm` would not be: a subnormal norm is rounded to a few digits)."""
+    scaled, _ = _scaled_rows(v)
+    return scaled / np.sqrt(np.sum(scaled**2, axis=-1))[..., None]
