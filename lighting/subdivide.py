@@ -13,7 +13,13 @@ Termination: every new edge is a half edge, a midline (half an edge) or a
 median drawn towards a split edge in a triangle with an unsplit one; a median
 is shorter than the root mean square of its two neighbouring edges, one of
 which is at most max_edge. So each round at least halves longest² - max_edge²
-and the rounds end after about log2(longest / max_edge) of them.
+and the rounds end after about log2(longest / max_edge) of them, as long as
+rounding cannot undo a split: max_edge must exceed _MIN_STEPS float64 steps of
+the coordinates it splits, or subdivide refuses it.
+
+Before building, the rounds are replayed on edge lengths alone (a triangle's
+pieces depend only on its own lengths), which counts the result exactly up to
+rounding: a result over `max_triangles` is refused in milliseconds.
 """
 
 from __future__ import annotations
@@ -29,6 +35,11 @@ from .mesh import Mesh, safe_norm
 #: (about 2 GiB of arrays once positions, normals and uvs are counted).
 MAX_TRIANGLES = 20_000_000
 
+#: A computed midpoint is off the exact one by at most one "step" (the norm of `_rounding_steps`).
+#: With max_edge over this many steps, rounding cannot undo a split: halves stay shorter than the
+#: edge and a median drawn in a triangle with an unsplit edge (under 0.87 max_edge) under the limit.
+_MIN_STEPS = 8
+
 #: Two endpoint normals whose sum is shorter than this point opposite ways:
 #: the midpoint takes the normal of the endpoint with the lower index.
 _OPPOSITE = 1e-12
@@ -40,10 +51,11 @@ def subdivide(mesh: Mesh, max_edge: float, max_triangles: int = MAX_TRIANGLES) -
     New vertices interpolate normals (renormalised) and uvs at edge midpoints;
     the texture path is kept. Returns `mesh` itself when no edge is too long.
     Raises ValueError naming max_edge when it is not finite and > 0, or when
-    the result would exceed `max_triangles` (checked before allocating).
+    the result would exceed `max_triangles` or the float64 resolution of the
+    coordinates (both checked before building anything).
     """
     limit = positive_radius(max_edge, "max_edge")
-    _check_area_bound(mesh, limit, max_triangles)
+    _check_before_building(mesh, limit, max_triangles)
     positions, normals, uvs = mesh.positions, mesh.normals, mesh.uvs
     finished: list[np.ndarray] = []
     finished_origin: list[np.ndarray] = []
@@ -84,20 +96,92 @@ def subdivide(mesh: Mesh, max_edge: float, max_triangles: int = MAX_TRIANGLES) -
     return Mesh(positions, normals, triangles[order], uvs, mesh.texture)
 
 
-def _check_area_bound(mesh: Mesh, limit: float, max_triangles: int) -> None:
-    """Refuse early when area alone proves the result too large.
-
-    A triangle whose edges are at most `limit` covers at most sqrt(3)/4 limit².
-    Computed in frame units, where areas are finite at any scale.
-    """
-    frame = mesh.frame
-    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
-        pieces = np.ceil(frame.areas / (math.sqrt(3) / 4 * np.float64(limit / frame.scale) ** 2))
-        needed = float(np.fmax(pieces, 1).sum())  # inf / inf at absurd scales: leave it to the count
+def _check_before_building(mesh: Mesh, limit: float, max_triangles: int) -> None:
+    """Refuse, before building anything, a `limit` the coordinates cannot resolve or a result too large."""
+    half = _half_lengths(mesh.positions, mesh.triangles, mesh.triangles[:, [1, 2, 0]])
+    needs_split = (half > limit / 2).any(axis=1)
+    corners = mesh.positions[mesh.triangles[needs_split]]  # (k, 3 corners, 3)
+    step = safe_norm(_rounding_steps(corners))
+    if len(step) and not limit > _MIN_STEPS * step.max():
+        where = float(np.abs(corners[np.argmax(step)]).max())
+        raise ValueError(
+            f"max_edge: {limit:.6g} is below the float64 resolution of the coordinates it must split "
+            f"(it needs over {_MIN_STEPS} steps of {step.max():.3g}, the step near {where:.3g})"
+        )
+    needed = _count_triangles(half[needs_split], limit / 2, max_triangles) + int((~needs_split).sum())
     if not needed <= max_triangles:
         raise ValueError(
-            f"max_edge: {limit} needs at least {needed:.3g} triangles, more than the limit of {max_triangles}"
+            f"max_edge: {limit:.6g} needs at least {needed:.3g} triangles, more than the limit of {max_triangles}"
         )
+
+
+def _rounding_steps(corners: np.ndarray) -> np.ndarray:
+    """(k, 3) per axis, the most by which a midpoint of points in the box of each (k, n, 3) corner
+    set can be off the exact one: a float64 step there, or 0 along an axis where the corners
+    agree (halving and adding equal coordinates is exact, except below twice the smallest normal)."""
+    largest = np.abs(corners).max(axis=1)
+    inexact = (corners.min(axis=1) != corners.max(axis=1)) | (largest < 2 * np.finfo(np.float64).smallest_normal)
+    return np.where(inexact, np.spacing(largest), 0.0)
+
+
+def _count_triangles(half: np.ndarray, limit: float, stop_above: int) -> float:
+    """How many triangles the rounds cut triangles with these (F, 3) half edge lengths into, edges
+    over `limit` (a half length) splitting; from the lengths alone, by the rules of `_split`.
+
+    A triangle's pieces depend on its own edge lengths only (a shared edge splits for both sides
+    alike), so each is a row of sorted lengths with a weight (how many such triangles), equal rows
+    merged. A triangle with three long edges becomes four copies at half size: j such rounds at
+    once multiply the weight by 4**j. Stops once the count must exceed `stop_above`, returning
+    a count above it.
+    """
+    rows, weight, total = np.sort(half, axis=1), np.ones(len(half)), 0.0
+    while len(rows):
+        three = rows[:, 0] > limit
+        j = _long_rounds(rows[three, 0], limit)
+        rows[three] = np.ldexp(rows[three], -j[:, None])
+        with np.errstate(over="ignore"):
+            weight[three] *= np.exp2(2.0 * j)
+        splits = (rows > limit).sum(axis=1)
+        done = splits == 0
+        total += float(weight[done].sum())
+        at_least = total + float(weight[~done] @ (splits[~done] + 1))
+        if not at_least <= stop_above:
+            return at_least
+        c, b, a = rows[splits == 1].T  # a long: bisected by the median d to it
+        d = _median(b, c, a)
+        w1 = weight[splits == 1]
+        c2, b2, a2 = rows[splits == 2].T  # a and b long: a midline triangle and the quad's two
+        w2 = weight[splits == 2]
+        to_b, to_a = _median(a2, c2, b2), _median(b2, c2, a2)
+        from_v0 = to_b <= to_a  # the shorter diagonal, as in _split
+        diagonal = np.minimum(to_b, to_a)
+        pieces = [
+            (a / 2, d, c),
+            (a / 2, b, d),
+            (a2 / 2, b2 / 2, c2 / 2),
+            (a2 / 2, np.where(from_v0, c2 / 2, c2), diagonal),
+            (b2 / 2, np.where(from_v0, c2, c2 / 2), diagonal),
+        ]
+        rows, merged = np.unique(
+            np.sort(np.concatenate([np.stack(p, 1) for p in pieces]), axis=1), axis=0, return_inverse=True
+        )
+        weight = np.bincount(merged.ravel(), weights=np.concatenate([w1, w1, w2, w2, w2]), minlength=len(rows))
+    return total
+
+
+def _long_rounds(shortest: np.ndarray, limit: float) -> np.ndarray:
+    """For shortest > limit: the number j of halvings that keep it over `limit` (the rounds in which
+    all three edges of a triangle split), exactly: the largest j with shortest * 2**(1 - j) > limit."""
+    j = np.frexp(shortest)[1] - math.frexp(limit)[1]  # within one of the answer
+    j = np.where(np.ldexp(shortest, -j) > limit, j + 1, j)
+    return np.where(np.ldexp(shortest, 1 - j) > limit, j, j - 1)
+
+
+def _median(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """The median to side z of triangles with sides x, y, z, scaled exactly so no square overflows."""
+    exponent = np.frexp(np.maximum(np.maximum(x, y), z))[1]
+    x, y, z = (np.ldexp(v, -exponent) for v in (x, y, z))
+    return np.ldexp(np.sqrt(np.maximum(2 * x * x + 2 * y * y - z * z, 0)) / 2, exponent)
 
 
 def _half_lengths(positions: np.ndarray, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:

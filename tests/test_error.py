@@ -256,3 +256,16 @@ def test_error_is_always_finite_and_bounded(seed, radius, brightness, samples):
     ceiling = err.max * (1 + 1e-12)
     assert 0 <= err.rms <= ceiling and err.max <= 1
     assert np.isfinite(err.per_triangle).all() and (err.per_triangle <= ceiling).all()
+
+
+def test_a_unit_triangle_beside_one_at_1e160_has_area_and_the_weights_follow_the_areas():
+    """Its area is 1e-320 of the other's: it is sampled (not taken for zero area) and weighs exactly that."""
+    positions = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1e160, 0, 0], [0, 1e160, 0], [0, 0, 1e160]]
+    mesh = lighting.Mesh(positions, [[1, 1, 1]] * 6, [[0, 1, 2], [3, 4, 5]])
+    light = lighting.PointLight((4e159, 4e159, 4e159), (1, 1, 1), 5e159)  # a pool inside the far triangle
+    err = lighting.gouraud_error(mesh, [light], samples=8)
+    assert err.zero_area == 0 and err.sampled + err.out_of_reach == 2
+    assert err.per_triangle[1] > 0.01
+    weights = mesh.frame.areas / mesh.frame.areas.sum()
+    np.testing.assert_allclose(weights, [1e-320 / math.sqrt(3), 1], rtol=1e-3, atol=0)  # 1e-320: a subnormal
+    np.testing.assert_allclose(err.rms, math.sqrt(weights @ err.per_triangle**2), rtol=1e-12)

@@ -19,6 +19,8 @@ from hypothesis import strategies as st
 
 import lighting
 from lighting import MAX_COLOR, PointLight
+from lighting.mesh import safe_norm
+from lighting.subdivide import _rounding_steps
 
 PROPS = settings(derandomize=True, database=None, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 EPS32 = 2.0**-24
@@ -145,18 +147,26 @@ def assert_sane_error(err, mesh: lighting.Mesh) -> None:
 def test_subdivide_keeps_vertices_and_area_and_bounds_edges(data):
     mesh = data.draw(meshes())
     max_edge = extent(mesh) * data.draw(st.floats(0.2, 2))
-    fine = lighting.subdivide(mesh, max_edge)
+    corners = mesh.positions[mesh.triangles]
+    steps = safe_norm(_rounding_steps(corners))  # how far a new vertex may be off the exact midpoint
+    try:
+        fine = lighting.subdivide(mesh, max_edge)
+    except ValueError as refused:  # only where a midpoint is not resolved: a feature of 1e-3 at 1e12
+        assert "float64 resolution" in str(refused) and max_edge <= 8 * steps.max()
+        return
     assert_valid_mesh(fine)
     assert longest_edge(fine) <= max_edge * (1 + 1e-9)
     v = mesh.vertex_count
     np.testing.assert_array_equal(fine.positions[:v], mesh.positions)
     np.testing.assert_array_equal(fine.bounds, mesh.bounds)  # new vertices are midpoints: same frame
-    # areas in frame units are exact up to the rounding of the coordinates (an ulp at 1e6 is ~1e-8 of a 0.01
-    # feature): a collinear triangle may have that much area, which its pieces need not keep
-    quantum = float(np.spacing(np.max(np.abs(mesh.positions)))) / mesh.frame.scale
-    atol = 8 * quantum * mesh.triangle_count
-    print("DBG", repr(mesh.positions.tolist()), mesh.frame.scale, quantum, atol)
-    np.testing.assert_allclose(fine.frame.areas.sum(), mesh.frame.areas.sum(), rtol=1e-9, atol=atol)
+    # the pieces cover the triangle up to the rounding of their new vertices, which may give a collinear
+    # triangle's pieces an area of a step times their length, in each of the few rounds (max_edge >= extent / 5);
+    # all in the coarse mesh's area unit 2**area_exponent (frame.areas), where nothing overflows
+    unit = mesh.frame.area_exponent
+    lengths = safe_norm(corners[:, [1, 2, 0]] / 2 - corners / 2) * 2
+    atol = 16 * float(np.ldexp(steps, -(unit // 2)) @ np.ldexp(lengths.sum(axis=1), unit // 2 - unit))
+    fine_sum = np.ldexp(fine.frame.areas.sum(), fine.frame.area_exponent - unit)
+    np.testing.assert_allclose(fine_sum, mesh.frame.areas.sum(), rtol=1e-12, atol=atol)
 
 
 @PROPS

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import importlib
 import math
+import re
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +14,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import lighting
+from lighting.mesh import safe_norm
 from lighting.subdivide import MAX_TRIANGLES
+
+subdivide_module = importlib.import_module("lighting.subdivide")  # the function shadows the module
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -75,7 +81,7 @@ def cube_with_seams() -> lighting.Mesh:
 
 def edge_lengths(mesh: lighting.Mesh) -> np.ndarray:
     t, p = mesh.triangles, mesh.positions
-    return np.linalg.norm(p[t[:, [1, 2, 0]]] - p[t], axis=2)
+    return safe_norm(p[t[:, [1, 2, 0]]] / 2 - p[t] / 2) * 2
 
 
 def position_edge_counts(mesh: lighting.Mesh) -> np.ndarray:
@@ -293,3 +299,90 @@ def test_runaway_on_zero_area_is_refused_by_count():
         lighting.subdivide(sliver, 1e-3, max_triangles=1000)
     fine = lighting.subdivide(sliver, 0.05, max_triangles=10_000)
     assert edge_lengths(fine).max() <= 0.05
+
+
+def test_an_icosahedron_scaled_to_the_top_of_the_float_range_splits_like_the_unit_one():
+    unit = icosahedron()
+    huge = lighting.Mesh(unit.positions * 1.5e308, unit.normals, unit.triangles, unit.uvs)
+    near, far = lighting.subdivide(unit, 0.6), lighting.subdivide(huge, 0.6 * 1.5e308)
+    np.testing.assert_array_equal(far.triangles, near.triangles)
+    np.testing.assert_allclose(far.positions / 1.5e308, near.positions, rtol=0, atol=1e-15)
+    assert np.isfinite(far.frame.areas).all() and np.isfinite(far.positions).all()
+
+
+#: A triangle's shape: fat, a sliver (a corner near the opposite edge), a needle (two corners close), collinear.
+shapes = st.tuples(
+    st.tuples(*[st.floats(-1, 1)] * 3),
+    st.tuples(*[st.floats(-1, 1)] * 3),
+    st.tuples(*[st.floats(-1, 1)] * 3),
+    st.sampled_from(["fat", "sliver", "needle", "collinear"]),
+)
+
+
+def shaped_triangle(shape, offset: float, size: float) -> lighting.Mesh:
+    a, b, c, kind = (np.array(p) if isinstance(p, tuple) else p for p in shape)
+    c = {"fat": c, "sliver": 0.3 * a + 0.7 * b + 1e-6 * c, "needle": a + 1e-4 * c, "collinear": 0.3 * a + 0.7 * b}[kind]
+    return lighting.Mesh(offset + size * np.array([a, b, c]), [[0.0, 0.0, 1.0]] * 3, [[0, 1, 2]])
+
+
+@settings(derandomize=True, database=None, deadline=None, max_examples=60)
+@given(shapes, st.sampled_from([0.0, 1.0, 1e6, -1e12, 1e300]), st.floats(1.0, 1024.0))
+def test_the_count_before_building_is_the_count_built(shape, offset, ratio):
+    """The rounds replayed on edge lengths alone give exactly the triangles the rounds on vertices make."""
+    mesh = shaped_triangle(shape, offset, (abs(offset) or 1.0) * 1e-3)
+    half = subdivide_module._half_lengths(mesh.positions, mesh.triangles, mesh.triangles[:, [1, 2, 0]])
+    max_edge = 2 * float(half.max()) / ratio
+    if max_edge == 0:
+        return  # the corners coincide: nothing to split
+    try:
+        fine = lighting.subdivide(mesh, max_edge, max_triangles=200_000)
+    except ValueError as refused:
+        assert "float64 resolution" in str(refused) or "limit of 200000" in str(refused)
+        return
+    assert subdivide_module._count_triangles(half, max_edge / 2, 10**9) == fine.triangle_count
+    assert edge_lengths(fine).max() <= max_edge * (1 + 1e-12)
+
+
+def test_a_sliver_that_would_exceed_the_limit_is_refused_before_allocating():
+    """No area bounds its pieces (about 4**k: most rounds split all three edges): the old per-round count built
+    up to the limit (2 million triangles here, hundreds of MB) before refusing; the count from lengths refuses
+    at once."""
+    sliver = lighting.Mesh([[0, 0, 0], [1, 0, 0], [0.3, 1e-9, 0]], [[0, 0, 1]] * 3, [[0, 1, 2]])
+    tracemalloc.start()
+    try:
+        with pytest.raises(ValueError, match="limit of 2000000"):
+            lighting.subdivide(sliver, 2e-4, max_triangles=2_000_000)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 1_000_000
+    with pytest.raises(ValueError, match=re.escape("needs at least 2.1e+07 triangles")):  # 5 * 4**12, counted
+        lighting.subdivide(sliver, 2e-4, max_triangles=20_000_000)
+
+
+@pytest.mark.parametrize(
+    ("corners", "max_edge"),
+    [
+        ([[1.0, 0, 0], [np.nextafter(1.0, 2), 0, 0], [1.0, 2.3e-16, 0]], 1e-16),  # a midpoint rounds onto an end
+        ([[1e6, 0, 0], [1e6 + 1e-9, 0, 0], [1e6, 1e-9, 0]], 5e-10),  # 1e-9 at 1e6 is 8 steps; half of it is not
+        ([[0, 0, 0], [1e-300, 0, 0], [0, 5e-324, 0]], 1e-320),  # subnormal
+    ],
+)
+def test_max_edge_below_the_float64_resolution_of_the_coordinates_is_refused_at_once(corners, max_edge):
+    mesh = lighting.Mesh(corners, [[0, 0, 1]] * 3, [[0, 1, 2]])
+    with pytest.raises(ValueError, match=r"max_edge: .* below the float64 resolution"):
+        lighting.subdivide(mesh, max_edge, max_triangles=1000)  # the old rounds ran on until the count stopped them
+
+
+@settings(derandomize=True, database=None, deadline=None, max_examples=60)
+@given(shapes, st.sampled_from([1.0, -1e6, 1e12, 1e300, 2.0**-1000]), st.floats(8.01, 64.0))
+def test_max_edge_just_above_the_resolution_ends_with_every_edge_under_it(shape, offset, steps):
+    """Triangles a few hundred steps wide, split to just above 8 steps: no refusal and no endless rounds."""
+    step = float(np.spacing(offset)) * math.sqrt(3)
+    mesh = shaped_triangle(shape, offset, 256 * step)
+    corners = mesh.positions[mesh.triangles]
+    max_edge = steps * float(safe_norm(subdivide_module._rounding_steps(corners)).max())
+    if not max_edge > 0:
+        return  # the corners coincide: nothing to split
+    fine = lighting.subdivide(mesh, max_edge, max_triangles=1_000_000)
+    assert edge_lengths(fine).max() <= max_edge
