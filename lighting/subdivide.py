@@ -134,7 +134,8 @@ def _count_triangles(half: np.ndarray, limit: float, stop_above: int) -> float:
     once multiply the weight by 4**j. Stops once the count must exceed `stop_above`, returning
     a count above it.
     """
-    rows, weight, total = np.sort(half, axis=1), np.ones(len(half)), 0.0
+    rows, weight = _merge(np.sort(half, axis=1), np.ones(len(half)))
+    total = 0.0
     while len(rows):
         three = rows[:, 0] > limit
         j = _long_rounds(rows[three, 0], limit)
@@ -162,11 +163,19 @@ def _count_triangles(half: np.ndarray, limit: float, stop_above: int) -> float:
             (a2 / 2, np.where(from_v0, c2 / 2, c2), diagonal),
             (b2 / 2, np.where(from_v0, c2, c2 / 2), diagonal),
         ]
-        rows, merged = np.unique(
-            np.sort(np.concatenate([np.stack(p, 1) for p in pieces]), axis=1), axis=0, return_inverse=True
-        )
-        weight = np.bincount(merged.ravel(), weights=np.concatenate([w1, w1, w2, w2, w2]), minlength=len(rows))
+        rows = np.sort(np.concatenate([np.stack(p, 1) for p in pieces]), axis=1)
+        rows, weight = _merge(rows, np.concatenate([w1, w1, w2, w2, w2]))
     return total
+
+
+def _merge(rows: np.ndarray, weight: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Equal rows as one, their weights summed."""
+    if not len(rows):
+        return rows, weight
+    order = np.lexsort(rows.T[::-1])
+    rows, weight = rows[order], weight[order]
+    first = np.flatnonzero(np.concatenate([[True], (rows[1:] != rows[:-1]).any(axis=1)]))
+    return rows[first], np.add.reduceat(weight, first)
 
 
 def _long_rounds(shortest: np.ndarray, limit: float) -> np.ndarray:
