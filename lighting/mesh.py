@@ -125,12 +125,16 @@ class ShadingFrame:
 
     def __init__(self, mesh: Mesh) -> None:
         lo, hi = mesh.bounds
-        self.origin = lo / 2 + hi / 2
-        extent = float(np.max(hi / 2 - lo / 2))
-        #: scale = 2**ceil(log2(extent)) by frexp (extent = f * 2**e, 0.5 <= f < 1), at most the largest
-        #: finite power of two, 2**1023
+        #: the box rescaled exactly by a power of two to coordinates under 1, so that halving is exact
+        #: (it is not for subnormals) and no difference overflows
+        shift = -math.frexp(float(np.max(np.abs(mesh.bounds))))[1]
+        lo_s, hi_s = np.ldexp(lo, shift), np.ldexp(hi, shift)
+        self.origin = np.ldexp(lo_s / 2 + hi_s / 2, -shift)
+        extent = float(np.max(hi_s / 2 - lo_s / 2))
+        #: scale = 2**ceil(log2(extent)) by frexp (extent = f * 2**e, 0.5 <= f < 1), within the powers of two
+        #: a float holds, 2**-1074 to 2**1023
         fraction, exponent = math.frexp(extent)
-        self.scale_exponent = min(exponent - (fraction == 0.5), 1023) if extent > 0 else 0
+        self.scale_exponent = min(max(exponent - (fraction == 0.5) - shift, -1074), 1023) if extent > 0 else 0
         self.scale = math.ldexp(1.0, self.scale_exponent)
         local64 = self.to_local(mesh.positions)
         self.local64 = _readonly(local64)
@@ -138,7 +142,7 @@ class ShadingFrame:
         self.nx, self.ny, self.nz = (
             _readonly(np.ascontiguousarray(mesh.normals[:, k], dtype=np.float32)) for k in range(3)
         )
-        self.half_extent = _readonly((hi / 2 - lo / 2) / self.scale)
+        self.half_extent = _readonly(np.ldexp(hi_s / 2 - lo_s / 2, -shift - self.scale_exponent))
         mantissa, exponent = mesh._area_parts
         largest = np.frexp(mantissa)[1] + exponent  # each area is under 2**largest
         self.area_exponent = int(largest[mantissa > 0].max(initial=0))
@@ -149,7 +153,9 @@ class ShadingFrame:
         vertices and lights alike, so a light placed exactly on a vertex lands on it
         bit for bit; inf where a point lies absurdly far away."""
         with np.errstate(over="ignore", invalid="ignore"):
-            return (np.asarray(point, dtype=np.float64) / 2 - self.origin / 2) / self.scale * 2
+            return np.ldexp(np.asarray(point, dtype=np.float64), -self.scale_exponent) - np.ldexp(
+                self.origin, -self.scale_exponent
+            )
 
 
 def _scaled_rows(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -161,8 +161,8 @@ def test_subdivide_keeps_vertices_and_area_and_bounds_edges(data):
     np.testing.assert_array_equal(fine.bounds, mesh.bounds)  # new vertices are midpoints: same frame
     # the pieces cover the triangle up to the rounding of their new vertices, which may give a collinear
     # triangle's pieces an area of a step times their length, in each of the few rounds (max_edge >= extent / 5);
-    # all in the coarse mesh's area unit 2**area_exponent (frame.areas), where nothing overflows
-    unit = mesh.frame.area_exponent
+    # all in the coarse mesh's area unit 2**area_exponent (frame.areas; scale**2 if it has none), which never overflows
+    unit = mesh.frame.area_exponent if mesh.frame.areas.any() else 2 * mesh.frame.scale_exponent
     lengths = safe_norm(corners[:, [1, 2, 0]] / 2 - corners / 2) * 2
     atol = 16 * float(np.ldexp(steps, -(unit // 2)) @ np.ldexp(lengths.sum(axis=1), unit // 2 - unit))
     fine_sum = np.ldexp(fine.frame.areas.sum(), fine.frame.area_exponent - unit)
@@ -200,7 +200,11 @@ def test_pipeline_load_subdivide_shade_error(tmp_path_factory, data):
 
     lights, amb = data.draw(lights_for(loaded)), data.draw(ambient)
     coarse = light_parts(loaded, lights, amb)
-    fine = lighting.subdivide(loaded, extent(loaded) * data.draw(st.floats(0.25, 1)))
+    try:
+        fine = lighting.subdivide(loaded, extent(loaded) * data.draw(st.floats(0.25, 1)))
+    except ValueError as refused:  # features of 1e-3 at 1e12 are a few float64 steps: not split finer
+        assert "float64 resolution" in str(refused)
+        fine = loaded
     assert_valid_mesh(fine)
     colors = light_parts(fine, lights, amb)
     # the original vertices keep their place, frame and normal: they light the same
