@@ -62,16 +62,20 @@ def test_the_frame_holds_a_mesh_at_every_finite_scale(points, size):
     mesh = lighting.Mesh(positions, [[0.0, 0.0, 1.0]] * len(points), [[0, 1, 2]])
     frame = mesh.frame
     lo, hi = mesh.bounds
-    half = float(np.max(hi / 2 - lo / 2))
+    half = max(
+        (Fraction(top) - Fraction(bottom)) / 2 for bottom, top in zip(lo.tolist(), hi.tolist(), strict=True)
+    )  # exact
     assert frame.scale == math.ldexp(1.0, frame.scale_exponent) and math.isfinite(frame.scale)
-    if 0 < half <= 2.0**1023:
-        assert half <= frame.scale < 2 * half  # the power of two at or above the half size
-    elif half > 0:
+    if half > 2**1023:
         assert frame.scale == 2.0**1023  # the largest power of two a float holds
-    assert np.abs(frame.local64).max() <= (1 if half <= 2.0**1023 else 2)
+    elif half > Fraction(5e-324):
+        assert half <= Fraction(frame.scale) < 2 * half  # the power of two at or above the half size
+    elif half > 0:
+        assert frame.scale == 5e-324  # the smallest
+    assert np.abs(frame.local64).max() <= (1 if half <= 2**1023 else 2)
     assert np.isfinite([frame.x, frame.y, frame.z]).all() and np.isfinite(frame.areas).all()
     back = np.ldexp(frame.local64, frame.scale_exponent - 1) + frame.origin / 2  # half of the world point
-    np.testing.assert_allclose(back, positions / 2, rtol=0, atol=4 * EPS * max(half, 1e-300) + 1e-323)
+    np.testing.assert_allclose(back, positions / 2, rtol=0, atol=4 * EPS * max(float(half), 1e-300) + 1e-323)
 
 
 def test_a_mesh_spanning_the_whole_float_range_has_a_finite_frame():
