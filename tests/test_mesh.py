@@ -69,7 +69,7 @@ def test_the_frame_holds_a_mesh_at_every_finite_scale(points, size):
     if half > 2**1023:
         assert frame.scale == 2.0**1023  # the largest power of two a float holds
     elif half > Fraction(5e-324):
-        assert half <= Fraction(frame.scale) < 2 * half  # the power of two at or above the half size
+        assert float(half) <= frame.scale < 2 * float(half)  # the power of two at or above the (rounded) half size
     elif half > 0:
         assert frame.scale == 5e-324  # the smallest
     assert np.abs(frame.local64).max() <= (1 if half <= 2**1023 else 2)

@@ -331,7 +331,8 @@ def test_the_count_before_building_is_the_count_built(shape, offset, ratio):
     """The rounds replayed on edge lengths alone give the triangles the rounds on vertices make."""
     mesh = shaped_triangle(shape, offset, (abs(offset) or 1.0) * 1e-3)
     half = subdivide_module._half_lengths(mesh.positions, mesh.triangles, mesh.triangles[:, [1, 2, 0]])
-    max_edge = 2 * float(half.max()) / ratio
+    step = float(safe_norm(subdivide_module._rounding_steps(mesh.positions[mesh.triangles])).max())
+    max_edge = 2 * float(half.max()) / ratio + 64 * step  # clear of lengths at the limit by more than rounding
     if max_edge == 0:
         return  # the corners coincide: nothing to split
     try:
