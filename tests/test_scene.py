@@ -174,3 +174,29 @@ def test_apply_makes_the_edits_in_order_and_turns_a_refused_value_into_a_notice_
     assert scene.notice.error and scene.notice.text.startswith("light 1: ") and "radius" in scene.notice.text
     with pytest.raises(ValueError, match="radius"):
         scene.apply([Edit(Scene.update_light, (0,), {"radius": -1.0})])
+
+
+def test_the_view_mode_starts_on_vertex_lighting_cycles_both_ways_and_refuses_an_unknown_mode(floor):
+    scene = scene_with(floor)
+    assert scene.view_mode == "vertex" and scene.split == 0.5
+    scene.cycle_view_mode()
+    scene.cycle_view_mode()
+    assert scene.view_mode == "split"
+    scene.cycle_view_mode(-1)
+    scene.cycle_view_mode(-1)
+    scene.cycle_view_mode(-1)
+    assert scene.view_mode == "difference"
+    with pytest.raises(ValueError, match="view_mode: expected one of vertex, exact, split, difference"):
+        scene.set_view_mode("phong")
+    assert scene.view_mode == "difference"
+
+
+def test_the_split_divider_stays_within_the_window_and_ignores_a_non_finite_position(floor):
+    scene = scene_with(floor)
+    scene.set_split(0.3)
+    scene.set_split(float("nan"))
+    assert scene.split == 0.3
+    scene.set_split(1.7)
+    assert scene.split == 1.0
+    scene.set_split(-2.0)
+    assert scene.split == 0.0

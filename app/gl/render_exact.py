@@ -371,14 +371,19 @@ class ExactView:
         self.renderer.delete()
 
 
+def current_support() -> str | None:
+    """Why the per-pixel view cannot run on the current context (None: it can), without building it."""
+    return missing_support(
+        _gl_string(GL.GL_VERSION), _gl_string(GL.GL_SHADING_LANGUAGE_VERSION), bool(GL.glCreateShader)
+    )
+
+
 def open_exact_view(
     mesh: lighting.Mesh, textured: bool, lights: int | None = None
 ) -> tuple[ExactView | None, str | None]:
     """The per-pixel view of `mesh` on the current context, or None and the reason it cannot run
     (no shaders, too old a GLSL, a shader the driver refuses). `lights`: per pass (default: what fits)."""
-    reason = missing_support(
-        _gl_string(GL.GL_VERSION), _gl_string(GL.GL_SHADING_LANGUAGE_VERSION), bool(GL.glCreateShader)
-    )
+    reason = current_support()
     if reason is not None:
         return None, reason
     try:

@@ -20,6 +20,9 @@ STOPS = np.array(
     ],
     dtype=np.float64,
 )
+#: The difference view (|vertex - exact| per pixel) shows this gap and more HOT: a quarter of full
+#: brightness, where vertex lighting is plainly wrong; a fixed scale reads the same in every frame.
+DIFFERENCE_TOP = 0.25
 COLD = tuple(STOPS[0])
 HOT = tuple(STOPS[-1])
 

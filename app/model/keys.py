@@ -33,6 +33,7 @@ KEYS = (
     Binding(
         "left drag", "orbit around the target; on a light marker: select it and move it in the plane facing the camera"
     ),
+    Binding("left drag on the split divider", "move the divider"),
     Binding("Shift + left drag", "move the light along the vertical"),
     Binding("right / middle drag", "pan"),
     Binding("wheel", "zoom"),
@@ -58,6 +59,12 @@ KEYS = (
     Binding("Delete / Backspace", "remove the selected light", "remove_light", keys=("DELETE", "BACKSPACE")),
     Binding("T / Shift+T", "finer / coarser tessellation level (leaves auto mode)", "step_tessellation", chars="t"),
     Binding("E", "error heat map on / off: each triangle colored by its error", "error_view", chars="e"),
+    Binding(
+        "V / Shift+V",
+        "next / previous view: vertex lighting, exact per pixel, split (drag the divider), difference",
+        "cycle_view",
+        chars="v",
+    ),
     Binding("F", "frame the scene from the current direction (R then returns there)", "frame", chars="f"),
     Binding("R", "reset the view", "reset_view", chars="r"),
     Binding("H", "hide / show the panel", "toggle_panel", chars="h"),

@@ -39,6 +39,11 @@ DEFAULT_AMBIENT = (0.15, 0.15, 0.15)
 RIG_SUFFIX = "_rig.json"
 #: Radii the panel slider offers, in multiples of the scene size.
 RADIUS_RANGE = (1e-3, 1e2)
+#: What the viewer draws: vertex lighting (the product), the exact per-pixel view, the two split
+#: left / right by a divider, or their per-pixel difference in the heat map's colors.
+VIEW_MODES = ("vertex", "exact", "split", "difference")
+#: The split divider starts in the middle of the window (a fraction of its width).
+DEFAULT_SPLIT = 0.5
 #: The rms error a level must stay below: auto tessellation's starting target (editable) and the
 #: report's default --target.
 DEFAULT_TARGET_ERROR = 0.02
@@ -102,6 +107,9 @@ class Scene:
     authored); with `auto_tessellation` the error watcher picks it, the coarsest
     level whose rms error is below `target_error`. `replace_mesh` loads a new
     authored mesh. `show_error` draws the error heat map instead of the lighting.
+
+    `view_mode` is one of VIEW_MODES; `split` is where the split view's divider
+    stands, as a fraction of the window's width (so a resize keeps it in place).
     """
 
     def __init__(
@@ -130,6 +138,8 @@ class Scene:
         self.auto_tessellation = False
         self.target_error = DEFAULT_TARGET_ERROR
         self.show_error = False
+        self.view_mode = VIEW_MODES[0]
+        self.split = DEFAULT_SPLIT
 
     # ----- mesh and tessellation --------------------------------------------------------
 
@@ -214,6 +224,22 @@ class Scene:
     def toggle_error_view(self) -> None:
         """E: the error heat map instead of the lighting, and back."""
         self.show_error = not self.show_error
+
+    def set_view_mode(self, mode: str) -> None:
+        """Draw as `mode` (one of VIEW_MODES); ValueError naming the field for another."""
+        if mode not in VIEW_MODES:
+            raise ValueError(f"view_mode: expected one of {', '.join(VIEW_MODES)}, got {mode!r}")
+        self.view_mode = mode
+
+    def cycle_view_mode(self, step: int = 1) -> None:
+        """V / Shift+V: the next (step 1) or previous (-1) view mode, wrapping around."""
+        self.view_mode = VIEW_MODES[(VIEW_MODES.index(self.view_mode) + step) % len(VIEW_MODES)]
+
+    def set_split(self, fraction: float) -> None:
+        """Put the split divider at `fraction` of the window's width, kept within [0, 1]; a
+        non-finite fraction is ignored."""
+        if math.isfinite(fraction):
+            self.split = min(max(float(fraction), 0.0), 1.0)
 
     # ----- selection --------------------------------------------------------------------
 

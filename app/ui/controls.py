@@ -26,6 +26,8 @@ from lighting.light import PointLight
 
 #: A click this close (window pixels) to a marker's centre picks it (markers have a 7 px radius).
 PICK_PIXELS = 12.0
+#: A left press this close (window pixels) to the split view's divider drags it instead of orbiting.
+DIVIDER_GRAB_PIXELS = 8.0
 #: Arrow and PageUp/PageDown keys move the selected light by this fraction of the scene size.
 KEY_STEP = 0.02
 #: + and - multiply or divide the selected light's radius by this.
@@ -54,7 +56,8 @@ class Controls:
     """Turns glfw-style events into edits of `scene` and its camera.
 
     `window_size` (cursor units) and the `gui_wants_*` flags are set by the viewer
-    every frame, `panel_margin` (the width the panel covers on the left) once;
+    every frame, `panel_margin` (the width the panel covers on the left) once, and
+    `divider_x` (the split view's divider, window x; None: none drawn) each frame;
     `screenshot_requested` / `quit_requested` are raised for the viewer to act on
     (they need the window).
     """
@@ -67,7 +70,8 @@ class Controls:
         self.gui_wants_mouse = False
         self.gui_wants_keyboard = False
         self.panel_margin = 0.0
-        self.drag: str | LightDrag | None = None  # "orbit", "pan" or a LightDrag
+        self.divider_x: float | None = None
+        self.drag: str | LightDrag | None = None  # "orbit", "pan", "divider" or a LightDrag
         self._drag_button: int | None = None
         self.screenshot_requested = False
         self.quit_requested = False
@@ -87,7 +91,7 @@ class Controls:
         if button == glfw.MOUSE_BUTTON_LEFT:
             hit = self._marker_under_cursor()
             if hit is None:
-                self.drag = "orbit"
+                self.drag = "divider" if self._on_divider() else "orbit"
             else:
                 self.scene.select(hit)
                 self.drag = self._anchor(hit)
@@ -105,8 +109,14 @@ class Controls:
             self.scene.camera.orbit(dx, dy)
         elif self.drag == "pan":
             self.scene.camera.pan(dx, dy, self.window_size[1])
+        elif self.drag == "divider":
+            self.scene.set_split(x / self.window_size[0])
         elif isinstance(self.drag, LightDrag):
             self._move_dragged_light()
+
+    def _on_divider(self) -> bool:
+        """Whether the cursor is within DIVIDER_GRAB_PIXELS of the split view's divider (when one is drawn)."""
+        return self.divider_x is not None and abs(self.cursor[0] - self.divider_x) <= DIVIDER_GRAB_PIXELS
 
     def scroll(self, dx: float, dy: float) -> None:
         """The wheel zooms (dy > 0: closer)."""
@@ -232,6 +242,9 @@ class Controls:
 
     def _command_error_view(self, typed: str) -> None:
         self.scene.toggle_error_view()
+
+    def _command_cycle_view(self, typed: str) -> None:
+        self.scene.cycle_view_mode(-1 if typed == "V" else 1)
 
     def _command_toggle_panel(self, typed: str) -> None:
         self.scene.show_panel = not self.scene.show_panel

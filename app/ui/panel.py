@@ -14,10 +14,10 @@ import numpy as np
 from imgui_bundle import imgui, imgui_ctx, implot
 
 from app.model.error_watch import ErrorWatch
-from app.model.heatmap import STOPS, heat_top
+from app.model.heatmap import DIFFERENCE_TOP, STOPS, heat_top
 from app.model.keys import KEYS
 from app.model.picking import project
-from app.model.scene import AUTO_IMMEDIATE_MAX_TRIANGLES, RENDER_PATHS, Edit, Scene
+from app.model.scene import AUTO_IMMEDIATE_MAX_TRIANGLES, RENDER_PATHS, VIEW_MODES, Edit, Scene
 from app.model.stats import FrameStats
 from lighting.light import MAX_COLOR
 from lighting.tradeoff import level_label
@@ -28,6 +28,9 @@ _LOG_SLIDER = imgui.SliderFlags_.logarithmic | imgui.SliderFlags_.no_round_to_fo
 _ERROR = imgui.ImVec4(1.0, 0.45, 0.4, 1.0)
 _OK = imgui.ImVec4(0.6, 1.0, 0.6, 1.0)
 _STALE = imgui.ImVec4(1.0, 0.8, 0.35, 1.0)
+#: The View section's name for each of the scene's view modes.
+VIEW_LABELS = dict(zip(VIEW_MODES, ("vertex lighting", "exact per pixel", "split", "difference"), strict=True))
+_DIVIDER = imgui.IM_COL32(235, 235, 235, 230)
 #: Range of the auto mode's target rms error slider.
 TARGET_RANGE = (1e-4, 0.5)
 
@@ -35,6 +38,14 @@ TARGET_RANGE = (1e-4, 0.5)
 def _color(values: list[float]) -> tuple[float, float, float]:
     """A color from a widget: clipped into the range lights accept."""
     return tuple(float(v) for v in np.clip(values, 0.0, MAX_COLOR))  # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class ExactStatus:
+    """What the View section says of the per-pixel view: why it cannot run (`off`), what its last draw left out."""
+
+    off: str | None = None
+    notice: str | None = None
 
 
 @dataclass
@@ -45,8 +56,8 @@ class PanelInput:
     screenshot: bool = False
 
 
-def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch) -> PanelInput:
-    """The whole panel, and what the user asked for in it."""
+def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch, exact: ExactStatus | None = None) -> PanelInput:
+    """The whole panel, and what the user asked for in it; `exact`: the per-pixel view's state."""
     height = imgui.get_io().display_size.y
     imgui.set_next_window_pos((10, 10), imgui.Cond_.first_use_ever)
     imgui.set_next_window_size((PANEL_WIDTH, max(100.0, height - 20)), imgui.Cond_.first_use_ever)
@@ -60,6 +71,7 @@ def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch) -> PanelInput
             _stats_section(stats, watch)
             _tessellation_section(scene, watch, edits)
             _error_view_section(scene, watch, edits)
+            _view_section(scene, exact or ExactStatus(), edits)
             _render_section(scene, edits)
             _lights_section(scene, edits)
             _rig_section(scene, edits)
@@ -288,8 +300,34 @@ def _error_view_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) -> N
     imgui.text_disabled("per-triangle rms error, flat, untextured" + (" (stale)" if watch.stale else ""))
 
 
-def _legend(top: float) -> None:
-    """The heat map's color ramp from 0 to `top`, labelled at both ends."""
+def _view_section(scene: Scene, exact: ExactStatus, edits: list[Edit]) -> None:
+    """Vertex lighting, the exact per-pixel view, the two split, or their difference (V)."""
+    imgui.separator_text("View (V)")
+    for k, mode in enumerate(VIEW_MODES):
+        if k % 2:
+            imgui.same_line(PANEL_WIDTH / 2)
+        off = mode != "vertex" and exact.off is not None
+        imgui.begin_disabled(off)
+        if imgui.radio_button(VIEW_LABELS[mode], scene.view_mode == mode):
+            edits.append(Edit(Scene.set_view_mode, (mode,)))
+        imgui.end_disabled()
+    with imgui_ctx.push_text_wrap_pos(0.0):
+        if exact.off is not None:
+            imgui.text_colored(_ERROR, exact.off)
+        elif scene.view_mode == "split":
+            imgui.text_disabled("left: vertex lighting, right: exact per pixel; drag the divider to move it")
+        elif scene.view_mode == "exact":
+            imgui.text_disabled("the same lights evaluated at every pixel: what the error is measured against")
+        if scene.view_mode == "difference" and exact.off is None:
+            _legend(DIFFERENCE_TOP, "+")
+            imgui.text_disabled("per pixel, max over r, g, b of |vertex - exact|, textured")
+            if exact.notice is not None:
+                imgui.text_colored(_STALE, exact.notice)
+
+
+def _legend(top: float, beyond: str = "") -> None:
+    """The heat map's color ramp from 0 to `top`, labelled at both ends (`beyond` after `top`: "+" when
+    larger values are HOT too)."""
     draw = imgui.get_window_draw_list()
     x, y = imgui.get_cursor_screen_pos()
     width, height = imgui.get_content_region_avail().x, 14.0
@@ -303,7 +341,7 @@ def _legend(top: float) -> None:
     imgui.dummy((width, height))
     start = imgui.get_cursor_pos_x()
     imgui.text("0")
-    label = f"{top:.3g}"
+    label = f"{top:.3g}{beyond}"
     imgui.same_line(start + max(0.0, width - imgui.calc_text_size(label).x))
     imgui.text(label)
 
@@ -318,6 +356,13 @@ def _help_section() -> None:
     if imgui.collapsing_header("Controls"):
         for binding in KEYS:
             imgui.bullet_text(f"{binding.inputs}: {binding.action}")
+
+
+def draw_divider(x: float, height: float) -> None:
+    """The split view's divider at window x, over the scene (under the panel), with a grip in its middle."""
+    draw = imgui.get_background_draw_list()
+    draw.add_line((x, 0.0), (x, height), _DIVIDER, 2.0)
+    draw.add_rect_filled((x - 4.0, height / 2 - 18.0), (x + 4.0, height / 2 + 18.0), _DIVIDER, 3.0)
 
 
 def draw_marker_labels(scene: Scene, width: float, height: float) -> None:

@@ -5,7 +5,8 @@ let the error watcher take in its background results and apply what it decided
 (in auto mode a switch of tessellation level: engine and renderer are then made
 anew for the new mesh), shade the vertices through `lighting.Lighting` (only
 what changed), clamp the colors for display, draw the mesh on the scene's
-render path (or its error heat map) and the light markers, draw the imgui panel
+render path (or its error heat map) in the scene's view mode (vertex lighting, the
+exact per-pixel view, the two split by a divider, or their difference) and the light markers, draw the imgui panel
 and apply the edits it returns, and swap. Drivable in-process: the
 input handlers are methods (`on_key`, `on_char`, `on_cursor`, `on_mouse_button`,
 `on_scroll`) that tests call with synthetic events, and `screenshot()` renders a
@@ -28,17 +29,18 @@ from imgui_bundle.python_backends.glfw_backend import GlfwRenderer
 import lighting
 from app.gl.gl_view import begin_scene, draw_mesh
 from app.gl.markers import draw_markers, draw_radius
+from app.gl.render_exact import ExactView, current_support, draw_split, open_exact_view
 from app.gl.renderers import RENDERERS, Renderer
 from app.gl.screenshot import read_pixels
 from app.gl.texture import Texture, load_texture
 from app.gl.window import close_window, open_window
 from app.model.error_watch import ErrorWatch, Reading
-from app.model.heatmap import heat_colors, heat_top
+from app.model.heatmap import DIFFERENCE_TOP, heat_colors, heat_top
 from app.model.png import save_png, timestamped_path
 from app.model.scene import Scene
 from app.model.stats import FrameCounts, FrameStats
 from app.ui.controls import Controls
-from app.ui.panel import PANEL_WIDTH, PanelInput, draw_marker_labels, draw_panel
+from app.ui.panel import PANEL_WIDTH, ExactStatus, PanelInput, draw_divider, draw_marker_labels, draw_panel
 
 #: --animate: the light circles its start position once per this many frames.
 ANIMATION_FRAMES = 120
@@ -72,6 +74,9 @@ class Viewer:
         self._heat: tuple[Reading, np.ndarray] | None = None  # a reading and its heat-map colors
         self.texture: Texture | None = None
         self.watch: ErrorWatch | None = None
+        self._exact: ExactView | None = None  # the per-pixel view of the current mesh, built when first shown
+        self._exact_off: str | None = None  # why the per-pixel view cannot run here (None: it can)
+        self._stale = {"vertex", "exact"}  # the draws that have not yet been given the latest vertex colors
         try:
             glfw.swap_interval(1 if self.options.vsync else 0)
             imgui.create_context()
@@ -84,6 +89,7 @@ class Viewer:
                 print(f"vertexlight: warning: {warning}", file=sys.stderr)
                 scene.notify(warning, error=True)
             self._build_engine()
+            self._exact_off = current_support()
             self.watch = ErrorWatch(scene)
             self.controls = Controls(scene)
             self.controls.panel_margin = PANEL_WIDTH + 10
@@ -205,6 +211,7 @@ class Viewer:
         if self._renderer is not None:
             self._renderer.delete()
             self._renderer = None
+        self._drop_exact()
         return True
 
     def _shade(self) -> bool:
@@ -225,6 +232,50 @@ class Viewer:
         return True
 
     def _draw_mesh(self, changed: bool) -> None:
+        """The mesh in the scene's view mode: the vertex view, the per-pixel view (exact or
+        difference), or the two split at the divider; sets where Controls finds the divider."""
+        if changed:
+            self._stale = {"vertex", "exact"}
+        mode = self.view_mode()
+        width, height = glfw.get_framebuffer_size(self.window)
+        self.controls.divider_x = self.scene.split * self.controls.window_size[0] if mode == "split" else None
+        if mode == "vertex":
+            self._draw_vertex()
+        elif mode == "split":
+            draw_split(self.scene.split * width, width, height, self._draw_vertex, lambda: self._draw_exact("exact"))
+        else:
+            self._draw_exact(mode)
+
+    def view_mode(self) -> str:
+        """The scene's view mode as drawn: the per-pixel ones need the exact view, built here for
+        the current mesh when first shown; where it cannot run, the scene goes back to vertex
+        lighting and the notice says why."""
+        mode = self.scene.view_mode
+        if mode != "vertex" and self._exact is None and self._exact_off is None:
+            self._exact, self._exact_off = open_exact_view(self.scene.mesh, self.texture is not None)
+            self._stale.add("exact")
+        if mode != "vertex" and self._exact_off is not None:
+            self.scene.set_view_mode("vertex")
+            self.scene.notify(self._exact_off, error=True)
+            return "vertex"
+        return mode
+
+    def _draw_exact(self, mode: str) -> None:
+        """The per-pixel view ("exact" or "difference", see `ExactView.draw`) of the current mesh."""
+        scene = self.scene
+        stale = "exact" in self._stale
+        self._stale.discard("exact")
+        self._exact.draw(
+            mode, scene.lights, scene.ambient, self._display, stale, self.texture, scene.cull_back_faces, DIFFERENCE_TOP
+        )
+
+    def _drop_exact(self) -> None:
+        """Free the per-pixel view (it is built again for the next mesh when shown)."""
+        if self._exact is not None:
+            self._exact.delete()
+            self._exact = None
+
+    def _draw_vertex(self) -> None:
         """The mesh on the scene's render path: lit and textured, or flat in heat-map colors."""
         path = self.scene.render_path
         if self._renderer is None or self._renderer.name != path:
@@ -234,7 +285,8 @@ class Viewer:
             self._drawn = None
         heat = self.heat_map()
         source = ("heat", heat) if heat is not None else ("lit", self.engine)
-        changed = changed or source != self._drawn
+        changed = "vertex" in self._stale or source != self._drawn
+        self._stale.discard("vertex")
         self._drawn = source
         cull = self.scene.cull_back_faces
         if heat is None:
@@ -258,7 +310,10 @@ class Viewer:
         """The imgui frame (panel and marker labels); what the user asked for in the panel."""
         self._gui.process_inputs()
         imgui.new_frame()
-        asked = draw_panel(self.scene, self.stats, self.watch) if self.scene.show_panel else PanelInput()
+        exact = ExactStatus(self._exact_off, self._exact.notice if self._exact is not None else None)
+        asked = draw_panel(self.scene, self.stats, self.watch, exact) if self.scene.show_panel else PanelInput()
+        if self.controls.divider_x is not None:
+            draw_divider(self.controls.divider_x, self.controls.window_size[1])
         draw_marker_labels(self.scene, *self.controls.window_size)
         imgui.render()
         self._gui.render(imgui.get_draw_data())
@@ -298,6 +353,7 @@ class Viewer:
         if self._renderer is not None:
             self._renderer.delete()
             self._renderer = None
+        self._drop_exact()
         if self.texture is not None:
             self.texture.delete()
             self.texture = None
