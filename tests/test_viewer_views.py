@@ -14,8 +14,9 @@ from imgui_bundle import imgui
 
 import app.ui.panel
 from app.model.heatmap import COLD, DIFFERENCE_TOP, HOT
-from app.model.scene import Scene
-from tests.test_viewer_tradeoff_window import WALL_Z, wall_scene  # noqa: F401 (the fixture)
+from app.model.scene import Scene, load_scene
+from tests.builders import DEFAULT_SCENE
+from tests.test_viewer_tradeoff_window import WALL_LIGHT, WALL_Z
 from tests.test_viewer_window import SIZE, drag, on_screen, patch, render
 
 pytestmark = pytest.mark.window
@@ -27,6 +28,15 @@ DARK_FLOOR = np.array([-3.1, 0.0, 2.85])
 DIVIDER_BAND = 6
 
 
+@pytest.fixture
+def wall_scene() -> Scene:
+    """The room lit only by the small light in front of the middle of its back wall, no panel."""
+    scene = load_scene(DEFAULT_SCENE, aspect=SIZE[0] / SIZE[1])
+    scene.show_panel = False
+    scene.lights = [WALL_LIGHT]
+    return scene
+
+
 def views(viewer, scene: Scene) -> dict[str, np.ndarray]:
     """The frame in each view mode, from the same camera."""
     shots = {}
@@ -36,9 +46,7 @@ def views(viewer, scene: Scene) -> dict[str, np.ndarray]:
     return shots
 
 
-def test_the_exact_view_lights_the_middle_of_the_big_wall_quad_where_the_vertex_view_misses_it(
-    open_viewer, wall_scene
-):
+def test_the_exact_view_lights_the_middle_of_the_big_wall_quad_where_the_vertex_view_misses_it(open_viewer, wall_scene):
     viewer = open_viewer(wall_scene, SIZE)
     shots = views(viewer, wall_scene)
     at = on_screen(wall_scene, WALL_MIDDLE)
