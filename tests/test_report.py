@@ -12,6 +12,7 @@ import io
 import json
 import math
 import re
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -304,6 +305,7 @@ def test_frame_times_are_positive_for_both_render_paths(quad, capsys, tmp_path, 
             assert isinstance(ms, float) and math.isfinite(ms) and ms > 0, (level["label"], path, ms)
         assert level["run_ms"] == pytest.approx(level["shade_ms"] + level["frame_ms"][level["render_path"]])
     assert data["chosen"] is None or data["chosen"]["extra_ms_counts"] == "shade + frame"
+    assert data["exact_note"] is None and math.isfinite(data["exact_ms"]) and data["exact_ms"] > 0
 
 
 def test_timed_frames_draw_the_mesh_with_its_colors(quad):
@@ -324,3 +326,12 @@ def test_timed_frames_draw_the_mesh_with_its_colors(quad):
             h, w = pixels.shape[:2]
             np.testing.assert_allclose(pixels[h // 2, w // 2], np.array(color) * 255, atol=2, err_msg=path)
             np.testing.assert_allclose(pixels[1, 1], np.array(BACKGROUND) * 255, atol=2, err_msg=path)
+
+
+def test_the_table_prints_the_exact_per_pixel_views_frame_time_or_why_it_was_not_timed():
+    level = Level(None, 300_000, 150_000, 0.05, 0.1, 3.0)
+    row = Row(level, "arrays", {"immediate": None, "arrays": 12.5}, {})
+    timed = Report("big.obj", 1, "a machine", 4, 0.02, [row], FrameTiming("llvmpipe", exact_ms=4.25))
+    assert "exact per-pixel view (error 0): 4.250 ms per frame of the authored mesh" in format_table(timed)
+    off = replace(timed, timing=FrameTiming("llvmpipe", exact_note="per-pixel view off: no GLSL"))
+    assert "exact per-pixel view: not timed (per-pixel view off: no GLSL)" in format_table(off)

@@ -3,8 +3,10 @@
 For the mesh as authored and then `subdivide` at each max edge: triangles,
 vertices, rms and max error (`lighting.tradeoff.measure`), shading time per
 update and, where a GL context opens, the frame time of each render path
-(`app.gl.frame_timing`), gathered in a `Report`: the coarsest tessellation under
-a target error and what it costs against the authored mesh. `table`, `plot` and
+(`app.gl.frame_timing`), and the frame time of the exact per-pixel view of the
+authored mesh (the reference the error is measured against, lit on the GPU),
+gathered in a `Report`: the coarsest tessellation under a target error and what
+it costs against the authored mesh. `table`, `plot` and
 `command` show it.
 
 Run time per update is shading plus drawing one frame on the render path the
@@ -71,6 +73,8 @@ class FrameTiming:
     note: str | None = None  # why there are no frame times
     size: tuple[int, int] = FRAME_SIZE  # the framebuffer drawn into
     warnings: tuple[str, ...] = ()  # such as an unreadable texture, drawn white
+    exact_ms: float | None = None  # a frame of the exact per-pixel view of the authored mesh; None: not timed
+    exact_note: str | None = None  # why it was not timed (the driver lacks shaders)
 
 
 @dataclass(frozen=True)
@@ -124,6 +128,8 @@ class Report:
             "gl": self.timing.renderer,
             "gl_note": self.timing.note,
             "frame_size": list(self.timing.size),
+            "exact_ms": self.timing.exact_ms,
+            "exact_note": self.timing.exact_note,
             "samples": self.samples,
             "target": self.target,
             "levels": [row.as_dict() for row in self.rows],
@@ -202,7 +208,10 @@ def _frame_times(scene: Scene, levels: list[Level], progress: Progress) -> tuple
             milliseconds = timer.frame_ms(
                 draws, scene.camera, lambda done, total: progress(done, total, cells[(done - 1) % len(cells)][2])
             )
-            timing = FrameTiming(timer.gl_renderer, None, timer.size, (timer.warning,) if timer.warning else ())
+            exact = timer.exact_frame_ms(scene.mesh, scene.lights, scene.ambient, scene.camera)
+            exact_ms, exact_note = (exact, None) if isinstance(exact, float) else (None, exact)
+            warnings = (timer.warning,) if timer.warning else ()
+            timing = FrameTiming(timer.gl_renderer, None, timer.size, warnings, exact_ms, exact_note)
     except WindowError as e:
         return None, FrameTiming(None, str(e))
     except GLError as e:

@@ -13,7 +13,8 @@ from app.report.measure import Report
 
 def write_plot(report: Report, out: Path) -> None:
     """Log-log rms error against run time, points labelled by triangle count, the target as a
-    line; rendered with Agg and written whole or not at all (raises OSError)."""
+    line, the exact per-pixel view's frame time as a vertical line (its error is 0); rendered with
+    Agg and written whole or not at all (raises OSError)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -52,6 +53,10 @@ def write_plot(report: Report, out: Path) -> None:
                 label=f"coarsest under target: {chosen.level.label}",
                 zorder=3,
             )
+    exact_ms = report.timing.exact_ms
+    if timed and exact_ms is not None and exact_ms > 0:  # error 0 has no place on a log axis: a line at its time
+        label = f"exact per-pixel view (error 0): {exact_ms:.3g} ms frame"
+        axes.axvline(exact_ms, color="tab:green", linestyle="-.", label=label)
     axes.axhline(report.target, color="tab:red", linestyle="--", label=f"target rms {report.target:g}")
     if timed:
         xlabel = f"run time per update, ms (shade + frame at {size[0]}x{size[1]})"

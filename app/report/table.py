@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from app.model.scene import RENDER_PATHS
-from app.report.measure import Report
+from app.report.measure import FrameTiming, Report
 
 
 def _ms(value: float) -> str:
@@ -52,8 +52,19 @@ def format_table(report: Report) -> str:
             "frame ms: drawing one frame with fresh colors (as while a light moves), glFinish included; "
             "total = shade + frame on the path the viewer picks for that size"
         )
+        lines.append(_exact_line(timing))
     lines += ["", _verdict(report)]
     return "\n".join(lines)
+
+
+def _exact_line(timing: FrameTiming) -> str:
+    """The exact per-pixel view's frame time, beside which every level's total reads."""
+    if timing.exact_ms is None:
+        return f"exact per-pixel view: not timed ({timing.exact_note})"
+    return (
+        f"exact per-pixel view (error 0): {_ms(timing.exact_ms)} ms per frame of the authored mesh, "
+        "lit on the GPU (no shading on the CPU)"
+    )
 
 
 def _verdict(report: Report) -> str:
