@@ -8,7 +8,7 @@ from pathlib import Path
 
 from app.cli_args import positive_int, window_size
 from app.gl.window import WindowError
-from app.model.scene import DEFAULT_SCENE, RENDER_PATHS, load_scene
+from app.model.scene import DEFAULT_SCENE, RENDER_PATHS, VIEW_MODES, load_scene
 from lighting import ObjError
 
 
@@ -26,6 +26,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--screenshot", type=Path, metavar="OUT.png", help="render --frames frames, save the last, exit")
     p.add_argument(
         "--frames", type=positive_int, metavar="N", help="render N frames and exit (default 5 with --screenshot)"
+    )
+    p.add_argument(
+        "--view", choices=VIEW_MODES, help="start in this view: vertex lighting (default), exact, split or difference"
     )
     p.add_argument("--stats", action="store_true", help="print the frame-time split when exiting")
     p.add_argument("--animate", action="store_true", help="circle the selected light every frame (as when dragged)")
@@ -62,6 +65,8 @@ def run(args: argparse.Namespace) -> int:
         return 2
     if scene.notice is not None and scene.notice.error:
         print(f"vertexlight: {scene.notice.text}", file=sys.stderr)
+    if args.view:
+        scene.set_view_mode(args.view)
     frames = args.frames or (5 if args.screenshot else None)
     try:
         viewer = Viewer(scene, ViewerOptions(size=args.size, vsync=frames is None, animate=args.animate))

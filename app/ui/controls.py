@@ -162,11 +162,21 @@ class Controls:
         w, h = self.window_size
         if min(w, h) <= 0:
             return
-        margin = min(self.panel_margin, w / 2) if self.scene.show_panel else 0.0
+        margin = self._free_margin()
         camera = self.scene.camera
         camera.frame(*self.scene.mesh.bounds, aspect=(w - margin) / h)
         camera.pan(margin / 2, 0.0, h)
         camera.set_home()
+
+    def _free_margin(self) -> float:
+        """The width (window units) the panel covers on the left, at most half the window; 0 when hidden."""
+        return min(self.panel_margin, self.window_size[0] / 2) if self.scene.show_panel else 0.0
+
+    def free_middle(self) -> float:
+        """The middle of the part of the window the panel leaves free (where `frame_scene` centres the
+        mesh), as a fraction of the window's width: where the split divider starts."""
+        w = self.window_size[0]
+        return 0.5 if w <= 0 else (w + self._free_margin()) / (2 * w)
 
     # ----- keyboard ---------------------------------------------------------------------
 

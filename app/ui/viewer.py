@@ -95,6 +95,7 @@ class Viewer:
             self.controls.panel_margin = PANEL_WIDTH + 10
             self.controls.window_size = glfw.get_window_size(self.window)
             self.controls.frame_scene()
+            scene.set_split(self.controls.free_middle())
             self.stats = FrameStats()
             self.frame_count = 0
             self._animation_center: np.ndarray | None = None
