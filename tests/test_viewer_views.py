@@ -14,9 +14,9 @@ from imgui_bundle import imgui
 
 import app.ui.panel
 from app.model.heatmap import COLD, DIFFERENCE_TOP, HOT
-from app.model.scene import Scene, load_scene
-from tests.builders import DEFAULT_SCENE
-from tests.test_viewer_tradeoff_window import WALL_LIGHT, WALL_Z
+from app.model.scene import Scene
+from tests import test_viewer_tradeoff_window
+from tests.test_viewer_tradeoff_window import WALL_Z
 from tests.test_viewer_window import SIZE, drag, on_screen, patch, render
 
 pytestmark = pytest.mark.window
@@ -26,15 +26,8 @@ WALL_MIDDLE = np.array([0.0, 2.0, WALL_Z])
 DARK_FLOOR = np.array([-3.1, 0.0, 2.85])
 #: Columns this close to the divider hold its line and grip (drawn over both halves).
 DIVIDER_BAND = 6
-
-
-@pytest.fixture
-def wall_scene() -> Scene:
-    """The room lit only by the small light in front of the middle of its back wall, no panel."""
-    scene = load_scene(DEFAULT_SCENE, aspect=SIZE[0] / SIZE[1])
-    scene.show_panel = False
-    scene.lights = [WALL_LIGHT]
-    return scene
+#: The room lit only by the small light in front of the middle of its back wall, no panel (a fixture).
+wall_scene = test_viewer_tradeoff_window.wall_scene
 
 
 def views(viewer, scene: Scene) -> dict[str, np.ndarray]:
