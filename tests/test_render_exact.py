@@ -29,7 +29,8 @@ from app.gl.texture import Texture, load_texture
 from app.gl.window import close_window, open_window
 from app.model.heatmap import COLD, heat_colors
 from app.model.scene import Scene, load_scene
-from lighting.shade import Scratch, ShadeStats, localize, reaching_lights, shade_points
+from lighting import kernels
+from lighting.shade import ShadeStats, light_table, localize, reaching_lights
 from tests.builders import DEFAULT_SCENE, ROOT
 from tests.test_viewer_tradeoff_window import WALL_LIGHT, WALL_Z, exact_ratio, plane_barycentrics
 from tests.test_viewer_window import SIZE, on_screen, patch
@@ -159,10 +160,11 @@ def core_exact(scene: Scene, triangles: np.ndarray, barycentrics: np.ndarray) ->
     x, y, z, nx, ny, nz = (np.einsum("ni,ni->n", s[corners], b).astype(np.float32) for s in sources)
     length = np.sqrt(nx * nx + ny * ny + nz * nz)
     nx, ny, nz = nx / length, ny / length, nz / length
-    rgb = np.empty((3, len(x)), dtype=np.float32)
-    lights = reaching_lights(frame, scene.lights, *mesh.bounds, ShadeStats())
-    shade_points((x, y, z, nx, ny, nz), lights, scene.ambient, rgb, np.empty_like(x), Scratch(len(x)))
-    return np.clip(rgb.T, 0, 1)
+    rgb = np.empty((len(x), 3), dtype=np.float32)
+    table = light_table(frame, reaching_lights(frame, scene.lights, *mesh.bounds, ShadeStats()))
+    p64 = np.stack([x, y, z], axis=1).astype(np.float64)  # the shader's float32 positions
+    kernels.shade_serial(x, y, z, nx, ny, nz, p64, table, np.array(scene.ambient, dtype=np.float64), rgb)
+    return np.clip(rgb, 0, 1)
 
 
 def far_from_the_origin(room: Scene) -> Scene:
