@@ -11,10 +11,13 @@ import glfw
 import numpy as np
 import pytest
 from imgui_bundle import imgui
+from PIL import Image
 
 import app.ui.panel
+from app.main import main
 from app.model.heatmap import COLD, DIFFERENCE_TOP, HOT
 from app.model.scene import Scene
+from app.ui.panel import PANEL_WIDTH
 from tests import test_viewer_tradeoff_window
 from tests.test_viewer_tradeoff_window import WALL_Z
 from tests.test_viewer_window import SIZE, drag, on_screen, patch, render
@@ -153,3 +156,17 @@ def test_without_shaders_the_per_pixel_modes_fall_back_to_vertex_lighting_and_sa
     np.testing.assert_array_equal(render(viewer), vertex)
     assert wall_scene.view_mode == "vertex"
     assert wall_scene.notice.error and wall_scene.notice.text == "per-pixel view off: no GLSL here"
+
+
+def test_view_split_on_the_command_line_starts_with_the_divider_in_the_middle_of_the_area_the_panel_leaves(
+    tmp_path, capsys
+):
+    out = tmp_path / "split.png"
+    assert main(["--view", "split", "--screenshot", str(out), "--frames", "3"]) == 0
+    capsys.readouterr()
+    with Image.open(out) as image:
+        shot = np.asarray(image.convert("RGB")).astype(np.float64)
+    margin = PANEL_WIDTH + 10  # the panel's share of the window (Controls.panel_margin)
+    divider = round((SIZE[0] + margin) / 2)
+    assert (shot[:100, divider] > 200).all()  # the divider's line over the background above the room
+    assert (shot[:100, divider + DIVIDER_BAND] < 60).all()
