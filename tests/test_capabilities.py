@@ -17,17 +17,17 @@ INDIRECT_1_4 = Features("1.4 (2.1 Mesa 22.3.6)", "llvmpipe", None, frozenset({"G
 def test_a_modern_context_has_everything_and_imgui_bundles_renderer():
     f = MESA_4_5
     assert f.programmable_panel and f.depth_clamp and f.mipmaps == "generate"
-    assert f.arrays_off is None and f.exact_view_off is None and f.off() == []
+    assert f.arrays_off is None and f.exact_view_off is None
 
 
 def test_a_2_1_legacy_context_has_buffers_and_the_per_pixel_view_but_not_the_programmable_panel():
     f = MACOS_2_1
     assert not f.programmable_panel and not f.depth_clamp and f.mipmaps == "parameter"
-    assert f.off() == []
+    assert f.arrays_off is None and f.exact_view_off is None
 
 
 def test_a_1_4_context_without_the_buffer_extension_turns_arrays_and_the_per_pixel_view_off_saying_why():
-    arrays, exact = INDIRECT_1_4.off()
+    arrays, exact = INDIRECT_1_4.arrays_off, INDIRECT_1_4.exact_view_off
     assert arrays == (
         "arrays path off: it needs OpenGL 1.5 or GL_ARB_vertex_buffer_object, "
         "the driver offers OpenGL 1.4 (2.1 Mesa 22.3.6); drawing in immediate mode"

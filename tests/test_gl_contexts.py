@@ -34,8 +34,8 @@ OPENGL_1_4 = {
 #: imgui's panel window starts 10 window pixels from the left: its right edge, and its scrollbar's width.
 PANEL_RIGHT = 10 + PANEL_WIDTH
 SCROLLBAR = 14
-#: From the first line saying what is off up to the render path's buttons: two lines of text and their gaps.
-RENDER_SECTION_ROWS = 60
+#: From the first line saying what is off (the View section's) up to the greyed buttons above it: two rows.
+OFF_BUTTON_ROWS = 60
 #: The panel's color for what the context lacks (`app.ui.panel._ERROR`, 1.0 0.45 0.4).
 ERROR_COLOR = (255, 115, 102)
 
@@ -95,9 +95,9 @@ def test_on_opengl_2_1_with_glsl_1_20_room_drag_and_panel_are_pixel_identical_to
 def test_on_opengl_1_4_without_buffers_the_room_and_drag_are_identical_and_the_panel_says_what_is_off(
     tmp_path, default_run
 ):
-    """Bound: the panel differs from the default one only from its render-path section downwards (the
-    arrays button greyed, the lines saying what is off, the lines below them moved down) and in its
-    scrollbar (the content is longer)."""
+    """Bound: the panel differs from the default one only from its View section downwards (the per-pixel
+    modes and the arrays button greyed, the lines saying what is off, the lines below them moved down)
+    and in its scrollbar (the content is longer)."""
     report, frames = run_viewer(tmp_path, OPENGL_1_4)
     default_report, default_frames = default_run
     assert version_tuple(report["version"]) == (1, 4)
@@ -113,5 +113,5 @@ def test_on_opengl_1_4_without_buffers_the_room_and_drag_are_identical_and_the_p
     differ = (frames["panel"] != default_frames["panel"]).any(axis=2)
     differ[:, PANEL_RIGHT - SCROLLBAR : PANEL_RIGHT] = False
     assert not differ[:, PANEL_RIGHT:].any()  # the scene beside the panel is the same
-    assert not differ[: rows[0] - RENDER_SECTION_ROWS].any()  # above the render path section: the same
+    assert not differ[: rows[0] - OFF_BUTTON_ROWS].any()  # above the View section: the same
     assert differ[rows[0] :].any()

@@ -101,7 +101,7 @@ def main() -> None:
         report = {
             "version": features.version,
             "glsl": features.glsl,
-            "off": features.off(),
+            "off": [reason for reason in (features.arrays_off, features.exact_view_off) if reason],
             "mipmaps": features.mipmaps,
             "depth_clamp": features.depth_clamp,
             "programmable_panel": features.programmable_panel,

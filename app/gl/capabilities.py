@@ -82,10 +82,6 @@ class Features:
         glsl = f", GLSL {self.glsl}" if self.glsl else ", no GLSL"
         return f"OpenGL {self.version}{glsl} on {self.renderer}"
 
-    def off(self) -> list[str]:
-        """Each feature the context lacks, and why (empty when everything runs)."""
-        return [reason for reason in (self.arrays_off, self.exact_view_off) if reason is not None]
-
 
 def _string(name: int) -> str | None:
     value = GL.glGetString(name)
