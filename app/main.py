@@ -8,7 +8,7 @@ from pathlib import Path
 
 from app.cli_args import positive_int, window_size
 from app.gl.window import WindowError
-from app.model.scene import DEFAULT_SCENE, RENDER_PATHS, load_scene
+from app.model.scene import DEFAULT_SCENE, IMMEDIATE_STREAMS, RENDER_PATHS, load_scene
 from lighting import ObjError
 
 
@@ -29,6 +29,12 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--stats", action="store_true", help="print the frame-time split when exiting")
     p.add_argument("--animate", action="store_true", help="circle the selected light every frame (as when dragged)")
+    p.add_argument(
+        "--stream",
+        choices=IMMEDIATE_STREAMS,
+        default=IMMEDIATE_STREAMS[0],
+        help=f"immediate mode's per-corner calls (default {IMMEDIATE_STREAMS[0]}; tutorial: the glColor3f... calls)",
+    )
     return p
 
 
@@ -64,7 +70,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"vertexlight: {scene.notice.text}", file=sys.stderr)
     frames = args.frames or (5 if args.screenshot else None)
     try:
-        viewer = Viewer(scene, ViewerOptions(size=args.size, vsync=frames is None, animate=args.animate))
+        options = ViewerOptions(size=args.size, vsync=frames is None, animate=args.animate, stream=args.stream)
+        viewer = Viewer(scene, options)
     except WindowError as e:
         print(f"vertexlight: {e}", file=sys.stderr)
         return 2

@@ -39,6 +39,16 @@ def begin_scene(camera: OrbitCamera, frame: ShadingFrame, width: int, height: in
     return True
 
 
+def clear_box(box: tuple[int, int, int, int], color: tuple[float, float, float]) -> None:
+    """Fill glScissor's box (x, y, width, height in framebuffer pixels) with an opaque `color`:
+    a clear, which costs the rasteriser far less than blending a rectangle over the scene."""
+    GL.glEnable(GL.GL_SCISSOR_TEST)
+    GL.glScissor(*box)
+    GL.glClearColor(*color, 1.0)
+    GL.glClear(GL.GL_COLOR_BUFFER_BIT)
+    GL.glDisable(GL.GL_SCISSOR_TEST)
+
+
 def cull_back_faces(enabled: bool) -> None:
     """Skip faces seen from behind (clockwise on screen): the lighting is one-sided (n.L < 0
     gives nothing), so a back face would show the other side's colors. The default room is

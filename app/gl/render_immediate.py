@@ -30,6 +30,7 @@ from OpenGL import GL
 from OpenGL.platform import PLATFORM
 
 import lighting
+from app.model.scene import IMMEDIATE_STREAMS
 
 _consume = collections.deque(maxlen=0).extend  # runs an iterator to its end in C, keeping nothing
 
@@ -136,13 +137,11 @@ class _Corners:
 
 
 #: How each stream draws a set of corners, fastest first.
-_EMIT: dict[str, Callable[[_Corners], None]] = {
-    "elements": _Corners.emit_elements,
-    "pointers": _Corners.emit_pointers,
-    "tutorial": _Corners.emit_tutorial,
-}
+_EMIT: dict[str, Callable[[_Corners], None]] = dict(
+    zip(IMMEDIATE_STREAMS, (_Corners.emit_elements, _Corners.emit_pointers, _Corners.emit_tutorial), strict=True)
+)
 #: The stream names; the first, the fastest, is the default.
-STREAMS = tuple(_EMIT)
+STREAMS = IMMEDIATE_STREAMS
 
 
 class ImmediateRenderer:

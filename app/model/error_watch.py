@@ -12,7 +12,9 @@ worker thread:
   apply. The levels' readings come back too, so the error of the level
   switched to shows at once.
 `tick` never waits for the worker: it hands jobs over and takes finished
-results from a queue. numpy releases the GIL for most of the work, so frames
+results from a queue; `on_result` (called from the worker thread as each result
+is queued: the viewer posts a glfw empty event) and `due_in` tell a viewer that
+waits for events when `tick` has something to do. numpy releases the GIL for most of the work, so frames
 keep coming meanwhile; on Linux the worker thread also runs at a lower CPU
 priority (WORKER_NICE), so that on a busy machine the frames come first (with
 Mesa's llvmpipe the frames themselves need the CPU to rasterise). A result for
@@ -126,7 +128,8 @@ class ErrorWatch:
     `stale` whether the lights changed since; `auto` the last auto evaluation;
     `computing` whether a job is out; `discarded` counts results that came back
     for a lighting state no longer current. `evaluate` and `clock` are
-    replaceable for tests.
+    replaceable for tests; `on_result()` is called from the worker thread after
+    each result it queues (it must be thread-safe, such as glfw.post_empty_event).
     """
 
     def __init__(
@@ -136,8 +139,11 @@ class ErrorWatch:
         settle: float = SETTLE_SECONDS,
         clock: Callable[[], float] = time.monotonic,
         evaluate: Evaluate = lighting.gouraud_error,
+        on_result: Callable[[], None] | None = None,
     ) -> None:
         self.scene = scene
+        self._on_result = on_result
+        self._waiting_to_settle = False  # the last tick came while the lighting had not rested yet
         self.samples = samples
         self.settle = settle
         self._clock = clock
@@ -187,6 +193,16 @@ class ErrorWatch:
         """True while the lights have changed within the last `settle` seconds."""
         return self._clock() - self._changed_at < self.settle
 
+    def due_in(self) -> float | None:
+        """Seconds until `tick` has something to do: 0 when results wait to be taken in, the time
+        left until the lighting has rested when the last tick came before that; None otherwise
+        (a viewer with nothing else to draw may wait for events until then)."""
+        if not self._results.empty():
+            return 0.0
+        if self._waiting_to_settle:
+            return max(0.0, self._changed_at + self.settle - self._clock())
+        return None
+
     def tick(self) -> list[Edit]:
         """Once per frame: note lighting edits, take finished results in, hand over the job the
         rested lighting needs. Never waits. Returns the scene edits decided: in auto mode the
@@ -200,7 +216,8 @@ class ErrorWatch:
             self._readings = {}
             self._submitted = None  # the same lights may come back: ask again then
         edits = self._collect()
-        if now - self._changed_at >= self.settle:
+        self._waiting_to_settle = now - self._changed_at < self.settle
+        if not self._waiting_to_settle:
             edits += self._hand_over(switching=any(edit.method is Scene.show_level for edit in edits))
         shown = self._readings.get(self.scene.mesh)
         if shown is not None:
@@ -287,8 +304,14 @@ class ErrorWatch:
             try:
                 self._work(job)
             except Exception as e:  # reported in the panel; the worker lives on
-                self._results.put(_Failed(job.state, f"{type(e).__name__}: {e}"))
-            self._results.put(_Done(job.key))
+                self._put(_Failed(job.state, f"{type(e).__name__}: {e}"))
+            self._put(_Done(job.key))
+
+    def _put(self, item: object) -> None:
+        """Queue a result for `tick` and say so (`on_result`)."""
+        self._results.put(item)
+        if self._on_result is not None:
+            self._on_result()
 
     def _superseded(self, job: _Job) -> bool:
         """A newer job waits, the lights changed since (the result would be discarded), or closing."""
@@ -296,7 +319,7 @@ class ErrorWatch:
 
     def _work(self, job: _Job) -> None:
         if job.shown is not None:
-            self._results.put(self._measure(job.state, *job.shown))
+            self._put(self._measure(job.state, *job.shown))
             return
         tessellation, target = job.auto
         levels: list[Level] = []
@@ -312,12 +335,12 @@ class ErrorWatch:
             reading = job.known.get(mesh)
             if reading is None:
                 reading = self._measure(job.state, max_edge, mesh)
-                self._results.put(reading)
+                self._put(reading)
             levels.append(reading.level)
             if reading.level.rms < target:
                 break
         chosen = coarsest_under(levels, target) or min(levels, key=lambda level: level.rms)
-        self._results.put(AutoChoice(job.state, tessellation, target, tuple(levels), chosen, refused))
+        self._put(AutoChoice(job.state, tessellation, target, tuple(levels), chosen, refused))
 
     def _measure(self, state: LightingState, max_edge: float | None, mesh: lighting.Mesh) -> Reading:
         start = time.perf_counter()

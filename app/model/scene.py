@@ -30,6 +30,8 @@ from lighting.tradeoff import level_label
 #: The scene `vertexlight` and `vertexlight report` open when given none.
 DEFAULT_SCENE = Path(__file__).resolve().parents[2] / "assets" / "scene.obj"
 RENDER_PATHS = ("immediate", "arrays")
+#: Immediate mode's streams of per-corner calls (`app.gl.render_immediate`), the default first.
+IMMEDIATE_STREAMS = ("elements", "pointers", "tutorial")
 #: The automatic choice draws up to this many triangles in immediate mode: a textured
 #: triangle is 9 PyOpenGL calls, measured ~5.5 us with Mesa llvmpipe, so about 14 ms
 #: of drawing, which with shading, the panel and the swap keeps 30 fps or more.
@@ -44,9 +46,24 @@ RADIUS_RANGE = (1e-3, 1e2)
 DEFAULT_TARGET_ERROR = 0.02
 
 
-def choose_render_path(triangle_count: int) -> str:
-    """The render path for a mesh of this size: immediate (the reference) while it stays interactive."""
+def choose_render_path(triangle_count: int, measured_ms: Mapping[str, float | None] | None = None) -> str:
+    """The render path for a mesh: with `measured_ms` (frame milliseconds of every path for this
+    mesh, measured on this machine) the faster one, so that auto never runs the slower; before
+    any measurement the guess from its size, immediate (the reference) while it stays interactive."""
+    if measured_ms is not None and all(measured_ms.get(path) is not None for path in RENDER_PATHS):
+        return min(RENDER_PATHS, key=lambda path: measured_ms[path])
     return "immediate" if triangle_count <= AUTO_IMMEDIATE_MAX_TRIANGLES else "arrays"
+
+
+def render_path_reason(triangle_count: int, measured_ms: Mapping[str, float | None] | None = None) -> str:
+    """Why `choose_render_path` chose its path, for the panel: "auto: arrays, 4.1 ms vs immediate
+    9.0 ms measured", or the size rule while not measured."""
+    chosen = choose_render_path(triangle_count, measured_ms)
+    if measured_ms is not None and all(measured_ms.get(path) is not None for path in RENDER_PATHS):
+        others = ", ".join(f"{path} {measured_ms[path]:.1f} ms" for path in RENDER_PATHS if path != chosen)
+        return f"auto: {chosen}, {measured_ms[chosen]:.1f} ms vs {others} measured"
+    side = "up to" if chosen == "immediate" else "above"
+    return f"auto: {chosen}, {side} {AUTO_IMMEDIATE_MAX_TRIANGLES} triangles (not measured yet)"
 
 
 def default_rig_path(scene_path: Path) -> Path:
@@ -116,6 +133,7 @@ class Scene:
         aspect: float = 16 / 9,
     ) -> None:
         self.render_forced = False
+        self._frame_ms: dict[lighting.Mesh, dict[str, float]] = {}  # per level mesh: measured per path
         self.replace_mesh(mesh)
         self.lights = list(default_lights(mesh) if lights is None else lights)
         self.ambient = color_vector(ambient, "ambient")
@@ -147,9 +165,23 @@ class Scene:
     def _show(self, max_edge: float | None, mesh: lighting.Mesh) -> None:
         self._mesh = mesh
         self.max_edge = max_edge
-        self.auto_render_path = choose_render_path(mesh.triangle_count)
+        measured = self._frame_ms.get(mesh)
+        self.auto_render_path = choose_render_path(mesh.triangle_count, measured)
+        self.auto_render_reason = render_path_reason(mesh.triangle_count, measured)
         if not self.render_forced:
             self.render_path = self.auto_render_path
+
+    @property
+    def render_paths_measured(self) -> bool:
+        """Whether the frame time of every path is known for the mesh drawn (`set_frame_ms`)."""
+        return self._mesh in self._frame_ms
+
+    def set_frame_ms(self, mesh: lighting.Mesh, milliseconds: Mapping[str, float]) -> None:
+        """The frame time of each render path measured for `mesh` (a level): the automatic
+        choice takes the faster from now on."""
+        self._frame_ms[mesh] = dict(milliseconds)
+        if mesh is self._mesh:
+            self._show(self.max_edge, mesh)
 
     def show_level(self, max_edge: float | None) -> bool:
         """Draw level `max_edge` (None: as authored), subdividing it on first use; the render

@@ -17,7 +17,7 @@ from app.model.error_watch import ErrorWatch
 from app.model.heatmap import STOPS, heat_top
 from app.model.keys import KEYS
 from app.model.picking import project
-from app.model.scene import AUTO_IMMEDIATE_MAX_TRIANGLES, RENDER_PATHS, Edit, Scene
+from app.model.scene import RENDER_PATHS, Edit, Scene
 from app.model.stats import FrameStats
 from lighting.light import MAX_COLOR
 from lighting.tradeoff import level_label
@@ -39,25 +39,34 @@ def _color(values: list[float]) -> tuple[float, float, float]:
 
 @dataclass
 class PanelInput:
-    """What the user asked for in the panel this frame: scene edits, in order, and a screenshot."""
+    """What the user asked for in the panel this frame: scene edits, in order, and a screenshot;
+    and where the panel window lies (x, y, width, height in window coordinates: its background,
+    which imgui does not draw, is to be cleared there; see `draw_panel`)."""
 
     edits: list[Edit] = field(default_factory=list)
     screenshot: bool = False
+    background: tuple[float, float, float, float] | None = None
 
 
-def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch) -> PanelInput:
-    """The whole panel, and what the user asked for in it."""
+def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch, idle: bool = False) -> PanelInput:
+    """The whole panel, and what the user asked for in it; `idle`: the viewer waits for events
+    after this frame (the panel says so).
+
+    The window is drawn without its background: blending that rectangle over the scene (a
+    third of a 1280x720 frame) was the largest part of the panel's rasterising under
+    llvmpipe; the caller clears `background` to the opaque window color instead."""
     height = imgui.get_io().display_size.y
     imgui.set_next_window_pos((10, 10), imgui.Cond_.first_use_ever)
     imgui.set_next_window_size((PANEL_WIDTH, max(100.0, height - 20)), imgui.Cond_.first_use_ever)
     asked = PanelInput()
     edits = asked.edits
-    with imgui_ctx.begin("vertexlight") as window:
+    with imgui_ctx.begin("vertexlight", None, imgui.WindowFlags_.no_background) as window:
+        asked.background = (*imgui.get_window_pos(), *imgui.get_window_size())
         if window.expanded:
             _scene_section(scene)
             asked.screenshot = imgui.button("Screenshot (P)")
             _notice(scene)
-            _stats_section(stats, watch)
+            _stats_section(stats, watch, idle)
             _tessellation_section(scene, watch, edits)
             _error_view_section(scene, watch, edits)
             _render_section(scene, edits)
@@ -85,8 +94,7 @@ def _render_section(scene: Scene, edits: list[Edit]) -> None:
         if imgui.radio_button(path, scene.render_forced and scene.render_path == path):
             edits.append(Edit(Scene.set_render_path, (path,)))
     with imgui_ctx.push_text_wrap_pos(0.0):
-        auto_limit = AUTO_IMMEDIATE_MAX_TRIANGLES
-        imgui.text_disabled(f"drawing with {scene.render_path}; auto: immediate up to {auto_limit} triangles")
+        imgui.text_disabled(f"drawing with {scene.render_path}; {scene.auto_render_reason}")
     changed, cull = imgui.checkbox("hide faces seen from behind", scene.cull_back_faces)
     if changed:
         edits.append(Edit(Scene.set_cull_back_faces, (cull,)))
@@ -160,10 +168,12 @@ def _rig_section(scene: Scene, edits: list[Edit]) -> None:
         edits.append(Edit(Scene.load_rig_file, (rig_path,)))
 
 
-def _stats_section(stats: FrameStats, watch: ErrorWatch) -> None:
+def _stats_section(stats: FrameStats, watch: ErrorWatch, idle: bool) -> None:
     imgui.separator_text("Frame")
     m, c = stats.medians(), stats.counts
-    imgui.text(f"{stats.fps():.1f} fps, frame {m['frame'] * 1e3:.2f} ms (median)")
+    imgui.text(f"{stats.fps():.1f} fps, frame {m['frame'] * 1e3:.2f} ms (median of drawn frames)")
+    if idle:
+        imgui.text_colored(_OK, "idle: nothing changes, no frame drawn until something does")
     _error_readout(watch)
     imgui.text(f"shading {m['shading'] * 1e3:6.2f} ms   drawing {m['drawing'] * 1e3:6.2f} ms")
     imgui.text(f"panel   {m['panel'] * 1e3:6.2f} ms   swap    {m['swap'] * 1e3:6.2f} ms")

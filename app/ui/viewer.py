@@ -6,7 +6,10 @@ let the error watcher take in its background results and apply what it decided
 anew for the new mesh), shade the vertices through `lighting.Lighting` (only
 what changed), clamp the colors for display, draw the mesh on the scene's
 render path (or its error heat map) and the light markers, draw the imgui panel
-and apply the edits it returns, and swap. Drivable in-process: the
+and apply the edits it returns, and swap. `run` draws a frame only when something
+may have changed (`wants_frame`: input, window events, --animate, background
+results, the render-path measurement, and a few frames after each event while
+imgui settles) and otherwise waits for events. Drivable in-process: the
 input handlers are methods (`on_key`, `on_char`, `on_cursor`, `on_mouse_button`,
 `on_scroll`) that tests call with synthetic events, and `screenshot()` renders a
 frame and returns it.
@@ -26,31 +29,42 @@ from imgui_bundle import imgui, implot
 from imgui_bundle.python_backends.glfw_backend import GlfwRenderer
 
 import lighting
-from app.gl.gl_view import begin_scene, draw_mesh
+from app.gl.gl_view import begin_scene, clear_box, draw_mesh
 from app.gl.markers import draw_markers, draw_radius
+from app.gl.path_probe import PathProbe
+from app.gl.render_immediate import STREAMS, ImmediateRenderer
 from app.gl.renderers import RENDERERS, Renderer
 from app.gl.screenshot import read_pixels
 from app.gl.texture import Texture, load_texture
 from app.gl.window import close_window, open_window
 from app.model.error_watch import ErrorWatch, Reading
+from app.model.framebuffer import scissor_box
 from app.model.heatmap import heat_colors, heat_top
 from app.model.png import save_png, timestamped_path
-from app.model.scene import Scene
+from app.model.scene import RENDER_PATHS, Scene
 from app.model.stats import FrameCounts, FrameStats
 from app.ui.controls import Controls
 from app.ui.panel import PANEL_WIDTH, PanelInput, draw_marker_labels, draw_panel
 
 #: --animate: the light circles its start position once per this many frames.
 ANIMATION_FRAMES = 120
+#: Frames drawn after the last event however soon they come: imgui shows a click or a
+#: keystroke's effect a frame or two after it (hover, active item, then the edit applied).
+SETTLE_FRAMES = 3
+#: ... and for this long after it: imgui's tooltips appear once the mouse has rested 0.15-0.4 s.
+SETTLE_SECONDS = 0.5
+#: Longest wait for events while idle: Ctrl+C is noticed, and the timeout costs nothing.
+IDLE_WAKE_SECONDS = 0.25
 
 
 @dataclass
 class ViewerOptions:
-    """How the window runs: its size, vsync, and the --animate demo."""
+    """How the window runs: its size, vsync, the --animate demo, and immediate mode's stream."""
 
     size: tuple[int, int] = (1280, 720)
     vsync: bool = True
     animate: bool = False
+    stream: str = STREAMS[0]  # one of app.gl.render_immediate.STREAMS
 
 
 class Viewer:
@@ -68,6 +82,7 @@ class Viewer:
         self.window = open_window(*self.options.size, title)
         self._gui: GlfwRenderer | None = None
         self._renderer: Renderer | None = None
+        self._probe: PathProbe | None = None  # auto render path: both paths timed on the first frames
         self._drawn: tuple | None = None  # what the renderer's colors were last prepared from
         self._heat: tuple[Reading, np.ndarray] | None = None  # a reading and its heat-map colors
         self.texture: Texture | None = None
@@ -84,7 +99,7 @@ class Viewer:
                 print(f"vertexlight: warning: {warning}", file=sys.stderr)
                 scene.notify(warning, error=True)
             self._build_engine()
-            self.watch = ErrorWatch(scene)
+            self.watch = ErrorWatch(scene, on_result=glfw.post_empty_event)  # wakes `run` from its wait
             self.controls = Controls(scene)
             self.controls.panel_margin = PANEL_WIDTH + 10
             self.controls.window_size = glfw.get_window_size(self.window)
@@ -92,6 +107,9 @@ class Viewer:
             self.stats = FrameStats()
             self.frame_count = 0
             self._animation_center: np.ndarray | None = None
+            self.idle = False  # nothing to draw: the last frame's panel said so, `run` waits for events
+            self._event_at = time.monotonic()  # the last input or window event
+            self._frames_since_event = 0
             self._install_callbacks()
         except BaseException:
             self.close()
@@ -106,24 +124,41 @@ class Viewer:
         glfw.set_cursor_pos_callback(w, lambda _w, x, y: self.on_cursor(x, y))
         glfw.set_mouse_button_callback(w, lambda _w, button, action, mods: self.on_mouse_button(button, action, mods))
         glfw.set_scroll_callback(w, lambda _w, dx, dy: self.on_scroll(dx, dy))
+        # window events: resized, uncovered, focus, minimised, the cursor in or out: draw again
+        glfw.set_framebuffer_size_callback(w, lambda *_: self.on_window_event())
+        glfw.set_window_refresh_callback(w, lambda *_: self.on_window_event())
+        glfw.set_window_focus_callback(w, lambda *_: self.on_window_event())
+        glfw.set_window_iconify_callback(w, lambda *_: self.on_window_event())
+        glfw.set_cursor_enter_callback(w, lambda *_: self.on_window_event())
+
+    def on_window_event(self) -> None:
+        """Something happened that the next frames must show: input or a window event."""
+        self._event_at = time.monotonic()
+        self._frames_since_event = 0
+        self.idle = False
 
     def on_key(self, key: int, scancode: int, action: int, mods: int) -> None:
+        self.on_window_event()
         self._gui.keyboard_callback(self.window, key, scancode, action, mods)
         self.controls.key(key, action, mods)
 
     def on_char(self, codepoint: int) -> None:
+        self.on_window_event()
         self._gui.char_callback(self.window, codepoint)
         self.controls.char(codepoint)
 
     def on_cursor(self, x: float, y: float) -> None:
+        self.on_window_event()
         self._io.add_mouse_pos_event(x, y)  # the event's position (the backend's handler re-reads the real cursor)
         self.controls.cursor_moved(x, y)
 
     def on_mouse_button(self, button: int, action: int, mods: int) -> None:
+        self.on_window_event()
         self._gui.mouse_button_callback(self.window, button, action, mods)
         self.controls.mouse_button(button, action, mods)
 
     def on_scroll(self, dx: float, dy: float) -> None:
+        self.on_window_event()
         self._gui.scroll_callback(self.window, dx, dy)
         self.controls.scroll(dx, dy)
 
@@ -133,12 +168,33 @@ class Viewer:
     def should_close(self) -> bool:
         return bool(glfw.window_should_close(self.window)) or self.controls.quit_requested
 
-    def run(self) -> None:
-        """Frames until the window is closed (or Esc); waits instead while minimised."""
-        while not self.should_close:
-            if glfw.get_framebuffer_size(self.window) == (0, 0):
-                glfw.wait_events_timeout(0.1)
-            self.step()
+    def run(self, seconds: float | None = None) -> None:
+        """Until the window is closed (or Esc), or for `seconds`: a frame whenever `wants_frame`,
+        then one more whose panel says the viewer is idle, then waiting for events (or the next
+        deadline: the error watcher's settle time, the end of imgui's settling)."""
+        end = math.inf if seconds is None else time.monotonic() + seconds
+        while not self.should_close and time.monotonic() < end:
+            if self.wants_frame():
+                self.step()
+            elif not self.idle:
+                self.idle = True
+                self.step()  # the panel says "idle"
+            else:
+                glfw.wait_events_timeout(max(0.0, min(self.wait_seconds(), end - time.monotonic())))
+
+    def wants_frame(self) -> bool:
+        """Whether the next frame may differ from the last: --animate, a background result or
+        settle time due, the render-path measurement under way, or a recent event (SETTLE_FRAMES
+        and SETTLE_SECONDS). Never while minimised."""
+        if glfw.get_framebuffer_size(self.window) == (0, 0):
+            return False
+        recent = self._frames_since_event < SETTLE_FRAMES or time.monotonic() - self._event_at < SETTLE_SECONDS
+        return recent or self.options.animate or self.watch.due_in() == 0.0 or self._measuring_paths()
+
+    def wait_seconds(self) -> float:
+        """How long `run` may wait for events: until the error watcher is due, or IDLE_WAKE_SECONDS."""
+        due = self.watch.due_in()
+        return IDLE_WAKE_SECONDS if due is None else min(due, IDLE_WAKE_SECONDS)
 
     def step(self, capture: bool = False) -> np.ndarray | None:
         """One frame; with `capture`, the frame as (H, W, 3) uint8, read before the swap."""
@@ -176,6 +232,7 @@ class Viewer:
         glfw.swap_buffers(self.window)
         end = time.perf_counter()
         self.frame_count += 1
+        self._frames_since_event += 1
         self.stats.record(
             {
                 "shading": shaded - polled,
@@ -205,7 +262,44 @@ class Viewer:
         if self._renderer is not None:
             self._renderer.delete()
             self._renderer = None
+        self._end_probe()
         return True
+
+    def _make_renderer(self, path: str) -> Renderer:
+        """The renderer of `path` for the scene's mesh; immediate mode on the options' stream."""
+        textured = self.texture is not None
+        if path == "immediate":
+            return ImmediateRenderer(self.scene.mesh, textured, self.options.stream)
+        return RENDERERS[path](self.scene.mesh, textured)
+
+    def _measuring_paths(self) -> bool:
+        """Whether the automatic render path still needs frames timed on both paths for this mesh."""
+        return not self.scene.render_forced and not self.scene.render_paths_measured
+
+    def _draw_probed(self) -> bool:
+        """While `_measuring_paths`: this frame's mesh on the path whose turn it is (identical
+        pixels), and once both are timed, the scene told and the faster renderer kept; False
+        when not measuring (the error heat map is not timed)."""
+        if not self._measuring_paths() or self.heat_map() is not None:
+            self._end_probe()
+            return False
+        if self._probe is None:
+            if self._renderer is not None:
+                self._renderer.delete()
+                self._renderer = None
+            self._probe = PathProbe(self.scene.mesh, {path: self._make_renderer(path) for path in RENDER_PATHS})
+        self._probe.draw(self._display, self.texture, self.scene.cull_back_faces)
+        if self._probe.done:
+            self.scene.set_frame_ms(self._probe.mesh, self._probe.frame_ms())
+            self._renderer = self._probe.keep(self.scene.render_path)
+            self._drawn = None  # its colors may be a frame old
+            self._probe = None
+        return True
+
+    def _end_probe(self) -> None:
+        if self._probe is not None:
+            self._probe.delete()
+            self._probe = None
 
     def _shade(self) -> bool:
         """Recompute the vertex colors if the lights or ambient changed; True if they did."""
@@ -226,11 +320,13 @@ class Viewer:
 
     def _draw_mesh(self, changed: bool) -> None:
         """The mesh on the scene's render path: lit and textured, or flat in heat-map colors."""
+        if self._draw_probed():
+            return
         path = self.scene.render_path
         if self._renderer is None or self._renderer.name != path:
             if self._renderer is not None:
                 self._renderer.delete()
-            self._renderer = RENDERERS[path](self.scene.mesh, self.texture is not None)
+            self._renderer = self._make_renderer(path)
             self._drawn = None
         heat = self.heat_map()
         source = ("heat", heat) if heat is not None else ("lit", self.engine)
@@ -258,11 +354,26 @@ class Viewer:
         """The imgui frame (panel and marker labels); what the user asked for in the panel."""
         self._gui.process_inputs()
         imgui.new_frame()
-        asked = draw_panel(self.scene, self.stats, self.watch) if self.scene.show_panel else PanelInput()
+        shown = self.scene.show_panel
+        asked = draw_panel(self.scene, self.stats, self.watch, self.idle) if shown else PanelInput()
         draw_marker_labels(self.scene, *self.controls.window_size)
         imgui.render()
+        if asked.background is not None:
+            self._clear_panel_background(asked.background)
         self._gui.render(imgui.get_draw_data())
         return asked
+
+    def _clear_panel_background(self, rect: tuple[float, float, float, float]) -> None:
+        """The panel window's opaque background: its rectangle (window coordinates) cleared to
+        imgui's window color, as `draw_panel` leaves it undrawn."""
+        x, y, width, height = rect
+        draw_data = imgui.get_draw_data()
+        scale = (draw_data.framebuffer_scale.x, draw_data.framebuffer_scale.y)
+        framebuffer_height = glfw.get_framebuffer_size(self.window)[1]
+        box = scissor_box((x, y, x + width, y + height), (0.0, 0.0), scale, framebuffer_height)
+        if box is not None:
+            color = imgui.get_style().color_(imgui.Col_.window_bg)
+            clear_box(box, (color.x, color.y, color.z))
 
     def _save_screenshot(self, pixels: np.ndarray) -> Path | None:
         """P or the panel button: the frame as a timestamped PNG next to the scene."""
@@ -298,6 +409,7 @@ class Viewer:
         if self._renderer is not None:
             self._renderer.delete()
             self._renderer = None
+        self._end_probe()
         if self.texture is not None:
             self.texture.delete()
             self.texture = None
