@@ -269,3 +269,26 @@ def test_close_stops_the_worker(floor):
     tick(watch)
     watch.close()
     assert not watch._thread.is_alive()
+
+
+def test_due_in_tells_a_waiting_viewer_when_to_tick_and_the_worker_calls_on_result(floor, watches):
+    scene = Scene(floor(4, 10.0), [CENTRED], AMBIENT)
+    clock, woken = Clock(), threading.Event()
+    watch = watches(scene, clock=clock, on_result=woken.set)
+    assert watch.due_in() is None  # nothing asked yet
+    tick(watch)  # the first lights are handed over at once
+    assert woken.wait(WAIT)  # called from the worker thread
+    deadline = time.monotonic() + WAIT
+    while watch.due_in() != 0.0:  # the result waits in the queue
+        assert time.monotonic() < deadline
+        time.sleep(0.002)
+    until(watch, lambda: watch.reading is not None and not watch.computing)
+    assert watch.due_in() is None  # all taken in: nothing to do until the lights move
+
+    scene.update_light(0, position=(1.0, 0.5, 0.0))
+    tick(watch)
+    assert watch.due_in() == pytest.approx(SETTLE_SECONDS)
+    clock.now += SETTLE_SECONDS / 2
+    assert watch.due_in() == pytest.approx(SETTLE_SECONDS / 2)
+    clock.now += SETTLE_SECONDS
+    assert watch.due_in() == 0.0  # rested: the next tick hands the job over

@@ -17,6 +17,7 @@ from app.model.scene import (
     choose_render_path,
     default_rig_path,
     load_scene,
+    render_path_reason,
 )
 from lighting import PointLight
 from lighting.rig import load_rig
@@ -33,6 +34,32 @@ def scene_with(floor, lights=(RED, BLUE), **kwargs) -> Scene:
 def test_render_path_is_immediate_up_to_the_threshold_then_arrays():
     assert choose_render_path(AUTO_IMMEDIATE_MAX_TRIANGLES) == "immediate"
     assert choose_render_path(AUTO_IMMEDIATE_MAX_TRIANGLES + 1) == "arrays"
+
+
+def test_measured_frame_times_choose_the_faster_path_whatever_the_size():
+    small, big = AUTO_IMMEDIATE_MAX_TRIANGLES // 2, AUTO_IMMEDIATE_MAX_TRIANGLES * 4
+    assert choose_render_path(small, {"immediate": 9.0, "arrays": 4.1}) == "arrays"
+    assert choose_render_path(big, {"immediate": 3.0, "arrays": 4.1}) == "immediate"
+    assert choose_render_path(big, {"immediate": 3.0, "arrays": None}) == "arrays"  # one path untimed: the size rule
+    assert choose_render_path(small, {}) == "immediate"
+    assert render_path_reason(small, {"immediate": 9.0, "arrays": 4.1}) == "auto: arrays, 4.1 ms vs immediate 9.0 ms measured"
+    assert "not measured" in render_path_reason(small) and str(AUTO_IMMEDIATE_MAX_TRIANGLES) in render_path_reason(small)
+
+
+def test_the_scene_takes_the_measured_faster_path_per_level_unless_a_path_is_forced(floor):
+    scene = scene_with(floor)
+    assert (scene.render_path, scene.measured_frame_ms) == ("immediate", None)
+    authored = scene.mesh
+    scene.set_frame_ms(authored, {"immediate": 9.0, "arrays": 4.1})
+    assert (scene.render_path, scene.measured_frame_ms) == ("arrays", {"immediate": 9.0, "arrays": 4.1})
+    assert scene.auto_render_reason == "auto: arrays, 4.1 ms vs immediate 9.0 ms measured"
+    scene.show_level(0.5)  # another level: not measured yet, the size rule again
+    assert (scene.render_path, scene.measured_frame_ms) == ("immediate", None)
+    scene.show_level(None)  # back: its measurement is kept
+    assert scene.render_path == "arrays"
+    scene.set_render_path("immediate")
+    scene.set_frame_ms(authored, {"immediate": 9.0, "arrays": 2.0})
+    assert (scene.render_path, scene.auto_render_path) == ("immediate", "arrays")
 
 
 def test_forced_render_path_and_back_to_automatic(floor):

@@ -172,9 +172,9 @@ class Scene:
             self.render_path = self.auto_render_path
 
     @property
-    def render_paths_measured(self) -> bool:
-        """Whether the frame time of every path is known for the mesh drawn (`set_frame_ms`)."""
-        return self._mesh in self._frame_ms
+    def measured_frame_ms(self) -> dict[str, float] | None:
+        """The frame milliseconds of each path measured for the mesh drawn (`set_frame_ms`), or None."""
+        return self._frame_ms.get(self._mesh)
 
     def set_frame_ms(self, mesh: lighting.Mesh, milliseconds: Mapping[str, float]) -> None:
         """The frame time of each render path measured for `mesh` (a level): the automatic

@@ -4,12 +4,13 @@ For the mesh as authored and then `subdivide` at each max edge: triangles,
 vertices, rms and max error (`lighting.tradeoff.measure`), shading time per
 update and, where a GL context opens, the frame time of each render path
 (`app.gl.frame_timing`), gathered in a `Report`: the coarsest tessellation under
-a target error and what it costs against the authored mesh. `table`, `plot` and
-`command` show it.
+a target error and what it costs against the authored mesh, and the level under
+the target with the least run time. `table`, `plot` and `command` show it.
 
 Run time per update is shading plus drawing one frame on the render path the
-viewer would choose for that size (`app.model.scene.choose_render_path`); without GL,
-shading alone, and the report says so.
+viewer's automatic choice takes given these frame times, the faster one
+(`app.model.scene.choose_render_path`); without GL, shading alone, and the report
+says so.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ class Row:
     """One level of the table: the headless measures plus the GL frame times."""
 
     level: Level
-    render_path: str  # the viewer's automatic choice for this many triangles
+    render_path: str  # the viewer's automatic choice for this level: the faster path timed
     frame_ms: dict[str, float | None] = field(default_factory=dict)  # per path; None: not timed
     not_timed: dict[str, str] = field(default_factory=dict)  # per path left out: why
 
@@ -101,6 +102,12 @@ class Report:
         level = coarsest_under([row.level for row in self.rows], self.target)
         return None if level is None else next(row for row in self.rows if row.level is level)
 
+    @property
+    def fastest(self) -> Row | None:
+        """The level under the target with the least run time (`run_ms`; None: no level is under)."""
+        under = [row for row in self.rows if row.level.rms < self.target and self.run_ms(row) is not None]
+        return min(under, key=self.run_ms, default=None)
+
     def run_ms(self, row: Row) -> float | None:
         """The plot's x: shading plus a frame when frames were timed, else shading alone."""
         return row.run_ms if self.timed else row.level.shade_ms
@@ -116,7 +123,7 @@ class Report:
         return Cost(ratio, chosen.level.shade_ms - authored.level.shade_ms, "shade")
 
     def as_dict(self) -> dict:
-        chosen, cost = self.chosen, self.cost()
+        chosen, cost, fastest = self.chosen, self.cost(), self.fastest
         return {
             "scene": self.scene,
             "lights": self.lights,
@@ -138,6 +145,9 @@ class Report:
                 "extra_ms": cost.extra_ms,
                 "extra_ms_counts": cost.basis,
             },
+            "fastest": None
+            if fastest is None
+            else {"index": self.rows.index(fastest), "label": fastest.level.label, "run_ms": self.run_ms(fastest)},
         }
 
 
@@ -164,9 +174,10 @@ def build_report(
         progress=lambda done, total, label: tell(done, total, f"error and shading: {label}"),
     )
     times, timing = _frame_times(scene, levels, tell) if gl else (None, FrameTiming(None, "--no-gl given"))
+    cells = times or [({}, {})] * len(levels)
     rows = [
-        Row(level, choose_render_path(level.triangles), *(times[i] if times else ({}, {})))
-        for i, level in enumerate(levels)
+        Row(level, choose_render_path(level.triangles, frame_ms or None), frame_ms, not_timed)
+        for level, (frame_ms, not_timed) in zip(levels, cells, strict=True)
     ]
     return Report(scene_name, len(scene.lights), machine_name(), samples, target, rows, timing)
 

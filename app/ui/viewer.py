@@ -274,7 +274,7 @@ class Viewer:
 
     def _measuring_paths(self) -> bool:
         """Whether the automatic render path still needs frames timed on both paths for this mesh."""
-        return not self.scene.render_forced and not self.scene.render_paths_measured
+        return not self.scene.render_forced and self.scene.measured_frame_ms is None
 
     def _draw_probed(self) -> bool:
         """While `_measuring_paths`: this frame's mesh on the path whose turn it is (identical
