@@ -42,8 +42,10 @@ def test_measured_frame_times_choose_the_faster_path_whatever_the_size():
     assert choose_render_path(big, {"immediate": 3.0, "arrays": 4.1}) == "immediate"
     assert choose_render_path(big, {"immediate": 3.0, "arrays": None}) == "arrays"  # one path untimed: the size rule
     assert choose_render_path(small, {}) == "immediate"
-    assert render_path_reason(small, {"immediate": 9.0, "arrays": 4.1}) == "auto: arrays, 4.1 ms vs immediate 9.0 ms measured"
-    assert "not measured" in render_path_reason(small) and str(AUTO_IMMEDIATE_MAX_TRIANGLES) in render_path_reason(small)
+    measured = {"immediate": 9.0, "arrays": 4.1}
+    assert render_path_reason(small, measured) == "auto: arrays, 4.1 ms vs immediate 9.0 ms measured"
+    guess = render_path_reason(small)
+    assert "not measured" in guess and str(AUTO_IMMEDIATE_MAX_TRIANGLES) in guess
 
 
 def test_the_scene_takes_the_measured_faster_path_per_level_unless_a_path_is_forced(floor):
