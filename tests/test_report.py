@@ -12,6 +12,7 @@ import io
 import json
 import math
 import re
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -324,3 +325,24 @@ def test_timed_frames_draw_the_mesh_with_its_colors(quad):
             h, w = pixels.shape[:2]
             np.testing.assert_allclose(pixels[h // 2, w // 2], np.array(color) * 255, atol=2, err_msg=path)
             np.testing.assert_allclose(pixels[1, 1], np.array(BACKGROUND) * 255, atol=2, err_msg=path)
+
+
+def test_the_level_under_the_target_with_the_least_run_time_is_named_beside_the_coarsest():
+    frames = {"immediate": 20.0, "arrays": 9.0}, {"immediate": 12.0, "arrays": 4.0}, {"immediate": 1.0, "arrays": 2.0}
+    levels = [
+        Level(None, 100, 80, 0.05, 0.2, 1.0),
+        Level(2.0, 400, 250, 0.01, 0.1, 1.0),
+        Level(1.0, 900, 500, 0.005, 0.1, 8.0),
+    ]
+    rows = [Row(lv, choose_render_path(lv.triangles, ms), ms, {}) for lv, ms in zip(levels, frames, strict=True)]
+    assert [row.render_path for row in rows] == ["arrays", "arrays", "immediate"]  # the faster timed path
+    report = Report("scene.obj", 1, "a machine", 4, 0.02, rows, FrameTiming("llvmpipe"))
+    assert report.chosen is rows[1] and report.fastest is rows[1]  # 1 + 4 ms against 8 + 1 ms
+    assert report.as_dict()["fastest"] == {"index": 1, "label": levels[1].label, "run_ms": 5.0}
+    text = format_table(report)
+    assert any(line.endswith("<- least run time; <- coarsest under target") for line in text.splitlines())
+    cheap = Row(replace(levels[2], shade_ms=0.5), "immediate", frames[2], {})  # finer and cheaper: 0.5 + 1 ms
+    faster = Report("scene.obj", 1, "a machine", 4, 0.02, [*rows[:2], cheap], FrameTiming("llvmpipe"))
+    assert faster.chosen is rows[1] and faster.fastest is cheap
+    marks = [line for line in format_table(faster).splitlines() if "under target" in line and "<-" in line]
+    assert [line.split("<-", 1)[1] for line in marks] == [" coarsest under target", " least run time under target"]

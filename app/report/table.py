@@ -39,9 +39,9 @@ def format_table(report: Report) -> str:
                 why = row.not_timed.get(path)
                 cells.append(_ms(value) if value is not None else "-" + "*" * (notes.index(why) + 1 if why else 0))
             cells += [row.render_path, "-" if row.run_ms is None else _ms(row.run_ms)]
-        marks = [name for name, marked in (("coarsest", chosen), ("least run time", fastest)) if row is marked]
+        marks = [f"<- {name}" for name, marked in (("least run time", fastest), ("coarsest", chosen)) if row is marked]
         if marks:
-            cells.append(f"<- {' and '.join(marks)} under target")
+            cells.append("; ".join(marks) + " under target")
         table.append(cells)
     widths = [max(len(cells[j]) for cells in table if j < len(cells)) for j in range(len(header))]
     for cells in table:
@@ -53,7 +53,14 @@ def format_table(report: Report) -> str:
             "frame ms: drawing one frame with fresh colors (as while a light moves), glFinish included; "
             "total = shade + frame on the faster path (the viewer's automatic choice)"
         )
-    lines += ["", _verdict(report)]
+    fastest = report.fastest
+    lines.append("")
+    if fastest is not None:
+        lines.append(
+            f"least run time under rms {report.target:g}: {fastest.level.label} ({fastest.level.triangles:,} "
+            f"triangles, rms {fastest.level.rms:.4g}), {report.run_ms(fastest):.3f} ms per update"
+        )
+    lines.append(_verdict(report))
     return "\n".join(lines)
 
 
@@ -69,15 +76,8 @@ def _verdict(report: Report) -> str:
     if chosen is report.rows[0]:
         return f"the mesh as authored is under rms {report.target:g} (rms {authored.rms:.4g}): nothing to tessellate"
     what = "per frame (shade + draw)" if cost.basis == "shade + frame" else "of shading per update (no GL frame times)"
-    fastest = report.fastest
-    least = (
-        ""
-        if fastest is None
-        else f"\nleast run time under rms {report.target:g}: {fastest.level.label} ({fastest.level.triangles:,} "
-        f"triangles, rms {fastest.level.rms:.4g}), {report.run_ms(fastest):.3f} ms per update"
-    )
     return (
         f"coarsest under rms {report.target:g}: {chosen.level.label} (rms {chosen.level.rms:.4g}), "
         f"{chosen.level.triangles:,} triangles: {cost.triangles_ratio:.3g}x the authored {authored.triangles:,}, "
-        f"{cost.extra_ms:+.3f} ms {what}{least}"
+        f"{cost.extra_ms:+.3f} ms {what}"
     )
