@@ -40,7 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import kernels
+from .compiled import kernels
 from .light import PointLight, color_vector
 from .mesh import Mesh, ShadingFrame
 from .shade import light_table, localize, reaches_box

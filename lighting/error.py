@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import kernels
+from .compiled import kernels
 from .light import PointLight, color_vector
 from .mesh import Mesh
 from .shade import ShadeStats, light_table, reaching_lights, shade

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import kernels
+from .compiled import kernels
 from .light import PointLight, color_vector
 from .mesh import Mesh, ShadingFrame, safe_norm
 
