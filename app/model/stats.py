@@ -39,6 +39,10 @@ class FrameStats:
         self._next = (self._next + 1) % len(self._times)
         self.count += 1
 
+    def last(self, phase: str) -> float:
+        """Seconds of `phase` (one of PHASES) in the last recorded frame (0 before any)."""
+        return float(self._times[self._next - 1, PHASES.index(phase)]) if self.count else 0.0
+
     def _recent(self) -> np.ndarray:
         """Recorded rows, oldest first."""
         n = min(self.count, len(self._times))

@@ -38,7 +38,7 @@ from app.gl.screenshot import read_pixels
 from app.gl.texture import Texture, load_texture
 from app.gl.window import close_window, open_window
 from app.model.error_watch import ErrorWatch, Reading
-from app.model.framebuffer import scissor_box
+from app.model.framebuffer import framebuffer_scale, scissor_box
 from app.model.heatmap import heat_colors, heat_top
 from app.model.png import save_png, timestamped_path
 from app.model.scene import RENDER_PATHS, Scene
@@ -110,6 +110,8 @@ class Viewer:
             self.idle = False  # nothing to draw: the last frame's panel said so, `run` waits for events
             self._event_at = time.monotonic()  # the last input or window event
             self._frames_since_event = 0
+            self._framebuffer_size = glfw.get_framebuffer_size(self.window)  # this frame's, read once by `step`
+            self._gui_time: float | None = None  # glfw time of the last imgui frame
             self._install_callbacks()
         except BaseException:
             self.close()
@@ -202,7 +204,7 @@ class Viewer:
         glfw.poll_events()
         if self.options.animate:
             self._animate()
-        width, height = glfw.get_framebuffer_size(self.window)
+        width, height = self._framebuffer_size = glfw.get_framebuffer_size(self.window)
         self.controls.window_size = glfw.get_window_size(self.window)
         polled = time.perf_counter()
 
@@ -352,7 +354,7 @@ class Viewer:
 
     def _draw_gui(self) -> PanelInput:
         """The imgui frame (panel and marker labels); what the user asked for in the panel."""
-        self._gui.process_inputs()
+        self._imgui_inputs()
         imgui.new_frame()
         shown = self.scene.show_panel
         asked = draw_panel(self.scene, self.stats, self.watch, self.idle) if shown else PanelInput()
@@ -363,13 +365,24 @@ class Viewer:
         self._gui.render(imgui.get_draw_data())
         return asked
 
+    def _imgui_inputs(self) -> None:
+        """What the backend's `process_inputs` sets (display size, framebuffer scale, time step),
+        from the sizes this frame already read: each glfw size query is a round trip to the X
+        server, 1-2 ms each on a busy machine, and the backend makes two more a frame."""
+        window_size = self.controls.window_size
+        self._io.display_size = imgui.ImVec2(*window_size)
+        self._io.display_framebuffer_scale = imgui.ImVec2(*framebuffer_scale(window_size, self._framebuffer_size))
+        now = glfw.get_time()
+        self._io.delta_time = max(now - self._gui_time, 1e-3) if self._gui_time is not None else 1.0 / 60.0
+        self._gui_time = now
+
     def _clear_panel_background(self, rect: tuple[float, float, float, float]) -> None:
         """The panel window's opaque background: its rectangle (window coordinates) cleared to
         imgui's window color, as `draw_panel` leaves it undrawn."""
         x, y, width, height = rect
         draw_data = imgui.get_draw_data()
         scale = (draw_data.framebuffer_scale.x, draw_data.framebuffer_scale.y)
-        framebuffer_height = glfw.get_framebuffer_size(self.window)[1]
+        framebuffer_height = self._framebuffer_size[1]
         box = scissor_box((x, y, x + width, y + height), (0.0, 0.0), scale, framebuffer_height)
         if box is not None:
             color = imgui.get_style().color_(imgui.Col_.window_bg)
