@@ -305,6 +305,7 @@ def test_frame_times_are_positive_for_both_render_paths(quad, capsys, tmp_path, 
             assert isinstance(ms, float) and math.isfinite(ms) and ms > 0, (level["label"], path, ms)
         assert level["run_ms"] == pytest.approx(level["shade_ms"] + level["frame_ms"][level["render_path"]])
     assert data["chosen"] is None or data["chosen"]["extra_ms_counts"] == "shade + frame"
+    assert data["exact_note"] is None and math.isfinite(data["exact_ms"]) and data["exact_ms"] > 0
 
 
 def test_timed_frames_draw_the_mesh_with_its_colors(quad):
@@ -346,3 +347,12 @@ def test_the_level_under_the_target_with_the_least_run_time_is_named_beside_the_
     assert faster.chosen is rows[1] and faster.fastest is cheap
     marks = [line for line in format_table(faster).splitlines() if "under target" in line and "<-" in line]
     assert [line.split("<-", 1)[1] for line in marks] == [" coarsest under target", " least run time under target"]
+
+
+def test_the_table_prints_the_exact_per_pixel_views_frame_time_or_why_it_was_not_timed():
+    level = Level(None, 300_000, 150_000, 0.05, 0.1, 3.0)
+    row = Row(level, "arrays", {"immediate": None, "arrays": 12.5}, {})
+    timed = Report("big.obj", 1, "a machine", 4, 0.02, [row], FrameTiming("llvmpipe", exact_ms=4.25))
+    assert "exact per-pixel view (error 0): 4.250 ms per frame of the authored mesh" in format_table(timed)
+    off = replace(timed, timing=FrameTiming("llvmpipe", exact_note="per-pixel view off: no GLSL"))
+    assert "exact per-pixel view: not timed (per-pixel view off: no GLSL)" in format_table(off)
