@@ -68,6 +68,7 @@ def test_with_arrays_off_a_large_mesh_draws_in_immediate_mode_and_auto_says_so()
     assert scene.render_path == "arrays"
     scene.turn_off_render_path("arrays", "arrays path off: no buffers")
     assert (scene.render_path, scene.auto_render_path, scene.render_forced) == ("immediate", "immediate", False)
+    assert scene.auto_render_reason == "auto: immediate, the one path this OpenGL context draws"
     assert scene.notice is None  # nothing forced: the panel's render section says why
     scene.set_render_path("arrays")
     assert scene.render_path == "immediate" and not scene.render_forced

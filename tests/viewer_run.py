@@ -4,8 +4,9 @@
 read once per process, so each forced version needs its own process) and saves three frames:
 "room" (the lit room, panel hidden), "dragged" (after dragging light 1 by its marker) and "panel"
 (the panel shown, once the error of the level is known). The clocks the picture depends on (the
-frame statistics' and imgui's) are faked, so every run draws the same panel. Prints the context's
-features, the render path and light 1 before and after the drag as one JSON line.
+frame statistics', the render paths' timing and imgui's) are faked, so every run draws the same
+panel. Prints the context's features, the render path and light 1 before and after the drag as one
+JSON line.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import glfw
 import numpy as np
 
 import app.ui.viewer as viewer_module
+from app.gl import path_probe
 from app.model.picking import project
 from app.model.scene import load_scene
 from app.model.stats import FrameStats
@@ -84,7 +86,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("out", type=Path)
     args = parser.parse_args()
-    viewer_module.time = SimpleNamespace(perf_counter=fake_clock(0.004))  # the frame statistics
+    viewer_module.time = SimpleNamespace(monotonic=time.monotonic, perf_counter=fake_clock(0.004))  # frame statistics
+    path_probe.time = SimpleNamespace(perf_counter=fake_clock(0.004))  # the render paths' measured frame times
     glfw.get_time = fake_clock(1.0 / 60.0)  # imgui's frame time (imgui-bundle's backend reads it)
     scene = load_scene(DEFAULT_SCENE, aspect=SIZE[0] / SIZE[1])
     scene.show_panel = False
