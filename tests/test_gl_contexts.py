@@ -72,6 +72,7 @@ def test_the_default_context_draws_the_lit_room_with_everything_on_and_imgui_bun
     report, frames = default_run
     assert version_tuple(report["version"]) >= (3, 3) and report["programmable_panel"]
     assert report["off"] == [] and report["mipmaps"] == "generate" and report["depth_clamp"]
+    assert report["paths_measured"]  # both render paths timed on the first frames
     assert all(frame.shape == (SIZE[1], SIZE[0], 3) for frame in frames.values())
     assert lit_room(frames["room"]) and report["after"] != report["before"]
     assert not (frames["panel"] == frames["room"]).all(axis=2)[:, :PANEL_RIGHT].all()  # the panel is there
@@ -102,6 +103,7 @@ def test_on_opengl_1_4_without_buffers_the_room_and_drag_are_identical_and_the_p
     default_report, default_frames = default_run
     assert version_tuple(report["version"]) == (1, 4)
     assert report["mipmaps"] == "parameter" and not report["depth_clamp"] and report["render_path"] == "immediate"
+    assert not report["paths_measured"]  # one path drawable: none timed against another
     arrays, exact = report["off"]
     assert arrays.startswith("arrays path off: it needs OpenGL 1.5 or GL_ARB_vertex_buffer_object")
     assert exact.startswith("per-pixel view off: it needs OpenGL 2.0 with GLSL 1.20, the driver offers OpenGL 1.4")

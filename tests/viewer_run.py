@@ -109,6 +109,7 @@ def main() -> None:
             "depth_clamp": features.depth_clamp,
             "programmable_panel": features.programmable_panel,
             "render_path": scene.render_path,
+            "paths_measured": scene.measured_frame_ms is not None,
             "before": list(before),
             "after": list(scene.lights[0].position),
             "cursor_after": list(cursor),
