@@ -211,7 +211,7 @@ def test_pan_with_zero_viewport_or_nan_does_nothing():
     np.testing.assert_array_equal(camera.target, [1, 2, 3])
 
 
-def test_reset_returns_to_home_and_frame_sets_home():
+def test_reset_returns_to_home_and_frame_moves_the_view_but_not_home():
     camera = OrbitCamera.framing((-1, -1, -1), (1, 1, 1), aspect=4 / 3)
     home = (camera.target.copy(), camera.distance, camera.yaw, camera.pitch)
     camera.orbit(100, 50)
@@ -229,10 +229,15 @@ def test_reset_returns_to_home_and_frame_sets_home():
     camera.frame((10, 10, 10), (12, 14, 16))
     framed = (camera.target.copy(), camera.distance, camera.yaw)
     assert framed[2] != home[2]  # frame keeps the current view direction
+    camera.reset()  # frame did not move home
+    np.testing.assert_array_equal(camera.target, home[0])
+    assert (camera.distance, camera.yaw, camera.pitch) == home[1:]
+    camera.frame((10, 10, 10), (12, 14, 16))
+    camera.set_home()
     camera.zoom(-2)
     camera.reset()
     np.testing.assert_array_equal(camera.target, framed[0])
-    assert (camera.distance, camera.yaw) == framed[1:]
+    assert camera.distance == framed[1]
 
 
 @pytest.mark.parametrize(("width", "height"), [(0, 0), (0, 600), (800, 0), (-1, 600), (math.nan, 600)])

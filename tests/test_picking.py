@@ -9,16 +9,23 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
+import lighting
 from app.model.camera import MAX_PITCH, OrbitCamera
 from app.model.picking import (
+    DRAG_REACH_RADII,
+    MIN_HORIZONTAL_VIEW_ANGLE,
     MIN_VERTICAL_VIEW_ANGLE,
-    drag_in_view_plane,
+    UP,
+    FootPoints,
+    drag_in_plane,
+    drag_plane_normal,
     drag_vertical,
     keyboard_move,
     pick_marker,
     pick_sphere,
     project,
     ray_from_pixel,
+    surface_below,
 )
 from tests.strategies import cameras
 
@@ -122,24 +129,93 @@ def test_pick_marker_ignores_markers_behind_the_eye_and_empty_input():
 
 @settings(max_examples=300)
 @given(cameras, pixels, pixels, st.floats(0.2, 3))
-def test_drag_in_view_plane_keeps_the_point_on_its_plane_under_the_cursor(camera, start_px, cursor, depth_factor):
+def test_drag_in_the_view_plane_keeps_the_point_on_its_plane_under_the_cursor(camera, start_px, cursor, depth_factor):
     origin, direction = ray_from_pixel(camera, *start_px, W, H)
     start = origin + depth_factor * camera.distance * direction
-    moved = drag_in_view_plane(camera, start, *cursor, W, H)
     forward = camera.forward()
+    moved = drag_in_plane(camera, start, forward, *cursor, W, H)
+    if moved is None:  # out of reach of the scene
+        ray = ray_from_pixel(camera, *cursor, W, H)[1]
+        exact = origin + ((start - origin) @ forward) / (ray @ forward) * ray
+        assert np.linalg.norm(exact - camera.scene_center) > DRAG_REACH_RADII * camera.scene_radius * (1 - 1e-9)
+        return
     assert (moved - start) @ forward == pytest.approx(0, abs=1e-9 * (1 + np.abs(start).max()))
     x, y, _ = project(camera, moved, W, H)
     assert x == pytest.approx(cursor[0], abs=1e-6)
     assert y == pytest.approx(cursor[1], abs=1e-6)
 
 
-def test_drag_in_view_plane_degenerate_cases_return_the_start_point():
+@settings(max_examples=300)
+@given(cameras, pixels, pixels, st.floats(0.2, 3))
+def test_drag_in_the_horizontal_plane_keeps_the_height_and_the_point_under_the_cursor(
+    camera, start_px, cursor, depth_factor
+):
+    origin, direction = ray_from_pixel(camera, *start_px, W, H)
+    start = origin + depth_factor * camera.distance * direction
+    moved = drag_in_plane(camera, start, UP, *cursor, W, H)
+    if moved is None:  # the cursor ray misses the plane in front, or meets it out of reach
+        ray = ray_from_pixel(camera, *cursor, W, H)[1]
+        t = (start[1] - origin[1]) / ray[1] if abs(ray[1]) > 1e-6 else -1
+        reach = DRAG_REACH_RADII * camera.scene_radius
+        assert t <= 0 or np.linalg.norm(origin + t * ray - camera.scene_center) > reach * (1 - 1e-9)
+        return
+    assert moved[1] == pytest.approx(start[1], abs=1e-9 * (1 + np.abs(start).max()))
+    x, y, _ = project(camera, moved, W, H)
+    assert (x, y) == pytest.approx(cursor, abs=1e-5)
+
+
+def test_a_plain_drag_uses_the_horizontal_plane_unless_the_view_is_nearly_horizontal():
+    steep = default_camera(pitch=math.radians(25))
+    np.testing.assert_array_equal(drag_plane_normal(steep, steep.target), UP)
+    flat = default_camera(pitch=MIN_HORIZONTAL_VIEW_ANGLE / 2)
+    np.testing.assert_allclose(drag_plane_normal(flat, flat.target), flat.forward())
+    below = default_camera(pitch=-math.radians(40))  # looking up at the light: still its height
+    np.testing.assert_array_equal(drag_plane_normal(below, below.target), UP)
+    np.testing.assert_allclose(drag_plane_normal(steep, steep.eye()), steep.forward())  # at the eye: no sight line
+
+
+def test_drag_in_plane_degenerate_cases_give_none():
     camera = default_camera()
     start = camera.eye() - camera.forward()  # behind the eye
-    np.testing.assert_array_equal(drag_in_view_plane(camera, start, 10, 10, W, H), start)
-    np.testing.assert_array_equal(drag_in_view_plane(camera, camera.target, 10, 10, 0, 0), camera.target)
-    far_off = drag_in_view_plane(camera, camera.target, 1e300, -1e300, W, H)  # ray almost in the plane
-    assert np.isfinite(far_off).all()
+    assert drag_in_plane(camera, start, camera.forward(), 10, 10, W, H) is None
+    assert drag_in_plane(camera, camera.target, camera.forward(), 10, 10, 0, 0) is None
+    assert drag_in_plane(camera, camera.target, UP, W / 2, 0, W, H) is None  # above the horizon
+    far_off = drag_in_plane(camera, camera.target, camera.forward(), 1e300, -1e300, W, H)  # ray almost in the plane
+    assert far_off is None or np.isfinite(far_off).all()
+
+
+def test_surface_below_is_the_highest_surface_under_the_point(floor):
+    mesh = floor(cells=4, size=4.0)  # y = 0 over [-2, 2]^2
+    np.testing.assert_allclose(surface_below(mesh, (0.3, 1.5, -0.7)), (0.3, 0.0, -0.7))
+    np.testing.assert_allclose(surface_below(mesh, (1.0, 0.0, 1.0)), (1.0, 0.0, 1.0))  # on a vertex
+    assert surface_below(mesh, (0.3, -0.5, 0.2)) is None  # under the floor
+    assert surface_below(mesh, (3.0, 1.0, 0.0)) is None  # beside it
+    shelf = lighting.Mesh(
+        [[-1, 1, -1], [1, 1, -1], [1, 1, 1], [-1, 1, 1]], [[0, 1, 0]] * 4, [[0, 2, 1], [0, 3, 2]]
+    )  # a second floor at y = 1 over [-1, 1]^2
+    both = lighting.Mesh(
+        np.concatenate([mesh.positions, shelf.positions]),
+        np.concatenate([mesh.normals, shelf.normals]),
+        np.concatenate([mesh.triangles, shelf.triangles + mesh.vertex_count]),
+    )
+    np.testing.assert_allclose(surface_below(both, (0.5, 2.0, 0.5)), (0.5, 1.0, 0.5))
+    np.testing.assert_allclose(surface_below(both, (0.5, 0.8, 0.5)), (0.5, 0.0, 0.5))
+    moved_far = lighting.Mesh(mesh.positions + 1e6, mesh.normals, mesh.triangles)
+    np.testing.assert_allclose(surface_below(moved_far, (1e6 + 0.3, 1e6 + 2, 1e6)), (1e6 + 0.3, 1e6, 1e6))
+
+
+def test_foot_points_recompute_only_new_positions(floor, monkeypatch):
+    import app.model.picking as picking
+
+    mesh = floor(cells=2)
+    feet = FootPoints()
+    calls = []
+    real = picking.surface_below
+    monkeypatch.setattr(picking, "surface_below", lambda m, p: calls.append(p) or real(m, p))
+    first = feet.below(mesh, [(0.0, 1.0, 0.0), (0.5, 2.0, 0.5)])
+    np.testing.assert_allclose(first[1], (0.5, 0.0, 0.5))
+    feet.below(mesh, [(0.0, 1.0, 0.0), (0.6, 2.0, 0.5)])
+    assert calls == [(0.0, 1.0, 0.0), (0.5, 2.0, 0.5), (0.6, 2.0, 0.5)]
 
 
 @settings(max_examples=300)

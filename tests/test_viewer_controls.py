@@ -48,16 +48,16 @@ def key(c: Controls, k: int, action: int = glfw.PRESS, mods: int = 0) -> None:
     c.key(k, action, mods)
 
 
-def test_dragging_a_marker_selects_the_light_and_keeps_it_under_the_cursor_at_its_depth(controls):
+def test_dragging_a_marker_selects_the_light_and_slides_it_under_the_cursor_at_its_height(controls):
     c = controls
-    x, y, depth = screen(c, 1)
+    x, y, _ = screen(c, 1)
     yaw = c.scene.camera.yaw
     press(c, x, y)
     assert c.scene.selected == 1
-    drag_to(c, x + 120, y - 45)
-    nx, ny, ndepth = screen(c, 1)
-    assert (nx, ny) == pytest.approx((x + 120, y - 45), abs=1e-6)
-    assert ndepth == pytest.approx(depth, rel=1e-9)
+    drag_to(c, x + 120, y + 120)  # down the screen: towards the viewer, not through the floor
+    nx, ny, _ = screen(c, 1)
+    assert (nx, ny) == pytest.approx((x + 120, y + 120), abs=1e-6)
+    assert c.scene.lights[1].position[1] == pytest.approx(LIGHTS[1].position[1], abs=1e-12)
     assert c.scene.lights[0].position == LIGHTS[0].position
     assert c.scene.camera.yaw == yaw and c.drag is None
 
@@ -70,7 +70,32 @@ def test_grabbing_a_marker_off_centre_does_not_make_it_jump(controls):
     c.cursor_moved(*c.cursor)  # no motion: no move
     assert c.scene.lights[0].position == pytest.approx(LIGHTS[0].position, abs=1e-12)
     drag_to(c, c.cursor[0] - 30, c.cursor[1] + 10)
-    assert screen(c, 0)[:2] == pytest.approx((x - 30, y + 10), abs=1e-6)
+    # the grab offset is kept in the floor plane, so on screen it follows within perspective's change
+    assert screen(c, 0)[:2] == pytest.approx((x - 30, y + 10), abs=2)
+    assert c.scene.lights[0].position[1] == LIGHTS[0].position[1]
+
+
+def test_in_a_nearly_horizontal_view_a_drag_moves_the_light_facing_the_camera(controls):
+    c = controls
+    c.scene.camera.pitch = math.radians(2.0)
+    x, y, depth = screen(c, 0)
+    press(c, x, y)
+    drag_to(c, x - 40, y - 70)
+    nx, ny, ndepth = screen(c, 0)
+    assert (nx, ny) == pytest.approx((x - 40, y - 70), abs=1e-6)
+    assert ndepth == pytest.approx(depth, rel=1e-9)
+
+
+def test_a_drag_above_the_horizon_leaves_the_light_where_the_floor_plane_last_held_it(controls):
+    c = controls
+    x, y, _ = screen(c, 0)
+    press(c, x, y)
+    c.cursor_moved(x, y - 20)
+    held = c.scene.lights[0].position
+    c.cursor_moved(x, -SIZE[1])  # far above the horizon
+    assert c.scene.lights[0].position == held
+    c.cursor_moved(x, y - 10)  # back in reach
+    assert c.scene.lights[0].position != held and c.scene.lights[0].position[1] == LIGHTS[0].position[1]
 
 
 def test_shift_drag_moves_the_light_along_the_vertical_only(controls):
@@ -272,7 +297,7 @@ def test_a_light_edited_elsewhere_during_its_drag_is_left_as_edited(controls):
 def test_framing_centres_the_mesh_in_the_part_of_the_window_the_panel_leaves_free(controls):
     c = controls
     c.panel_margin = 300.0
-    c.frame_scene()
+    c.frame_scene(home=True)
     lo, hi = c.scene.mesh.bounds
     center = (lo + hi) / 2
     x, y, _ = project(c.scene.camera, center, *SIZE)
@@ -283,3 +308,19 @@ def test_framing_centres_the_mesh_in_the_part_of_the_window_the_panel_leaves_fre
     c.char(ord("h"))
     c.char(ord("f"))  # panel hidden: centred in the whole window
     assert project(c.scene.camera, center, *SIZE)[:2] == pytest.approx((SIZE[0] / 2, SIZE[1] / 2))
+
+
+def test_r_after_f_returns_to_the_startup_view_not_to_the_framed_one(controls):
+    c = controls
+    c.frame_scene(home=True)  # the viewer's first view
+    camera = c.scene.camera
+    startup = (camera.target.copy(), camera.distance, camera.yaw, camera.pitch)
+    press(c, 10, 10)
+    drag_to(c, 150, 60)  # orbit to another direction
+    c.char(ord("f"))
+    framed = (camera.target.copy(), camera.distance, camera.yaw, camera.pitch)
+    assert framed[2] != startup[2]
+    c.scroll(0, 3)
+    c.char(ord("r"))
+    np.testing.assert_array_equal(camera.target, startup[0])
+    assert (camera.distance, camera.yaw, camera.pitch) == startup[1:]

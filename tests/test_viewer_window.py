@@ -84,6 +84,11 @@ def floor_below(scene: Scene, position) -> np.ndarray:
     return np.array([position[0], scene.mesh.bounds[0][1], position[2]])
 
 
+def floor_beside(scene: Scene, position) -> np.ndarray:
+    """A floor point in the light's pool, clear of its drop line and foot point."""
+    return floor_below(scene, position) + np.array([0.3, 0.0, 0.3])
+
+
 def lit_color(point: np.ndarray, lights, ambient) -> np.ndarray:
     """The clamped color that shading gives a floor point (normal up) under these lights."""
     mesh = lighting.Mesh(point + np.array([[0, 0, 0], [1e-3, 0, 0], [0, 0, 1e-3]]), [[0, 1, 0]] * 3, [[0, 2, 1]])
@@ -130,7 +135,7 @@ def test_default_scene_shows_each_light_color_where_it_lights_the_floor_and_ambi
 
     assert [light.name for light in lights] == ["red", "blue", "white"]
     for light in lights:
-        point = floor_below(scene, light.position)
+        point = floor_beside(scene, light.position)
         assert in_view(scene, point), light.name
         gain = patch(lit, *on_screen(scene, point)) - patch(dark, *on_screen(scene, point))
         expected = lit_color(point, lights, ambient) - np.array(ambient)
@@ -172,26 +177,27 @@ def test_the_panel_is_drawn_on_the_left_and_h_hides_it(open_viewer, default_scen
     assert np.array_equal(render(viewer), bare)
 
 
-def test_dragging_the_white_marker_moves_the_light_and_its_pool_by_the_cursor_motion(open_viewer, default_scene):
+def test_dragging_the_white_marker_slides_the_light_and_its_pool_with_the_cursor_at_its_height(
+    open_viewer, default_scene
+):
     scene = default_scene
     viewer = open_viewer(scene, SIZE)
     before = render(viewer)
     old = np.array(scene.lights[2].position)
-    x, y, depth = project(scene.camera, old, *SIZE)
+    x, y, _ = project(scene.camera, old, *SIZE)
     delta = (-150.0, 50.0)
     drag(viewer, (x, y), delta)
     after = render(viewer)
 
     new = np.array(scene.lights[2].position)
     assert scene.selected == 2
-    nx, ny, ndepth = project(scene.camera, new, *SIZE)
+    nx, ny, _ = project(scene.camera, new, *SIZE)
     assert (nx, ny) == pytest.approx((x + delta[0], y + delta[1]), abs=1e-6)
-    assert ndepth == pytest.approx(depth)
-    expected = math.hypot(*delta) * scene.camera.pixel_size(depth, SIZE[1])
-    assert np.linalg.norm(new - old) == pytest.approx(expected, rel=1e-9)
+    assert new[1] == pytest.approx(old[1], abs=1e-12)
+    assert np.linalg.norm(new - old) > 1.0
     assert [light.position for light in scene.lights[:2]] == [(-3.2, 0.5, 0.8), (3.6, 1.6, -3.6)]
 
-    old_pool, new_pool = on_screen(scene, floor_below(scene, old)), on_screen(scene, floor_below(scene, new))
+    old_pool, new_pool = on_screen(scene, floor_beside(scene, old)), on_screen(scene, floor_beside(scene, new))
     assert (patch(before, *old_pool) - patch(after, *old_pool)).min() > 40
     assert (patch(after, *new_pool) - patch(before, *new_pool)).min() > 40
 

@@ -4,7 +4,9 @@ Markers are round GL points centred where the camera projects each light, the
 centres `app.model.picking.pick_marker` tests, so what is drawn is what can be
 clicked; they stay on top of the geometry so a light inside or behind a wall
 can still be grabbed. The radius is a wire circle of that radius around the
-light, facing the camera: the outline of the sphere it reaches.
+light, facing the camera: the outline of the sphere it reaches. A drop line
+runs from each light straight down to the surface below it, ending in a foot
+point: how high the light stands and over which spot (`app.model.picking.FootPoints`).
 """
 
 from __future__ import annotations
@@ -55,6 +57,48 @@ def draw_radius(scene: Scene) -> None:
             GL.glVertex3f(x, y, z)
         GL.glEnd()
     GL.glLineWidth(1.0)
+
+
+#: Foot point of a drop line, window pixels across.
+FOOT_PIXELS = 6.0
+
+
+def draw_drop_lines(scene: Scene, feet: list[np.ndarray | None], pixel_scale: float = 1.0) -> None:
+    """A line from each light down to its foot on the surface (`feet`, world points or None,
+    one per light), in the light's display color over a dark outline, and a dot at the foot;
+    over the geometry, like the markers, in one draw call per layer."""
+    pairs = [(light, foot) for light, foot in zip(scene.lights, feet, strict=True) if foot is not None]
+    if not pairs:
+        return
+    frame = scene.mesh.frame
+    ends = frame.to_local(np.array([[light.position, foot] for light, foot in pairs]).reshape(-1, 3))
+    if not (np.abs(ends) < 1e30).all():
+        return
+    ends = np.ascontiguousarray(ends, dtype=np.float32)
+    colors = np.repeat(np.array([display_color(light.color) for light, _ in pairs], dtype=np.float32), 2, axis=0)
+    outline = np.tile(np.float32(_OUTLINE), (len(ends), 1))
+    GL.glDisable(GL.GL_DEPTH_TEST)
+    GL.glEnable(GL.GL_DEPTH_CLAMP)
+    GL.glEnableClientState(GL.GL_VERTEX_ARRAY)
+    GL.glEnableClientState(GL.GL_COLOR_ARRAY)
+    GL.glVertexPointer(3, GL.GL_FLOAT, 0, ends)
+    for width, fill in ((3.0, outline), (1.0, colors)):
+        GL.glLineWidth(width * pixel_scale)
+        GL.glColorPointer(3, GL.GL_FLOAT, 0, fill)
+        GL.glDrawArrays(GL.GL_LINES, 0, len(ends))
+    GL.glDisableClientState(GL.GL_COLOR_ARRAY)
+    GL.glDisableClientState(GL.GL_VERTEX_ARRAY)
+    GL.glLineWidth(1.0)
+    feet_local = np.ascontiguousarray(ends[1::2])
+    GL.glEnable(GL.GL_POINT_SMOOTH)
+    GL.glEnable(GL.GL_BLEND)
+    GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
+    _points(feet_local, np.ascontiguousarray(outline[1::2]), (FOOT_PIXELS + 2.0) * pixel_scale)
+    _points(feet_local, np.ascontiguousarray(colors[1::2]), FOOT_PIXELS * pixel_scale)
+    GL.glDisable(GL.GL_BLEND)
+    GL.glDisable(GL.GL_POINT_SMOOTH)
+    GL.glDisable(GL.GL_DEPTH_CLAMP)
+    GL.glPointSize(1.0)
 
 
 def _points(local: np.ndarray, colors: np.ndarray, size: float) -> None:

@@ -58,8 +58,9 @@ class OrbitCamera:
 
     Plain data the GUI edits through `orbit`, `pan` and `zoom`; `scene_center` and
     `scene_radius` describe the scene so near/far planes and the zoom range fit it.
-    `reset()` returns to the home state: the state at construction, or the last
-    `frame`/`set_home`. Invalid numbers raise ValueError naming the field.
+    `reset()` returns to the home state: the state at construction (`framing` included),
+    or the last `set_home`; `frame` alone moves the view, not home (R after F returns to
+    the startup view). Invalid numbers raise ValueError naming the field.
     """
 
     target: np.ndarray
@@ -101,12 +102,13 @@ class OrbitCamera:
         for a viewport of width/height `aspect`; that view is its home."""
         camera = cls(target=np.zeros(3), distance=1.0, yaw=yaw, pitch=pitch, fov_y=fov_y)
         camera.frame(lo, hi, aspect)
+        camera.set_home()
         return camera
 
     def frame(self, lo: np.ndarray, hi: np.ndarray, aspect: float = 1.0) -> None:
         """Aim at the box [lo, hi] keeping the view direction, at the distance where the
-        box's bounding sphere fits both the vertical and horizontal field of view, and
-        make that the home state. A flat or point box gets a small positive radius."""
+        box's bounding sphere fits both the vertical and horizontal field of view (home
+        stays where it was). A flat or point box gets a small positive radius."""
         lo = np.array(finite_vector(lo, "lo"))
         hi = np.array(finite_vector(hi, "hi"))
         if not (lo <= hi).all():
@@ -124,7 +126,6 @@ class OrbitCamera:
         self.scene_center = center.copy()
         self.scene_radius = radius
         self.distance = distance
-        self.set_home()
 
     def set_home(self) -> None:
         """Remember the current view as the one `reset` returns to."""

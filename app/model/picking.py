@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from app.model.camera import OrbitCamera
+from lighting.mesh import Mesh
 
 UP = np.array([0.0, 1.0, 0.0])
 #: Below this sine between the cursor ray and a line or plane, they count as parallel.
@@ -25,6 +26,12 @@ PARALLEL_SINE = 1e-6
 #: at least this far (in radians) from end-on; closer to a top-down view the line
 #: shrinks to a dot on screen, so the drag maps pixels of cursor height instead.
 MIN_VERTICAL_VIEW_ANGLE = math.radians(10.0)
+#: A plain drag moves a light in the horizontal plane through it while the line of sight to
+#: it is at least this steep; flatter, that plane is seen edge-on (a pixel would move the light
+#: by a large distance near the horizon) and the drag uses the plane facing the camera.
+MIN_HORIZONTAL_VIEW_ANGLE = math.radians(10.0)
+#: A light dragged in a plane stays within this many scene radii of the scene centre.
+DRAG_REACH_RADII = 10.0
 #: A point counts as in front of the eye beyond this fraction of the camera distance
 #: (closer, its projection is rounding noise).
 IN_FRONT = 1e-9
@@ -140,22 +147,40 @@ def pick_marker(
     return int(index[np.lexsort((off[index], depth[index]))[0]])
 
 
-def drag_in_view_plane(
-    camera: OrbitCamera, start_point: np.ndarray, x: float, y: float, width: float, height: float
-) -> np.ndarray:
-    """Where the cursor ray meets the plane through `start_point` facing the camera:
-    the dragged light stays under the cursor at its depth. Returns a copy of
-    `start_point` when that is impossible (zero viewport, point behind the eye)."""
+def drag_plane_normal(camera: OrbitCamera, point: np.ndarray) -> np.ndarray:
+    """The normal of the plane a plain drag moves a light at `point` in: the vertical, so the
+    light slides at its height (across a floor, as editor gizmos do), while the line of sight
+    to it is at least 10 degrees from horizontal; in a flatter view that plane is seen edge-on
+    and the camera-facing plane (normal: the view direction) is used instead."""
+    sight = _point(point, "point") - camera.eye()
+    length = np.linalg.norm(sight)
+    if length > 0 and abs(sight @ UP) / length >= math.sin(MIN_HORIZONTAL_VIEW_ANGLE):
+        return UP.copy()
+    return camera.forward()
+
+
+def drag_in_plane(
+    camera: OrbitCamera, start_point: np.ndarray, normal: np.ndarray, x: float, y: float, width: float, height: float
+) -> np.ndarray | None:
+    """Where the cursor ray meets the plane through `start_point` with `normal` (see
+    `drag_plane_normal`): the dragged light stays under the cursor in that plane. None when
+    there is no such point in reach: a zero viewport, a ray parallel to the plane or meeting
+    it behind the eye (the cursor above the horizon), or a point more than DRAG_REACH_RADII
+    scene radii from the scene centre (near the horizon a pixel spans a large distance)."""
     start = _point(start_point, "start_point")
+    normal = _point(normal, "normal")
     ray = ray_from_pixel(camera, x, y, width, height)
     if ray is None:
-        return start.copy()
+        return None
     origin, direction = ray
-    forward = camera.forward()
-    facing = direction @ forward
-    t = ((start - origin) @ forward) / facing if facing > PARALLEL_SINE else -1.0
+    facing = float(direction @ normal) / float(np.linalg.norm(normal))
+    if abs(facing) <= PARALLEL_SINE:
+        return None
+    t = float((start - origin) @ normal) / float(np.linalg.norm(normal)) / facing
     point = origin + t * direction
-    return point if t > 0 and np.isfinite(point).all() else start.copy()
+    reach = DRAG_REACH_RADII * camera.scene_radius
+    in_reach = np.isfinite(point).all() and np.linalg.norm(point - camera.scene_center) <= reach
+    return point if t > 0 and in_reach else None
 
 
 def drag_vertical(
@@ -211,3 +236,49 @@ def keyboard_move(camera: OrbitCamera, point: np.ndarray, dx: float, dz: float, 
     with np.errstate(over="ignore", invalid="ignore"):
         moved = point + step * (dx * right + dz * ahead)
     return moved if np.isfinite(moved).all() else point.copy()
+
+
+def surface_below(mesh: Mesh, point: np.ndarray) -> np.ndarray | None:
+    """The highest point of the mesh straight below `point` (same x and z): the foot of a
+    light's drop line, showing where it stands above the surface. None when no triangle lies
+    under it (off the mesh, or below all of it). Vectorised over the triangles whose x-z box
+    holds the point; computed in the mesh's local frame (any scale)."""
+    frame = mesh.frame
+    p = frame.to_local(_point(point, "point"))
+    if not np.isfinite(p).all() or mesh.triangle_count == 0:
+        return None
+    local, triangles = frame.local64, mesh.triangles
+    xs, zs = local[:, 0][triangles], local[:, 2][triangles]
+    under = (xs.min(1) <= p[0]) & (xs.max(1) >= p[0]) & (zs.min(1) <= p[2]) & (zs.max(1) >= p[2])
+    a, b, c = (local[triangles[under, k]] for k in range(3))
+    det = (b[:, 2] - c[:, 2]) * (a[:, 0] - c[:, 0]) + (c[:, 0] - b[:, 0]) * (a[:, 2] - c[:, 2])
+    flat = np.abs(det) <= 1e-300  # a triangle seen edge-on from above covers no area below the point
+    det = np.where(flat, 1.0, det)
+    u = ((b[:, 2] - c[:, 2]) * (p[0] - c[:, 0]) + (c[:, 0] - b[:, 0]) * (p[2] - c[:, 2])) / det
+    v = ((c[:, 2] - a[:, 2]) * (p[0] - c[:, 0]) + (a[:, 0] - c[:, 0]) * (p[2] - c[:, 2])) / det
+    w = 1.0 - u - v
+    height = u * a[:, 1] + v * b[:, 1] + w * c[:, 1]
+    tolerance = 1e-9  # on an edge shared by two triangles, either may hold the point
+    hit = ~flat & (u >= -tolerance) & (v >= -tolerance) & (w >= -tolerance) & (height <= p[1] + tolerance)
+    if not hit.any():
+        return None
+    world_y = float(frame.origin[1] + np.max(height[hit]) * frame.scale)
+    return np.array([point[0], min(world_y, float(point[1])), point[2]], dtype=np.float64)
+
+
+class FootPoints:
+    """`surface_below` for each light, kept per mesh and position: a frame recomputes only
+    the lights that moved (a drag moves one), not every light on every frame."""
+
+    def __init__(self) -> None:
+        self._mesh: Mesh | None = None
+        self._known: dict[tuple[float, ...], np.ndarray | None] = {}
+
+    def below(self, mesh: Mesh, positions: list[tuple[float, float, float]]) -> list[np.ndarray | None]:
+        """The foot point of each position on `mesh` (None where nothing lies below)."""
+        if mesh is not self._mesh:
+            self._mesh, self._known = mesh, {}
+        keys = [tuple(float(v) for v in position) for position in positions]
+        known = {key: self._known[key] if key in self._known else surface_below(mesh, key) for key in keys}
+        self._known = known  # forget positions no light holds any more: a drag passes through many
+        return [known[key] for key in keys]

@@ -2,7 +2,8 @@
 
 Mouse: left-drag on empty space orbits, right or middle drag pans, the wheel
 zooms; a left press on a light marker selects it and dragging moves it in the
-plane through the light facing the camera (with Shift: along the vertical).
+horizontal plane through the light, so it keeps its height (in a nearly horizontal
+view: the plane facing the camera); with Shift, along the vertical.
 Keys: see KEYS. Printable commands come from glfw's char events, so they follow
 the user's keyboard layout; the others (arrows, Tab...) from key events.
 
@@ -18,7 +19,7 @@ from dataclasses import dataclass
 import glfw
 import numpy as np
 
-from app.model.picking import UP, drag_in_view_plane, drag_vertical, keyboard_move, pick_marker
+from app.model.picking import UP, drag_in_plane, drag_plane_normal, drag_vertical, keyboard_move, pick_marker
 from app.model.scene import Scene
 from lighting.light import PointLight
 
@@ -30,7 +31,7 @@ KEY_STEP = 0.02
 RADIUS_FACTOR = 1.1
 #: The controls table (README and panel help).
 KEYS = (
-    ("left drag", "orbit around the target; on a light marker: select it and move it facing the camera"),
+    ("left drag", "orbit around the target; on a light marker: select it and slide it at its height"),
     ("Shift + left drag", "move the light along the vertical"),
     ("right / middle drag", "pan"),
     ("wheel", "zoom"),
@@ -41,7 +42,7 @@ KEYS = (
     ("Space", "switch the selected light on / off"),
     ("N", "new light at the view target"),
     ("Delete / Backspace", "remove the selected light"),
-    ("F / R", "frame the scene (from the current direction; R then returns there) / reset the view"),
+    ("F / R", "frame the scene from the current direction / return to the startup view"),
     ("T / Shift+T", "finer / coarser tessellation level (leaves auto mode)"),
     ("E", "error heat map: each triangle colored by its error against exact lighting"),
     ("H", "hide / show the panel"),
@@ -64,6 +65,7 @@ class LightDrag:
     start_xy: tuple[float, float]
     offset: np.ndarray  # light minus the drag point under the start cursor: no jump on grab
     vertical: bool
+    plane: np.ndarray  # normal of the plane a plain drag moves in (`drag_plane_normal` at the start)
 
 
 class Controls:
@@ -135,18 +137,23 @@ class Controls:
         centers = np.array([light.position for light in self.scene.lights])
         return pick_marker(self.scene.camera, *self.cursor, *self.window_size, centers, PICK_PIXELS)
 
-    def _drag_point(self, start: np.ndarray, start_xy: tuple[float, float], vertical: bool) -> np.ndarray:
+    def _drag_point(
+        self, start: np.ndarray, start_xy: tuple[float, float], vertical: bool, plane: np.ndarray
+    ) -> np.ndarray | None:
+        """The point under the cursor on the drag's line or plane; None when out of reach."""
         camera, (x, y), (w, h) = self.scene.camera, self.cursor, self.window_size
         if vertical:
             return drag_vertical(camera, start, start_xy, x, y, w, h)
-        return drag_in_view_plane(camera, start, x, y, w, h)
+        return drag_in_plane(camera, start, plane, x, y, w, h)
 
     def _anchor(self, index: int) -> LightDrag:
         """Start (or restart, when Shift changes) dragging light `index` from the cursor."""
         light = self.scene.lights[index]
         start = np.array(light.position)
-        offset = start - self._drag_point(start, self.cursor, self.shift)
-        return LightDrag(index, light, start, self.cursor, offset, self.shift)
+        plane = drag_plane_normal(self.scene.camera, start)
+        under = self._drag_point(start, self.cursor, self.shift, plane)
+        offset = np.zeros(3) if under is None else start - under
+        return LightDrag(index, light, start, self.cursor, offset, self.shift, plane)
 
     def _move_dragged_light(self) -> None:
         drag = self.drag
@@ -158,13 +165,16 @@ class Controls:
         if drag.vertical != self.shift:
             self.drag = self._anchor(drag.index)
             return
-        point = self._drag_point(drag.start, drag.start_xy, drag.vertical) + drag.offset
-        self.scene.move_light(drag.index, point)
+        point = self._drag_point(drag.start, drag.start_xy, drag.vertical, drag.plane)
+        if point is None:  # the cursor above the horizon: the light waits where it was
+            return
+        self.scene.move_light(drag.index, point + drag.offset)
         drag.light = lights[drag.index]
 
-    def frame_scene(self) -> None:
-        """F (and the first view): the whole mesh in view, centred in the part of the window
-        the panel leaves free, made the view R returns to. Nothing for a zero-size window."""
+    def frame_scene(self, home: bool = False) -> None:
+        """F: the whole mesh in view from the current direction, centred in the part of the
+        window the panel leaves free; with `home` (the first view) also the view R returns
+        to. Nothing for a zero-size window."""
         w, h = self.window_size
         if min(w, h) <= 0:
             return
@@ -172,7 +182,8 @@ class Controls:
         camera = self.scene.camera
         camera.frame(*self.scene.mesh.bounds, aspect=(w - margin) / h)
         camera.pan(margin / 2, 0.0, h)
-        camera.set_home()
+        if home:
+            camera.set_home()
 
     # ----- keyboard ---------------------------------------------------------------------
 

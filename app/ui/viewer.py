@@ -26,13 +26,14 @@ from imgui_bundle.python_backends.glfw_backend import GlfwRenderer
 
 import lighting
 from app.gl.gl_view import begin_scene, cull_back_faces, draw_mesh
-from app.gl.markers import draw_markers, draw_radius
+from app.gl.markers import draw_drop_lines, draw_markers, draw_radius
 from app.gl.renderers import RENDERERS, Renderer
 from app.gl.screenshot import read_pixels
 from app.gl.texture import Texture, load_texture
 from app.gl.window import close_window, open_window
 from app.model.error_watch import ErrorWatch, Reading
 from app.model.heatmap import heat_colors, heat_top
+from app.model.picking import FootPoints
 from app.model.png import save_png, timestamped_path
 from app.model.scene import Scene
 from app.model.stats import FrameCounts, FrameStats
@@ -71,6 +72,7 @@ class Viewer:
         self._heat: tuple[Reading, np.ndarray] | None = None  # a reading and its heat-map colors
         self.texture: Texture | None = None
         self.watch: ErrorWatch | None = None
+        self._feet = FootPoints()  # where each light's drop line meets the surface
         try:
             glfw.swap_interval(1 if self.options.vsync else 0)
             imgui.create_context()
@@ -87,7 +89,7 @@ class Viewer:
             self.controls = Controls(scene)
             self.controls.panel_margin = PANEL_WIDTH + 10
             self.controls.window_size = glfw.get_window_size(self.window)
-            self.controls.frame_scene()
+            self.controls.frame_scene(home=True)
             self.stats = FrameStats()
             self.frame_count = 0
             self._animation_center: np.ndarray | None = None
@@ -156,8 +158,11 @@ class Viewer:
 
         if begin_scene(self.scene.camera, self.scene.mesh.frame, width, height):
             self._draw_mesh(changed)
+            pixel_scale = height / max(1, self.controls.window_size[1])
+            feet = self._feet.below(self.scene.tessellation.authored, [light.position for light in self.scene.lights])
+            draw_drop_lines(self.scene, feet, pixel_scale)
             draw_radius(self.scene)
-            draw_markers(self.scene, height / max(1, self.controls.window_size[1]))
+            draw_markers(self.scene, pixel_scale)
         drawn = time.perf_counter()
 
         shot = self._draw_gui()
