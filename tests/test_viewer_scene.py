@@ -97,14 +97,15 @@ def test_add_light_takes_the_selected_radius_and_remove_moves_the_selection(floo
     assert scene.selected is None and scene.selected_light is None
 
 
-def test_a_mesh_without_rig_gets_one_light_above_it_reaching_it(floor):
+def test_a_mesh_without_rig_gets_three_lights_above_it_each_reaching_all_of_it(floor):
     mesh = floor()
     scene = Scene(mesh)
-    (light,) = scene.lights
+    assert len(scene.lights) == 3
     lo, hi = mesh.bounds
-    assert light.position[1] > hi[1]
-    corner_distance = max(math.dist(light.position, c) for c in (lo, hi))
-    assert light.radius > corner_distance
+    for light in scene.lights:
+        assert light.position[1] > hi[1]
+        corner_distance = max(math.dist(light.position, c) for c in (lo, hi))
+        assert light.radius > corner_distance
 
 
 def test_rig_file_round_trip_and_a_malformed_rig_keeps_the_lights(floor, tmp_path):
@@ -149,7 +150,7 @@ def test_a_malformed_scene_rig_falls_back_to_a_default_light(tmp_path):
         shutil.copy(DEFAULT_SCENE.parent / name, tmp_path / name)
     (tmp_path / "scene_rig.json").write_text(json.dumps({"version": 1, "ambient": [0, 0, 0], "lights": 3}))
     scene = load_scene(tmp_path / "scene.obj")
-    assert len(scene.lights) == 1 and scene.notice.error and "default light" in scene.notice.text
+    assert len(scene.lights) == 3 and scene.notice.error and "default rig" in scene.notice.text
 
 
 def test_obj_warnings_become_the_scene_notice(tmp_path):

@@ -57,13 +57,38 @@ def scene_size(mesh: lighting.Mesh) -> float:
     return half if half > 0 else 1.0
 
 
-def default_lights(mesh: lighting.Mesh) -> list[PointLight]:
-    """One white light above the middle of a mesh that comes without a rig."""
+#: The product's rig, as in the bundled room: (name, color, direction from the model's centre
+#: in the first view's frame: towards the eye, screen right, world up). Red front-left, blue
+#: front-right, white front and above: each lights the faces the first view sees.
+DEFAULT_RIG = (
+    ("red", (1.0, 0.2, 0.15), (1.0, -0.9, 0.35)),
+    ("blue", (0.25, 0.4, 1.0), (1.0, 0.9, 0.35)),
+    ("white", (1.0, 1.0, 1.0), (0.6, 0.0, 1.0)),
+)
+#: Default radii in bounding-sphere radii: from its place a light reaches across the whole model.
+DEFAULT_RADIUS_FACTOR = 2.0
+
+
+def default_lights(mesh: lighting.Mesh, camera: OrbitCamera) -> list[PointLight]:
+    """The product's red, blue and white lights for a mesh without a rig, placed for `camera`
+    (the first view): each on the viewer's side of the model, halfway between the mesh's box
+    and its bounding sphere along its direction, so it stands outside the box (lighting faces,
+    not the inside of a solid) and inside the sphere the first view frames (its marker on
+    screen); radii twice the sphere's radius."""
     lo, hi = mesh.bounds
-    size = scene_size(mesh)
-    center = lo / 2 + hi / 2
-    position = (center[0], hi[1] + 0.5 * size, center[2])
-    return [PointLight(position=position, color=(1.0, 1.0, 1.0), radius=2.5 * size, name="light 1")]
+    center, half = lo / 2 + hi / 2, hi / 2 - lo / 2
+    radius = scene_size(mesh)
+    basis = np.stack([-camera.forward(), camera.right(), np.array([0.0, 1.0, 0.0])])
+    lights = []
+    for name, color, weights in DEFAULT_RIG:
+        direction = np.asarray(weights) @ basis
+        direction /= np.linalg.norm(direction)
+        with np.errstate(divide="ignore"):
+            to_box = float(np.min(np.where(direction != 0, half / np.abs(direction), np.inf)))
+        along = (min(to_box, radius) + radius) / 2
+        position = tuple(float(v) for v in center + along * direction)
+        lights.append(PointLight(position=position, color=color, radius=DEFAULT_RADIUS_FACTOR * radius, name=name))
+    return lights
 
 
 @dataclass(frozen=True)
@@ -101,11 +126,11 @@ class Scene:
     ) -> None:
         self.render_forced = False
         self.mesh = mesh
-        self.lights = list(default_lights(mesh) if lights is None else lights)
+        self.camera = OrbitCamera.framing(*mesh.bounds, aspect=aspect)
+        self.lights = list(default_lights(mesh, self.camera) if lights is None else lights)
         self.ambient = color_vector(ambient, "ambient")
         self.path = path
         self.rig_path = rig_path if rig_path is not None else (default_rig_path(path) if path else None)
-        self.camera = OrbitCamera.framing(*mesh.bounds, aspect=aspect)
         self.set_render_path(render)
         self.selected: int | None = 0 if self.lights else None
         self.show_panel = True
@@ -283,7 +308,7 @@ class Scene:
 
 def load_scene(path: Path, rig_path: Path | None = None, render: str | None = None, aspect: float = 16 / 9) -> Scene:
     """SCENE.obj with its lights: from `rig_path` if given, else SCENE_rig.json beside it if
-    present, else one default light. A rig that cannot be read is refused with a notice
+    present, else the default rig (`default_lights`). A rig that cannot be read is refused with a notice
     (the next candidate is used); so are the OBJ's warnings (ObjWarning). A bad OBJ
     raises lighting.ObjError or OSError."""
     with warnings.catch_warnings(record=True) as caught:
@@ -301,7 +326,7 @@ def load_scene(path: Path, rig_path: Path | None = None, render: str | None = No
             scene.apply_rig(load_rig(candidate))
             break
         except (RigError, OSError) as e:
-            fallback = "the scene's own rig" if candidate != candidates[-1] else "a default light"
+            fallback = "the scene's own rig" if candidate != candidates[-1] else "the default rig"
             problems.append(f"rig refused: {e}; using {fallback}")
     if problems:
         scene.notify("; ".join(problems), error=True)
