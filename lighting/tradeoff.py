@@ -3,6 +3,10 @@
 The trade-off the product reports: vertex lighting misses lights that touch a
 large polygon but none of its vertices; finer tessellation fixes that at a cost
 in geometry. A level is the mesh as authored or `subdivide(mesh, max_edge)`.
+
+A series is bounded: no level beyond `triangle_budget` triangles is built, and
+refining stops one level after the first under the target error (that level
+shows the trend). What was measured is always returned, with why it stopped.
 """
 
 from __future__ import annotations
@@ -16,10 +20,24 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from .error import ErrorResult, gouraud_error
-from .light import PointLight
+from .light import PointLight, positive_radius
 from .mesh import Mesh, safe_norm
 from .shade import Scratch, shade_into
 from .subdivide import subdivide
+
+#: A level holds at most this many times the authored triangles...
+BUDGET_FACTOR = 20
+#: ...and at most this many: a 2M-triangle level takes ~10 s of error sampling (samples=16)
+#: and ~0.5 GB here; a scanned model of 100k triangles cannot grow to 9.9M (3 GB, minutes).
+BUDGET_MAX_TRIANGLES = 2_000_000
+#: A small mesh may still grow to this many (a level of 200k triangles measures in ~1 s).
+BUDGET_MIN_TRIANGLES = 200_000
+
+
+def triangle_budget(authored_triangles: int) -> int:
+    """The most triangles a tessellation level of a mesh may hold: 20x the authored mesh,
+    at least 200k and at most 2M (the report and the viewer's levels share it)."""
+    return min(max(BUDGET_FACTOR * authored_triangles, BUDGET_MIN_TRIANGLES), BUDGET_MAX_TRIANGLES)
 
 
 @dataclass(frozen=True)
@@ -90,6 +108,15 @@ def measure_level(
     return Level(max_edge, mesh.triangle_count, mesh.vertex_count, error.rms, error.max, cost), error
 
 
+@dataclass(frozen=True)
+class Series:
+    """The levels measured, in the order asked, and why the series ended before its last
+    limit or left a level out (empty when every level was measured)."""
+
+    levels: list[Level]
+    notes: tuple[str, ...] = ()
+
+
 def measure(
     mesh: Mesh,
     lights: Sequence[PointLight],
@@ -98,18 +125,42 @@ def measure(
     samples: int = 16,
     repeat: int = 15,
     progress: Callable[[int, int, str], None] | None = None,
-) -> list[Level]:
-    """The mesh as authored, then one level per limit in `max_edges` (each must be finite and > 0)."""
-    steps = [None, *max_edges]
-    levels = []
+    target: float | None = None,
+    budget: int | None = None,
+) -> Series:
+    """The mesh as authored, then one level per limit in `max_edges` (each finite and > 0),
+    bounded: a level over `budget` triangles (default `triangle_budget` of the mesh) is not
+    built, nor is one that runs out of memory; after the first level whose rms is under
+    `target`, one more is measured and the rest skipped. Returns what was measured."""
+    budget = triangle_budget(mesh.triangle_count) if budget is None else budget
+    steps = [None, *(positive_radius(max_edge, "max_edges") for max_edge in max_edges)]
+    levels: list[Level] = []
+    notes: list[str] = []
+    over: list[str] = []  # levels left out for the budget
+    under: tuple[int, Level] | None = None  # the step and level first under the target
     for i, max_edge in enumerate(steps):
+        if under is not None and i > under[0] + 1:
+            notes.append(f"{len(steps) - i} finer level(s) not measured: {under[1].label} is under rms {target:g}")
+            break
         if progress:
             progress(i, len(steps), level_label(max_edge))
-        fine = mesh if max_edge is None else subdivide(mesh, max_edge)
-        levels.append(measure_level(fine, max_edge, lights, ambient, samples, repeat)[0])
+        try:
+            fine = mesh if max_edge is None else subdivide(mesh, max_edge, budget)
+        except ValueError:  # over the budget: subdivide finds out before it allocates the level
+            over.append(level_label(max_edge))
+            continue
+        try:
+            levels.append(measure_level(fine, max_edge, lights, ambient, samples, repeat)[0])
+        except MemoryError:
+            notes.append(f"{level_label(max_edge)} and finer not measured: out of memory")
+            break
+        if under is None and target is not None and levels[-1].rms < target:
+            under = (i, levels[-1])
+    if over:
+        notes.insert(0, f"not built, over the budget of {budget:,} triangles: {', '.join(over)}")
     if progress:
         progress(len(steps), len(steps), "done")
-    return levels
+    return Series(levels, tuple(notes))
 
 
 def coarsest_under(levels: Sequence[Level], target: float) -> Level | None:

@@ -51,9 +51,9 @@ def quad(tmp_path) -> Path:
     return path
 
 
-def expected_levels(path: Path, max_edges=MAX_EDGES, samples=SAMPLES) -> list[Level]:
+def expected_levels(path: Path, max_edges=MAX_EDGES, samples=SAMPLES, target=None) -> list[Level]:
     rig = load_rig(path.with_name(path.stem + "_rig.json"))
-    return measure(lighting.load_obj(path), rig.lights, rig.ambient, max_edges, samples, repeat=1)
+    return measure(lighting.load_obj(path), rig.lights, rig.ambient, max_edges, samples, repeat=1, target=target).levels
 
 
 def run(capsys, *argv: str) -> tuple[int, str, str]:
@@ -150,7 +150,9 @@ def test_default_series_and_explicit_rig(quad, capsys, tmp_path):
     data = json.loads(out)
     mesh = lighting.load_obj(quad)
     rig = load_rig(other)
-    expected = measure(mesh, rig.lights, rig.ambient, default_max_edges(mesh, 5), samples=2, repeat=1)
+    expected = measure(
+        mesh, rig.lights, rig.ambient, default_max_edges(mesh, 5), 2, 1, target=report.DEFAULT_TARGET
+    ).levels
     assert data["lights"] == 2
     assert [lv["max_edge"] for lv in data["levels"]] == [lv.max_edge for lv in expected]
     assert [lv["rms"] for lv in data["levels"]] == [lv.rms for lv in expected]

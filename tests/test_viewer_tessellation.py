@@ -15,7 +15,7 @@ from app.model.scene import IMMEDIATE_MAX_TRIANGLES, Scene
 from app.model.tessellation import CUSTOM_KEPT, Tessellation
 from app.ui.controls import Controls
 from lighting import PointLight
-from lighting.tradeoff import default_max_edges, level_label, longest_edge
+from lighting.tradeoff import default_max_edges, level_label, longest_edge, triangle_budget
 
 LIGHT = PointLight(position=(0.0, 0.5, 0.0), color=(1.0, 1.0, 1.0), radius=2.0)
 
@@ -160,3 +160,12 @@ def test_the_tradeoff_logic_is_headless():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == ""
+
+
+def test_the_viewer_refuses_a_level_beyond_the_reports_triangle_budget(floor):
+    mesh = floor(2, 4.0)  # 8 triangles: budget 200,000
+    scene = Scene(mesh, [LIGHT])
+    assert scene.tessellation.max_triangles == triangle_budget(8) == 200_000
+    assert scene.set_tessellation(0.02) is False  # ~300k triangles (was accepted up to 1M)
+    assert scene.mesh is mesh and scene.notice.error and "200000" in scene.notice.text
+    assert scene.set_tessellation(0.05) is True and scene.mesh.triangle_count <= 200_000

@@ -4,7 +4,8 @@ A level is the mesh as authored (`max_edge` None) or `lighting.subdivide(authore
 max_edge)`. The levels offered are `lighting.tradeoff.default_max_edges`, coarsest
 first: the series the report measures, which auto mode searches. The user may
 ask for any other limit; the last few of those are kept too. Meshes are built on
-first request, from the main thread (a choice in the panel) or from the error
+first request, within the report's triangle budget (`lighting.tradeoff.triangle_budget`:
+20x the authored mesh, at least 200k, at most 2M), from the main thread (a choice in the panel) or from the error
 watcher's background thread (auto mode), so the cache is guarded by a lock; the
 subdivision itself runs outside it, so a frame never waits for the other thread.
 """
@@ -16,13 +17,10 @@ import threading
 
 import lighting
 from lighting.light import positive_radius
-from lighting.tradeoff import default_max_edges, longest_edge
+from lighting.tradeoff import default_max_edges, longest_edge, triangle_budget
 
 #: Levels offered: half the longest edge, then halving this many times minus one.
 LEVELS = 6
-#: The viewer refuses a level of more triangles than this: its error takes seconds in the
-#: background and its buffers hundreds of MB (lighting.subdivide itself allows 20 million).
-MAX_TRIANGLES = 1_000_000
 #: Levels of the user's own limits kept besides the offered ones (least recently used go).
 CUSTOM_KEPT = 4
 
@@ -35,11 +33,12 @@ def _coarseness(max_edge: float | None) -> float:
 class Tessellation:
     """The authored mesh and its subdivided levels, built on demand and cached (thread-safe)."""
 
-    def __init__(self, authored: lighting.Mesh, levels: int = LEVELS, max_triangles: int = MAX_TRIANGLES) -> None:
+    def __init__(self, authored: lighting.Mesh, levels: int = LEVELS, max_triangles: int | None = None) -> None:
         self.authored = authored
         self.longest_edge = longest_edge(authored)
         self.max_edges = tuple(default_max_edges(authored, levels))
-        self.max_triangles = max_triangles
+        budget = triangle_budget(authored.triangle_count) if max_triangles is None else max_triangles
+        self.max_triangles = budget  # the report's budget: a level beyond it is refused
         self._built: dict[float | None, lighting.Mesh] = {None: authored}
         self._custom: list[float] = []  # the user's own limits kept, least recently used first
         self._lock = threading.Lock()

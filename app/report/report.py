@@ -96,6 +96,7 @@ class Report:
     target: float
     rows: list[Row]
     timing: FrameTiming
+    stopped: tuple[str, ...] = ()  # levels left out: over the triangle budget, or past the target
 
     @property
     def timed(self) -> bool:
@@ -140,6 +141,7 @@ class Report:
             "target": self.target,
             "levels": [row.as_dict() for row in self.rows],
             "notes": self.notes,
+            "stopped": list(self.stopped),
             "warnings": list(self.timing.warnings),
             "chosen": None
             if chosen is None
@@ -170,20 +172,22 @@ def build_report(
     progress(done, total, label) goes through two phases: error and shading, then frame times."""
     coarsest_under([], target)  # refuse a bad target before the long part
     tell = progress or (lambda _done, _total, _label: None)
-    levels = measure(
+    series = measure(
         scene.mesh,
         scene.lights,
         scene.ambient,
         max_edges,
         samples,
         progress=lambda done, total, label: tell(done, total, f"error and shading: {label}"),
+        target=target,
     )
+    levels = series.levels
     times, timing = _frame_times(scene, levels, tell) if gl else (None, FrameTiming(None, "--no-gl given"))
     rows = [
         Row(level, choose_render_path(level.triangles), *(times[i] if times else ({}, {})))
         for i, level in enumerate(levels)
     ]
-    return Report(scene_name, len(scene.lights), machine_name(), samples, target, rows, timing)
+    return Report(scene_name, len(scene.lights), machine_name(), samples, target, rows, timing, series.notes)
 
 
 FrameTimes = tuple[dict[str, float | None], dict[str, str]]  # ms per render path, why a path is not timed
@@ -271,6 +275,7 @@ def format_table(report: Report) -> str:
         text = [c.ljust(widths[0]) if j == 0 else c.rjust(widths[j]) for j, c in enumerate(cells[: len(header)])]
         lines.append("  ".join(text + cells[len(header) :]).rstrip())
     lines += [f"{'*' * (k + 1)} {note}" for k, note in enumerate(notes)]
+    lines += report.stopped
     if timed:
         lines.append(
             "frame ms: drawing one frame with fresh colors (as while a light moves), glFinish included; "
