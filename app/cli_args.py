@@ -3,6 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import re
+
+#: A value that argparse would take for an option because it starts with "-" (such as "-5x10"),
+#: where an option never starts with a digit or a dot.
+_NEGATIVE_VALUE = re.compile(r"^-[\d.]")
 
 
 def window_size(text: str) -> tuple[int, int]:
@@ -25,3 +30,22 @@ def positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
     return value
+
+
+def load_failure(path: object, error: Exception) -> str:
+    """The line for a scene that cannot be loaded, naming the file once (the loader's messages
+    usually start with it: "x.obj:2: v: bad number")."""
+    text = str(error)
+    return f"cannot load {text}" if text.startswith(str(path)) else f"cannot load {path}: {text}"
+
+
+def attach_values(argv: list[str], options: tuple[str, ...]) -> list[str]:
+    """`--size -5x10` as `--size=-5x10`: argparse reads a value starting with "-" as an option
+    ("expected one argument"); attached, it reaches the validator, which says what is wrong."""
+    out: list[str] = []
+    for arg in argv:
+        if out and out[-1] in options and _NEGATIVE_VALUE.match(arg):
+            out[-1] = f"{out[-1]}={arg}"
+        else:
+            out.append(arg)
+    return out

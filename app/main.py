@@ -6,10 +6,14 @@ import argparse
 import sys
 from pathlib import Path
 
-from app.cli_args import positive_int, window_size
+from app.cli_args import attach_values, load_failure, positive_int, window_size
 from app.gl.window import WindowError
 from app.model.scene import DEFAULT_SCENE, RENDER_PATHS, load_scene
 from lighting import ObjError
+from lighting.rig import RigError
+
+#: Options whose value may look like an option (a negative number): see `attach_values`.
+VALUE_OPTIONS = ("--size", "--frames")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -39,7 +43,7 @@ def main(argv: list[str] | None = None) -> int:
         from app.report.report import main as report_main
 
         return report_main(argv[1:])
-    args = parser().parse_args(argv)
+    args = parser().parse_args(attach_values(argv, VALUE_OPTIONS))
     return run(args)
 
 
@@ -57,8 +61,11 @@ def run(args: argparse.Namespace) -> int:
     width, height = args.size
     try:
         scene = load_scene(args.scene, args.lights, args.render, aspect=width / height)
+    except RigError as e:  # the rig the user named: refusing it beats showing other lights
+        print(f"vertexlight: cannot use the rig {e}", file=sys.stderr)
+        return 2
     except (ObjError, OSError, ValueError) as e:
-        print(f"vertexlight: cannot load {args.scene}: {e}", file=sys.stderr)
+        print(f"vertexlight: {load_failure(args.scene, e)}", file=sys.stderr)
         return 2
     if scene.notice is not None and scene.notice.error:
         print(f"vertexlight: {scene.notice.text}", file=sys.stderr)

@@ -210,7 +210,7 @@ def test_a_failing_plot_leaves_the_existing_file_whole(quad, capsys, tmp_path, m
         (["--bogus"], "unrecognized arguments: --bogus"),
         (["--plot", "/no/such/directory/plot.png"], "--plot: cannot write /no/such/directory/plot.png: no directory"),
         (["--plot", "."], "--plot: cannot write .: it is a directory"),
-        (["--lights", "missing.json"], "cannot use the rig: missing.json: no such file"),
+        (["--lights", "missing.json"], "cannot use the rig missing.json: no such file"),
     ],
 )
 def test_bad_arguments_exit_2_with_one_line(quad, capsys, args, says):

@@ -49,3 +49,48 @@ def test_dragging_the_red_light_down_the_screen_slides_it_over_the_floor_with_a_
         assert line_pixel_near(image, at[0], at[1], color), t
     fx, fy, _ = project(scene.camera, foot, *SIZE)
     assert line_pixel_near(image, fx, fy, color, reach=1)
+
+
+def test_a_window_too_large_for_memory_is_refused_at_once_with_its_size_and_the_limit():
+    from app.gl.window import WindowError, open_window
+
+    with pytest.raises(WindowError, match=r"^a 9000x9000 window needs about 1\.1 GiB .* limit of 1 GiB"):
+        open_window(9000, 9000, "too large", visible=False)
+
+
+def test_a_window_larger_than_the_gl_viewport_is_refused_naming_both_sizes(monkeypatch):
+    from app.gl import window
+
+    monkeypatch.setattr(window.GL, "glGetIntegerv", lambda name: (1024, 1024))
+    with pytest.raises(window.WindowError, match=r"^a 1280x720 window is larger than this OpenGL draws \(1024x1024"):
+        window.open_window(1280, 720, "too wide", visible=False)
+
+
+@pytest.mark.parametrize(
+    ("argv", "says"),
+    [
+        (["--size", "-5x10"], "--size: width and height must lie in 1..16384, got '-5x10'"),
+        (["--frames", "-3"], "--frames: expected a whole number >= 1, got '-3'"),
+        (["report", "--max-edges", "-1,2", "--no-gl"], "--max-edges: expected finite numbers > 0"),
+    ],
+)
+def test_a_negative_value_is_refused_by_its_own_check_not_as_a_missing_argument(capsys, argv, says):
+    from app.main import main
+
+    try:
+        status = main(argv)
+    except SystemExit as e:  # argparse's usage error
+        status = e.code
+    err = capsys.readouterr().err
+    assert status == 2 and says in err and "expected one argument" not in err, err
+
+
+@pytest.mark.parametrize("command", [[], ["report", "--no-gl"]])
+def test_a_scene_that_cannot_be_loaded_is_named_once(capsys, tmp_path, command):
+    from app.main import main
+
+    bad = tmp_path / "bad.obj"
+    bad.write_text("v 0 0 0\nv x 0 0\nf 1 2 3\n")
+    assert main([*command[:1], str(bad), *command[1:]]) == 2
+    err = capsys.readouterr().err
+    assert err.count(str(bad)) == 1 and f"cannot load {bad}:2: v: bad number 'x'" in err, err

@@ -29,6 +29,7 @@ def test_frame_stats_medians_fps_history_and_ring_buffer():
     assert stats.fps() == pytest.approx(1 / 0.045)
     summary = stats.summary("arrays")
     assert "arrays" in summary and all(name in summary for name in (*PHASES, "frame"))
+    assert summary.startswith("6 frames (times: the last 4), arrays path")  # said "4 frames" after 6
 
 
 def test_save_png_replaces_a_file_whole_and_leaves_no_temporary(tmp_path):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import shutil
 
 import numpy as np
@@ -18,7 +19,7 @@ from app.model.scene import (
     load_scene,
 )
 from lighting import PointLight
-from lighting.rig import load_rig
+from lighting.rig import RigError, load_rig
 from tests.conftest import DEFAULT_SCENE
 
 RED = PointLight(position=(1.0, 1.0, 0.0), color=(1.0, 0.0, 0.0), radius=2.0, name="red")
@@ -137,12 +138,11 @@ def test_default_scene_loads_its_red_blue_and_white_rig():
     assert scene.notice is None
 
 
-def test_a_malformed_lights_option_is_refused_and_the_scene_rig_used(tmp_path):
+def test_a_malformed_rig_the_user_named_is_an_error_naming_the_file(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text("{not json")
-    scene = load_scene(DEFAULT_SCENE, bad)
-    assert [light.name for light in scene.lights] == ["red", "blue", "white"]
-    assert scene.notice.error and str(bad) in scene.notice.text and "scene's own rig" in scene.notice.text
+    with pytest.raises(RigError, match=f"^{re.escape(str(bad))}: not valid JSON"):
+        load_scene(DEFAULT_SCENE, bad)
 
 
 def test_a_malformed_scene_rig_falls_back_to_a_default_light(tmp_path):

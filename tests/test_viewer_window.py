@@ -7,6 +7,7 @@ positions on screen from the camera's projection.
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import subprocess
@@ -312,12 +313,29 @@ def test_cli_screenshot_run_writes_the_png_and_prints_the_frame_time_split(tmp_p
     assert all(word in done.stdout for word in ("shading", "drawing", "panel", "fps", "triangles 2194"))
 
 
-def test_cli_with_a_malformed_rig_warns_and_renders_with_the_scene_rig(tmp_path):
+NEGATIVE_RADIUS = {"name": "a", "position": [0, 1, 0], "color": [1, 1, 1], "radius": -1, "enabled": True}
+
+
+@pytest.mark.parametrize(
+    ("content", "says"),
+    [
+        ("{not json", "not valid JSON"),
+        (json.dumps({"version": 1, "ambient": [0, 0, 0], "lights": [NEGATIVE_RADIUS]}), "radius"),
+        (None, "no such file"),
+        ("directory", "is a directory"),
+    ],
+)
+def test_cli_with_a_named_rig_that_cannot_be_used_exits_2_with_one_line_and_no_screenshot(tmp_path, content, says):
     rig = tmp_path / "rig.json"
-    rig.write_text('{"version": 1, "ambient": [0, 0, 0], "lights": [{"radius": -1}]}')
-    done = run_cli("--lights", str(rig), "--screenshot", str(tmp_path / "o.png"), "--frames", "2")
-    assert done.returncode == 0 and "refused" in done.stderr and str(rig) in done.stderr
-    assert "Traceback" not in done.stderr
+    if content == "directory":
+        rig.mkdir()
+    elif content is not None:
+        rig.write_text(content)
+    out = tmp_path / "o.png"
+    done = run_cli("--lights", str(rig), "--screenshot", str(out), "--frames", "2")
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.count("\n") == 1 and done.stderr.startswith(f"vertexlight: cannot use the rig {rig}")
+    assert says in done.stderr and not out.exists()
 
 
 def test_cli_without_a_display_exits_with_a_clear_message():

@@ -26,6 +26,13 @@ _ADVICE = (
 )
 
 
+#: Bytes per pixel a window costs: front and back color, depth and stencil, a screenshot read-back.
+BYTES_PER_PIXEL = 15
+#: The largest framebuffer a window may take (8K, 7680x4320, takes 0.5 GB): beyond it a software
+#: rasteriser needs tens of seconds and gigabytes per frame (16384x16384: 37 s, 4.2 GB).
+MAX_FRAMEBUFFER_BYTES = 1 << 30
+
+
 class WindowError(RuntimeError):
     """No window or no suitable OpenGL context; the message names what is missing."""
 
@@ -78,8 +85,15 @@ def open_window(width: int, height: int, title: str, visible: bool = True) -> ob
     """A window of width x height with a current OpenGL >= 3.3 compatibility context.
 
     Initialises glfw (call `close_window` to terminate it). Raises WindowError when
-    there is no display or no such context; glfw is then terminated.
+    there is no display or no such context, or the size is more than the GL draws
+    (GL_MAX_VIEWPORT_DIMS) or than MAX_FRAMEBUFFER_BYTES of framebuffer; glfw is then terminated.
     """
+    need = width * height * BYTES_PER_PIXEL
+    if need > MAX_FRAMEBUFFER_BYTES:
+        raise WindowError(
+            f"a {width}x{height} window needs about {need / 2**30:.1f} GiB of framebuffer memory, over the "
+            f"limit of {MAX_FRAMEBUFFER_BYTES / 2**30:g} GiB: use a smaller size (up to about 8K, 7680x4320)"
+        )
     ok, problem = _glfw_call(glfw.init)
     if not ok:
         raise WindowError(
@@ -109,6 +123,10 @@ def open_window(width: int, height: int, title: str, visible: bool = True) -> ob
         raise WindowError(
             f"no GLSL {GLSL_VERSION[0]}.{GLSL_VERSION[1]} in the {needed}: the driver offers {found}. {_ADVICE}"
         )
+    most = [int(v) for v in GL.glGetIntegerv(GL.GL_MAX_VIEWPORT_DIMS)]
+    if width > most[0] or height > most[1]:
+        close_window(window)
+        raise WindowError(f"a {width}x{height} window is larger than this OpenGL draws ({most[0]}x{most[1]} at most)")
     return window
 
 

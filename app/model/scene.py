@@ -308,9 +308,11 @@ class Scene:
 
 def load_scene(path: Path, rig_path: Path | None = None, render: str | None = None, aspect: float = 16 / 9) -> Scene:
     """SCENE.obj with its lights: from `rig_path` if given, else SCENE_rig.json beside it if
-    present, else the default rig (`default_lights`). A rig that cannot be read is refused with a notice
-    (the next candidate is used); so are the OBJ's warnings (ObjWarning). A bad OBJ
-    raises lighting.ObjError or OSError."""
+    present, else the default rig (`default_lights`). A rig the user named (`rig_path`) that
+    cannot be used raises RigError (naming the file and why): they asked for those lights.
+    SCENE_rig.json that cannot be read is refused with a notice and the default rig used; so
+    are the OBJ's warnings (ObjWarning). A bad OBJ raises lighting.ObjError or OSError."""
+    rig = load_rig(rig_path) if rig_path is not None else None
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ObjWarning)
         mesh = lighting.load_obj(path)
@@ -320,14 +322,13 @@ def load_scene(path: Path, rig_path: Path | None = None, render: str | None = No
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     own = default_rig_path(path)
     scene = Scene(mesh, path=path, rig_path=rig_path or own, render=render, aspect=aspect)
-    candidates = [p for p in (rig_path, own) if p is not None and (p == rig_path or p.exists())]
-    for candidate in dict.fromkeys(candidates):
+    if rig is None and own.exists():
         try:
-            scene.apply_rig(load_rig(candidate))
-            break
-        except (RigError, OSError) as e:
-            fallback = "the scene's own rig" if candidate != candidates[-1] else "the default rig"
-            problems.append(f"rig refused: {e}; using {fallback}")
+            rig = load_rig(own)
+        except RigError as e:
+            problems.append(f"rig refused: {e}; using the default rig")
+    if rig is not None:
+        scene.apply_rig(rig)
     if problems:
         scene.notify("; ".join(problems), error=True)
     return scene

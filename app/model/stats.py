@@ -65,7 +65,10 @@ class FrameStats:
     def summary(self, render_path: str) -> str:
         """A table for --stats: median, mean and 95th percentile per phase, plus the counts."""
         rows = self._recent()
-        lines = [f"{len(rows)} frames, {render_path} path, {self.fps():.1f} fps (median frame)"]
+        frames = (
+            f"{self.count} frames" if self.count == len(rows) else f"{self.count} frames (times: the last {len(rows)})"
+        )
+        lines = [f"{frames}, {render_path} path, {self.fps():.1f} fps (median frame)"]
         lines.append(f"{'phase':<10}{'median ms':>11}{'mean ms':>10}{'p95 ms':>9}")
         columns = [*(rows[:, k] for k in range(len(PHASES))), rows.sum(axis=1)]
         for name, values in zip((*PHASES, "frame"), columns, strict=True):

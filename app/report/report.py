@@ -25,12 +25,12 @@ from typing import TextIO
 import numpy as np
 
 import lighting
-from app.cli_args import positive_int
+from app.cli_args import attach_values, load_failure, positive_int
 from app.model.machine import machine_name
 from app.model.png import save_png, unwritable_reason
 from app.model.scene import DEFAULT_SCENE, RENDER_PATHS, Scene, choose_render_path, load_scene
 from lighting.light import positive_radius
-from lighting.rig import RigError, load_rig
+from lighting.rig import RigError
 from lighting.tradeoff import Level, coarsest_under, default_max_edges, measure
 
 PROG = "vertexlight report"
@@ -38,6 +38,8 @@ PROG = "vertexlight report"
 FRAME_SIZE = (1280, 720)
 DEFAULT_LEVELS = 6
 DEFAULT_TARGET = 0.02
+#: Options whose value may look like an option (a negative number): see `attach_values`.
+VALUE_OPTIONS = ("--max-edges", "--target", "--levels", "--samples")
 
 Progress = Callable[[int, int, str], None]
 
@@ -443,20 +445,18 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Run the report; the exit status (2: bad arguments or input)."""
     try:
-        args = parser().parse_args(sys.argv[1:] if argv is None else argv)
+        args = parser().parse_args(attach_values(sys.argv[1:] if argv is None else argv, VALUE_OPTIONS))
         if args.plot is not None:
             reason = unwritable_reason(args.plot)
             if reason is not None:
                 raise _UsageError(f"--plot: cannot write {args.plot}: {reason}")
-        if args.lights is not None:
-            load_rig(args.lights)  # refuse a bad rig here: load_scene would fall back to another
         scene = load_scene(args.scene, args.lights, aspect=FRAME_SIZE[0] / FRAME_SIZE[1])
     except _UsageError as e:
         return _fail(str(e))
     except RigError as e:
-        return _fail(f"cannot use the rig: {e}")
+        return _fail(f"cannot use the rig {e}")
     except (lighting.ObjError, OSError, ValueError) as e:
-        return _fail(f"cannot load {args.scene}: {e}")
+        return _fail(load_failure(args.scene, e))
     if scene.notice is not None:
         print(f"{PROG}: warning: {scene.notice.text}", file=sys.stderr)
     max_edges = args.max_edges if args.max_edges is not None else default_max_edges(scene.mesh, args.levels)
