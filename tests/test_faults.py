@@ -503,9 +503,14 @@ def test_a_rig_saved_or_loaded_in_the_deleted_scene_directory_fails_with_a_notic
     assert not (tmp_path / "room").exists()
 
 
-def test_a_screenshot_name_for_a_vanished_scene_falls_back_to_the_current_directory(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
-    assert timestamped_path(tmp_path / "gone" / "room.obj", now=0).parent == tmp_path
+def test_a_screenshot_name_in_a_deleted_current_directory_is_still_a_path_the_save_reports(tmp_path, monkeypatch):
+    gone = tmp_path / "gone"
+    gone.mkdir()
+    monkeypatch.chdir(gone)
+    gone.rmdir()
+    path = timestamped_path("room", now=0)
+    with pytest.raises(OSError):
+        save_png(frame_pixels(), path)
 
 
 # ----- screenshot files ---------------------------------------------------------------------

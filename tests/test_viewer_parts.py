@@ -51,13 +51,15 @@ def test_save_png_into_a_missing_directory_raises_oserror(tmp_path):
         save_png(np.zeros((2, 2, 3), np.uint8), tmp_path / "missing" / "shot.png")
 
 
-def test_timestamped_names_sit_next_to_the_scene_and_never_overwrite(tmp_path):
-    scene = tmp_path / "room.obj"
-    first = timestamped_path(scene, now=0)
+def test_timestamped_names_go_to_the_folder_given_or_the_current_one_and_never_overwrite(tmp_path, monkeypatch):
+    first = timestamped_path("room", tmp_path, now=0)
     assert first.parent == tmp_path and first.name.startswith("room-") and first.suffix == ".png"
     first.write_bytes(b"")
-    second = timestamped_path(scene, now=0)
+    second = timestamped_path("room", tmp_path, now=0)
     assert second != first and second.name.endswith("-2.png")
+    monkeypatch.chdir(tmp_path)
+    here = timestamped_path("room", now=0)
+    assert here.is_absolute() and here.parent == tmp_path and here.name.endswith("-2.png")
 
 
 def test_texture_images_are_read_bottom_row_first_and_shrunk_to_the_limit(tmp_path):

@@ -283,16 +283,28 @@ def test_a_missing_or_unreadable_texture_draws_white_with_a_warning(open_viewer,
     assert np.abs(render(open_viewer(plain, SIZE)) - white).max() <= 1
 
 
-def test_p_saves_a_timestamped_screenshot_next_to_the_scene_and_says_where(open_viewer, floor, tmp_path):
-    scene = Scene(floor(), path=tmp_path / "floor.obj")
+def test_p_saves_a_timestamped_screenshot_in_the_current_directory_and_says_where(
+    open_viewer, floor, tmp_path, monkeypatch
+):
+    (tmp_path / "models").mkdir()
+    (tmp_path / "work").mkdir()
+    monkeypatch.chdir(tmp_path / "work")
+    scene = Scene(floor(), path=tmp_path / "models" / "floor.obj")
     viewer = open_viewer(scene, (640, 360))
     viewer.step()
     viewer.on_char(ord("p"))
     frame = viewer.screenshot()
-    (saved,) = tmp_path.glob("floor-*.png")
+    (saved,) = (tmp_path / "work").glob("floor-*.png")
     with Image.open(saved) as image:
         assert np.array_equal(np.asarray(image), frame)
     assert not scene.notice.error and str(saved) in scene.notice.text
+    assert not list((tmp_path / "models").iterdir())  # nothing beside the model (was: into assets/)
+    scene.screenshot_folder = tmp_path / "shots"
+    scene.screenshot_folder.mkdir()
+    viewer.on_char(ord("p"))
+    viewer.step()
+    (chosen,) = scene.screenshot_folder.glob("floor-*.png")
+    assert str(chosen) in scene.notice.text
 
 
 def run_cli(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:

@@ -25,8 +25,10 @@ from app.gl.window import close_window, open_window
 from app.model.camera import OrbitCamera
 
 #: Immediate mode is not timed above this many triangles: at ~5.5 us per textured
-#: triangle (Mesa llvmpipe) one frame would take over a second.
-IMMEDIATE_MAX_TRIANGLES = 200_000
+#: triangle (Mesa llvmpipe) a frame takes 0.11 s here and the 11 frames timed per level
+#: about a second; a scanned model of 124k triangles took 3 s a frame, 70 s a report.
+#: The viewer draws immediate only up to 2,500 triangles, so the comparison is kept.
+IMMEDIATE_MAX_TRIANGLES = 20_000
 #: Every draw is timed in ROUNDS interleaved rounds, so that all see the same machine
 #: load; per round, after one warm-up frame in the first, at least MIN_FRAMES frames,
 #: more while they take under ROUND_BUDGET_S, at most MAX_FRAMES.
@@ -42,7 +44,7 @@ Draw = tuple[lighting.Mesh, np.ndarray, str]
 def skip_reason(path: str, triangles: int) -> str | None:
     """Why a render path is not timed for a mesh of this size (None: it is timed)."""
     if path == "immediate" and triangles > IMMEDIATE_MAX_TRIANGLES:
-        return f"immediate mode not timed above {IMMEDIATE_MAX_TRIANGLES:,} triangles (over a second per frame)"
+        return f"immediate mode not timed above {IMMEDIATE_MAX_TRIANGLES:,} triangles (over 0.1 s per frame)"
     return None
 
 

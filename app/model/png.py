@@ -1,5 +1,6 @@
-"""PNG files of frames and plots: encoded with Pillow, written whole or not at all, named next to
-the scene. No OpenGL here, so that `vertexlight report --plot` does not load it."""
+"""PNG files of frames and plots: encoded with Pillow, written whole or not at all; screenshots
+named by time in the user's folder. No OpenGL here, so that `vertexlight report --plot` does not
+load it."""
 
 from __future__ import annotations
 
@@ -40,11 +41,16 @@ def unwritable_reason(path: Path) -> str | None:
     return None
 
 
-def timestamped_path(scene_path: Path | None, now: float | None = None) -> Path:
-    """A new file name SCENE-YYYYmmdd-HHMMSS.png (-2, -3... if taken) next to the scene; in the
-    current directory when there is no scene file or its directory has gone since it was loaded."""
-    folder = _screenshot_folder(scene_path)
-    stem = scene_path.stem if scene_path is not None else "vertexlight"
+def timestamped_path(stem: str, folder: Path | None = None, now: float | None = None) -> Path:
+    """A new file name STEM-YYYYmmdd-HHMMSS.png (-2, -3... if taken) in `folder`, by default the
+    current directory (where a user looks for what a command wrote; never the checkout's
+    assets), as an absolute path so that the message saying where it went is unambiguous."""
+    if folder is None:
+        try:
+            folder = Path.cwd()
+        except OSError:  # the current directory was deleted: the save fails there and says so
+            folder = Path(".")
+    folder = Path(folder)
     stamp = time.strftime("%Y%m%d-%H%M%S", time.localtime(now))
     candidate = folder / f"{stem}-{stamp}.png"
     n = 2
@@ -52,12 +58,3 @@ def timestamped_path(scene_path: Path | None, now: float | None = None) -> Path:
         candidate = folder / f"{stem}-{stamp}-{n}.png"
         n += 1
     return candidate
-
-
-def _screenshot_folder(scene_path: Path | None) -> Path:
-    if scene_path is not None and scene_path.parent.is_dir():
-        return scene_path.parent
-    try:
-        return Path.cwd()
-    except OSError:  # the current directory was deleted too: the save fails there and says so
-        return scene_path.parent if scene_path is not None else Path(".")

@@ -139,6 +139,7 @@ class Scene:
         self.auto_tessellation = False
         self.target_error = DEFAULT_TARGET_ERROR
         self.show_error = False
+        self.screenshot_folder: Path | None = None  # where P saves; None: the current directory
 
     # ----- mesh and tessellation --------------------------------------------------------
 

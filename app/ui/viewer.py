@@ -271,8 +271,10 @@ class Viewer:
         return shot
 
     def _save_screenshot(self, pixels: np.ndarray) -> Path | None:
-        """P or the panel button: the frame as a timestamped PNG next to the scene."""
-        path = timestamped_path(self.scene.path)
+        """P or the panel button: the frame as a timestamped PNG in the screenshot folder."""
+        path = timestamped_path(
+            self.scene.path.stem if self.scene.path else "vertexlight", self.scene.screenshot_folder
+        )
         try:
             save_png(pixels, path)
         except (OSError, ValueError) as e:  # ValueError: an empty frame (a minimised window)
