@@ -324,3 +324,27 @@ def test_r_after_f_returns_to_the_startup_view_not_to_the_framed_one(controls):
     c.char(ord("r"))
     np.testing.assert_array_equal(camera.target, startup[0])
     assert (camera.distance, camera.yaw, camera.pitch) == startup[1:]
+
+
+def test_a_press_or_wheel_where_the_panel_is_never_reaches_the_scene_whatever_imgui_saw_last(controls):
+    c = controls
+    c.gui_rect = (0.0, 0.0, 300.0, 600.0)
+    distance, yaw = c.scene.camera.distance, c.scene.camera.yaw
+    c.cursor_moved(150, 300)  # onto the panel: imgui has not seen this position yet
+    c.scroll(0, 2)
+    press(c, 150, 300)
+    drag_to(c, 250, 300)
+    assert (c.scene.camera.distance, c.scene.camera.yaw) == (distance, yaw)
+    c.cursor_moved(500, 300)
+    c.scroll(0, 2)
+    assert c.scene.camera.distance < distance
+
+
+def test_esc_with_a_popup_open_asks_to_close_it_and_quits_only_with_none_open(controls):
+    c = controls
+    c.gui_popup_open = True
+    key(c, glfw.KEY_ESCAPE)
+    assert c.close_popups_requested and not c.quit_requested
+    c.gui_popup_open = c.close_popups_requested = False
+    key(c, glfw.KEY_ESCAPE)
+    assert c.quit_requested

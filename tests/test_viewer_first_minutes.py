@@ -4,12 +4,17 @@ screenshots; input goes through the viewer's glfw callbacks (or the X server, wi
 
 from __future__ import annotations
 
+import subprocess
+
+import glfw
 import numpy as np
 import pytest
+from imgui_bundle import imgui
 
 from app.gl.markers import display_color
 from app.model.picking import project
 from app.model.scene import Scene, load_scene
+from app.ui.panel import PANEL_WIDTH
 from tests.conftest import DEFAULT_SCENE
 from tests.test_viewer_window import SIZE, drag, render
 
@@ -94,3 +99,147 @@ def test_a_scene_that_cannot_be_loaded_is_named_once(capsys, tmp_path, command):
     assert main([*command[:1], str(bad), *command[1:]]) == 2
     err = capsys.readouterr().err
     assert err.count(str(bad)) == 1 and f"cannot load {bad}:2: v: bad number 'x'" in err, err
+
+
+# ----- the keyboard and the mouse through the X server (xdotool), with the panel shown --------
+
+
+class XInput:
+    """Real X input to the viewer's window with xdotool (keys go to the window under the pointer:
+    Xvfb has no window manager), each action followed by frames that take it in."""
+
+    def __init__(self, viewer) -> None:
+        self.viewer = viewer
+        self.window = glfw.get_x11_window(viewer.window)
+        self.frames(2)
+
+    def frames(self, n: int = 3) -> None:
+        for _ in range(n):
+            self.viewer.step()
+
+    def run(self, *args: object, frames: int = 3) -> None:
+        subprocess.run(["xdotool", *map(str, args)], check=True, timeout=20)
+        self.frames(frames)
+
+    def move(self, x: float, y: float, frames: int = 3) -> None:
+        self.run("mousemove", "--window", self.window, round(x), round(y), frames=frames)
+
+    def click(self, x: float, y: float, button: int = 1) -> None:
+        self.move(x, y)
+        self.run("click", button)
+
+    def key(self, *names: str) -> None:
+        self.run("key", *names)
+
+
+class ItemRects:
+    """Where the panel drew its widgets last frame: imgui calls wrapped to record each item's
+    rectangle by label, so a test can click into a field wherever the layout puts it."""
+
+    def __init__(self, monkeypatch, *names: str) -> None:
+        self.rects: dict[str, tuple[float, float, float, float]] = {}  # the first item of each label
+        self._frame, self._seen = -1, set()
+        for name in names:
+            real = getattr(imgui, name)
+            monkeypatch.setattr(imgui, name, self._recording(real))
+
+    def _recording(self, real):
+        def call(label, *args, **kwargs):
+            result = real(label, *args, **kwargs)
+            if imgui.get_frame_count() != self._frame:
+                self._frame, self._seen = imgui.get_frame_count(), set()
+            if label not in self._seen:
+                self._seen.add(label)
+                (x0, y0), (x1, y1) = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+                self.rects[label] = (x0, y0, x1, y1)
+            return result
+
+        return call
+
+    def center(self, label: str) -> tuple[float, float]:
+        x0, y0, x1, y1 = self.rects[label]
+        return (x0 + x1) / 2, (y0 + y1) / 2
+
+    def start(self, label: str) -> tuple[float, float]:
+        """A point inside the item near its left end (where a field's text is, not a label)."""
+        x0, y0, _, y1 = self.rects[label]
+        return x0 + 12, (y0 + y1) / 2
+
+
+@pytest.fixture
+def room_with_panel(room) -> Scene:
+    room.show_panel = True
+    return room
+
+
+SCENE_SPOT = (SIZE[0] - 60, 60)  # over the scene, clear of the panel, the lights and the mesh
+
+
+def test_tab_selects_the_next_light_and_never_hands_the_keyboard_to_the_panel(open_viewer, room_with_panel):
+    scene = room_with_panel
+    x = XInput(open_viewer(scene, SIZE))
+    rig, target = scene.rig_path, scene.target_error
+    x.move(*SCENE_SPOT)
+    x.key("Tab")
+    assert scene.selected == 1 and not imgui.get_io().want_text_input
+    x.key("e")  # went into the "rms <" field
+    assert scene.show_error
+    x.key("shift+Tab")
+    assert scene.selected == 0 and not imgui.get_io().want_text_input
+    x.key("9")  # replaced the rig path
+    x.key("e")
+    assert not scene.show_error and scene.rig_path == rig and scene.target_error == target
+
+
+def test_keys_go_to_a_field_after_a_click_into_it_and_enter_esc_or_a_click_on_the_scene_give_them_back(
+    open_viewer, room_with_panel, monkeypatch
+):
+    scene = room_with_panel
+    items = ItemRects(monkeypatch, "input_float")
+    x = XInput(open_viewer(scene, SIZE))
+    (label,) = items.rects  # the custom max edge field
+    for give_back in (["key", "Return"], ["key", "Escape"], ["click", SCENE_SPOT]):
+        x.click(*items.start(label))
+        assert imgui.get_io().want_text_input, give_back
+        x.key("h")  # typed into the field, not the scene's H (hide the panel)
+        assert scene.show_panel, give_back
+        x.key("BackSpace")
+        if give_back[0] == "key":
+            x.key(give_back[1])
+        else:
+            x.click(*give_back[1])
+        assert not imgui.get_io().want_text_input, give_back
+        assert not x.viewer.should_close, give_back  # Esc ended the edit, it did not quit
+    x.key("e")
+    assert scene.show_error
+
+
+def test_esc_closes_an_open_popup_and_quits_only_when_nothing_is_open(open_viewer, room_with_panel, monkeypatch):
+    scene = room_with_panel
+    items = ItemRects(monkeypatch, "begin_combo", "color_edit3")
+    x = XInput(open_viewer(scene, SIZE))
+    popups = imgui.PopupFlags_.any_popup_id | imgui.PopupFlags_.any_popup_level
+    combo = next(label for label in items.rects if label.startswith("level"))
+    _, y0, x1, y1 = items.rects["color"]  # the first light's color: swatch, then its label, at the right
+    swatch = x1 - imgui.calc_text_size("color").x - imgui.get_style().item_inner_spacing.x - (y1 - y0) / 2
+    for opener in (items.center(combo), (swatch, (y0 + y1) / 2)):
+        x.click(*opener)
+        assert imgui.is_popup_open("", popups), opener
+        x.move(*SCENE_SPOT)  # keys go to the window under the pointer
+        x.key("Escape")
+        assert not imgui.is_popup_open("", popups) and not x.viewer.should_close, opener
+    x.key("Escape")
+    assert x.viewer.should_close
+
+
+def test_the_wheel_over_the_panel_scrolls_only_the_panel_from_the_first_event(open_viewer, room_with_panel):
+    scene = room_with_panel
+    x = XInput(open_viewer(scene, SIZE))
+    x.move(*SCENE_SPOT)
+    distance = scene.camera.distance
+    x.move(PANEL_WIDTH / 2, SIZE[1] / 2, frames=0)  # onto the panel and, before any frame, the wheel
+    x.run("click", 5)
+    assert scene.camera.distance == distance
+    x.move(*SCENE_SPOT, frames=0)
+    x.run("click", 5)
+    assert scene.camera.distance > distance  # the scene still zooms, from its first event too

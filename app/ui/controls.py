@@ -7,9 +7,13 @@ view: the plane facing the camera); with Shift, along the vertical.
 Keys: see KEYS. Printable commands come from glfw's char events, so they follow
 the user's keyboard layout; the others (arrows, Tab...) from key events.
 
-Input the panel is using (`gui_wants_mouse` / `gui_wants_keyboard`, set each
-frame from imgui) does not reach the scene, except that a drag begun in the
-scene keeps following the cursor and always ends on release. No GL here.
+Input the panel takes does not reach the scene, the first event included: a
+press or wheel event where the panel is (`gui_rect`, from the last frame: the
+cursor position is the event's own, not where imgui last saw it), or while the
+panel is using the mouse (`gui_wants_mouse`: an item held, a popup open), or a
+key while a panel field has the keyboard (`gui_wants_keyboard`). A drag begun in
+the scene keeps following the cursor and always ends on release. Esc closes an
+open popup (`close_popups_requested`) and quits only when none is open. No GL here.
 """
 
 from __future__ import annotations
@@ -47,7 +51,7 @@ KEYS = (
     ("E", "error heat map: each triangle colored by its error against exact lighting"),
     ("H", "hide / show the panel"),
     ("P", "save a screenshot next to the scene"),
-    ("Esc", "quit"),
+    ("Esc", "close the open popup or end the edit in a field; with none open: quit"),
 )
 
 _SHIFT_KEYS = (glfw.KEY_LEFT_SHIFT, glfw.KEY_RIGHT_SHIFT)
@@ -84,6 +88,9 @@ class Controls:
         self.shift = False
         self.gui_wants_mouse = False
         self.gui_wants_keyboard = False
+        self.gui_popup_open = False
+        self.gui_rect: tuple[float, float, float, float] | None = None  # the panel: x0, y0, x1, y1
+        self.close_popups_requested = False
         self.panel_margin = 0.0
         self.drag: str | LightDrag | None = None  # "orbit", "pan" or a LightDrag
         self._drag_button: int | None = None
@@ -99,7 +106,7 @@ class Controls:
             if button == self._drag_button:
                 self.drag, self._drag_button = None, None
             return
-        if action != glfw.PRESS or self.drag is not None or self.gui_wants_mouse or min(self.window_size) <= 0:
+        if action != glfw.PRESS or self.drag is not None or self.gui_has_mouse() or min(self.window_size) <= 0:
             return
         self.shift = bool(mods & glfw.MOD_SHIFT)
         if button == glfw.MOUSE_BUTTON_LEFT:
@@ -128,8 +135,17 @@ class Controls:
 
     def scroll(self, dx: float, dy: float) -> None:
         """The wheel zooms (dy > 0: closer)."""
-        if not self.gui_wants_mouse:
+        if not self.gui_has_mouse():
             self.scene.camera.zoom(dy)
+
+    def gui_has_mouse(self) -> bool:
+        """Whether the panel takes a press or wheel event at the cursor."""
+        if self.gui_wants_mouse or self.gui_popup_open:
+            return True
+        if self.gui_rect is None:
+            return False
+        x0, y0, x1, y1 = self.gui_rect
+        return x0 <= self.cursor[0] <= x1 and y0 <= self.cursor[1] <= y1
 
     def _marker_under_cursor(self) -> int | None:
         if not self.scene.lights:
@@ -193,6 +209,9 @@ class Controls:
             self.shift = action != glfw.RELEASE
             if isinstance(self.drag, LightDrag):
                 self._move_dragged_light()
+            return
+        if key == glfw.KEY_ESCAPE and action == glfw.PRESS and self.gui_popup_open:
+            self.close_popups_requested = True  # Esc closes the popup; the edit in it is kept
             return
         if action == glfw.RELEASE or self.gui_wants_keyboard:
             return

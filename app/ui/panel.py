@@ -21,6 +21,8 @@ from lighting.light import MAX_COLOR
 from lighting.tradeoff import level_label
 
 PANEL_WIDTH = 380
+#: The panel window's title, its imgui name.
+PANEL_TITLE = "vertexlight"
 _COLOR_FLAGS = imgui.ColorEditFlags_.float | imgui.ColorEditFlags_.hdr
 _LOG_SLIDER = imgui.SliderFlags_.logarithmic | imgui.SliderFlags_.no_round_to_format
 _ERROR = imgui.ImVec4(1.0, 0.45, 0.4, 1.0)
@@ -41,7 +43,7 @@ def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch) -> bool:
     imgui.set_next_window_pos((10, 10), imgui.Cond_.first_use_ever)
     imgui.set_next_window_size((PANEL_WIDTH, max(100.0, height - 20)), imgui.Cond_.first_use_ever)
     shot = False
-    expanded, _ = imgui.begin("vertexlight")
+    expanded, _ = imgui.begin(PANEL_TITLE)
     if expanded:
         _scene_section(scene)
         shot = imgui.button("Screenshot (P)")

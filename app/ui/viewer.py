@@ -38,8 +38,10 @@ from app.model.png import save_png, timestamped_path
 from app.model.scene import Scene
 from app.model.stats import FrameCounts, FrameStats
 from app.ui.controls import Controls
-from app.ui.panel import PANEL_WIDTH, draw_marker_labels, draw_panel
+from app.ui.panel import PANEL_TITLE, PANEL_WIDTH, draw_marker_labels, draw_panel
 
+#: imgui.is_popup_open for any popup at any level (a combo list, a color picker).
+_ANY_POPUP = imgui.PopupFlags_.any_popup_id | imgui.PopupFlags_.any_popup_level
 #: --animate: the light circles its start position once per this many frames.
 ANIMATION_FRAMES = 120
 
@@ -109,7 +111,8 @@ class Viewer:
         glfw.set_scroll_callback(w, lambda _w, dx, dy: self.on_scroll(dx, dy))
 
     def on_key(self, key: int, scancode: int, action: int, mods: int) -> None:
-        self._gui.keyboard_callback(self.window, key, scancode, action, mods)
+        if key != glfw.KEY_TAB:  # Tab selects the next light: imgui would move the keyboard into a field
+            self._gui.keyboard_callback(self.window, key, scancode, action, mods)
         self.controls.key(key, action, mods)
 
     def on_char(self, codepoint: int) -> None:
@@ -258,17 +261,30 @@ class Viewer:
         """The imgui frame (panel and marker labels); True if a screenshot was asked for."""
         self._gui.process_inputs()
         imgui.new_frame()
+        if self.controls.close_popups_requested:  # Esc with a popup open (the popups are drawn below)
+            imgui.internal.close_popup_to_level(0, True)
+            self.controls.close_popups_requested = False
         shot = False
         if self.scene.show_panel:
             shot = draw_panel(self.scene, self.stats, self.watch)
         draw_marker_labels(self.scene, *self.controls.window_size)
+        self.controls.gui_wants_mouse = imgui.is_any_item_active()
+        self.controls.gui_popup_open = imgui.is_popup_open("", _ANY_POPUP)
+        self.controls.gui_rect = self._panel_rect()
         imgui.render()
         self._gui.render(imgui.get_draw_data())
-        self.controls.gui_wants_mouse = self._io.want_capture_mouse
         self.controls.gui_wants_keyboard = self._io.want_capture_keyboard
         shot = shot or self.controls.screenshot_requested
         self.controls.screenshot_requested = False
         return shot
+
+    def _panel_rect(self) -> tuple[float, float, float, float] | None:
+        """Where the panel window is this frame (window coordinates), None when hidden: the
+        controls test each press and wheel event against it, at the event's own position."""
+        window = imgui.internal.find_window_by_name(PANEL_TITLE) if self.scene.show_panel else None
+        if window is None or not window.active:
+            return None
+        return window.pos.x, window.pos.y, window.pos.x + window.size.x, window.pos.y + window.size.y
 
     def _save_screenshot(self, pixels: np.ndarray) -> Path | None:
         """P or the panel button: the frame as a timestamped PNG in the screenshot folder."""
