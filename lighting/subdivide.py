@@ -63,7 +63,7 @@ def subdivide(mesh: Mesh, max_edge: float, max_triangles: int = MAX_TRIANGLES) -
         total = finished_count + int(splits.sum()) + int((~done).sum())
         if total > max_triangles:
             raise ValueError(
-                f"max_edge: {max_edge} needs over {total} triangles, more than the limit of {max_triangles}"
+                f"max_edge: {max_edge:.6g} needs over {total:,} triangles, more than the limit of {max_triangles:,}"
             )
         first = np.minimum(active, ends)[long]
         second = np.maximum(active, ends)[long]
@@ -96,7 +96,7 @@ def _check_area_bound(mesh: Mesh, limit: float, max_triangles: int) -> None:
         needed = float(np.fmax(pieces, 1).sum())  # inf / inf at absurd scales: leave it to the count
     if not needed <= max_triangles:
         raise ValueError(
-            f"max_edge: {limit} needs at least {needed:.3g} triangles, more than the limit of {max_triangles}"
+            f"max_edge: {limit:.6g} needs at least {needed:,.0f} triangles, more than the limit of {max_triangles:,}"
         )
 
 

@@ -282,14 +282,14 @@ def test_bad_max_edge_is_refused(bad):
 
 def test_runaway_is_refused_before_work():
     big = grid_mesh(1, 1000.0)  # area 1e6: at max_edge 0.1 it needs over 2e8 triangles
-    with pytest.raises(ValueError, match=f"limit of {MAX_TRIANGLES}"):
+    with pytest.raises(ValueError, match=f"limit of {MAX_TRIANGLES:,}"):
         lighting.subdivide(big, 0.1)
 
 
 def test_runaway_on_zero_area_is_refused_by_count():
     """A long sliver has no area to bound it: the per-round count stops it."""
     sliver = lighting.Mesh([[0, 0, 0], [1, 0, 0], [2, 0, 0]], [[0, 0, 1]] * 3, [[0, 1, 2]])
-    with pytest.raises(ValueError, match="limit of 1000"):
+    with pytest.raises(ValueError, match="limit of 1,000"):
         lighting.subdivide(sliver, 1e-3, max_triangles=1000)
     fine = lighting.subdivide(sliver, 0.05, max_triangles=10_000)
     assert edge_lengths(fine).max() <= 0.05

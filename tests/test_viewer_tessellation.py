@@ -167,5 +167,5 @@ def test_the_viewer_refuses_a_level_beyond_the_reports_triangle_budget(floor):
     scene = Scene(mesh, [LIGHT])
     assert scene.tessellation.max_triangles == triangle_budget(8) == 200_000
     assert scene.set_tessellation(0.02) is False  # ~300k triangles (was accepted up to 1M)
-    assert scene.mesh is mesh and scene.notice.error and "200000" in scene.notice.text
+    assert scene.mesh is mesh and scene.notice.error and "limit of 200,000" in scene.notice.text
     assert scene.set_tessellation(0.05) is True and scene.mesh.triangle_count <= 200_000
