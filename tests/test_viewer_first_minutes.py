@@ -14,7 +14,7 @@ from imgui_bundle import imgui
 from app.gl.markers import display_color
 from app.model.picking import project
 from app.model.scene import Scene, load_scene
-from app.ui.panel import PANEL_WIDTH
+from app.ui.panel import PANEL_TITLE, PANEL_WIDTH
 from tests.conftest import DEFAULT_SCENE
 from tests.test_viewer_window import SIZE, drag, render
 
@@ -195,9 +195,9 @@ def test_keys_go_to_a_field_after_a_click_into_it_and_enter_esc_or_a_click_on_th
     open_viewer, room_with_panel, monkeypatch
 ):
     scene = room_with_panel
-    items = ItemRects(monkeypatch, "input_float")
+    items = ItemRects(monkeypatch, "input_text")
     x = XInput(open_viewer(scene, SIZE))
-    (label,) = items.rects  # the custom max edge field
+    label = "max edge (Enter)"  # the custom max edge field
     for give_back in (["key", "Return"], ["key", "Escape"], ["click", SCENE_SPOT]):
         x.click(*items.start(label))
         assert imgui.get_io().want_text_input, give_back
@@ -218,6 +218,9 @@ def test_esc_closes_an_open_popup_and_quits_only_when_nothing_is_open(open_viewe
     scene = room_with_panel
     items = ItemRects(monkeypatch, "begin_combo", "color_edit3")
     x = XInput(open_viewer(scene, SIZE))
+    x.move(PANEL_WIDTH / 2, 300)
+    x.run("click", 5, frames=1)  # scroll the panel a little: the first light's color in view
+    x.run("click", 5)
     popups = imgui.PopupFlags_.any_popup_id | imgui.PopupFlags_.any_popup_level
     combo = next(label for label in items.rects if label.startswith("level"))
     _, y0, x1, y1 = items.rects["color"]  # the first light's color: swatch, then its label, at the right
@@ -243,3 +246,193 @@ def test_the_wheel_over_the_panel_scrolls_only_the_panel_from_the_first_event(op
     x.move(*SCENE_SPOT, frames=0)
     x.run("click", 5)
     assert scene.camera.distance > distance  # the scene still zooms, from its first event too
+
+
+# ----- the panel's layout: nothing cut at 1280x720, the common sections without scrolling at 1920x1080 --
+
+
+class CutItems:
+    """Every widget and text line the panel draws, checked as it is drawn: an item whose right
+    edge passes the right edge of the space left for it (the panel's content region) is cut."""
+
+    DRAWN = (
+        "text",
+        "text_disabled",
+        "text_colored",
+        "bullet_text",
+        "checkbox",
+        "radio_button",
+        "button",
+        "small_button",
+        "selectable",
+        "input_text",
+        "input_text_multiline",
+        "input_text_with_hint",
+        "drag_float",
+        "drag_float3",
+        "color_edit3",
+        "begin_combo",
+    )
+
+    def __init__(self, monkeypatch) -> None:
+        self.cut: dict[str, float] = {}
+        self.sliders: list[str] = []
+        for name in self.DRAWN:
+            monkeypatch.setattr(imgui, name, self._checked(getattr(imgui, name)))
+        real_slider = imgui.slider_float
+        monkeypatch.setattr(
+            imgui, "slider_float", lambda label, *a, **k: self.sliders.append(label) or real_slider(label, *a, **k)
+        )
+
+    def _checked(self, real):
+        def call(*args, **kwargs):
+            right = imgui.get_cursor_screen_pos().x + imgui.get_content_region_avail().x
+            result = real(*args, **kwargs)
+            past = imgui.get_item_rect_max().x - right
+            if past > 0.5:
+                label = next((a for a in args if isinstance(a, str)), "?")
+                self.cut[label] = past
+            return result
+
+        return call
+
+
+def long_named_scene(tmp_path) -> Scene:
+    """The bundled room under a long file name (as stanford-bunny.obj's title line was cut)."""
+    scene = load_scene(DEFAULT_SCENE, aspect=16 / 9)
+    scene.path = tmp_path / "stanford-bunny-scanned-at-high-resolution.obj"
+    scene.rig_path = tmp_path / "a-folder-with-a-long-name" / "stanford-bunny-scanned_rig.json"
+    return scene
+
+
+def test_at_1280x720_nothing_in_the_panel_is_cut_the_controls_help_included(open_viewer, tmp_path, monkeypatch):
+    cut = CutItems(monkeypatch)
+    items = ItemRects(monkeypatch, "collapsing_header")
+    x = XInput(open_viewer(long_named_scene(tmp_path), (1280, 720)))
+    x.move(PANEL_WIDTH / 2, 400)
+    for _ in range(12):
+        x.run("click", 5, frames=1)  # scroll the panel to its end
+    x.frames(3)
+    x.click(*items.start("Controls"))
+    x.frames(3)
+    assert not cut.cut, cut.cut
+    assert not cut.sliders, cut.sliders  # a slider's handle covers the end of its value ("4.5", "0.02")
+
+
+def test_at_1920x1080_the_common_sections_fit_without_scrolling(open_viewer, room_with_panel, monkeypatch):
+    scrolls = []  # how far each child region (the sections, then the status line) can scroll
+    real_end = imgui.end_child
+    monkeypatch.setattr(imgui, "end_child", lambda: scrolls.append(imgui.get_scroll_max_y()) or real_end())
+    x = XInput(open_viewer(room_with_panel, (1920, 1080)))
+    x.frames(3)
+    assert imgui.internal.find_window_by_name(PANEL_TITLE).scroll_max.y == 0
+    assert len(scrolls) >= 2 and scrolls[-2:] == [0.0, 0.0], scrolls[-2:]
+
+
+# ----- feedback: next to its cause, in a status line that never moves the layout ---------------
+
+
+class Drawn:
+    """What the panel drew in the last frame: (function, label) -> rectangle, in drawing order."""
+
+    TEXT = ("text", "text_disabled", "text_colored", "text_wrapped", "bullet_text", "set_tooltip")
+    ITEMS = ("button", "small_button", "checkbox", "input_text", "selectable", "collapsing_header")
+
+    def __init__(self, monkeypatch) -> None:
+        self.items: dict[tuple[str, str], tuple[float, float, float, float]] = {}
+        self._frame = -1
+        for name in (*self.TEXT, *self.ITEMS):
+            monkeypatch.setattr(imgui, name, self._recording(name, getattr(imgui, name)))
+
+    def _recording(self, name, real):
+        def call(*args, **kwargs):
+            result = real(*args, **kwargs)
+            if imgui.get_frame_count() != self._frame:
+                self._frame, self.items = imgui.get_frame_count(), {}
+            label = next((a for a in args if isinstance(a, str)), "?")
+            (x0, y0), (x1, y1) = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+            self.items.setdefault((name, label), (x0, y0, x1, y1))
+            return result
+
+        return call
+
+    def texts(self) -> dict[str, tuple[float, float, float, float]]:
+        return {label: rect for (name, label), rect in self.items.items() if name in self.TEXT}
+
+    def find(self, part: str) -> list[tuple[str, tuple[float, float, float, float]]]:
+        return [(label, rect) for label, rect in self.texts().items() if part in label]
+
+    def center(self, name: str, label: str) -> tuple[float, float]:
+        x0, y0, x1, y1 = self.items[(name, label)]
+        return (x0 + x1) / 2, (y0 + y1) / 2
+
+    def layout(self) -> dict[tuple[str, str], float]:
+        """The top of every widget (not the text lines, which include the messages)."""
+        return {key: rect[1] for key, rect in self.items.items() if key[0] in self.ITEMS}
+
+
+def visible_in_panel(rect, panel) -> bool:
+    x0, y0, x1, y1 = rect
+    return panel[0] <= x0 and x1 <= panel[2] and panel[1] <= y0 and y1 <= min(panel[3], SIZE[1])
+
+
+def test_rig_results_show_in_view_without_moving_the_layout_and_a_success_clears_a_refusal(
+    open_viewer, room_with_panel, tmp_path, monkeypatch
+):
+    scene = room_with_panel
+    good, bad = tmp_path / "rig.json", tmp_path / "broken.json"
+    bad.write_text("{broken")
+    scene.rig_path = good
+    drawn = Drawn(monkeypatch)
+    x = XInput(open_viewer(scene, SIZE))
+    x.move(PANEL_WIDTH / 2, 400)
+    for _ in range(12):
+        x.run("click", 5, frames=1)  # scroll to the rig section at the end
+    x.move(*SCENE_SPOT)
+    before = drawn.layout()
+    x.click(*drawn.center("button", "Save rig"))
+    x.move(*SCENE_SPOT)
+    assert good.exists()
+    (said,) = drawn.find("rig saved")
+    assert visible_in_panel(said[1], x.viewer.controls.gui_rect), said
+    assert drawn.layout() == before  # the message took no room from the widgets
+
+    scene.rig_path = bad
+    x.click(*drawn.center("button", "Load rig"))
+    x.move(*SCENE_SPOT)
+    (refused,) = drawn.find("refused")
+    assert visible_in_panel(refused[1], x.viewer.controls.gui_rect) and drawn.layout() == before
+    scene.rig_path = good
+    x.click(*drawn.center("button", "Save rig"))
+    x.move(*SCENE_SPOT)
+    assert drawn.find("rig saved") and not drawn.find("refused")
+    assert drawn.layout() == before
+
+
+def test_a_typed_edge_length_is_written_as_typed_and_one_that_does_not_parse_says_so(
+    open_viewer, room_with_panel, monkeypatch
+):
+    scene = room_with_panel
+    drawn = Drawn(monkeypatch)
+    items = ItemRects(monkeypatch, "input_text")
+    x = XInput(open_viewer(scene, SIZE))
+    field = "max edge (Enter)"
+    for typed, says in (("0.001", "0.001"), ("abc", "abc")):
+        x.click(*items.start(field))
+        x.key("ctrl+a")
+        x.run("type", typed)
+        x.key("Return")
+        x.move(*SCENE_SPOT)
+        messages = [label for label, _ in drawn.find(says)]
+        assert messages, (typed, list(drawn.texts()))
+        assert not any("0.0010000000" in label for label in drawn.texts()), typed
+    assert any("not a number" in label for label in messages), messages
+
+
+def test_the_first_frame_says_no_frame_is_timed_yet_instead_of_0_fps(open_viewer, room_with_panel, monkeypatch):
+    drawn = Drawn(monkeypatch)
+    viewer = open_viewer(room_with_panel, SIZE)
+    viewer.screenshot()  # as `--frames 1` does
+    texts = list(drawn.texts())
+    assert not any("0.0 fps" in text for text in texts), texts
+    assert any(text.startswith("fps -") for text in texts), texts

@@ -2,10 +2,16 @@
 
 No widget state is kept outside the scene: every frame the widgets show the
 scene's current values, and a change goes through a `Scene` method.
+
+Laid out for the panel's width: long lines wrap, values are typed or dragged
+(no slider handle covers their digits). The sections scroll above a status line
+of fixed height at the bottom, always in view, that shows the latest result (a
+saved file, a refused rig or value) without moving any widget.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -24,12 +30,13 @@ PANEL_WIDTH = 380
 #: The panel window's title, its imgui name.
 PANEL_TITLE = "vertexlight"
 _COLOR_FLAGS = imgui.ColorEditFlags_.float | imgui.ColorEditFlags_.hdr
-_LOG_SLIDER = imgui.SliderFlags_.logarithmic | imgui.SliderFlags_.no_round_to_format
+_LOG_DRAG = imgui.SliderFlags_.logarithmic | imgui.SliderFlags_.no_round_to_format | imgui.SliderFlags_.always_clamp
+_ENTER = imgui.InputTextFlags_.enter_returns_true
 _ERROR = imgui.ImVec4(1.0, 0.45, 0.4, 1.0)
 _OK = imgui.ImVec4(0.6, 1.0, 0.6, 1.0)
 _STALE = imgui.ImVec4(1.0, 0.8, 0.35, 1.0)
-#: Range of the auto mode's target rms error slider.
-TARGET_RANGE = (1e-4, 0.5)
+#: Height of the status line, in text lines: a message longer than that is cut (its tooltip has it all).
+STATUS_LINES = 4
 
 
 def _color(values: list[float]) -> tuple[float, float, float]:
@@ -45,9 +52,10 @@ def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch) -> bool:
     shot = False
     expanded, _ = imgui.begin(PANEL_TITLE)
     if expanded:
-        _scene_section(scene)
-        shot = imgui.button("Screenshot (P)")
-        _notice(scene)
+        status = STATUS_LINES * imgui.get_text_line_height_with_spacing() + imgui.get_style().item_spacing.y
+        imgui.begin_child("sections", (0, -status))
+        imgui.push_text_wrap_pos(0.0)  # every line wraps at the panel's edge
+        shot = _scene_section(scene)
         _stats_section(stats, watch)
         _tessellation_section(scene, watch)
         _error_view_section(scene, watch)
@@ -55,16 +63,29 @@ def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch) -> bool:
         _lights_section(scene)
         _rig_section(scene)
         _help_section()
+        imgui.pop_text_wrap_pos()
+        imgui.end_child()
+        _status_line(scene, status)
     imgui.end()
     return shot
 
 
-def _scene_section(scene: Scene) -> None:
+def _scene_section(scene: Scene) -> bool:
+    """The scene's name and size, the screenshot button and folder; True when the button was pressed."""
     mesh = scene.tessellation.authored
     name = scene.path.name if scene.path else "(mesh)"
-    imgui.text(f"{name}: {mesh.triangle_count} triangles, {mesh.vertex_count} vertices")
+    imgui.text(f"{name}: {mesh.triangle_count:,} triangles, {mesh.vertex_count:,} vertices")
     texture = Path(mesh.texture).name if mesh.texture else "none"
     imgui.text(f"texture: {texture}")
+    shot = imgui.button("Screenshot (P)")
+    imgui.same_line()
+    imgui.set_next_item_width(-1)
+    folder = str(scene.screenshot_folder or "")
+    changed, text = imgui.input_text_with_hint("##screenshots", "into the current directory", folder)
+    if changed:
+        scene.screenshot_folder = Path(text.strip()) if text.strip() else None
+    imgui.set_item_tooltip("the folder screenshots are saved in (empty: the current directory)")
+    return shot
 
 
 def _render_section(scene: Scene) -> None:
@@ -72,13 +93,11 @@ def _render_section(scene: Scene) -> None:
     auto = f"auto ({scene.auto_render_path})"
     if imgui.radio_button(auto, not scene.render_forced):
         scene.set_render_path(None)
+    imgui.set_item_tooltip(f"auto: immediate up to {IMMEDIATE_MAX_TRIANGLES:,} triangles, arrays above")
     for path in RENDER_PATHS:
         imgui.same_line()
         if imgui.radio_button(path, scene.render_forced and scene.render_path == path):
             scene.set_render_path(path)
-    imgui.push_text_wrap_pos(0.0)
-    imgui.text_disabled(f"drawing with {scene.render_path}; auto: immediate up to {IMMEDIATE_MAX_TRIANGLES} triangles")
-    imgui.pop_text_wrap_pos()
     scene.cull_back_faces = imgui.checkbox("hide faces seen from behind", scene.cull_back_faces)[1]
 
 
@@ -119,13 +138,14 @@ def _light_widgets(scene: Scene, index: int) -> bool:
     if changed:
         changes["color"] = _color(color)
     lo, hi = scene.radius_range(light.radius)
-    changed, radius = imgui.slider_float("radius", light.radius, lo, hi, "%.4g", _LOG_SLIDER)
+    speed = 0.005 * light.radius
+    changed, radius = imgui.drag_float("radius", light.radius, speed, lo, hi, "%.4g", _LOG_DRAG)
     if changed:
-        changes["radius"] = radius
+        changes["radius"] = typed_value(radius)
     speed = 0.005 * scene.size
-    changed, position = imgui.drag_float3("position", list(light.position), speed, 0.0, 0.0, "%.3f")
+    changed, position = imgui.drag_float3("position", list(light.position), speed, 0.0, 0.0, "%.4g")
     if changed:
-        changes["position"] = tuple(position)
+        changes["position"] = tuple(typed_value(v) for v in position)
     imgui.unindent()
     if changes:
         scene.select(index)
@@ -138,9 +158,13 @@ def _light_widgets(scene: Scene, index: int) -> bool:
 
 def _rig_section(scene: Scene) -> None:
     imgui.separator_text("Light rig (JSON)")
-    changed, text = imgui.input_text("file", str(scene.rig_path or ""))
+    lines = 2 * imgui.get_text_line_height() + 2 * imgui.get_style().frame_padding.y
+    flags = imgui.InputTextFlags_.word_wrap | imgui.InputTextFlags_.ctrl_enter_for_new_line
+    changed, text = imgui.input_text_multiline("##rig file", str(scene.rig_path or ""), (-1, lines), flags)
     if changed:
-        scene.rig_path = Path(text) if text.strip() else None
+        text = text.replace("\n", "").strip()
+        scene.rig_path = Path(text) if text else None
+    imgui.set_item_tooltip("the rig file Save and Load use (a JSON file)")
     save = imgui.button("Save rig")
     imgui.same_line()
     load = imgui.button("Load rig")
@@ -155,14 +179,17 @@ def _rig_section(scene: Scene) -> None:
 def _stats_section(stats: FrameStats, watch: ErrorWatch) -> None:
     imgui.separator_text("Frame")
     m, c = stats.medians(), stats.counts
-    imgui.text(f"{stats.fps():.1f} fps, frame {m['frame'] * 1e3:.2f} ms (median)")
+    if stats.count:
+        imgui.text(f"{stats.fps():.1f} fps, frame {m['frame'] * 1e3:.2f} ms (median)")
+    else:
+        imgui.text("fps -: no frame timed yet (the first frame)")
     _error_readout(watch)
-    imgui.text(f"shading {m['shading'] * 1e3:6.2f} ms   drawing {m['drawing'] * 1e3:6.2f} ms")
-    imgui.text(f"panel   {m['panel'] * 1e3:6.2f} ms   swap    {m['swap'] * 1e3:6.2f} ms")
-    imgui.text(f"triangles {c.triangles}, vertices {c.vertices}")
-    imgui.text(f"lights {c.lights}, skipped {c.lights_skipped}; vertices lit {c.vertices_lit}")
+    ms = {name: f"{value * 1e3:6.2f}" if stats.count else "     -" for name, value in m.items()}
+    imgui.text(f"shading {ms['shading']} ms   drawing {ms['drawing']} ms")
+    imgui.text(f"panel   {ms['panel']} ms   swap    {ms['swap']} ms")
+    imgui.text(f"lights {c.lights}, skipped {c.lights_skipped}; vertices lit {c.vertices_lit:,}")
     times = stats.frame_times() * 1e3
-    if len(times) and implot.begin_plot("##frame times", (-1, 110), implot.Flags_.no_legend | implot.Flags_.no_menus):
+    if len(times) and implot.begin_plot("##frame times", (-1, 72), implot.Flags_.no_legend | implot.Flags_.no_menus):
         implot.setup_axes("", "ms", implot.AxisFlags_.no_tick_labels, 0)
         top = max(1.0, float(times.max()) * 1.2)
         implot.setup_axes_limits(0, len(times), 0, top, imgui.Cond_.always)
@@ -181,24 +208,23 @@ def _error_readout(watch: ErrorWatch) -> None:
     else:
         imgui.text(f"error rms {reading.level.rms:.4f}, max {reading.level.max:.3f}")
     s = watch.samples
+    imgui.set_item_tooltip(f"against exact lighting at {s * s} points per triangle (samples={s}), in the background")
     if watch.stale:
         imgui.text_disabled("  lights moved: recomputed when they rest")
-    imgui.text_disabled(f"  {s * s} points/triangle (samples={s}), in background")
 
 
 def _tessellation_section(scene: Scene, watch: ErrorWatch) -> None:
     imgui.separator_text("Tessellation")
     tessellation = scene.tessellation
-    changed, auto = imgui.checkbox("auto: the coarsest level with rms <", scene.auto_tessellation)
+    changed, auto = imgui.checkbox("auto: the coarsest level with rms below", scene.auto_tessellation)
     if changed:
         scene.set_auto_tessellation(auto)
     imgui.set_item_tooltip("chosen again each time the lights rest")
-    imgui.same_line()
-    imgui.set_next_item_width(-1)
-    changed, target = imgui.slider_float("##target", scene.target_error, *TARGET_RANGE, "%.4g", _LOG_SLIDER)
+    _field_width("target (Enter)")
+    changed, text = imgui.input_text("target (Enter)", f"{scene.target_error:g}", _ENTER)
     if changed:
-        scene.set_target_error(min(max(target, TARGET_RANGE[0]), TARGET_RANGE[1]))
-    imgui.set_item_tooltip("the rms error auto mode must stay below (Ctrl+click to type)")
+        _typed(scene, "target rms", text, scene.set_target_error)
+    imgui.set_item_tooltip("the rms error auto mode must stay below: type a number and press Enter")
     imgui.set_next_item_width(-80)
     preview = level_label(scene.max_edge) + (" (auto)" if scene.auto_tessellation else "")
     if imgui.begin_combo("level (T)", preview):
@@ -208,17 +234,14 @@ def _tessellation_section(scene: Scene, watch: ErrorWatch) -> None:
             if imgui.selectable(level_label(max_edge) + size, max_edge == scene.max_edge)[0]:
                 scene.set_tessellation(max_edge)
         imgui.end_combo()
-    imgui.text("custom max edge:")
-    imgui.same_line()
-    imgui.set_next_item_width(-80)
+    _field_width("max edge (Enter)")
     shown = scene.max_edge if scene.max_edge is not None else tessellation.longest_edge
-    flags = imgui.InputTextFlags_.enter_returns_true
-    changed, custom = imgui.input_float("(Enter)", shown, 0.0, 0.0, "%.4g", flags)
+    changed, text = imgui.input_text("max edge (Enter)", f"{shown:.4g}", _ENTER)
     if changed:
-        scene.set_tessellation(custom)
+        _typed(scene, "max edge", text, scene.set_tessellation)
     imgui.set_item_tooltip("type any edge length (world units) and press Enter: subdivide until no edge is longer")
     mesh = scene.mesh
-    imgui.text(f"drawing {mesh.triangle_count} triangles, {mesh.vertex_count} vertices")
+    imgui.text(f"drawing {mesh.triangle_count:,} triangles, {mesh.vertex_count:,} vertices")
     if scene.auto_tessellation:
         _auto_choice(watch)
 
@@ -300,17 +323,52 @@ def _legend(top: float) -> None:
     imgui.text(label)
 
 
-def _notice(scene: Scene) -> None:
-    if scene.notice is not None:
-        imgui.push_text_wrap_pos(0.0)
-        imgui.text_colored(_ERROR if scene.notice.error else _OK, scene.notice.text)
-        imgui.pop_text_wrap_pos()
+def _field_width(label: str) -> None:
+    """The next field fills the line and leaves its label room to the right."""
+    imgui.set_next_item_width(-imgui.calc_text_size(label).x - imgui.get_style().item_inner_spacing.x)
+
+
+def typed_value(value: float) -> float:
+    """A number from a widget (float32 inside imgui) as the person meant it: 0.001, not
+    0.0010000000474974513 (the shortest decimal that is the same float32)."""
+    return float(str(np.float32(value)))
+
+
+def _typed(scene: Scene, what: str, text: str, apply: Callable[[float], object]) -> None:
+    """A typed number handed to `apply`; text that is not a number, or a value `apply` refuses
+    (ValueError), is said in the status line."""
+    try:
+        value = float(text.strip())
+    except ValueError:
+        scene.notify(f"{what}: {text.strip()!r} is not a number; nothing changed", error=True)
+        return
+    try:
+        apply(value)
+    except ValueError as e:
+        scene.notify(f"{what}: {e}", error=True)
+
+
+def _status_line(scene: Scene, height: float) -> None:
+    """The latest result (green) or refusal (red), in a region of fixed height: it never moves a
+    widget; the whole text is in its tooltip when it is longer than the region."""
+    imgui.begin_child("status", (0, height - imgui.get_style().item_spacing.y), 0, imgui.WindowFlags_.no_scrollbar)
+    notice = scene.notice
+    imgui.push_text_wrap_pos(0.0)
+    if notice is None:
+        imgui.text_disabled("messages: saved files, refused rigs and values")
+    else:
+        imgui.text_colored(_ERROR if notice.error else _OK, notice.text)
+    imgui.pop_text_wrap_pos()
+    imgui.end_child()
+    if notice is not None and imgui.is_item_hovered():
+        imgui.set_tooltip(notice.text)
 
 
 def _help_section() -> None:
     if imgui.collapsing_header("Controls"):
         for keys, action in KEYS:
-            imgui.bullet_text(f"{keys}: {action}")
+            imgui.bullet()
+            imgui.text_wrapped(f"{keys}: {action}")
 
 
 def draw_marker_labels(scene: Scene, width: float, height: float) -> None:
