@@ -111,10 +111,13 @@ def measure_level(
 @dataclass(frozen=True)
 class Series:
     """The levels measured, in the order asked, and why the series ended before its last
-    limit or left a level out (empty when every level was measured)."""
+    limit or left a level out (empty when every level was measured); `over_budget` names the
+    levels not built because they would hold more than `budget` triangles."""
 
     levels: list[Level]
     notes: tuple[str, ...] = ()
+    budget: int = 0
+    over_budget: tuple[str, ...] = ()
 
 
 def measure(
@@ -160,7 +163,7 @@ def measure(
         notes.insert(0, f"not built, over the budget of {budget:,} triangles: {', '.join(over)}")
     if progress:
         progress(len(steps), len(steps), "done")
-    return Series(levels, tuple(notes))
+    return Series(levels, tuple(notes), budget, tuple(over))
 
 
 def coarsest_under(levels: Sequence[Level], target: float) -> Level | None:

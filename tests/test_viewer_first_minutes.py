@@ -436,3 +436,34 @@ def test_the_first_frame_says_no_frame_is_timed_yet_instead_of_0_fps(open_viewer
     texts = list(drawn.texts())
     assert not any("0.0 fps" in text for text in texts), texts
     assert any(text.startswith("fps -") for text in texts), texts
+
+
+# ----- the report on a model whose finer levels would not fit ----------------------------------
+
+
+QUAD = "v -5 0 -5\nv 5 0 -5\nv 5 0 5\nv -5 0 5\nvn 0 1 0\nf 1//1 3//1 2//1\nf 1//1 4//1 3//1\n"
+
+
+def test_the_report_prints_what_it_measured_when_finer_levels_exceed_the_triangle_budget(tmp_path, capsys):
+    from app.main import main
+
+    scene = tmp_path / "quad.obj"
+    scene.write_text(QUAD)  # 2 triangles: budget 200,000; 12 halvings would need ~33 million
+    status = main(["report", str(scene), "--no-gl", "--levels", "12", "--samples", "1", "--target", "1e-9"])
+    out, err = capsys.readouterr()
+    assert status == 0, err
+    rows = [line for line in out.splitlines() if line.startswith(("as authored", "max edge"))]
+    assert len(rows) >= 6 and "not built, over the budget of 200,000 triangles" in out
+    assert "over the triangle budget" in out.splitlines()[-1]  # the verdict says why it stopped
+
+
+def test_the_report_never_prints_a_negative_cost_from_timing_noise(tmp_path):
+    from app.report import report
+
+    scene = tmp_path / "quad.obj"
+    scene.write_text(QUAD)
+    levels = [report.Level(None, 2, 4, 0.5, 0.6, 0.0021), report.Level(1.0, 200, 121, 0.001, 0.002, 0.0011)]
+    rows = [report.Row(level, "immediate") for level in levels]
+    timing = report.FrameTiming(None, "--no-gl given")
+    verdict = report.format_table(report.Report(str(scene), 1, "m", 1, 0.02, rows, timing)).splitlines()[-1]
+    assert "-0.001" not in verdict and "no measurable extra" in verdict, verdict

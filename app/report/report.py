@@ -99,6 +99,7 @@ class Report:
     rows: list[Row]
     timing: FrameTiming
     stopped: tuple[str, ...] = ()  # levels left out: over the triangle budget, or past the target
+    over_budget: bool = False  # some finer levels were not built: over the triangle budget
 
     @property
     def timed(self) -> bool:
@@ -189,7 +190,17 @@ def build_report(
         Row(level, choose_render_path(level.triangles), *(times[i] if times else ({}, {})))
         for i, level in enumerate(levels)
     ]
-    return Report(scene_name, len(scene.lights), machine_name(), samples, target, rows, timing, series.notes)
+    return Report(
+        scene_name,
+        len(scene.lights),
+        machine_name(),
+        samples,
+        target,
+        rows,
+        timing,
+        series.notes,
+        bool(series.over_budget),
+    )
 
 
 FrameTimes = tuple[dict[str, float | None], dict[str, str]]  # ms per render path, why a path is not timed
@@ -292,17 +303,23 @@ def _verdict(report: Report) -> str:
     chosen, cost, authored = report.chosen, report.cost(), report.rows[0].level
     if chosen is None:
         lowest = min(report.rows, key=lambda row: row.level.rms).level
-        return (
-            f"no level has an rms error under {report.target:g} (lowest: {lowest.label}, rms {lowest.rms:.4g}): "
-            "try smaller --max-edges or more --levels"
+        advice = (
+            "the finer levels are over the triangle budget"
+            if report.over_budget
+            else "try smaller --max-edges or more --levels"
         )
+        lowest_text = f"lowest: {lowest.label}, rms {lowest.rms:.4g}"
+        return f"no level has an rms error under {report.target:g} ({lowest_text}): {advice}"
     if chosen is report.rows[0]:
         return f"the mesh as authored is under rms {report.target:g} (rms {authored.rms:.4g}): nothing to tessellate"
     what = "per frame (shade + draw)" if cost.basis == "shade + frame" else "of shading per update (no GL frame times)"
+    # more triangles on the same path cannot cost less: a negative difference is timing noise
+    noise = cost.extra_ms < 0 and (cost.basis == "shade" or chosen.render_path == report.rows[0].render_path)
+    extra = f"no measurable extra time {what}" if noise else f"{cost.extra_ms:+.3f} ms {what}"
     return (
         f"coarsest under rms {report.target:g}: {chosen.level.label} (rms {chosen.level.rms:.4g}), "
         f"{chosen.level.triangles:,} triangles: {cost.triangles_ratio:.3g}x the authored {authored.triangles:,}, "
-        f"{cost.extra_ms:+.3f} ms {what}"
+        + extra
     )
 
 
