@@ -467,3 +467,46 @@ def test_the_report_never_prints_a_negative_cost_from_timing_noise(tmp_path):
     timing = report.FrameTiming(None, "--no-gl given")
     verdict = report.format_table(report.Report(str(scene), 1, "m", 1, 0.02, rows, timing)).splitlines()[-1]
     assert "-0.001" not in verdict and "no measurable extra" in verdict, verdict
+
+
+def test_every_key_of_the_controls_table_reaches_the_scene_with_the_panel_shown(
+    open_viewer, room_with_panel, tmp_path, monkeypatch
+):
+    monkeypatch.chdir(tmp_path)
+    scene = room_with_panel
+    x = XInput(open_viewer(scene, SIZE))
+    x.move(*SCENE_SPOT)
+    camera = scene.camera
+    startup = (camera.target.copy(), camera.distance)
+
+    def press(key: str, check) -> None:
+        before = check()
+        x.key(key)
+        assert not imgui.get_io().want_text_input, key
+        assert check() != before, key
+
+    press("2", lambda: scene.selected)
+    press("Tab", lambda: scene.selected)
+    press("shift+Tab", lambda: scene.selected)
+    press("Right", lambda: scene.lights[1].position)
+    press("Page_Up", lambda: scene.lights[1].position[1])
+    press("plus", lambda: scene.lights[1].radius)
+    press("minus", lambda: scene.lights[1].radius)
+    press("space", lambda: scene.lights[1].enabled)
+    press("n", lambda: len(scene.lights))
+    press("Delete", lambda: len(scene.lights))
+    press("t", lambda: scene.max_edge)
+    press("shift+t", lambda: scene.max_edge)
+    press("e", lambda: scene.show_error)
+    x.run("mousemove", "--window", x.window, SIZE[0] - 200, SIZE[1] - 200)
+    x.run("mousedown", 1, frames=1)
+    x.move(SIZE[0] - 120, SIZE[1] - 180, frames=1)
+    x.run("mouseup", 1)  # an orbit: F then frames from this direction
+    press("f", lambda: tuple(camera.target))
+    press("r", lambda: (tuple(camera.target), camera.distance, camera.yaw))
+    assert tuple(camera.target) == tuple(startup[0]) and camera.distance == startup[1]
+    press("p", lambda: sorted(tmp_path.glob("scene-*.png")))
+    press("h", lambda: scene.show_panel)
+    press("h", lambda: scene.show_panel)
+    x.key("Escape")
+    assert x.viewer.should_close
