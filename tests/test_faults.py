@@ -475,7 +475,7 @@ def test_p_with_the_scene_directory_gone_saves_in_the_current_directory_and_says
         assert np.array_equal(np.asarray(image), frame)
 
 
-def test_p_with_the_scene_and_current_directories_gone_reports_the_failure(open_viewer, tmp_path, monkeypatch):
+def test_p_with_the_current_directory_gone_reports_the_failure_and_where(open_viewer, tmp_path, monkeypatch):
     scene = load_scene(copy_default_scene(tmp_path / "room"), aspect=SIZE[0] / SIZE[1])
     viewer = open_viewer(scene, SIZE)
     viewer.step()
@@ -486,7 +486,7 @@ def test_p_with_the_scene_and_current_directories_gone_reports_the_failure(open_
     viewer.on_char(ord("p"))
     viewer.step()
     assert scene.notice.error and scene.notice.text.startswith("screenshot not saved: ")
-    assert "No such file or directory" in scene.notice.text and str(tmp_path / "room") in scene.notice.text
+    assert "No such file or directory" in scene.notice.text and "in the current directory" in scene.notice.text
     assert ".tmp" not in scene.notice.text  # the user's file is named, not the temporary one
     assert viewer.screenshot().shape == (SIZE[1], SIZE[0], 3)  # still running
 

@@ -294,7 +294,9 @@ class Viewer:
         try:
             save_png(pixels, path)
         except (OSError, ValueError) as e:  # ValueError: an empty frame (a minimised window)
-            self.scene.notify(f"screenshot not saved: {e}", error=True)
+            where = str(path) if path.is_absolute() else f"{path} in the current directory"
+            named = "" if str(path) in str(e) else f" ({where})"
+            self.scene.notify(f"screenshot not saved: {e}{named}", error=True)
             return None
         self.scene.notify(f"screenshot saved to {path}")
         return path
