@@ -50,7 +50,7 @@ KEYS = (
     ("T / Shift+T", "finer / coarser tessellation level (leaves auto mode)"),
     ("E", "error heat map: each triangle colored by its error against exact lighting"),
     ("H", "hide / show the panel"),
-    ("P", "save a screenshot next to the scene"),
+    ("P", "save a screenshot in the current directory (or the folder set in the panel)"),
     ("Esc", "close the open popup or end the edit in a field; with none open: quit"),
 )
 
