@@ -5,6 +5,9 @@ from __future__ import annotations
 import argparse
 import re
 
+from lighting.light import positive_finite
+from lighting.obj import NORMALS
+
 #: A value that argparse would take for an option because it starts with "-" (such as "-5x10"),
 #: where an option never starts with a digit or a dot.
 _NEGATIVE_VALUE = re.compile(r"^-[\d.]")
@@ -32,6 +35,24 @@ def positive_int(text: str) -> int:
     return value
 
 
+def positive_float(text: str) -> float:
+    """A finite number > 0."""
+    try:
+        return positive_finite(text, "value")
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}") from None
+
+
+def positive_floats(text: str) -> list[float]:
+    """Finite numbers > 0 separated by commas, such as 2,1,0.5."""
+    try:
+        return [positive_finite(item, "value") for item in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected finite numbers > 0 separated by commas (such as 2,1,0.5), got {text!r}"
+        ) from None
+
+
 def load_failure(path: object, error: Exception) -> str:
     """The line for a scene that cannot be loaded, naming the file once (the loader's messages
     usually start with it: "x.obj:2: v: bad number")."""
@@ -49,3 +70,14 @@ def attach_values(argv: list[str], options: tuple[str, ...]) -> list[str]:
         else:
             out.append(arg)
     return out
+
+
+def add_normals_option(parser: argparse.ArgumentParser) -> None:
+    """--normals auto|smooth|flat, for both commands: how `lighting.load_obj` makes the normals."""
+    parser.add_argument(
+        "--normals",
+        choices=NORMALS,
+        default="auto",
+        help="auto: the file's vn and s groups, smooth (split at creases) without them; smooth or flat: "
+        "computed for every face whatever the file says (default auto)",
+    )

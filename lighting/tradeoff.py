@@ -20,7 +20,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from .error import ErrorResult, gouraud_error
-from .light import PointLight, positive_radius
+from .light import PointLight, positive_finite
 from .mesh import Mesh, safe_norm
 from .shade import Scratch, shade_into
 from .subdivide import subdivide
@@ -136,7 +136,7 @@ def measure(
     built, nor is one that runs out of memory; after the first level whose rms is under
     `target`, one more is measured and the rest skipped. Returns what was measured."""
     budget = triangle_budget(mesh.triangle_count) if budget is None else budget
-    steps = [None, *(positive_radius(max_edge, "max_edges") for max_edge in max_edges)]
+    steps = [None, *(positive_finite(max_edge, "max_edges") for max_edge in max_edges)]
     levels: list[Level] = []
     notes: list[str] = []
     over: list[str] = []  # levels left out for the budget

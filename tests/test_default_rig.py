@@ -17,7 +17,7 @@ from app.model.picking import project
 from app.model.scene import Scene
 from app.ui.controls import Controls
 from app.ui.panel import PANEL_WIDTH
-from tests.conftest import floor_mesh
+from tests.builders import floor_mesh
 
 SIZE = (1280, 720)
 

@@ -4,6 +4,7 @@ screenshots; input goes through the viewer's glfw callbacks (or the X server, wi
 
 from __future__ import annotations
 
+import json
 import subprocess
 
 import glfw
@@ -15,7 +16,7 @@ from app.gl.markers import display_color
 from app.model.picking import project
 from app.model.scene import Scene, load_scene
 from app.ui.panel import PANEL_TITLE, PANEL_WIDTH
-from tests.conftest import DEFAULT_SCENE
+from tests.builders import DEFAULT_SCENE
 from tests.test_viewer_window import SIZE, drag, render
 
 
@@ -56,6 +57,7 @@ def test_dragging_the_red_light_down_the_screen_slides_it_over_the_floor_with_a_
     assert line_pixel_near(image, fx, fy, color, reach=1)
 
 
+@pytest.mark.window
 def test_a_window_too_large_for_memory_is_refused_at_once_with_its_size_and_the_limit():
     from app.gl.window import WindowError, open_window
 
@@ -63,6 +65,7 @@ def test_a_window_too_large_for_memory_is_refused_at_once_with_its_size_and_the_
         open_window(9000, 9000, "too large", visible=False)
 
 
+@pytest.mark.window
 def test_a_window_larger_than_the_gl_viewport_is_refused_naming_both_sizes(monkeypatch):
     from app.gl import window
 
@@ -458,14 +461,16 @@ def test_the_report_prints_what_it_measured_when_finer_levels_exceed_the_triangl
 
 
 def test_the_report_never_prints_a_negative_cost_from_timing_noise(tmp_path):
-    from app.report import report
+    from app.report.measure import FrameTiming, Report, Row
+    from app.report.table import format_table
+    from lighting.tradeoff import Level
 
     scene = tmp_path / "quad.obj"
     scene.write_text(QUAD)
-    levels = [report.Level(None, 2, 4, 0.5, 0.6, 0.0021), report.Level(1.0, 200, 121, 0.001, 0.002, 0.0011)]
-    rows = [report.Row(level, "immediate") for level in levels]
-    timing = report.FrameTiming(None, "--no-gl given")
-    verdict = report.format_table(report.Report(str(scene), 1, "m", 1, 0.02, rows, timing)).splitlines()[-1]
+    levels = [Level(None, 2, 4, 0.5, 0.6, 0.0021), Level(1.0, 200, 121, 0.001, 0.002, 0.0011)]
+    rows = [Row(level, "immediate") for level in levels]
+    timing = FrameTiming(None, "--no-gl given")
+    verdict = format_table(Report(str(scene), 1, "m", 1, 0.02, rows, timing)).splitlines()[-1]
     assert "-0.001" not in verdict and "no measurable extra" in verdict, verdict
 
 
@@ -510,3 +515,26 @@ def test_every_key_of_the_controls_table_reaches_the_scene_with_the_panel_shown(
     press("h", lambda: scene.show_panel)
     x.key("Escape")
     assert x.viewer.should_close
+
+
+def test_normals_on_the_command_line_reach_the_loader_for_the_viewer_and_the_report(tmp_path, capsys, monkeypatch):
+    import app.main
+    from app.main import main
+
+    obj = tmp_path / "pyramid.obj"  # positions only, no vn and no s: "auto" makes it smooth within 40 degrees
+    obj.write_text("v 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nv 0.5 0.05 0.5\nf 1 2 5\nf 2 3 5\nf 3 4 5\nf 4 1 5\n")
+    for normals, vertices in (("flat", 12), ("smooth", 5), ("auto", 5)):
+        assert main(["report", str(obj), "--no-gl", "--json", "--levels", "1", "--normals", normals]) == 0
+        assert json.loads(capsys.readouterr().out)["levels"][0]["vertices"] == vertices, normals
+    seen = []
+
+    def load_scene(*args, normals, **kwargs):
+        seen.append(normals)
+        raise OSError("seen")  # the viewer stops there, before opening a window
+
+    monkeypatch.setattr(app.main, "load_scene", load_scene)
+    assert main([str(obj), "--normals", "flat", "--frames", "1"]) == 2
+    assert seen == ["flat"]
+    with pytest.raises(SystemExit):
+        main([str(obj), "--normals", "bent"])
+    assert "invalid choice: 'bent'" in capsys.readouterr().err

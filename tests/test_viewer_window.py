@@ -13,7 +13,6 @@ import os
 import subprocess
 import sys
 from dataclasses import replace
-from pathlib import Path
 
 import glfw
 import numpy as np
@@ -25,9 +24,10 @@ from app.gl.gl_view import BACKGROUND
 from app.model.picking import project
 from app.model.scene import Scene, load_scene
 from app.ui.panel import PANEL_WIDTH
-from tests.conftest import DEFAULT_SCENE
+from tests.builders import DEFAULT_SCENE, ROOT
 
-ROOT = Path(__file__).resolve().parent.parent
+pytestmark = pytest.mark.window
+
 SIZE = (1280, 720)
 
 
@@ -231,7 +231,7 @@ def test_immediate_and_arrays_paths_draw_the_same_image(open_viewer, default_sce
     scene = default_scene
     if not textured:
         m = scene.mesh
-        scene.mesh = lighting.Mesh(m.positions, m.normals, m.triangles)
+        scene.replace_mesh(lighting.Mesh(m.positions, m.normals, m.triangles))
     viewer = open_viewer(scene, SIZE)
     assert (viewer.texture is not None) == textured
     scene.set_render_path("immediate")

@@ -1,7 +1,8 @@
-"""The imgui panel: one function per section, each reading the scene and writing edits back.
+"""The imgui panel: one function per section, each reading the scene and adding the edits its widgets ask for.
 
 No widget state is kept outside the scene: every frame the widgets show the
-scene's current values, and a change goes through a `Scene` method.
+scene's current values. The panel does not edit the scene: `draw_panel` returns
+the edits (`Scene` methods to call) and the viewer applies them after the frame.
 
 Laid out for the panel's width: long lines wrap, values are typed or dragged
 (no slider handle covers their digits). The sections scroll above a status line
@@ -12,31 +13,32 @@ saved file, a refused rig or value) without moving any widget.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from imgui_bundle import imgui, implot
+from imgui_bundle import imgui, imgui_ctx, implot
 
 from app.model.error_watch import ErrorWatch
 from app.model.heatmap import STOPS, heat_top
+from app.model.keys import KEYS
 from app.model.picking import project
-from app.model.scene import IMMEDIATE_MAX_TRIANGLES, RENDER_PATHS, Scene
+from app.model.scene import AUTO_IMMEDIATE_MAX_TRIANGLES, RENDER_PATHS, Edit, Scene
 from app.model.stats import FrameStats
-from app.ui.controls import KEYS
 from lighting.light import MAX_COLOR
 from lighting.tradeoff import level_label
 
 PANEL_WIDTH = 380
 #: The panel window's title, its imgui name.
 PANEL_TITLE = "vertexlight"
+#: Height of the status line, in text lines: a message longer than that is cut (its tooltip has it all).
+STATUS_LINES = 4
 _COLOR_FLAGS = imgui.ColorEditFlags_.float | imgui.ColorEditFlags_.hdr
 _LOG_DRAG = imgui.SliderFlags_.logarithmic | imgui.SliderFlags_.no_round_to_format | imgui.SliderFlags_.always_clamp
 _ENTER = imgui.InputTextFlags_.enter_returns_true
 _ERROR = imgui.ImVec4(1.0, 0.45, 0.4, 1.0)
 _OK = imgui.ImVec4(0.6, 1.0, 0.6, 1.0)
 _STALE = imgui.ImVec4(1.0, 0.8, 0.35, 1.0)
-#: Height of the status line, in text lines: a message longer than that is cut (its tooltip has it all).
-STATUS_LINES = 4
 
 
 def _color(values: list[float]) -> tuple[float, float, float]:
@@ -44,33 +46,38 @@ def _color(values: list[float]) -> tuple[float, float, float]:
     return tuple(float(v) for v in np.clip(values, 0.0, MAX_COLOR))  # type: ignore[return-value]
 
 
-def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch) -> bool:
-    """The whole panel; True when its screenshot button was pressed."""
+@dataclass
+class PanelInput:
+    """What the user asked for in the panel this frame: scene edits, in order, and a screenshot."""
+
+    edits: list[Edit] = field(default_factory=list)
+    screenshot: bool = False
+
+
+def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch) -> PanelInput:
+    """The whole panel, and what the user asked for in it."""
     height = imgui.get_io().display_size.y
     imgui.set_next_window_pos((10, 10), imgui.Cond_.first_use_ever)
     imgui.set_next_window_size((PANEL_WIDTH, max(100.0, height - 20)), imgui.Cond_.first_use_ever)
-    shot = False
-    expanded, _ = imgui.begin(PANEL_TITLE)
-    if expanded:
-        status = STATUS_LINES * imgui.get_text_line_height_with_spacing() + imgui.get_style().item_spacing.y
-        imgui.begin_child("sections", (0, -status))
-        imgui.push_text_wrap_pos(0.0)  # every line wraps at the panel's edge
-        shot = _scene_section(scene)
-        _stats_section(stats, watch)
-        _tessellation_section(scene, watch)
-        _error_view_section(scene, watch)
-        _render_section(scene)
-        _lights_section(scene)
-        _rig_section(scene)
-        _help_section()
-        imgui.pop_text_wrap_pos()
-        imgui.end_child()
-        _status_line(scene, status)
-    imgui.end()
-    return shot
+    asked = PanelInput()
+    edits = asked.edits
+    with imgui_ctx.begin(PANEL_TITLE) as window:
+        if window.expanded:
+            status = STATUS_LINES * imgui.get_text_line_height_with_spacing() + imgui.get_style().item_spacing.y
+            with imgui_ctx.begin_child("sections", (0, -status)), imgui_ctx.push_text_wrap_pos(0.0):
+                asked.screenshot = _scene_section(scene, edits)  # every line above wraps at the panel's edge
+                _stats_section(stats, watch)
+                _tessellation_section(scene, watch, edits)
+                _error_view_section(scene, watch, edits)
+                _render_section(scene, edits)
+                _lights_section(scene, edits)
+                _rig_section(scene, edits)
+                _help_section()
+            _status_line(scene, status)
+    return asked
 
 
-def _scene_section(scene: Scene) -> bool:
+def _scene_section(scene: Scene, edits: list[Edit]) -> bool:
     """The scene's name and size, the screenshot button and folder; True when the button was pressed."""
     mesh = scene.tessellation.authored
     name = scene.path.name if scene.path else "(mesh)"
@@ -83,43 +90,44 @@ def _scene_section(scene: Scene) -> bool:
     folder = str(scene.screenshot_folder or "")
     changed, text = imgui.input_text_with_hint("##screenshots", "into the current directory", folder)
     if changed:
-        scene.screenshot_folder = Path(text.strip()) if text.strip() else None
+        edits.append(Edit(Scene.set_screenshot_folder, (Path(text.strip()) if text.strip() else None,)))
     imgui.set_item_tooltip("the folder screenshots are saved in (empty: the current directory)")
     return shot
 
 
-def _render_section(scene: Scene) -> None:
+def _render_section(scene: Scene, edits: list[Edit]) -> None:
     imgui.separator_text("Render path")
     auto = f"auto ({scene.auto_render_path})"
     if imgui.radio_button(auto, not scene.render_forced):
-        scene.set_render_path(None)
-    imgui.set_item_tooltip(f"auto: immediate up to {IMMEDIATE_MAX_TRIANGLES:,} triangles, arrays above")
+        edits.append(Edit(Scene.set_render_path, (None,)))
+    imgui.set_item_tooltip(f"auto: immediate up to {AUTO_IMMEDIATE_MAX_TRIANGLES:,} triangles, arrays above")
     for path in RENDER_PATHS:
         imgui.same_line()
         if imgui.radio_button(path, scene.render_forced and scene.render_path == path):
-            scene.set_render_path(path)
-    scene.cull_back_faces = imgui.checkbox("hide faces seen from behind", scene.cull_back_faces)[1]
+            edits.append(Edit(Scene.set_render_path, (path,)))
+    changed, cull = imgui.checkbox("hide faces seen from behind", scene.cull_back_faces)
+    if changed:
+        edits.append(Edit(Scene.set_cull_back_faces, (cull,)))
 
 
-def _lights_section(scene: Scene) -> None:
+def _lights_section(scene: Scene, edits: list[Edit]) -> None:
     imgui.separator_text("Lighting")
     changed, ambient = imgui.color_edit3("ambient", list(scene.ambient), _COLOR_FLAGS)
     if changed:
-        scene.set_ambient(_color(ambient))
+        edits.append(Edit(Scene.set_ambient, (_color(ambient),)))
     remove = None
     for index in range(len(scene.lights)):
-        imgui.push_id(index)
-        if _light_widgets(scene, index):
-            remove = index
-        imgui.pop_id()
+        with imgui_ctx.push_id(str(index)):
+            if _light_widgets(scene, index, edits):
+                remove = index
     if remove is not None:
-        scene.remove_light(remove)
+        edits.append(Edit(Scene.remove_light, (remove,)))
     if imgui.button("Add light (N)"):
-        scene.add_light(scene.camera.target)
+        edits.append(Edit(Scene.add_light, (scene.camera.target,)))
 
 
-def _light_widgets(scene: Scene, index: int) -> bool:
-    """The editors of light `index`, applied as one edit (a refused value is reported, the
+def _light_widgets(scene: Scene, index: int, edits: list[Edit]) -> bool:
+    """The editors of light `index`, asked for as one edit (a refused value is reported, the
     light kept); True when its remove button was pressed."""
     light, changes = scene.lights[index], {}
     changed, enabled = imgui.checkbox("##enabled", light.enabled)
@@ -130,7 +138,7 @@ def _light_widgets(scene: Scene, index: int) -> bool:
     title = f"{index + 1}: {light.name or 'light'}" + ("" if light.enabled else " (off)")
     width = imgui.get_content_region_avail().x - 70
     if imgui.selectable(title, index == scene.selected, 0, (width, 0))[0]:
-        scene.select(index)
+        edits.append(Edit(Scene.select, (index,)))
     imgui.same_line()
     removed = imgui.small_button("remove")
     imgui.indent()
@@ -138,8 +146,7 @@ def _light_widgets(scene: Scene, index: int) -> bool:
     if changed:
         changes["color"] = _color(color)
     lo, hi = scene.radius_range(light.radius)
-    speed = 0.005 * light.radius
-    changed, radius = imgui.drag_float("radius", light.radius, speed, lo, hi, "%.4g", _LOG_DRAG)
+    changed, radius = imgui.drag_float("radius", light.radius, 0.005 * light.radius, lo, hi, "%.4g", _LOG_DRAG)
     if changed:
         changes["radius"] = typed_value(radius)
     speed = 0.005 * scene.size
@@ -148,32 +155,31 @@ def _light_widgets(scene: Scene, index: int) -> bool:
         changes["position"] = tuple(typed_value(v) for v in position)
     imgui.unindent()
     if changes:
-        scene.select(index)
-        try:
-            scene.update_light(index, **changes)
-        except ValueError as e:
-            scene.notify(f"light {index + 1}: {e}", error=True)
+        edits.append(Edit(Scene.select, (index,)))
+        edits.append(Edit(Scene.update_light, (index,), changes, refused=f"light {index + 1}"))
     return removed
 
 
-def _rig_section(scene: Scene) -> None:
+def _rig_section(scene: Scene, edits: list[Edit]) -> None:
     imgui.separator_text("Light rig (JSON)")
+    rig_path = scene.rig_path
     lines = 2 * imgui.get_text_line_height() + 2 * imgui.get_style().frame_padding.y
     flags = imgui.InputTextFlags_.word_wrap | imgui.InputTextFlags_.ctrl_enter_for_new_line
-    changed, text = imgui.input_text_multiline("##rig file", str(scene.rig_path or ""), (-1, lines), flags)
+    changed, text = imgui.input_text_multiline("##rig file", str(rig_path or ""), (-1, lines), flags)
     if changed:
         text = text.replace("\n", "").strip()
-        scene.rig_path = Path(text) if text else None
-    imgui.set_item_tooltip("the rig file Save and Load use (a JSON file)")
+        rig_path = Path(text) if text else None
+        edits.append(Edit(Scene.set_rig_path, (rig_path,)))
+    imgui.set_item_tooltip("the rig file Save and Load use (a JSON file): its whole path")
     save = imgui.button("Save rig")
     imgui.same_line()
     load = imgui.button("Load rig")
-    if (save or load) and scene.rig_path is None:
-        scene.notify("rig: enter a file name first", error=True)
+    if (save or load) and rig_path is None:
+        edits.append(Edit(Scene.notify, ("rig: enter a file name first",), {"error": True}))
     elif save:
-        scene.save_rig_file(scene.rig_path)
+        edits.append(Edit(Scene.save_rig_file, (rig_path,)))
     elif load:
-        scene.load_rig_file(scene.rig_path)
+        edits.append(Edit(Scene.load_rig_file, (rig_path,)))
 
 
 def _stats_section(stats: FrameStats, watch: ErrorWatch) -> None:
@@ -213,32 +219,32 @@ def _error_readout(watch: ErrorWatch) -> None:
         imgui.text_disabled("  lights moved: recomputed when they rest")
 
 
-def _tessellation_section(scene: Scene, watch: ErrorWatch) -> None:
+def _tessellation_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) -> None:
     imgui.separator_text("Tessellation")
     tessellation = scene.tessellation
     changed, auto = imgui.checkbox("auto: the coarsest level with rms below", scene.auto_tessellation)
     if changed:
-        scene.set_auto_tessellation(auto)
+        edits.append(Edit(Scene.set_auto_tessellation, (auto,)))
     imgui.set_item_tooltip("chosen again each time the lights rest")
     _field_width("target (Enter)")
     changed, text = imgui.input_text("target (Enter)", f"{scene.target_error:g}", _ENTER)
     if changed:
-        _typed(scene, "target rms", text, scene.set_target_error)
+        _typed(edits, "target rms", text, Scene.set_target_error)
     imgui.set_item_tooltip("the rms error auto mode must stay below: type a number and press Enter")
-    imgui.set_next_item_width(-80)
+    _field_width("level (T)")
     preview = level_label(scene.max_edge) + (" (auto)" if scene.auto_tessellation else "")
     if imgui.begin_combo("level (T)", preview):
         for max_edge in tessellation.candidates:
             built = tessellation.built(max_edge)
-            size = f", {built.triangle_count} triangles" if built is not None else ""
+            size = f", {built.triangle_count:,} triangles" if built is not None else ""
             if imgui.selectable(level_label(max_edge) + size, max_edge == scene.max_edge)[0]:
-                scene.set_tessellation(max_edge)
+                edits.append(Edit(Scene.set_tessellation, (max_edge,)))
         imgui.end_combo()
     _field_width("max edge (Enter)")
     shown = scene.max_edge if scene.max_edge is not None else tessellation.longest_edge
     changed, text = imgui.input_text("max edge (Enter)", f"{shown:.4g}", _ENTER)
     if changed:
-        _typed(scene, "max edge", text, scene.set_tessellation)
+        _typed(edits, "max edge", text, Scene.set_tessellation)
     imgui.set_item_tooltip("type any edge length (world units) and press Enter: subdivide until no edge is longer")
     mesh = scene.mesh
     imgui.text(f"drawing {mesh.triangle_count:,} triangles, {mesh.vertex_count:,} vertices")
@@ -249,49 +255,49 @@ def _tessellation_section(scene: Scene, watch: ErrorWatch) -> None:
 def _auto_choice(watch: ErrorWatch) -> None:
     """Which level auto mode chose and why: its error against the target, and the levels it tried."""
     auto = watch.auto
-    imgui.push_text_wrap_pos(0.0)
-    if auto is None:
-        imgui.text_disabled("auto: evaluating the levels..." if watch.computing else "auto: when the lights rest")
-    else:
-        chosen = auto.chosen
-        if auto.met:
-            why = f"rms {chosen.rms:.4f} < {auto.target:.4g}, the coarsest level that meets it"
+    with imgui_ctx.push_text_wrap_pos(0.0):
+        if auto is None:
+            imgui.text_disabled("auto: evaluating the levels..." if watch.computing else "auto: when the lights rest")
         else:
-            why = f"no level reaches rms < {auto.target:.4g}; this one has the least error ({chosen.rms:.4f})"
-        imgui.text(f"auto chose {chosen.label}: {why}")
-        if watch.auto_stale:
-            imgui.text_colored(_STALE, "stale: lights moved, evaluated again when they rest")
-        if auto.refused:
-            imgui.text_disabled(f"finer levels not tried: {auto.refused}")
-    imgui.pop_text_wrap_pos()
-    flags = imgui.TableFlags_.borders_inner_h | imgui.TableFlags_.sizing_fixed_fit
-    if auto is None or not imgui.begin_table("levels", 5, flags):
-        return
-    for name in ("max edge", "triangles", "rms", "max", "shade ms"):
-        imgui.table_setup_column(name)
-    imgui.table_headers_row()
-    for level in auto.levels:
-        imgui.table_next_row()
-        edge = "as authored" if level.max_edge is None else f"{level.max_edge:.4g}"
-        cells = (edge, str(level.triangles), f"{level.rms:.4f}", f"{level.max:.3f}", f"{level.shade_ms:.2f}")
-        for k, cell in enumerate(cells):
-            imgui.table_next_column()
-            if level is auto.chosen:
-                imgui.text_colored(_OK, cell)
-            elif k == 2 and level.rms >= auto.target:
-                imgui.text_colored(_ERROR, cell)
+            chosen = auto.chosen
+            if auto.met:
+                why = f"rms {chosen.rms:.4f} < {auto.target:.4g}, the coarsest level that meets it"
             else:
-                imgui.text(cell)
-    imgui.end_table()
-    imgui.push_text_wrap_pos(0.0)
-    imgui.text_disabled("tried coarsest first, up to the first under the target")
-    imgui.pop_text_wrap_pos()
+                why = f"no level reaches rms < {auto.target:.4g}; this one has the least error ({chosen.rms:.4f})"
+            imgui.text(f"auto chose {chosen.label}: {why}")
+            if watch.auto_stale:
+                imgui.text_colored(_STALE, "stale: lights moved, evaluated again when they rest")
+            if auto.refused:
+                imgui.text_disabled(f"finer levels not tried: {auto.refused}")
+    flags = imgui.TableFlags_.borders_inner_h | imgui.TableFlags_.sizing_fixed_fit
+    if auto is None:
+        return
+    with imgui_ctx.begin_table("levels", 5, flags) as table:
+        if not table:
+            return
+        for name in ("max edge", "triangles", "rms", "max", "shade ms"):
+            imgui.table_setup_column(name)
+        imgui.table_headers_row()
+        for level in auto.levels:
+            imgui.table_next_row()
+            edge = "as authored" if level.max_edge is None else f"{level.max_edge:.4g}"
+            cells = (edge, f"{level.triangles:,}", f"{level.rms:.4f}", f"{level.max:.3f}", f"{level.shade_ms:.2f}")
+            for k, cell in enumerate(cells):
+                imgui.table_next_column()
+                if level is auto.chosen:
+                    imgui.text_colored(_OK, cell)
+                elif k == 2 and level.rms >= auto.target:
+                    imgui.text_colored(_ERROR, cell)
+                else:
+                    imgui.text(cell)
+    with imgui_ctx.push_text_wrap_pos(0.0):
+        imgui.text_disabled("tried coarsest first, up to the first under the target")
 
 
-def _error_view_section(scene: Scene, watch: ErrorWatch) -> None:
+def _error_view_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) -> None:
     imgui.separator_text("Error view")
     if imgui.checkbox("heat map of the error (E)", scene.show_error)[0]:
-        scene.toggle_error_view()
+        edits.append(Edit(Scene.toggle_error_view))
     imgui.set_item_tooltip("each triangle flat in the color of its error, untextured: where vertex lighting fails")
     if not scene.show_error:
         return
@@ -334,41 +340,38 @@ def typed_value(value: float) -> float:
     return float(str(np.float32(value)))
 
 
-def _typed(scene: Scene, what: str, text: str, apply: Callable[[float], object]) -> None:
-    """A typed number handed to `apply`; text that is not a number, or a value `apply` refuses
-    (ValueError), is said in the status line."""
+def _typed(edits: list[Edit], what: str, text: str, method: Callable[..., object]) -> None:
+    """A typed number for `method` (a Scene method); text that is not a number, or a value the
+    scene refuses (ValueError), is said in the status line."""
     try:
         value = float(text.strip())
     except ValueError:
-        scene.notify(f"{what}: {text.strip()!r} is not a number; nothing changed", error=True)
+        edits.append(
+            Edit(Scene.notify, (f"{what}: {text.strip()!r} is not a number; nothing changed",), {"error": True})
+        )
         return
-    try:
-        apply(value)
-    except ValueError as e:
-        scene.notify(f"{what}: {e}", error=True)
+    edits.append(Edit(method, (value,), refused=what))
 
 
 def _status_line(scene: Scene, height: float) -> None:
     """The latest result (green) or refusal (red), in a region of fixed height: it never moves a
     widget; the whole text is in its tooltip when it is longer than the region."""
-    imgui.begin_child("status", (0, height - imgui.get_style().item_spacing.y), 0, imgui.WindowFlags_.no_scrollbar)
     notice = scene.notice
-    imgui.push_text_wrap_pos(0.0)
-    if notice is None:
-        imgui.text_disabled("messages: saved files, refused rigs and values")
-    else:
-        imgui.text_colored(_ERROR if notice.error else _OK, notice.text)
-    imgui.pop_text_wrap_pos()
-    imgui.end_child()
+    size = (0, height - imgui.get_style().item_spacing.y)
+    with imgui_ctx.begin_child("status", size, 0, imgui.WindowFlags_.no_scrollbar), imgui_ctx.push_text_wrap_pos(0.0):
+        if notice is None:
+            imgui.text_disabled("messages: saved files, refused rigs and values")
+        else:
+            imgui.text_colored(_ERROR if notice.error else _OK, notice.text)
     if notice is not None and imgui.is_item_hovered():
         imgui.set_tooltip(notice.text)
 
 
 def _help_section() -> None:
     if imgui.collapsing_header("Controls"):
-        for keys, action in KEYS:
+        for binding in KEYS:
             imgui.bullet()
-            imgui.text_wrapped(f"{keys}: {action}")
+            imgui.text_wrapped(f"{binding.inputs}: {binding.action}")
 
 
 def draw_marker_labels(scene: Scene, width: float, height: float) -> None:

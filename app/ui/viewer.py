@@ -1,11 +1,12 @@
 """The interactive viewer: one window, one scene, one frame per `step()`.
 
-Each frame: poll input (glfw callbacks -> `Controls` -> scene edits), let the
-error watcher take in its background results (in auto mode it may switch the
-tessellation level: engine and renderer are then made anew for the new mesh),
-shade the vertices through `lighting.Lighting` (only what changed), clamp the
-colors for display, draw the mesh on the scene's render path (or its error heat
-map), the light markers, the imgui panel, and swap. Drivable in-process: the
+Each frame (`step`): poll input (glfw callbacks -> `Controls` -> scene edits),
+let the error watcher take in its background results and apply what it decided
+(in auto mode a switch of tessellation level: engine and renderer are then made
+anew for the new mesh), shade the vertices through `lighting.Lighting` (only
+what changed), clamp the colors for display, draw the mesh on the scene's
+render path (or its error heat map) and the light markers, draw the imgui panel
+and apply the edits it returns, and swap. Drivable in-process: the
 input handlers are methods (`on_key`, `on_char`, `on_cursor`, `on_mouse_button`,
 `on_scroll`) that tests call with synthetic events, and `screenshot()` renders a
 frame and returns it.
@@ -25,7 +26,7 @@ from imgui_bundle import imgui, implot
 from imgui_bundle.python_backends.glfw_backend import GlfwRenderer
 
 import lighting
-from app.gl.gl_view import begin_scene, cull_back_faces, draw_mesh
+from app.gl.gl_view import begin_scene, draw_mesh
 from app.gl.markers import draw_drop_lines, draw_markers, draw_radius
 from app.gl.renderers import RENDERERS, Renderer
 from app.gl.screenshot import read_pixels
@@ -38,7 +39,7 @@ from app.model.png import save_png, timestamped_path
 from app.model.scene import Scene
 from app.model.stats import FrameCounts, FrameStats
 from app.ui.controls import Controls
-from app.ui.panel import PANEL_TITLE, PANEL_WIDTH, draw_marker_labels, draw_panel
+from app.ui.panel import PANEL_TITLE, PANEL_WIDTH, PanelInput, draw_marker_labels, draw_panel
 
 #: imgui.is_popup_open for any popup at any level (a combo list, a color picker).
 _ANY_POPUP = imgui.PopupFlags_.any_popup_id | imgui.PopupFlags_.any_popup_level
@@ -154,7 +155,7 @@ class Viewer:
         self.controls.window_size = glfw.get_window_size(self.window)
         polled = time.perf_counter()
 
-        self.watch.tick()
+        self.scene.apply(self.watch.tick())  # in auto mode: the level chosen
         rebuilt = self._sync_mesh()
         changed = self._shade() or rebuilt
         shaded = time.perf_counter()
@@ -168,7 +169,12 @@ class Viewer:
             draw_markers(self.scene, pixel_scale)
         drawn = time.perf_counter()
 
-        shot = self._draw_gui()
+        asked = self._draw_gui()
+        self.scene.apply(asked.edits)
+        shot = asked.screenshot or self.controls.screenshot_requested
+        self.controls.screenshot_requested = False
+        # the keys a panel field takes do not reach the scene: for the events of the next frame
+        self.controls.gui_wants_keyboard = self._io.want_capture_keyboard
         gui = time.perf_counter()
 
         pixels = read_pixels(width, height) if capture or shot else None
@@ -231,7 +237,7 @@ class Viewer:
         if self._renderer is None or self._renderer.name != path:
             if self._renderer is not None:
                 self._renderer.delete()
-            self._renderer = RENDERERS[path](self.scene.mesh, textured=self.texture is not None)
+            self._renderer = RENDERERS[path](self.scene.mesh, self.texture is not None)
             self._drawn = None
         heat = self.heat_map()
         source = ("heat", heat) if heat is not None else ("lit", self.engine)
@@ -241,9 +247,7 @@ class Viewer:
         if heat is None:
             draw_mesh(self._renderer, self._display, changed, self.texture, cull)
         else:
-            cull_back_faces(cull)
-            self._renderer.draw_flat(self._heat_colors(heat), changed)
-            cull_back_faces(False)
+            draw_mesh(self._renderer, self._heat_colors(heat), changed, None, cull, flat=True)
 
     def heat_map(self) -> Reading | None:
         """The reading the heat map shows (E): the latest of the level drawn, None when the
@@ -257,26 +261,21 @@ class Viewer:
             self._heat = (reading, heat_colors(per_triangle, heat_top(per_triangle)))
         return self._heat[1]
 
-    def _draw_gui(self) -> bool:
-        """The imgui frame (panel and marker labels); True if a screenshot was asked for."""
+    def _draw_gui(self) -> PanelInput:
+        """The imgui frame (panel and marker labels); what the user asked for in the panel."""
         self._gui.process_inputs()
         imgui.new_frame()
         if self.controls.close_popups_requested:  # Esc with a popup open (the popups are drawn below)
             imgui.internal.close_popup_to_level(0, True)
             self.controls.close_popups_requested = False
-        shot = False
-        if self.scene.show_panel:
-            shot = draw_panel(self.scene, self.stats, self.watch)
+        asked = draw_panel(self.scene, self.stats, self.watch) if self.scene.show_panel else PanelInput()
         draw_marker_labels(self.scene, *self.controls.window_size)
         self.controls.gui_wants_mouse = imgui.is_any_item_active()
         self.controls.gui_popup_open = imgui.is_popup_open("", _ANY_POPUP)
         self.controls.gui_rect = self._panel_rect()
         imgui.render()
         self._gui.render(imgui.get_draw_data())
-        self.controls.gui_wants_keyboard = self._io.want_capture_keyboard
-        shot = shot or self.controls.screenshot_requested
-        self.controls.screenshot_requested = False
-        return shot
+        return asked
 
     def _panel_rect(self) -> tuple[float, float, float, float] | None:
         """Where the panel window is this frame (window coordinates), None when hidden: the
