@@ -20,10 +20,10 @@ import numpy as np
 from imgui_bundle import imgui, imgui_ctx, implot
 
 from app.model.error_watch import ErrorWatch
-from app.model.heatmap import STOPS, heat_top
+from app.model.heatmap import DIFFERENCE_TOP, STOPS, heat_top
 from app.model.keys import KEYS
 from app.model.picking import project
-from app.model.scene import AUTO_IMMEDIATE_MAX_TRIANGLES, RENDER_PATHS, Edit, Scene
+from app.model.scene import AUTO_IMMEDIATE_MAX_TRIANGLES, RENDER_PATHS, VIEW_MODES, Edit, Scene
 from app.model.stats import FrameStats
 from lighting.light import MAX_COLOR
 from lighting.tradeoff import level_label
@@ -39,11 +39,22 @@ _ENTER = imgui.InputTextFlags_.enter_returns_true
 _ERROR = imgui.ImVec4(1.0, 0.45, 0.4, 1.0)
 _OK = imgui.ImVec4(0.6, 1.0, 0.6, 1.0)
 _STALE = imgui.ImVec4(1.0, 0.8, 0.35, 1.0)
+#: The View section's name for each of the scene's view modes.
+VIEW_LABELS = dict(zip(VIEW_MODES, ("vertex lighting", "exact per pixel", "split", "difference"), strict=True))
+_DIVIDER = imgui.IM_COL32(235, 235, 235, 230)
 
 
 def _color(values: list[float]) -> tuple[float, float, float]:
     """A color from a widget: clipped into the range lights accept."""
     return tuple(float(v) for v in np.clip(values, 0.0, MAX_COLOR))  # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class ExactStatus:
+    """What the View section says of the per-pixel view: why it cannot run (`off`), what its last draw left out."""
+
+    off: str | None = None
+    notice: str | None = None
 
 
 @dataclass
@@ -54,8 +65,8 @@ class PanelInput:
     screenshot: bool = False
 
 
-def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch) -> PanelInput:
-    """The whole panel, and what the user asked for in it."""
+def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch, exact: ExactStatus | None = None) -> PanelInput:
+    """The whole panel, and what the user asked for in it; `exact`: the per-pixel view's state."""
     height = imgui.get_io().display_size.y
     imgui.set_next_window_pos((10, 10), imgui.Cond_.first_use_ever)
     imgui.set_next_window_size((PANEL_WIDTH, max(100.0, height - 20)), imgui.Cond_.first_use_ever)
@@ -69,6 +80,7 @@ def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch) -> PanelInput
                 _stats_section(stats, watch)
                 _tessellation_section(scene, watch, edits)
                 _error_view_section(scene, watch, edits)
+                _view_section(scene, exact or ExactStatus(), edits)
                 _render_section(scene, edits)
                 _lights_section(scene, edits)
                 _rig_section(scene, edits)
@@ -81,9 +93,8 @@ def _scene_section(scene: Scene, edits: list[Edit]) -> bool:
     """The scene's name and size, the screenshot button and folder; True when the button was pressed."""
     mesh = scene.tessellation.authored
     name = scene.path.name if scene.path else "(mesh)"
-    imgui.text(f"{name}: {mesh.triangle_count:,} triangles, {mesh.vertex_count:,} vertices")
     texture = Path(mesh.texture).name if mesh.texture else "none"
-    imgui.text(f"texture: {texture}")
+    imgui.text(f"{name}: {mesh.triangle_count:,} triangles, {mesh.vertex_count:,} vertices; texture: {texture}")
     shot = imgui.button("Screenshot (P)")
     imgui.same_line()
     imgui.set_next_item_width(-1)
@@ -190,16 +201,17 @@ def _stats_section(stats: FrameStats, watch: ErrorWatch) -> None:
     else:
         imgui.text("fps -: no frame timed yet (the first frame)")
     _error_readout(watch)
-    ms = {name: f"{value * 1e3:6.2f}" if stats.count else "     -" for name, value in m.items()}
-    imgui.text(f"shading {ms['shading']} ms   drawing {ms['drawing']} ms")
-    imgui.text(f"panel   {ms['panel']} ms   swap    {ms['swap']} ms")
+    ms = {name: f"{value * 1e3:.3g}" if stats.count else "-" for name, value in m.items()}
+    imgui.text(f"ms: shade {ms['shading']}, draw {ms['drawing']}, panel {ms['panel']}, swap {ms['swap']}")
     imgui.text(f"lights {c.lights}, skipped {c.lights_skipped}; vertices lit {c.vertices_lit:,}")
     times = stats.frame_times() * 1e3
-    if len(times) and implot.begin_plot("##frame times", (-1, 72), implot.Flags_.no_legend | implot.Flags_.no_menus):
-        implot.setup_axes("", "ms", implot.AxisFlags_.no_tick_labels, 0)
+    if len(times) and implot.begin_plot("##frame times", (-1, 44), implot.Flags_.no_legend | implot.Flags_.no_menus):
         top = max(1.0, float(times.max()) * 1.2)
+        implot.setup_axes("", "", implot.AxisFlags_.no_tick_labels, implot.AxisFlags_.no_tick_labels)
         implot.setup_axes_limits(0, len(times), 0, top, imgui.Cond_.always)
         implot.plot_line("frame", np.ascontiguousarray(times))
+        label = f"0 to {top:.0f} ms"  # a low plot: its scale written inside it, not in ticks
+        implot.plot_text(label, 0, top, (imgui.calc_text_size(label).x / 2 + 4, 8))
         implot.end_plot()
 
 
@@ -222,10 +234,11 @@ def _error_readout(watch: ErrorWatch) -> None:
 def _tessellation_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) -> None:
     imgui.separator_text("Tessellation")
     tessellation = scene.tessellation
-    changed, auto = imgui.checkbox("auto: the coarsest level with rms below", scene.auto_tessellation)
+    changed, auto = imgui.checkbox("auto: rms below", scene.auto_tessellation)
     if changed:
         edits.append(Edit(Scene.set_auto_tessellation, (auto,)))
-    imgui.set_item_tooltip("chosen again each time the lights rest")
+    imgui.set_item_tooltip("the coarsest level whose rms error is below the target, chosen each time the lights rest")
+    imgui.same_line()
     _field_width("target (Enter)")
     changed, text = imgui.input_text("target (Enter)", f"{scene.target_error:g}", _ENTER)
     if changed:
@@ -309,8 +322,34 @@ def _error_view_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) -> N
     imgui.text_disabled("per-triangle rms error, flat, untextured" + (" (stale)" if watch.stale else ""))
 
 
-def _legend(top: float) -> None:
-    """The heat map's color ramp from 0 to `top`, labelled at both ends."""
+def _view_section(scene: Scene, exact: ExactStatus, edits: list[Edit]) -> None:
+    """Vertex lighting, the exact per-pixel view, the two split, or their difference (V)."""
+    imgui.separator_text("View (V)")
+    for k, mode in enumerate(VIEW_MODES):
+        if k % 2:
+            imgui.same_line(PANEL_WIDTH / 2)
+        off = mode != "vertex" and exact.off is not None
+        imgui.begin_disabled(off)
+        if imgui.radio_button(VIEW_LABELS[mode], scene.view_mode == mode):
+            edits.append(Edit(Scene.set_view_mode, (mode,)))
+        imgui.end_disabled()
+    with imgui_ctx.push_text_wrap_pos(0.0):
+        if exact.off is not None:
+            imgui.text_colored(_ERROR, exact.off)
+        elif scene.view_mode == "split":
+            imgui.text_disabled("left: vertex lighting, right: exact per pixel; drag the divider to move it")
+        elif scene.view_mode == "exact":
+            imgui.text_disabled("the same lights evaluated at every pixel: what the error is measured against")
+        if scene.view_mode == "difference" and exact.off is None:
+            _legend(DIFFERENCE_TOP, "+")
+            imgui.text_disabled("per pixel, max over r, g, b of |vertex - exact|, textured")
+            if exact.notice is not None:
+                imgui.text_colored(_STALE, exact.notice)
+
+
+def _legend(top: float, beyond: str = "") -> None:
+    """The heat map's color ramp from 0 to `top`, labelled at both ends (`beyond` after `top`: "+" when
+    larger values are HOT too)."""
     draw = imgui.get_window_draw_list()
     x, y = imgui.get_cursor_screen_pos()
     width, height = imgui.get_content_region_avail().x, 14.0
@@ -324,7 +363,7 @@ def _legend(top: float) -> None:
     imgui.dummy((width, height))
     start = imgui.get_cursor_pos_x()
     imgui.text("0")
-    label = f"{top:.3g}"
+    label = f"{top:.3g}{beyond}"
     imgui.same_line(start + max(0.0, width - imgui.calc_text_size(label).x))
     imgui.text(label)
 
@@ -372,6 +411,13 @@ def _help_section() -> None:
         for binding in KEYS:
             imgui.bullet()
             imgui.text_wrapped(f"{binding.inputs}: {binding.action}")
+
+
+def draw_divider(x: float, height: float) -> None:
+    """The split view's divider at window x, over the scene (under the panel), with a grip in its middle."""
+    draw = imgui.get_background_draw_list()
+    draw.add_line((x, 0.0), (x, height), _DIVIDER, 2.0)
+    draw.add_rect_filled((x - 4.0, height / 2 - 18.0), (x + 4.0, height / 2 + 18.0), _DIVIDER, 3.0)
 
 
 def draw_marker_labels(scene: Scene, width: float, height: float) -> None:
