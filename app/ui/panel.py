@@ -23,7 +23,7 @@ from app.model.error_watch import ErrorWatch
 from app.model.heatmap import DIFFERENCE_TOP, STOPS, heat_top
 from app.model.keys import KEYS
 from app.model.picking import project
-from app.model.scene import AUTO_IMMEDIATE_MAX_TRIANGLES, RENDER_PATHS, VIEW_MODES, Edit, Scene
+from app.model.scene import RENDER_PATHS, VIEW_MODES, Edit, Scene
 from app.model.stats import FrameStats
 from lighting.light import MAX_COLOR
 from lighting.tradeoff import level_label
@@ -59,25 +59,36 @@ class ExactStatus:
 
 @dataclass
 class PanelInput:
-    """What the user asked for in the panel this frame: scene edits, in order, and a screenshot."""
+    """What the user asked for in the panel this frame: scene edits, in order, and a screenshot;
+    and where the panel window lies (x, y, width, height in window coordinates: its background,
+    which imgui does not draw, is to be cleared there; see `draw_panel`)."""
 
     edits: list[Edit] = field(default_factory=list)
     screenshot: bool = False
+    background: tuple[float, float, float, float] | None = None
 
 
-def draw_panel(scene: Scene, stats: FrameStats, watch: ErrorWatch, exact: ExactStatus | None = None) -> PanelInput:
-    """The whole panel, and what the user asked for in it; `exact`: the per-pixel view's state."""
+def draw_panel(
+    scene: Scene, stats: FrameStats, watch: ErrorWatch, exact: ExactStatus | None = None, idle: bool = False
+) -> PanelInput:
+    """The whole panel, and what the user asked for in it; `exact`: the per-pixel view's state;
+    `idle`: the viewer waits for events after this frame (the panel says so).
+
+    The window is drawn without its background: blending that rectangle over the scene (a
+    third of a 1280x720 frame) was the largest part of the panel's rasterising under
+    llvmpipe; the caller clears `background` to the opaque window color instead."""
     height = imgui.get_io().display_size.y
     imgui.set_next_window_pos((10, 10), imgui.Cond_.first_use_ever)
     imgui.set_next_window_size((PANEL_WIDTH, max(100.0, height - 20)), imgui.Cond_.first_use_ever)
     asked = PanelInput()
     edits = asked.edits
-    with imgui_ctx.begin(PANEL_TITLE) as window:
+    with imgui_ctx.begin(PANEL_TITLE, None, imgui.WindowFlags_.no_background) as window:
+        asked.background = (*imgui.get_window_pos(), *imgui.get_window_size())
         if window.expanded:
             status = STATUS_LINES * imgui.get_text_line_height_with_spacing() + imgui.get_style().item_spacing.y
             with imgui_ctx.begin_child("sections", (0, -status)), imgui_ctx.push_text_wrap_pos(0.0):
                 asked.screenshot = _scene_section(scene, edits)  # every line above wraps at the panel's edge
-                _stats_section(stats, watch)
+                _stats_section(stats, watch, idle)
                 _tessellation_section(scene, watch, edits)
                 _error_view_section(scene, watch, edits)
                 _view_section(scene, exact or ExactStatus(), edits)
@@ -111,7 +122,7 @@ def _render_section(scene: Scene, edits: list[Edit]) -> None:
     auto = f"auto ({scene.auto_render_path})"
     if imgui.radio_button(auto, not scene.render_forced):
         edits.append(Edit(Scene.set_render_path, (None,)))
-    imgui.set_item_tooltip(f"auto: immediate up to {AUTO_IMMEDIATE_MAX_TRIANGLES:,} triangles, arrays above")
+    imgui.set_item_tooltip(scene.auto_render_reason)
     for path in RENDER_PATHS:
         imgui.same_line()
         if imgui.radio_button(path, scene.render_forced and scene.render_path == path):
@@ -193,11 +204,14 @@ def _rig_section(scene: Scene, edits: list[Edit]) -> None:
         edits.append(Edit(Scene.load_rig_file, (rig_path,)))
 
 
-def _stats_section(stats: FrameStats, watch: ErrorWatch) -> None:
+def _stats_section(stats: FrameStats, watch: ErrorWatch, idle: bool) -> None:
     imgui.separator_text("Frame")
     m, c = stats.medians(), stats.counts
     if stats.count:
-        imgui.text(f"{stats.fps():.1f} fps, frame {m['frame'] * 1e3:.2f} ms (median)")
+        idle_note = "; idle" if idle else ""  # a suffix, not a line: the layout does not move
+        imgui.text(f"{stats.fps():.1f} fps, frame {m['frame'] * 1e3:.2f} ms (median of drawn frames){idle_note}")
+        if idle:
+            imgui.set_item_tooltip("idle: nothing changes, no frame drawn until something does")
     else:
         imgui.text("fps -: no frame timed yet (the first frame)")
     _error_readout(watch)

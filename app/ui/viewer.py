@@ -7,7 +7,10 @@ anew for the new mesh), shade the vertices through `lighting.Lighting` (only
 what changed), clamp the colors for display, draw the mesh on the scene's
 render path (or its error heat map) in the scene's view mode (vertex lighting, the
 exact per-pixel view, the two split by a divider, or their difference) and the light markers, draw the imgui panel
-and apply the edits it returns, and swap. Drivable in-process: the
+and apply the edits it returns, and swap. `run` draws a frame only when something
+may have changed (`wants_frame`: input, window events, --animate, background
+results, the render-path measurement, and a few frames after each event while
+imgui settles) and otherwise waits for events. Drivable in-process: the
 input handlers are methods (`on_key`, `on_char`, `on_cursor`, `on_mouse_button`,
 `on_scroll`) that tests call with synthetic events, and `screenshot()` renders a
 frame and returns it.
@@ -27,22 +30,24 @@ from imgui_bundle import imgui, implot
 from imgui_bundle.python_backends.glfw_backend import GlfwRenderer
 
 import lighting
-from app.gl.gl_view import begin_scene, draw_mesh
+from app.gl.gl_view import begin_scene, clear_box, draw_mesh
 from app.gl.markers import draw_drop_lines, draw_markers, draw_radius
+from app.gl.path_probe import PathProbe
 from app.gl.render_exact import ExactView, current_support, draw_split, open_exact_view
+from app.gl.render_immediate import STREAMS, ImmediateRenderer
 from app.gl.renderers import RENDERERS, Renderer
 from app.gl.screenshot import read_pixels
 from app.gl.texture import Texture, load_texture
 from app.gl.window import close_window, open_window
 from app.model.error_watch import ErrorWatch, Reading
+from app.model.framebuffer import framebuffer_scale, scissor_box
 from app.model.heatmap import DIFFERENCE_TOP, heat_colors, heat_top
 from app.model.picking import FootPoints
 from app.model.png import save_png, timestamped_path
-from app.model.scene import Scene
+from app.model.scene import RENDER_PATHS, Scene
 from app.model.stats import FrameCounts, FrameStats
 from app.ui.controls import Controls
 from app.ui.panel import (
-    PANEL_TITLE,
     PANEL_WIDTH,
     ExactStatus,
     PanelInput,
@@ -55,15 +60,23 @@ from app.ui.panel import (
 _ANY_POPUP = imgui.PopupFlags_.any_popup_id | imgui.PopupFlags_.any_popup_level
 #: --animate: the light circles its start position once per this many frames.
 ANIMATION_FRAMES = 120
+#: Frames drawn after the last event however soon they come: imgui shows a click or a
+#: keystroke's effect a frame or two after it (hover, active item, then the edit applied).
+SETTLE_FRAMES = 3
+#: ... and for this long after it: imgui's tooltips appear once the mouse has rested 0.15-0.4 s.
+SETTLE_SECONDS = 0.5
+#: Longest wait for events while idle: Ctrl+C is noticed, and the timeout costs nothing.
+IDLE_WAKE_SECONDS = 0.25
 
 
 @dataclass
 class ViewerOptions:
-    """How the window runs: its size, vsync, and the --animate demo."""
+    """How the window runs: its size, vsync, the --animate demo, and immediate mode's stream."""
 
     size: tuple[int, int] = (1280, 720)
     vsync: bool = True
     animate: bool = False
+    stream: str = STREAMS[0]  # one of app.gl.render_immediate.STREAMS
 
 
 class Viewer:
@@ -81,6 +94,7 @@ class Viewer:
         self.window = open_window(*self.options.size, title)
         self._gui: GlfwRenderer | None = None
         self._renderer: Renderer | None = None
+        self._probe: PathProbe | None = None  # auto render path: both paths timed on the first frames
         self._drawn: tuple | None = None  # what the renderer's colors were last prepared from
         self._heat: tuple[Reading, np.ndarray] | None = None  # a reading and its heat-map colors
         self.texture: Texture | None = None
@@ -102,7 +116,7 @@ class Viewer:
                 scene.notify(warning, error=True)
             self._build_engine()
             self._exact_off = current_support()
-            self.watch = ErrorWatch(scene)
+            self.watch = ErrorWatch(scene, on_result=glfw.post_empty_event)  # wakes `run` from its wait
             self.controls = Controls(scene)
             self.controls.panel_margin = PANEL_WIDTH + 10
             self.controls.window_size = glfw.get_window_size(self.window)
@@ -111,6 +125,11 @@ class Viewer:
             self.stats = FrameStats()
             self.frame_count = 0
             self._animation_center: np.ndarray | None = None
+            self.idle = False  # nothing to draw: the last frame's panel said so, `run` waits for events
+            self._event_at = time.monotonic()  # the last input or window event
+            self._frames_since_event = 0
+            self._framebuffer_size = glfw.get_framebuffer_size(self.window)  # this frame's, read once by `step`
+            self._gui_time: float | None = None  # glfw time of the last imgui frame
             self._install_callbacks()
         except BaseException:
             self.close()
@@ -125,25 +144,42 @@ class Viewer:
         glfw.set_cursor_pos_callback(w, lambda _w, x, y: self.on_cursor(x, y))
         glfw.set_mouse_button_callback(w, lambda _w, button, action, mods: self.on_mouse_button(button, action, mods))
         glfw.set_scroll_callback(w, lambda _w, dx, dy: self.on_scroll(dx, dy))
+        # window events: resized, uncovered, focus, minimised, the cursor in or out: draw again
+        glfw.set_framebuffer_size_callback(w, lambda *_: self.on_window_event())
+        glfw.set_window_refresh_callback(w, lambda *_: self.on_window_event())
+        glfw.set_window_focus_callback(w, lambda *_: self.on_window_event())
+        glfw.set_window_iconify_callback(w, lambda *_: self.on_window_event())
+        glfw.set_cursor_enter_callback(w, lambda *_: self.on_window_event())
+
+    def on_window_event(self) -> None:
+        """Something happened that the next frames must show: input or a window event."""
+        self._event_at = time.monotonic()
+        self._frames_since_event = 0
+        self.idle = False
 
     def on_key(self, key: int, scancode: int, action: int, mods: int) -> None:
+        self.on_window_event()
         if key != glfw.KEY_TAB:  # Tab selects the next light: imgui would move the keyboard into a field
             self._gui.keyboard_callback(self.window, key, scancode, action, mods)
         self.controls.key(key, action, mods)
 
     def on_char(self, codepoint: int) -> None:
+        self.on_window_event()
         self._gui.char_callback(self.window, codepoint)
         self.controls.char(codepoint)
 
     def on_cursor(self, x: float, y: float) -> None:
+        self.on_window_event()
         self._io.add_mouse_pos_event(x, y)  # the event's position (the backend's handler re-reads the real cursor)
         self.controls.cursor_moved(x, y)
 
     def on_mouse_button(self, button: int, action: int, mods: int) -> None:
+        self.on_window_event()
         self._gui.mouse_button_callback(self.window, button, action, mods)
         self.controls.mouse_button(button, action, mods)
 
     def on_scroll(self, dx: float, dy: float) -> None:
+        self.on_window_event()
         self._gui.scroll_callback(self.window, dx, dy)
         self.controls.scroll(dx, dy)
 
@@ -153,12 +189,33 @@ class Viewer:
     def should_close(self) -> bool:
         return bool(glfw.window_should_close(self.window)) or self.controls.quit_requested
 
-    def run(self) -> None:
-        """Frames until the window is closed (or Esc); waits instead while minimised."""
-        while not self.should_close:
-            if glfw.get_framebuffer_size(self.window) == (0, 0):
-                glfw.wait_events_timeout(0.1)
-            self.step()
+    def run(self, seconds: float | None = None) -> None:
+        """Until the window is closed (or Esc), or for `seconds`: a frame whenever `wants_frame`,
+        then one more whose panel says the viewer is idle, then waiting for events (or the next
+        deadline: the error watcher's settle time, the end of imgui's settling)."""
+        end = math.inf if seconds is None else time.monotonic() + seconds
+        while not self.should_close and time.monotonic() < end:
+            if self.wants_frame():
+                self.step()
+            elif not self.idle:
+                self.idle = True
+                self.step()  # the panel says "idle"
+            else:
+                glfw.wait_events_timeout(max(0.0, min(self.wait_seconds(), end - time.monotonic())))
+
+    def wants_frame(self) -> bool:
+        """Whether the next frame may differ from the last: --animate, a background result or
+        settle time due, the render-path measurement under way, or a recent event (SETTLE_FRAMES
+        and SETTLE_SECONDS). Never while minimised."""
+        if glfw.get_framebuffer_size(self.window) == (0, 0):
+            return False
+        recent = self._frames_since_event < SETTLE_FRAMES or time.monotonic() - self._event_at < SETTLE_SECONDS
+        return recent or self.options.animate or self.watch.due_in() == 0.0 or self._measuring_paths()
+
+    def wait_seconds(self) -> float:
+        """How long `run` may wait for events: until the error watcher is due, or IDLE_WAKE_SECONDS."""
+        due = self.watch.due_in()
+        return IDLE_WAKE_SECONDS if due is None else min(due, IDLE_WAKE_SECONDS)
 
     def step(self, capture: bool = False) -> np.ndarray | None:
         """One frame; with `capture`, the frame as (H, W, 3) uint8, read before the swap."""
@@ -166,7 +223,7 @@ class Viewer:
         glfw.poll_events()
         if self.options.animate:
             self._animate()
-        width, height = glfw.get_framebuffer_size(self.window)
+        width, height = self._framebuffer_size = glfw.get_framebuffer_size(self.window)
         self.controls.window_size = glfw.get_window_size(self.window)
         polled = time.perf_counter()
 
@@ -198,6 +255,7 @@ class Viewer:
         glfw.swap_buffers(self.window)
         end = time.perf_counter()
         self.frame_count += 1
+        self._frames_since_event += 1
         self.stats.record(
             {
                 "shading": shaded - polled,
@@ -227,8 +285,45 @@ class Viewer:
         if self._renderer is not None:
             self._renderer.delete()
             self._renderer = None
+        self._end_probe()
         self._drop_exact()
         return True
+
+    def _make_renderer(self, path: str) -> Renderer:
+        """The renderer of `path` for the scene's mesh; immediate mode on the options' stream."""
+        textured = self.texture is not None
+        if path == "immediate":
+            return ImmediateRenderer(self.scene.mesh, textured, self.options.stream)
+        return RENDERERS[path](self.scene.mesh, textured)
+
+    def _measuring_paths(self) -> bool:
+        """Whether the automatic render path still needs frames timed on both paths for this mesh."""
+        return not self.scene.render_forced and self.scene.measured_frame_ms is None
+
+    def _draw_probed(self) -> bool:
+        """While `_measuring_paths`: this frame's mesh on the path whose turn it is (identical
+        pixels), and once both are timed, the scene told and the faster renderer kept; False
+        when not measuring (the error heat map and the split view are not timed)."""
+        if not self._measuring_paths() or self.heat_map() is not None or self.scene.view_mode != "vertex":
+            self._end_probe()
+            return False
+        if self._probe is None:
+            if self._renderer is not None:
+                self._renderer.delete()
+                self._renderer = None
+            self._probe = PathProbe(self.scene.mesh, {path: self._make_renderer(path) for path in RENDER_PATHS})
+        self._probe.draw(self._display, self.texture, self.scene.cull_back_faces)
+        if self._probe.done:
+            self.scene.set_frame_ms(self._probe.mesh, self._probe.frame_ms())
+            self._renderer = self._probe.keep(self.scene.render_path)
+            self._drawn = None  # its colors may be a frame old
+            self._probe = None
+        return True
+
+    def _end_probe(self) -> None:
+        if self._probe is not None:
+            self._probe.delete()
+            self._probe = None
 
     def _shade(self) -> bool:
         """Recompute the vertex colors if the lights or ambient changed; True if they did."""
@@ -253,7 +348,7 @@ class Viewer:
         if changed:
             self._stale = {"vertex", "exact"}
         mode = self.view_mode()
-        width, height = glfw.get_framebuffer_size(self.window)
+        width, height = self._framebuffer_size
         self.controls.divider_x = self.scene.split * self.controls.window_size[0] if mode == "split" else None
         if mode == "vertex":
             self._draw_vertex()
@@ -293,11 +388,13 @@ class Viewer:
 
     def _draw_vertex(self) -> None:
         """The mesh on the scene's render path: lit and textured, or flat in heat-map colors."""
+        if self._draw_probed():
+            return
         path = self.scene.render_path
         if self._renderer is None or self._renderer.name != path:
             if self._renderer is not None:
                 self._renderer.delete()
-            self._renderer = RENDERERS[path](self.scene.mesh, self.texture is not None)
+            self._renderer = self._make_renderer(path)
             self._drawn = None
         heat = self.heat_map()
         source = ("heat", heat) if heat is not None else ("lit", self.engine)
@@ -324,30 +421,52 @@ class Viewer:
 
     def _draw_gui(self) -> PanelInput:
         """The imgui frame (panel and marker labels); what the user asked for in the panel."""
-        self._gui.process_inputs()
+        self._imgui_inputs()
         imgui.new_frame()
         if self.controls.close_popups_requested:  # Esc with a popup open (the popups are drawn below)
             imgui.internal.close_popup_to_level(0, True)
             self.controls.close_popups_requested = False
         exact = ExactStatus(self._exact_off, self._exact.notice if self._exact is not None else None)
-        asked = draw_panel(self.scene, self.stats, self.watch, exact) if self.scene.show_panel else PanelInput()
+        shown = self.scene.show_panel
+        asked = draw_panel(self.scene, self.stats, self.watch, exact, self.idle) if shown else PanelInput()
         if self.controls.divider_x is not None:
             draw_divider(self.controls.divider_x, self.controls.window_size[1])
         draw_marker_labels(self.scene, *self.controls.window_size)
         self.controls.gui_wants_mouse = imgui.is_any_item_active()
         self.controls.gui_popup_open = imgui.is_popup_open("", _ANY_POPUP)
-        self.controls.gui_rect = self._panel_rect()
+        if asked.background is not None:  # where the panel is: presses and wheel events there are its
+            x, y, width, height = asked.background
+            self.controls.gui_rect = (x, y, x + width, y + height)
+        else:
+            self.controls.gui_rect = None
         imgui.render()
+        if asked.background is not None:
+            self._clear_panel_background(asked.background)
         self._gui.render(imgui.get_draw_data())
         return asked
 
-    def _panel_rect(self) -> tuple[float, float, float, float] | None:
-        """Where the panel window is this frame (window coordinates), None when hidden: the
-        controls test each press and wheel event against it, at the event's own position."""
-        window = imgui.internal.find_window_by_name(PANEL_TITLE) if self.scene.show_panel else None
-        if window is None or not window.active:
-            return None
-        return window.pos.x, window.pos.y, window.pos.x + window.size.x, window.pos.y + window.size.y
+    def _imgui_inputs(self) -> None:
+        """What the backend's `process_inputs` sets (display size, framebuffer scale, time step),
+        from the sizes this frame already read: each glfw size query is a round trip to the X
+        server, 1-2 ms each on a busy machine, and the backend makes two more a frame."""
+        window_size = self.controls.window_size
+        self._io.display_size = imgui.ImVec2(*window_size)
+        self._io.display_framebuffer_scale = imgui.ImVec2(*framebuffer_scale(window_size, self._framebuffer_size))
+        now = glfw.get_time()
+        self._io.delta_time = max(now - self._gui_time, 1e-3) if self._gui_time is not None else 1.0 / 60.0
+        self._gui_time = now
+
+    def _clear_panel_background(self, rect: tuple[float, float, float, float]) -> None:
+        """The panel window's opaque background: its rectangle (window coordinates) cleared to
+        imgui's window color, as `draw_panel` leaves it undrawn."""
+        x, y, width, height = rect
+        draw_data = imgui.get_draw_data()
+        scale = (draw_data.framebuffer_scale.x, draw_data.framebuffer_scale.y)
+        framebuffer_height = self._framebuffer_size[1]
+        box = scissor_box((x, y, x + width, y + height), (0.0, 0.0), scale, framebuffer_height)
+        if box is not None:
+            color = imgui.get_style().color_(imgui.Col_.window_bg)
+            clear_box(box, (color.x, color.y, color.z))
 
     def _save_screenshot(self, pixels: np.ndarray) -> Path | None:
         """P or the panel button: the frame as a timestamped PNG in the screenshot folder."""
@@ -387,6 +506,7 @@ class Viewer:
         if self._renderer is not None:
             self._renderer.delete()
             self._renderer = None
+        self._end_probe()
         self._drop_exact()
         if self.texture is not None:
             self.texture.delete()
