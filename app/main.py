@@ -6,10 +6,14 @@ import argparse
 import sys
 from pathlib import Path
 
-from app.cli_args import positive_int, window_size
+from app.cli_args import add_normals_option, attach_values, load_failure, positive_int, window_size
 from app.gl.window import WindowError
 from app.model.scene import DEFAULT_SCENE, IMMEDIATE_STREAMS, RENDER_PATHS, VIEW_MODES, load_scene
 from lighting import ObjError
+from lighting.rig import RigError
+
+#: Options whose value may look like an option (a negative number): see `attach_values`.
+VALUE_OPTIONS = ("--size", "--frames")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -23,6 +27,7 @@ def parser() -> argparse.ArgumentParser:
         "--size", type=window_size, default=(1280, 720), metavar="WxH", help="window size (default 1280x720)"
     )
     p.add_argument("--lights", type=Path, metavar="RIG.json", help="light rig to start with (default: SCENE_rig.json)")
+    add_normals_option(p)
     p.add_argument("--screenshot", type=Path, metavar="OUT.png", help="render --frames frames, save the last, exit")
     p.add_argument(
         "--frames", type=positive_int, metavar="N", help="render N frames and exit (default 5 with --screenshot)"
@@ -48,7 +53,7 @@ def main(argv: list[str] | None = None) -> int:
         from app.report.command import main as report_main
 
         return report_main(argv[1:])
-    args = parser().parse_args(argv)
+    args = parser().parse_args(attach_values(argv, VALUE_OPTIONS))
     return run(args)
 
 
@@ -65,9 +70,12 @@ def run(args: argparse.Namespace) -> int:
         return 2
     width, height = args.size
     try:
-        scene = load_scene(args.scene, args.lights, args.render, aspect=width / height)
+        scene = load_scene(args.scene, args.lights, args.render, aspect=width / height, normals=args.normals)
+    except RigError as e:  # the rig the user named: refusing it beats showing other lights
+        print(f"vertexlight: cannot use the rig {e}", file=sys.stderr)
+        return 2
     except (ObjError, OSError, ValueError) as e:
-        print(f"vertexlight: cannot load {args.scene}: {e}", file=sys.stderr)
+        print(f"vertexlight: {load_failure(args.scene, e)}", file=sys.stderr)
         return 2
     if scene.notice is not None and scene.notice.error:
         print(f"vertexlight: {scene.notice.text}", file=sys.stderr)

@@ -75,7 +75,7 @@ def subdivide(mesh: Mesh, max_edge: float, max_triangles: int = SUBDIVIDE_MAX_TR
         total = finished_count + int(splits.sum()) + int((~done).sum())
         if total > max_triangles:
             raise ValueError(
-                f"max_edge: {max_edge} needs over {total} triangles, more than the limit of {max_triangles}"
+                f"max_edge: {max_edge:.6g} needs over {total:,} triangles, more than the limit of {max_triangles:,}"
             )
         first = np.minimum(active, ends)[long]
         second = np.maximum(active, ends)[long]
@@ -111,7 +111,7 @@ def _check_before_building(mesh: Mesh, limit: float, max_triangles: int) -> None
     needed = _count_triangles(half[needs_split], limit / 2, max_triangles) + int((~needs_split).sum())
     if not needed <= max_triangles:
         raise ValueError(
-            f"max_edge: {limit:.6g} needs at least {needed:.3g} triangles, more than the limit of {max_triangles}"
+            f"max_edge: {limit:.6g} needs at least {needed:,.0f} triangles, more than the limit of {max_triangles:,}"
         )
 
 

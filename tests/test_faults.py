@@ -485,7 +485,7 @@ def test_p_with_the_scene_directory_gone_saves_in_the_current_directory_and_says
         assert np.array_equal(np.asarray(image), frame)
 
 
-def test_p_with_the_scene_and_current_directories_gone_reports_the_failure(open_viewer, tmp_path, monkeypatch):
+def test_p_with_the_current_directory_gone_reports_the_failure_and_where(open_viewer, tmp_path, monkeypatch):
     scene = load_scene(copy_default_scene(tmp_path / "room"), aspect=SIZE[0] / SIZE[1])
     viewer = open_viewer(scene, SIZE)
     viewer.step()
@@ -496,7 +496,7 @@ def test_p_with_the_scene_and_current_directories_gone_reports_the_failure(open_
     viewer.on_char(ord("p"))
     viewer.step()
     assert scene.notice.error and scene.notice.text.startswith("screenshot not saved: ")
-    assert "No such file or directory" in scene.notice.text and str(tmp_path / "room") in scene.notice.text
+    assert "No such file or directory" in scene.notice.text and "in the current directory" in scene.notice.text
     assert ".tmp" not in scene.notice.text  # the user's file is named, not the temporary one
     assert viewer.screenshot().shape == (SIZE[1], SIZE[0], 3)  # still running
 
@@ -513,9 +513,14 @@ def test_a_rig_saved_or_loaded_in_the_deleted_scene_directory_fails_with_a_notic
     assert not (tmp_path / "room").exists()
 
 
-def test_a_screenshot_name_for_a_vanished_scene_falls_back_to_the_current_directory(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
-    assert timestamped_path(tmp_path / "gone" / "room.obj", now=0).parent == tmp_path
+def test_a_screenshot_name_in_a_deleted_current_directory_is_still_a_path_the_save_reports(tmp_path, monkeypatch):
+    gone = tmp_path / "gone"
+    gone.mkdir()
+    monkeypatch.chdir(gone)
+    gone.rmdir()
+    path = timestamped_path("room", now=0)
+    with pytest.raises(OSError):
+        save_png(frame_pixels(), path)
 
 
 # ----- screenshot files ---------------------------------------------------------------------

@@ -22,7 +22,7 @@ from PIL import Image
 import lighting
 from app import main as cli
 from app.gl.gl_view import BACKGROUND
-from app.model.scene import RENDER_PATHS, choose_render_path
+from app.model.scene import DEFAULT_TARGET_ERROR, RENDER_PATHS, choose_render_path
 from app.report.command import main as report_main
 from app.report.measure import FRAME_SIZE, FrameTiming, Report, Row
 from app.report.table import format_table
@@ -54,9 +54,9 @@ def quad(tmp_path) -> Path:
     return path
 
 
-def expected_levels(path: Path, max_edges=MAX_EDGES, samples=SAMPLES) -> list[Level]:
+def expected_levels(path: Path, max_edges=MAX_EDGES, samples=SAMPLES, target=None) -> list[Level]:
     rig = load_rig(path.with_name(path.stem + "_rig.json"))
-    return measure(lighting.load_obj(path), rig.lights, rig.ambient, max_edges, samples, repeat=1)
+    return measure(lighting.load_obj(path), rig.lights, rig.ambient, max_edges, samples, repeat=1, target=target).levels
 
 
 def run(capsys, *argv: str) -> tuple[int, str, str]:
@@ -153,7 +153,9 @@ def test_default_series_and_explicit_rig(quad, capsys, tmp_path):
     data = json.loads(out)
     mesh = lighting.load_obj(quad)
     rig = load_rig(other)
-    expected = measure(mesh, rig.lights, rig.ambient, default_max_edges(mesh, 5), samples=2, repeat=1)
+    expected = measure(
+        mesh, rig.lights, rig.ambient, default_max_edges(mesh, 5), 2, 1, target=DEFAULT_TARGET_ERROR
+    ).levels
     assert data["lights"] == 2
     assert [lv["max_edge"] for lv in data["levels"]] == [lv.max_edge for lv in expected]
     assert [lv["rms"] for lv in data["levels"]] == [lv.rms for lv in expected]
@@ -211,7 +213,7 @@ def test_a_failing_plot_leaves_the_existing_file_whole(quad, capsys, tmp_path, m
         (["--bogus"], "unrecognized arguments: --bogus"),
         (["--plot", "/no/such/directory/plot.png"], "--plot: cannot write /no/such/directory/plot.png: no directory"),
         (["--plot", "."], "--plot: cannot write .: it is a directory"),
-        (["--lights", "missing.json"], "cannot use the rig: missing.json: no such file"),
+        (["--lights", "missing.json"], "cannot use the rig missing.json: no such file"),
     ],
 )
 def test_bad_arguments_exit_2_with_one_line(quad, capsys, args, says):

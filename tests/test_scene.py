@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import shutil
 
 import numpy as np
@@ -20,7 +21,7 @@ from app.model.scene import (
     render_path_reason,
 )
 from lighting import PointLight
-from lighting.rig import load_rig
+from lighting.rig import RigError, load_rig
 from tests.builders import DEFAULT_SCENE
 
 RED = PointLight(position=(1.0, 1.0, 0.0), color=(1.0, 0.0, 0.0), radius=2.0, name="red")
@@ -127,14 +128,15 @@ def test_add_light_takes_the_selected_radius_and_remove_moves_the_selection(floo
     assert scene.selected is None and scene.selected_light is None
 
 
-def test_a_mesh_without_rig_gets_one_light_above_it_reaching_it(floor):
+def test_a_mesh_without_rig_gets_three_lights_above_it_each_reaching_all_of_it(floor):
     mesh = floor()
     scene = Scene(mesh)
-    (light,) = scene.lights
+    assert len(scene.lights) == 3
     lo, hi = mesh.bounds
-    assert light.position[1] > hi[1]
-    corner_distance = max(math.dist(light.position, c) for c in (lo, hi))
-    assert light.radius > corner_distance
+    for light in scene.lights:
+        assert light.position[1] > hi[1]
+        corner_distance = max(math.dist(light.position, c) for c in (lo, hi))
+        assert light.radius > corner_distance
 
 
 def test_rig_file_round_trip_and_a_malformed_rig_keeps_the_lights(floor, tmp_path):
@@ -166,20 +168,19 @@ def test_default_scene_loads_its_red_blue_and_white_rig():
     assert scene.notice is None
 
 
-def test_a_malformed_lights_option_is_refused_and_the_scene_rig_used(tmp_path):
+def test_a_malformed_rig_the_user_named_is_an_error_naming_the_file(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text("{not json")
-    scene = load_scene(DEFAULT_SCENE, bad)
-    assert [light.name for light in scene.lights] == ["red", "blue", "white"]
-    assert scene.notice.error and str(bad) in scene.notice.text and "scene's own rig" in scene.notice.text
+    with pytest.raises(RigError, match=f"^{re.escape(str(bad))}: not valid JSON"):
+        load_scene(DEFAULT_SCENE, bad)
 
 
-def test_a_malformed_scene_rig_falls_back_to_a_default_light(tmp_path):
+def test_a_malformed_scene_rig_falls_back_to_the_default_rig(tmp_path):
     for name in ("scene.obj", "scene.mtl", "scene_texture.png"):
         shutil.copy(DEFAULT_SCENE.parent / name, tmp_path / name)
     (tmp_path / "scene_rig.json").write_text(json.dumps({"version": 1, "ambient": [0, 0, 0], "lights": 3}))
     scene = load_scene(tmp_path / "scene.obj")
-    assert len(scene.lights) == 1 and scene.notice.error and "default light" in scene.notice.text
+    assert len(scene.lights) == 3 and scene.notice.error and "default rig" in scene.notice.text
 
 
 def test_obj_warnings_become_the_scene_notice(tmp_path):
@@ -191,7 +192,7 @@ def test_obj_warnings_become_the_scene_notice(tmp_path):
 
 def test_apply_makes_the_edits_in_order_and_turns_a_refused_value_into_a_notice_when_asked(floor):
     scene = Scene(floor(1, 10.0))
-    light = scene.lights[0]
+    light, count = scene.lights[0], len(scene.lights)
     scene.apply(
         [
             Edit(Scene.add_light, ((1.0, 1.0, 1.0),)),
@@ -199,7 +200,7 @@ def test_apply_makes_the_edits_in_order_and_turns_a_refused_value_into_a_notice_
             Edit(Scene.update_light, (0,), {"radius": -1.0}, refused="light 1"),
         ]
     )
-    assert len(scene.lights) == 2 and scene.selected == 0 and scene.lights[0] == light
+    assert len(scene.lights) == count + 1 and scene.selected == 0 and scene.lights[0] == light
     assert scene.notice.error and scene.notice.text.startswith("light 1: ") and "radius" in scene.notice.text
     with pytest.raises(ValueError, match="radius"):
         scene.apply([Edit(Scene.update_light, (0,), {"radius": -1.0})])

@@ -229,14 +229,14 @@ def test_bad_max_edge_is_refused(bad):
 
 def test_runaway_is_refused_before_work():
     big = triangle_grid(1, 1000.0)  # area 1e6: at max_edge 0.1 it needs over 2e8 triangles
-    with pytest.raises(ValueError, match=f"limit of {SUBDIVIDE_MAX_TRIANGLES}"):
+    with pytest.raises(ValueError, match=f"limit of {SUBDIVIDE_MAX_TRIANGLES:,}"):
         lighting.subdivide(big, 0.1)
 
 
 def test_runaway_on_zero_area_is_refused_by_count():
     """A long sliver has no area to bound it: the per-round count stops it."""
     sliver = lighting.Mesh([[0, 0, 0], [1, 0, 0], [2, 0, 0]], [[0, 0, 1]] * 3, [[0, 1, 2]])
-    with pytest.raises(ValueError, match="limit of 1000"):
+    with pytest.raises(ValueError, match="limit of 1,000"):
         lighting.subdivide(sliver, 1e-3, max_triangles=1000)
     fine = lighting.subdivide(sliver, 0.05, max_triangles=10_000)
     assert edge_lengths(fine).max() <= 0.05
@@ -279,7 +279,7 @@ def test_the_count_before_building_is_the_count_built(shape, offset, ratio):
     try:
         fine = lighting.subdivide(mesh, max_edge, max_triangles=200_000)
     except ValueError as refused:
-        assert "float64 resolution" in str(refused) or "limit of 200000" in str(refused)
+        assert "float64 resolution" in str(refused) or "limit of 200,000" in str(refused)
         return
     counted = subdivide_module._count_triangles(half, max_edge / 2, 10**9)
     # equal but where an edge is within a rounding of max_edge (a median computed from lengths, not vertices)
@@ -294,13 +294,13 @@ def test_a_sliver_that_would_exceed_the_limit_is_refused_before_allocating():
     sliver = lighting.Mesh([[0, 0, 0], [1, 0, 0], [0.3, 1e-9, 0]], [[0, 0, 1]] * 3, [[0, 1, 2]])
     tracemalloc.start()
     try:
-        with pytest.raises(ValueError, match="limit of 2000000"):
+        with pytest.raises(ValueError, match="limit of 2,000,000"):
             lighting.subdivide(sliver, 2e-4, max_triangles=2_000_000)
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
     assert peak < 1_000_000
-    with pytest.raises(ValueError, match=re.escape("needs at least 2.1e+07 triangles")):  # 5 * 4**12, counted
+    with pytest.raises(ValueError, match=re.escape("needs at least 20,971,520 triangles")):  # 5 * 4**12, counted
         lighting.subdivide(sliver, 2e-4, max_triangles=20_000_000)
 
 

@@ -7,6 +7,7 @@ positions on screen from the camera's projection.
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import subprocess
@@ -84,6 +85,11 @@ def floor_below(scene: Scene, position) -> np.ndarray:
     return np.array([position[0], scene.mesh.bounds[0][1], position[2]])
 
 
+def floor_beside(scene: Scene, position) -> np.ndarray:
+    """A floor point in the light's pool, clear of its drop line and foot point."""
+    return floor_below(scene, position) + np.array([0.3, 0.0, 0.3])
+
+
 def lit_color(point: np.ndarray, lights, ambient) -> np.ndarray:
     """The clamped color that shading gives a floor point (normal up) under these lights."""
     mesh = lighting.Mesh(point + np.array([[0, 0, 0], [1e-3, 0, 0], [0, 0, 1e-3]]), [[0, 1, 0]] * 3, [[0, 2, 1]])
@@ -130,7 +136,7 @@ def test_default_scene_shows_each_light_color_where_it_lights_the_floor_and_ambi
 
     assert [light.name for light in lights] == ["red", "blue", "white"]
     for light in lights:
-        point = floor_below(scene, light.position)
+        point = floor_beside(scene, light.position)
         assert in_view(scene, point), light.name
         gain = patch(lit, *on_screen(scene, point)) - patch(dark, *on_screen(scene, point))
         expected = lit_color(point, lights, ambient) - np.array(ambient)
@@ -172,26 +178,27 @@ def test_the_panel_is_drawn_on_the_left_and_h_hides_it(open_viewer, default_scen
     assert np.array_equal(render(viewer), bare)
 
 
-def test_dragging_the_white_marker_moves_the_light_and_its_pool_by_the_cursor_motion(open_viewer, default_scene):
+def test_dragging_the_white_marker_slides_the_light_and_its_pool_with_the_cursor_at_its_height(
+    open_viewer, default_scene
+):
     scene = default_scene
     viewer = open_viewer(scene, SIZE)
     before = render(viewer)
     old = np.array(scene.lights[2].position)
-    x, y, depth = project(scene.camera, old, *SIZE)
+    x, y, _ = project(scene.camera, old, *SIZE)
     delta = (-150.0, 50.0)
     drag(viewer, (x, y), delta)
     after = render(viewer)
 
     new = np.array(scene.lights[2].position)
     assert scene.selected == 2
-    nx, ny, ndepth = project(scene.camera, new, *SIZE)
+    nx, ny, _ = project(scene.camera, new, *SIZE)
     assert (nx, ny) == pytest.approx((x + delta[0], y + delta[1]), abs=1e-6)
-    assert ndepth == pytest.approx(depth)
-    expected = math.hypot(*delta) * scene.camera.pixel_size(depth, SIZE[1])
-    assert np.linalg.norm(new - old) == pytest.approx(expected, rel=1e-9)
+    assert new[1] == pytest.approx(old[1], abs=1e-12)
+    assert np.linalg.norm(new - old) > 1.0
     assert [light.position for light in scene.lights[:2]] == [(-3.2, 0.5, 0.8), (3.6, 1.6, -3.6)]
 
-    old_pool, new_pool = on_screen(scene, floor_below(scene, old)), on_screen(scene, floor_below(scene, new))
+    old_pool, new_pool = on_screen(scene, floor_beside(scene, old)), on_screen(scene, floor_beside(scene, new))
     assert (patch(before, *old_pool) - patch(after, *old_pool)).min() > 40
     assert (patch(after, *new_pool) - patch(before, *new_pool)).min() > 40
 
@@ -276,16 +283,28 @@ def test_a_missing_or_unreadable_texture_draws_white_with_a_warning(open_viewer,
     assert np.abs(render(open_viewer(plain, SIZE)) - white).max() <= 1
 
 
-def test_p_saves_a_timestamped_screenshot_next_to_the_scene_and_says_where(open_viewer, floor, tmp_path):
-    scene = Scene(floor(), path=tmp_path / "floor.obj")
+def test_p_saves_a_timestamped_screenshot_in_the_current_directory_and_says_where(
+    open_viewer, floor, tmp_path, monkeypatch
+):
+    (tmp_path / "models").mkdir()
+    (tmp_path / "work").mkdir()
+    monkeypatch.chdir(tmp_path / "work")
+    scene = Scene(floor(), path=tmp_path / "models" / "floor.obj")
     viewer = open_viewer(scene, (640, 360))
     viewer.step()
     viewer.on_char(ord("p"))
     frame = viewer.screenshot()
-    (saved,) = tmp_path.glob("floor-*.png")
+    (saved,) = (tmp_path / "work").glob("floor-*.png")
     with Image.open(saved) as image:
         assert np.array_equal(np.asarray(image), frame)
     assert not scene.notice.error and str(saved) in scene.notice.text
+    assert not list((tmp_path / "models").iterdir())  # nothing beside the model (was: into assets/)
+    scene.screenshot_folder = tmp_path / "shots"
+    scene.screenshot_folder.mkdir()
+    viewer.on_char(ord("p"))
+    viewer.step()
+    (chosen,) = scene.screenshot_folder.glob("floor-*.png")
+    assert str(chosen) in scene.notice.text
 
 
 def run_cli(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:
@@ -306,12 +325,29 @@ def test_cli_screenshot_run_writes_the_png_and_prints_the_frame_time_split(tmp_p
     assert all(word in done.stdout for word in ("shading", "drawing", "panel", "fps", "triangles 2194"))
 
 
-def test_cli_with_a_malformed_rig_warns_and_renders_with_the_scene_rig(tmp_path):
+NEGATIVE_RADIUS = {"name": "a", "position": [0, 1, 0], "color": [1, 1, 1], "radius": -1, "enabled": True}
+
+
+@pytest.mark.parametrize(
+    ("content", "says"),
+    [
+        ("{not json", "not valid JSON"),
+        (json.dumps({"version": 1, "ambient": [0, 0, 0], "lights": [NEGATIVE_RADIUS]}), "radius"),
+        (None, "no such file"),
+        ("directory", "is a directory"),
+    ],
+)
+def test_cli_with_a_named_rig_that_cannot_be_used_exits_2_with_one_line_and_no_screenshot(tmp_path, content, says):
     rig = tmp_path / "rig.json"
-    rig.write_text('{"version": 1, "ambient": [0, 0, 0], "lights": [{"radius": -1}]}')
-    done = run_cli("--lights", str(rig), "--screenshot", str(tmp_path / "o.png"), "--frames", "2")
-    assert done.returncode == 0 and "refused" in done.stderr and str(rig) in done.stderr
-    assert "Traceback" not in done.stderr
+    if content == "directory":
+        rig.mkdir()
+    elif content is not None:
+        rig.write_text(content)
+    out = tmp_path / "o.png"
+    done = run_cli("--lights", str(rig), "--screenshot", str(out), "--frames", "2")
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.count("\n") == 1 and done.stderr.startswith(f"vertexlight: cannot use the rig {rig}")
+    assert says in done.stderr and not out.exists()
 
 
 def test_cli_without_a_display_exits_with_a_clear_message():

@@ -31,7 +31,9 @@ class Binding:
 
 KEYS = (
     Binding(
-        "left drag", "orbit around the target; on a light marker: select it and move it in the plane facing the camera"
+        "left drag",
+        "orbit around the target; on a light marker: select it and slide it at its height (in the horizontal plane "
+        "through it, across the floor; in a nearly horizontal view, in the plane facing the camera)",
     ),
     Binding("left drag on the split divider", "move the divider"),
     Binding("Shift + left drag", "move the light along the vertical"),
@@ -65,9 +67,20 @@ KEYS = (
         "cycle_view",
         chars="v",
     ),
-    Binding("F", "frame the scene from the current direction (R then returns there)", "frame", chars="f"),
-    Binding("R", "reset the view", "reset_view", chars="r"),
+    Binding("F", "frame the scene from the current direction", "frame", chars="f"),
+    Binding("R", "return to the startup view", "reset_view", chars="r"),
     Binding("H", "hide / show the panel", "toggle_panel", chars="h"),
-    Binding("P", "save a screenshot SCENE-YYYYmmdd-HHMMSS.png next to the scene", "screenshot", chars="p"),
-    Binding("Esc", "quit", "quit", keys=("ESCAPE",)),
+    Binding(
+        "P",
+        "save a screenshot SCENE-YYYYmmdd-HHMMSS.png in the current directory (or the folder set in the panel); "
+        "the status line says where",
+        "screenshot",
+        chars="p",
+    ),
+    Binding(
+        "Esc",
+        "close the open popup (color picker, level list) or end the edit in a field; else quit",
+        "quit",
+        keys=("ESCAPE",),
+    ),
 )

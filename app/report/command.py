@@ -10,17 +10,19 @@ from pathlib import Path
 from typing import TextIO
 
 import lighting
-from app.cli_args import positive_float, positive_floats, positive_int
+from app.cli_args import add_normals_option, attach_values, load_failure, positive_float, positive_floats, positive_int
 from app.model.png import unwritable_reason
 from app.model.scene import DEFAULT_SCENE, DEFAULT_TARGET_ERROR, load_scene
 from app.report.measure import FRAME_SIZE, build_report
 from app.report.plot import write_plot
 from app.report.table import format_table
-from lighting.rig import RigError, load_rig
+from lighting.rig import RigError
 from lighting.tradeoff import default_max_edges
 
 PROG = "vertexlight report"
 DEFAULT_LEVELS = 6
+#: Options whose value may look like an option (a negative number): see `attach_values`.
+VALUE_OPTIONS = ("--max-edges", "--target", "--levels", "--samples")
 
 
 class ProgressBar:
@@ -62,6 +64,7 @@ def parser() -> argparse.ArgumentParser:
     p = _Parser(prog=PROG, description="Vertex-lighting error against run time over a series of tessellations.")
     p.add_argument("scene", nargs="?", type=Path, default=DEFAULT_SCENE, help="OBJ file (default: the bundled scene)")
     p.add_argument("--lights", type=Path, metavar="RIG.json", help="light rig (default: SCENE_rig.json)")
+    add_normals_option(p)
     series = p.add_mutually_exclusive_group()
     series.add_argument("--max-edges", type=positive_floats, metavar="E1,E2,...", help="the levels' max edge lengths")
     series.add_argument(
@@ -87,20 +90,18 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Run the report; the exit status (2: bad arguments or input)."""
     try:
-        args = parser().parse_args(sys.argv[1:] if argv is None else argv)
+        args = parser().parse_args(attach_values(sys.argv[1:] if argv is None else argv, VALUE_OPTIONS))
         if args.plot is not None:
             reason = unwritable_reason(args.plot)
             if reason is not None:
                 raise _UsageError(f"--plot: cannot write {args.plot}: {reason}")
-        if args.lights is not None:
-            load_rig(args.lights)  # refuse a bad rig here: load_scene would fall back to another
-        scene = load_scene(args.scene, args.lights, aspect=FRAME_SIZE[0] / FRAME_SIZE[1])
+        scene = load_scene(args.scene, args.lights, aspect=FRAME_SIZE[0] / FRAME_SIZE[1], normals=args.normals)
     except _UsageError as e:
         return _fail(str(e))
     except RigError as e:
-        return _fail(f"cannot use the rig: {e}")
+        return _fail(f"cannot use the rig {e}")
     except (lighting.ObjError, OSError, ValueError) as e:
-        return _fail(f"cannot load {args.scene}: {e}")
+        return _fail(load_failure(args.scene, e))
     if scene.notice is not None:
         print(f"{PROG}: warning: {scene.notice.text}", file=sys.stderr)
     max_edges = args.max_edges if args.max_edges is not None else default_max_edges(scene.mesh, args.levels)

@@ -89,6 +89,8 @@ class Report:
     target: float
     rows: list[Row]
     timing: FrameTiming
+    stopped: tuple[str, ...] = ()  # levels left out: over the triangle budget, or past the target
+    over_budget: bool = False  # some finer levels were not built: over the triangle budget
 
     @property
     def timed(self) -> bool:
@@ -141,6 +143,7 @@ class Report:
             "target": self.target,
             "levels": [row.as_dict() for row in self.rows],
             "notes": self.notes,
+            "stopped": list(self.stopped),
             "warnings": list(self.timing.warnings),
             "chosen": None
             if chosen is None
@@ -166,26 +169,39 @@ def build_report(
     gl: bool = True,
     progress: Progress | None = None,
 ) -> Report:
-    """Measure every level (ValueError naming the field for bad input), then time its frames.
+    """Measure the levels (bounded: see `lighting.tradeoff.measure`; ValueError naming the field
+    for bad input), then time their frames.
 
     progress(done, total, label) goes through two phases: error and shading, then frame times."""
     coarsest_under([], target)  # refuse a bad target before the long part
     tell = progress or (lambda _done, _total, _label: None)
-    levels = measure(
+    series = measure(
         scene.mesh,
         scene.lights,
         scene.ambient,
         max_edges,
         samples,
         progress=lambda done, total, label: tell(done, total, f"error and shading: {label}"),
+        target=target,
     )
+    levels = series.levels
     times, timing = _frame_times(scene, levels, tell) if gl else (None, FrameTiming(None, "--no-gl given"))
     cells = times or [({}, {})] * len(levels)
     rows = [
         Row(level, choose_render_path(level.triangles, frame_ms or None), frame_ms, not_timed)
         for level, (frame_ms, not_timed) in zip(levels, cells, strict=True)
     ]
-    return Report(scene_name, len(scene.lights), machine_name(), samples, target, rows, timing)
+    return Report(
+        scene_name,
+        len(scene.lights),
+        machine_name(),
+        samples,
+        target,
+        rows,
+        timing,
+        series.notes,
+        bool(series.over_budget),
+    )
 
 
 FrameTimes = tuple[dict[str, float | None], dict[str, str]]  # ms per render path, why a path is not timed

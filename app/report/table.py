@@ -48,6 +48,7 @@ def format_table(report: Report) -> str:
         text = [c.ljust(widths[0]) if j == 0 else c.rjust(widths[j]) for j, c in enumerate(cells[: len(header)])]
         lines.append("  ".join(text + cells[len(header) :]).rstrip())
     lines += [f"{'*' * (k + 1)} {note}" for k, note in enumerate(notes)]
+    lines += report.stopped
     if timed:
         lines.append(
             "frame ms: drawing one frame with fresh colors (as while a light moves), glFinish included; "
@@ -80,15 +81,21 @@ def _verdict(report: Report) -> str:
     chosen, cost, authored = report.chosen, report.cost(), report.rows[0].level
     if chosen is None:
         lowest = min(report.rows, key=lambda row: row.level.rms).level
-        return (
-            f"no level has an rms error under {report.target:g} (lowest: {lowest.label}, rms {lowest.rms:.4g}): "
-            "try smaller --max-edges or more --levels"
+        advice = (
+            "the finer levels are over the triangle budget"
+            if report.over_budget
+            else "try smaller --max-edges or more --levels"
         )
+        lowest_text = f"lowest: {lowest.label}, rms {lowest.rms:.4g}"
+        return f"no level has an rms error under {report.target:g} ({lowest_text}): {advice}"
     if chosen is report.rows[0]:
         return f"the mesh as authored is under rms {report.target:g} (rms {authored.rms:.4g}): nothing to tessellate"
     what = "per frame (shade + draw)" if cost.basis == "shade + frame" else "of shading per update (no GL frame times)"
+    # more triangles on the same path cannot cost less: a negative difference is timing noise
+    noise = cost.extra_ms < 0 and (cost.basis == "shade" or chosen.render_path == report.rows[0].render_path)
+    extra = f"no measurable extra time {what}" if noise else f"{cost.extra_ms:+.3f} ms {what}"
     return (
         f"coarsest under rms {report.target:g}: {chosen.level.label} (rms {chosen.level.rms:.4g}), "
         f"{chosen.level.triangles:,} triangles: {cost.triangles_ratio:.3g}x the authored {authored.triangles:,}, "
-        f"{cost.extra_ms:+.3f} ms {what}"
+        + extra
     )

@@ -2,14 +2,19 @@
 
 Mouse: left-drag on empty space orbits, right or middle drag pans, the wheel
 zooms; a left press on a light marker selects it and dragging moves it in the
-plane through the light facing the camera (with Shift: along the vertical).
+horizontal plane through the light, so it keeps its height (in a nearly horizontal
+view: the plane facing the camera); with Shift, along the vertical.
 Keys: the table `app.model.keys.KEYS` maps them to the commands here (`_command_*`).
 Printable commands come from glfw's char events, so they follow the user's
 keyboard layout; the others (arrows, Tab...) from key events.
 
-Input the panel is using (`gui_wants_mouse` / `gui_wants_keyboard`, set each
-frame from imgui) does not reach the scene, except that a drag begun in the
-scene keeps following the cursor and always ends on release. No GL here.
+Input the panel takes does not reach the scene, the first event included: a
+press or wheel event where the panel is (`gui_rect`, from the last frame: the
+cursor position is the event's own, not where imgui last saw it), or while the
+panel is using the mouse (`gui_wants_mouse`: an item held, a popup open), or a
+key while a panel field has the keyboard (`gui_wants_keyboard`). A drag begun in
+the scene keeps following the cursor and always ends on release. Esc closes an
+open popup (`close_popups_requested`) and quits only when none is open. No GL here.
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ import glfw
 import numpy as np
 
 from app.model.keys import KEYS, Binding
-from app.model.picking import UP, drag_in_view_plane, drag_vertical, keyboard_move, pick_marker
+from app.model.picking import UP, drag_in_plane, drag_plane_normal, drag_vertical, keyboard_move, pick_marker
 from app.model.scene import Scene
 from lighting.light import PointLight
 
@@ -50,6 +55,7 @@ class LightDrag:
     start_xy: tuple[float, float]
     offset: np.ndarray  # light minus the drag point under the start cursor: no jump on grab
     vertical: bool
+    plane: np.ndarray  # normal of the plane a plain drag moves in (`drag_plane_normal` at the start)
 
 
 class Controls:
@@ -69,6 +75,9 @@ class Controls:
         self.shift = False
         self.gui_wants_mouse = False
         self.gui_wants_keyboard = False
+        self.gui_popup_open = False
+        self.gui_rect: tuple[float, float, float, float] | None = None  # the panel: x0, y0, x1, y1
+        self.close_popups_requested = False
         self.panel_margin = 0.0
         self.divider_x: float | None = None
         self.drag: str | LightDrag | None = None  # "orbit", "pan", "divider" or a LightDrag
@@ -85,7 +94,7 @@ class Controls:
             if button == self._drag_button:
                 self.drag, self._drag_button = None, None
             return
-        if action != glfw.PRESS or self.drag is not None or self.gui_wants_mouse or min(self.window_size) <= 0:
+        if action != glfw.PRESS or self.drag is not None or self.gui_has_mouse() or min(self.window_size) <= 0:
             return
         self.shift = bool(mods & glfw.MOD_SHIFT)
         if button == glfw.MOUSE_BUTTON_LEFT:
@@ -120,8 +129,17 @@ class Controls:
 
     def scroll(self, dx: float, dy: float) -> None:
         """The wheel zooms (dy > 0: closer)."""
-        if not self.gui_wants_mouse:
+        if not self.gui_has_mouse():
             self.scene.camera.zoom(dy)
+
+    def gui_has_mouse(self) -> bool:
+        """Whether the panel takes a press or wheel event at the cursor."""
+        if self.gui_wants_mouse or self.gui_popup_open:
+            return True
+        if self.gui_rect is None:
+            return False
+        x0, y0, x1, y1 = self.gui_rect
+        return x0 <= self.cursor[0] <= x1 and y0 <= self.cursor[1] <= y1
 
     def _marker_under_cursor(self) -> int | None:
         if not self.scene.lights:
@@ -129,18 +147,23 @@ class Controls:
         centers = np.array([light.position for light in self.scene.lights])
         return pick_marker(self.scene.camera, *self.cursor, *self.window_size, centers, PICK_PIXELS)
 
-    def _drag_point(self, start: np.ndarray, start_xy: tuple[float, float], vertical: bool) -> np.ndarray:
+    def _drag_point(
+        self, start: np.ndarray, start_xy: tuple[float, float], vertical: bool, plane: np.ndarray
+    ) -> np.ndarray | None:
+        """The point under the cursor on the drag's line or plane; None when out of reach."""
         camera, (x, y), (w, h) = self.scene.camera, self.cursor, self.window_size
         if vertical:
             return drag_vertical(camera, start, start_xy, x, y, w, h)
-        return drag_in_view_plane(camera, start, x, y, w, h)
+        return drag_in_plane(camera, start, plane, x, y, w, h)
 
     def _anchor(self, index: int) -> LightDrag:
         """Start (or restart, when Shift changes) dragging light `index` from the cursor."""
         light = self.scene.lights[index]
         start = np.array(light.position)
-        offset = start - self._drag_point(start, self.cursor, self.shift)
-        return LightDrag(index, light, start, self.cursor, offset, self.shift)
+        plane = drag_plane_normal(self.scene.camera, start)
+        under = self._drag_point(start, self.cursor, self.shift, plane)
+        offset = np.zeros(3) if under is None else start - under
+        return LightDrag(index, light, start, self.cursor, offset, self.shift, plane)
 
     def _move_dragged_light(self) -> None:
         drag = self.drag
@@ -152,13 +175,16 @@ class Controls:
         if drag.vertical != self.shift:
             self.drag = self._anchor(drag.index)
             return
-        point = self._drag_point(drag.start, drag.start_xy, drag.vertical) + drag.offset
-        self.scene.move_light(drag.index, point)
+        point = self._drag_point(drag.start, drag.start_xy, drag.vertical, drag.plane)
+        if point is None:  # the cursor above the horizon: the light waits where it was
+            return
+        self.scene.move_light(drag.index, point + drag.offset)
         drag.light = lights[drag.index]
 
-    def frame_scene(self) -> None:
-        """F (and the first view): the whole mesh in view, centred in the part of the window
-        the panel leaves free, made the view R returns to. Nothing for a zero-size window."""
+    def frame_scene(self, home: bool = False) -> None:
+        """F: the whole mesh in view from the current direction, centred in the part of the
+        window the panel leaves free; with `home` (the first view) also the view R returns
+        to. Nothing for a zero-size window."""
         w, h = self.window_size
         if min(w, h) <= 0:
             return
@@ -166,7 +192,8 @@ class Controls:
         camera = self.scene.camera
         camera.frame(*self.scene.mesh.bounds, aspect=(w - margin) / h)
         camera.pan(margin / 2, 0.0, h)
-        camera.set_home()
+        if home:
+            camera.set_home()
 
     def _free_margin(self) -> float:
         """The width (window units) the panel covers on the left, at most half the window; 0 when hidden."""
@@ -186,6 +213,9 @@ class Controls:
             self.shift = action != glfw.RELEASE
             if isinstance(self.drag, LightDrag):
                 self._move_dragged_light()
+            return
+        if key == glfw.KEY_ESCAPE and action == glfw.PRESS and self.gui_popup_open:
+            self.close_popups_requested = True  # Esc closes the popup; the edit in it is kept
             return
         binding = _BY_KEY.get(key)
         if action == glfw.RELEASE or self.gui_wants_keyboard or binding is None:

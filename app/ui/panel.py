@@ -3,10 +3,16 @@
 No widget state is kept outside the scene: every frame the widgets show the
 scene's current values. The panel does not edit the scene: `draw_panel` returns
 the edits (`Scene` methods to call) and the viewer applies them after the frame.
+
+Laid out for the panel's width: long lines wrap, values are typed or dragged
+(no slider handle covers their digits). The sections scroll above a status line
+of fixed height at the bottom, always in view, that shows the latest result (a
+saved file, a refused rig or value) without moving any widget.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -24,16 +30,19 @@ from lighting.light import MAX_COLOR
 from lighting.tradeoff import level_label
 
 PANEL_WIDTH = 380
+#: The panel window's title, its imgui name.
+PANEL_TITLE = "vertexlight"
+#: Height of the status line, in text lines: a message longer than that is cut (its tooltip has it all).
+STATUS_LINES = 4
 _COLOR_FLAGS = imgui.ColorEditFlags_.float | imgui.ColorEditFlags_.hdr
-_LOG_SLIDER = imgui.SliderFlags_.logarithmic | imgui.SliderFlags_.no_round_to_format
+_LOG_DRAG = imgui.SliderFlags_.logarithmic | imgui.SliderFlags_.no_round_to_format | imgui.SliderFlags_.always_clamp
+_ENTER = imgui.InputTextFlags_.enter_returns_true
 _ERROR = imgui.ImVec4(1.0, 0.45, 0.4, 1.0)
 _OK = imgui.ImVec4(0.6, 1.0, 0.6, 1.0)
 _STALE = imgui.ImVec4(1.0, 0.8, 0.35, 1.0)
 #: The View section's name for each of the scene's view modes.
 VIEW_LABELS = dict(zip(VIEW_MODES, ("vertex lighting", "exact per pixel", "split", "difference"), strict=True))
 _DIVIDER = imgui.IM_COL32(235, 235, 235, 230)
-#: Range of the auto mode's target rms error slider.
-TARGET_RANGE = (1e-4, 0.5)
 
 
 def _color(values: list[float]) -> tuple[float, float, float]:
@@ -80,29 +89,39 @@ def draw_panel(
     imgui.set_next_window_size((PANEL_WIDTH, max(100.0, height - 20)), imgui.Cond_.first_use_ever)
     asked = PanelInput()
     edits = asked.edits
-    with imgui_ctx.begin("vertexlight", None, imgui.WindowFlags_.no_background) as window:
+    with imgui_ctx.begin(PANEL_TITLE, None, imgui.WindowFlags_.no_background) as window:
         asked.background = (*imgui.get_window_pos(), *imgui.get_window_size())
         if window.expanded:
-            _scene_section(scene)
-            asked.screenshot = imgui.button("Screenshot (P)")
-            _notice(scene)
-            _stats_section(stats, watch, idle)
-            _tessellation_section(scene, watch, edits)
-            _error_view_section(scene, watch, edits)
-            _view_section(scene, exact or ExactStatus(), edits)
-            _render_section(scene, edits, features)
-            _lights_section(scene, edits)
-            _rig_section(scene, edits)
-            _help_section()
+            status = STATUS_LINES * imgui.get_text_line_height_with_spacing() + imgui.get_style().item_spacing.y
+            with imgui_ctx.begin_child("sections", (0, -status)), imgui_ctx.push_text_wrap_pos(0.0):
+                asked.screenshot = _scene_section(scene, edits)  # every line above wraps at the panel's edge
+                _stats_section(stats, watch, idle)
+                _tessellation_section(scene, watch, edits)
+                _error_view_section(scene, watch, edits)
+                _view_section(scene, exact or ExactStatus(), edits)
+                _render_section(scene, edits, features)
+                _lights_section(scene, edits)
+                _rig_section(scene, edits)
+                _help_section()
+            _status_line(scene, status)
     return asked
 
 
-def _scene_section(scene: Scene) -> None:
+def _scene_section(scene: Scene, edits: list[Edit]) -> bool:
+    """The scene's name and size, the screenshot button and folder; True when the button was pressed."""
     mesh = scene.tessellation.authored
     name = scene.path.name if scene.path else "(mesh)"
-    imgui.text(f"{name}: {mesh.triangle_count} triangles, {mesh.vertex_count} vertices")
     texture = Path(mesh.texture).name if mesh.texture else "none"
-    imgui.text(f"texture: {texture}")
+    imgui.text(f"{name}: {mesh.triangle_count:,} triangles, {mesh.vertex_count:,} vertices; texture: {texture}")
+    shot = imgui.button("Screenshot (P)")
+    imgui.same_line()
+    imgui.set_next_item_width(-1)
+    folder = str(scene.screenshot_folder or "")
+    changed, text = imgui.input_text_with_hint("##screenshots", "into the current directory", folder)
+    if changed:
+        edits.append(Edit(Scene.set_screenshot_folder, (Path(text.strip()) if text.strip() else None,)))
+    imgui.set_item_tooltip("the folder screenshots are saved in (empty: the current directory)")
+    return shot
 
 
 def _render_section(scene: Scene, edits: list[Edit], features: Features | None) -> None:
@@ -110,18 +129,17 @@ def _render_section(scene: Scene, edits: list[Edit], features: Features | None) 
     auto = f"auto ({scene.auto_render_path})"
     if imgui.radio_button(auto, not scene.render_forced):
         edits.append(Edit(Scene.set_render_path, (None,)))
+    # why auto chose its path, and what the context offers: a tooltip, so that the reason changing
+    # from a guess to a measurement never moves the widgets below (a wrapped line would)
+    imgui.set_item_tooltip(scene.auto_render_reason + (f"\n{features.summary()}" if features is not None else ""))
     for path in RENDER_PATHS:
         imgui.same_line()
         imgui.begin_disabled(path in scene.render_paths_off)  # the context cannot draw it: greyed, see below
         if imgui.radio_button(path, scene.render_forced and scene.render_path == path):
             edits.append(Edit(Scene.set_render_path, (path,)))
         imgui.end_disabled()
-    with imgui_ctx.push_text_wrap_pos(0.0):
-        imgui.text_disabled(f"drawing with {scene.render_path}; {scene.auto_render_reason}")
-        if features is not None:
-            imgui.set_item_tooltip(features.summary())
-        for reason in scene.render_paths_off.values():  # what the GL context lacks (the View section says its own)
-            imgui.text_colored(_ERROR, reason)
+    for reason in scene.render_paths_off.values():  # what the GL context lacks (the View section says its own)
+        imgui.text_colored(_ERROR, reason)
     changed, cull = imgui.checkbox("hide faces seen from behind", scene.cull_back_faces)
     if changed:
         edits.append(Edit(Scene.set_cull_back_faces, (cull,)))
@@ -163,13 +181,13 @@ def _light_widgets(scene: Scene, index: int, edits: list[Edit]) -> bool:
     if changed:
         changes["color"] = _color(color)
     lo, hi = scene.radius_range(light.radius)
-    changed, radius = imgui.slider_float("radius", light.radius, lo, hi, "%.4g", _LOG_SLIDER)
+    changed, radius = imgui.drag_float("radius", light.radius, 0.005 * light.radius, lo, hi, "%.4g", _LOG_DRAG)
     if changed:
-        changes["radius"] = radius
+        changes["radius"] = typed_value(radius)
     speed = 0.005 * scene.size
-    changed, position = imgui.drag_float3("position", list(light.position), speed, 0.0, 0.0, "%.3f")
+    changed, position = imgui.drag_float3("position", list(light.position), speed, 0.0, 0.0, "%.4g")
     if changed:
-        changes["position"] = tuple(position)
+        changes["position"] = tuple(typed_value(v) for v in position)
     imgui.unindent()
     if changes:
         edits.append(Edit(Scene.select, (index,)))
@@ -180,10 +198,14 @@ def _light_widgets(scene: Scene, index: int, edits: list[Edit]) -> bool:
 def _rig_section(scene: Scene, edits: list[Edit]) -> None:
     imgui.separator_text("Light rig (JSON)")
     rig_path = scene.rig_path
-    changed, text = imgui.input_text("file", str(rig_path or ""))
+    lines = 2 * imgui.get_text_line_height() + 2 * imgui.get_style().frame_padding.y
+    flags = imgui.InputTextFlags_.word_wrap | imgui.InputTextFlags_.ctrl_enter_for_new_line
+    changed, text = imgui.input_text_multiline("##rig file", str(rig_path or ""), (-1, lines), flags)
     if changed:
-        rig_path = Path(text) if text.strip() else None
+        text = text.replace("\n", "").strip()
+        rig_path = Path(text) if text else None
         edits.append(Edit(Scene.set_rig_path, (rig_path,)))
+    imgui.set_item_tooltip("the rig file Save and Load use (a JSON file): its whole path")
     save = imgui.button("Save rig")
     imgui.same_line()
     load = imgui.button("Load rig")
@@ -198,20 +220,25 @@ def _rig_section(scene: Scene, edits: list[Edit]) -> None:
 def _stats_section(stats: FrameStats, watch: ErrorWatch, idle: bool) -> None:
     imgui.separator_text("Frame")
     m, c = stats.medians(), stats.counts
-    imgui.text(f"{stats.fps():.1f} fps, frame {m['frame'] * 1e3:.2f} ms (median of drawn frames)")
-    if idle:
-        imgui.text_colored(_OK, "idle: nothing changes, no frame drawn until something does")
+    if stats.count:
+        idle_note = "; idle" if idle else ""  # a suffix, not a line: the layout does not move
+        imgui.text(f"{stats.fps():.1f} fps, frame {m['frame'] * 1e3:.2f} ms (median of drawn frames){idle_note}")
+        if idle:
+            imgui.set_item_tooltip("idle: nothing changes, no frame drawn until something does")
+    else:
+        imgui.text("fps -: no frame timed yet (the first frame)")
     _error_readout(watch)
-    imgui.text(f"shading {m['shading'] * 1e3:6.2f} ms   drawing {m['drawing'] * 1e3:6.2f} ms")
-    imgui.text(f"panel   {m['panel'] * 1e3:6.2f} ms   swap    {m['swap'] * 1e3:6.2f} ms")
-    imgui.text(f"triangles {c.triangles}, vertices {c.vertices}")
-    imgui.text(f"lights {c.lights}, skipped {c.lights_skipped}; vertices lit {c.vertices_lit}")
+    ms = {name: f"{value * 1e3:.3g}" if stats.count else "-" for name, value in m.items()}
+    imgui.text(f"ms: shade {ms['shading']}, draw {ms['drawing']}, panel {ms['panel']}, swap {ms['swap']}")
+    imgui.text(f"lights {c.lights}, skipped {c.lights_skipped}; vertices lit {c.vertices_lit:,}")
     times = stats.frame_times() * 1e3
-    if len(times) and implot.begin_plot("##frame times", (-1, 110), implot.Flags_.no_legend | implot.Flags_.no_menus):
-        implot.setup_axes("", "ms", implot.AxisFlags_.no_tick_labels, 0)
+    if len(times) and implot.begin_plot("##frame times", (-1, 44), implot.Flags_.no_legend | implot.Flags_.no_menus):
         top = max(1.0, float(times.max()) * 1.2)
+        implot.setup_axes("", "", implot.AxisFlags_.no_tick_labels, implot.AxisFlags_.no_tick_labels)
         implot.setup_axes_limits(0, len(times), 0, top, imgui.Cond_.always)
         implot.plot_line("frame", np.ascontiguousarray(times))
+        label = f"0 to {top:.0f} ms"  # a low plot: its scale written inside it, not in ticks
+        implot.plot_text(label, 0, top, (imgui.calc_text_size(label).x / 2 + 4, 8))
         implot.end_plot()
 
 
@@ -226,44 +253,41 @@ def _error_readout(watch: ErrorWatch) -> None:
     else:
         imgui.text(f"error rms {reading.level.rms:.4f}, max {reading.level.max:.3f}")
     s = watch.samples
+    imgui.set_item_tooltip(f"against exact lighting at {s * s} points per triangle (samples={s}), in the background")
     if watch.stale:
         imgui.text_disabled("  lights moved: recomputed when they rest")
-    imgui.text_disabled(f"  {s * s} points/triangle (samples={s}), in background")
 
 
 def _tessellation_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) -> None:
     imgui.separator_text("Tessellation")
     tessellation = scene.tessellation
-    changed, auto = imgui.checkbox("auto: the coarsest level with rms <", scene.auto_tessellation)
+    changed, auto = imgui.checkbox("auto: rms below", scene.auto_tessellation)
     if changed:
         edits.append(Edit(Scene.set_auto_tessellation, (auto,)))
-    imgui.set_item_tooltip("chosen again each time the lights rest")
+    imgui.set_item_tooltip("the coarsest level whose rms error is below the target, chosen each time the lights rest")
     imgui.same_line()
-    imgui.set_next_item_width(-1)
-    changed, target = imgui.slider_float("##target", scene.target_error, *TARGET_RANGE, "%.4g", _LOG_SLIDER)
+    _field_width("target (Enter)")
+    changed, text = imgui.input_text("target (Enter)", f"{scene.target_error:g}", _ENTER)
     if changed:
-        edits.append(Edit(Scene.set_target_error, (min(max(target, TARGET_RANGE[0]), TARGET_RANGE[1]),)))
-    imgui.set_item_tooltip("the rms error auto mode must stay below (Ctrl+click to type)")
-    imgui.set_next_item_width(-80)
+        _typed(edits, "target rms", text, Scene.set_target_error)
+    imgui.set_item_tooltip("the rms error auto mode must stay below: type a number and press Enter")
+    _field_width("level (T)")
     preview = level_label(scene.max_edge) + (" (auto)" if scene.auto_tessellation else "")
     if imgui.begin_combo("level (T)", preview):
         for max_edge in tessellation.candidates:
             built = tessellation.built(max_edge)
-            size = f", {built.triangle_count} triangles" if built is not None else ""
+            size = f", {built.triangle_count:,} triangles" if built is not None else ""
             if imgui.selectable(level_label(max_edge) + size, max_edge == scene.max_edge)[0]:
                 edits.append(Edit(Scene.set_tessellation, (max_edge,)))
         imgui.end_combo()
-    imgui.text("custom max edge:")
-    imgui.same_line()
-    imgui.set_next_item_width(-80)
+    _field_width("max edge (Enter)")
     shown = scene.max_edge if scene.max_edge is not None else tessellation.longest_edge
-    flags = imgui.InputTextFlags_.enter_returns_true
-    changed, custom = imgui.input_float("(Enter)", shown, 0.0, 0.0, "%.4g", flags)
+    changed, text = imgui.input_text("max edge (Enter)", f"{shown:.4g}", _ENTER)
     if changed:
-        edits.append(Edit(Scene.set_tessellation, (custom,)))
+        _typed(edits, "max edge", text, Scene.set_tessellation)
     imgui.set_item_tooltip("type any edge length (world units) and press Enter: subdivide until no edge is longer")
     mesh = scene.mesh
-    imgui.text(f"drawing {mesh.triangle_count} triangles, {mesh.vertex_count} vertices")
+    imgui.text(f"drawing {mesh.triangle_count:,} triangles, {mesh.vertex_count:,} vertices")
     if scene.auto_tessellation:
         _auto_choice(watch)
 
@@ -297,7 +321,7 @@ def _auto_choice(watch: ErrorWatch) -> None:
         for level in auto.levels:
             imgui.table_next_row()
             edge = "as authored" if level.max_edge is None else f"{level.max_edge:.4g}"
-            cells = (edge, str(level.triangles), f"{level.rms:.4f}", f"{level.max:.3f}", f"{level.shade_ms:.2f}")
+            cells = (edge, f"{level.triangles:,}", f"{level.rms:.4f}", f"{level.max:.3f}", f"{level.shade_ms:.2f}")
             for k, cell in enumerate(cells):
                 imgui.table_next_column()
                 if level is auto.chosen:
@@ -371,16 +395,49 @@ def _legend(top: float, beyond: str = "") -> None:
     imgui.text(label)
 
 
-def _notice(scene: Scene) -> None:
-    if scene.notice is not None:
-        with imgui_ctx.push_text_wrap_pos(0.0):
-            imgui.text_colored(_ERROR if scene.notice.error else _OK, scene.notice.text)
+def _field_width(label: str) -> None:
+    """The next field fills the line and leaves its label room to the right."""
+    imgui.set_next_item_width(-imgui.calc_text_size(label).x - imgui.get_style().item_inner_spacing.x)
+
+
+def typed_value(value: float) -> float:
+    """A number from a widget (float32 inside imgui) as the person meant it: 0.001, not
+    0.0010000000474974513 (the shortest decimal that is the same float32)."""
+    return float(str(np.float32(value)))
+
+
+def _typed(edits: list[Edit], what: str, text: str, method: Callable[..., object]) -> None:
+    """A typed number for `method` (a Scene method); text that is not a number, or a value the
+    scene refuses (ValueError), is said in the status line."""
+    try:
+        value = float(text.strip())
+    except ValueError:
+        edits.append(
+            Edit(Scene.notify, (f"{what}: {text.strip()!r} is not a number; nothing changed",), {"error": True})
+        )
+        return
+    edits.append(Edit(method, (value,), refused=what))
+
+
+def _status_line(scene: Scene, height: float) -> None:
+    """The latest result (green) or refusal (red), in a region of fixed height: it never moves a
+    widget; the whole text is in its tooltip when it is longer than the region."""
+    notice = scene.notice
+    size = (0, height - imgui.get_style().item_spacing.y)
+    with imgui_ctx.begin_child("status", size, 0, imgui.WindowFlags_.no_scrollbar), imgui_ctx.push_text_wrap_pos(0.0):
+        if notice is None:
+            imgui.text_disabled("messages: saved files, refused rigs and values")
+        else:
+            imgui.text_colored(_ERROR if notice.error else _OK, notice.text)
+    if notice is not None and imgui.is_item_hovered():
+        imgui.set_tooltip(notice.text)
 
 
 def _help_section() -> None:
     if imgui.collapsing_header("Controls"):
         for binding in KEYS:
-            imgui.bullet_text(f"{binding.inputs}: {binding.action}")
+            imgui.bullet()
+            imgui.text_wrapped(f"{binding.inputs}: {binding.action}")
 
 
 def draw_divider(x: float, height: float) -> None:

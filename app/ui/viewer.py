@@ -33,7 +33,7 @@ import lighting
 from app.gl.capabilities import Features, current_features
 from app.gl.gl_view import begin_scene, clear_box, draw_mesh
 from app.gl.imgui_fixed import FixedFunctionRenderer
-from app.gl.markers import draw_markers, draw_radius
+from app.gl.markers import draw_drop_lines, draw_markers, draw_radius
 from app.gl.path_probe import PathProbe
 from app.gl.render_exact import ExactView, draw_split, open_exact_view
 from app.gl.render_immediate import STREAMS, ImmediateRenderer
@@ -44,12 +44,22 @@ from app.gl.window import close_window, open_window
 from app.model.error_watch import ErrorWatch, Reading
 from app.model.framebuffer import framebuffer_scale, scissor_box
 from app.model.heatmap import DIFFERENCE_TOP, heat_colors, heat_top
+from app.model.picking import FootPoints
 from app.model.png import save_png, timestamped_path
 from app.model.scene import RENDER_PATHS, Scene
 from app.model.stats import FrameCounts, FrameStats
 from app.ui.controls import Controls
-from app.ui.panel import PANEL_WIDTH, ExactStatus, PanelInput, draw_divider, draw_marker_labels, draw_panel
+from app.ui.panel import (
+    PANEL_WIDTH,
+    ExactStatus,
+    PanelInput,
+    draw_divider,
+    draw_marker_labels,
+    draw_panel,
+)
 
+#: imgui.is_popup_open for any popup at any level (a combo list, a color picker).
+_ANY_POPUP = imgui.PopupFlags_.any_popup_id | imgui.PopupFlags_.any_popup_level
 #: --animate: the light circles its start position once per this many frames.
 ANIMATION_FRAMES = 120
 #: Frames drawn after the last event however soon they come: imgui shows a click or a
@@ -94,6 +104,7 @@ class Viewer:
         self._heat: tuple[Reading, np.ndarray] | None = None  # a reading and its heat-map colors
         self.texture: Texture | None = None
         self.watch: ErrorWatch | None = None
+        self._feet = FootPoints()  # where each light's drop line meets the surface
         self._exact: ExactView | None = None  # the per-pixel view of the current mesh, built when first shown
         self._exact_off: str | None = None  # why the per-pixel view cannot run here (None: it can)
         self._stale = {"vertex", "exact"}  # the draws that have not yet been given the latest vertex colors
@@ -117,7 +128,7 @@ class Viewer:
             self.controls = Controls(scene)
             self.controls.panel_margin = PANEL_WIDTH + 10
             self.controls.window_size = glfw.get_window_size(self.window)
-            self.controls.frame_scene()
+            self.controls.frame_scene(home=True)
             scene.set_split(self.controls.free_middle())
             self.stats = FrameStats()
             self.frame_count = 0
@@ -156,7 +167,8 @@ class Viewer:
 
     def on_key(self, key: int, scancode: int, action: int, mods: int) -> None:
         self.on_window_event()
-        self._gui.keyboard_callback(self.window, key, scancode, action, mods)
+        if key != glfw.KEY_TAB:  # Tab selects the next light: imgui would move the keyboard into a field
+            self._gui.keyboard_callback(self.window, key, scancode, action, mods)
         self.controls.key(key, action, mods)
 
     def on_char(self, codepoint: int) -> None:
@@ -231,6 +243,8 @@ class Viewer:
         if begin_scene(self.scene.camera, self.scene.mesh.frame, width, height):
             self._draw_mesh(changed)
             pixel_scale = framebuffer_scale(self.controls.window_size, (width, height))[1]
+            feet = self._feet.below(self.scene.tessellation.authored, [light.position for light in self.scene.lights])
+            draw_drop_lines(self.scene, feet, pixel_scale, self.features.depth_clamp)
             draw_radius(self.scene, pixel_scale)
             draw_markers(self.scene, pixel_scale, self.features.depth_clamp)
         drawn = time.perf_counter()
@@ -239,8 +253,7 @@ class Viewer:
         self.scene.apply(asked.edits)
         shot = asked.screenshot or self.controls.screenshot_requested
         self.controls.screenshot_requested = False
-        # the input the panel uses does not reach the scene: for the events of the next frame
-        self.controls.gui_wants_mouse = self._io.want_capture_mouse
+        # the keys a panel field takes do not reach the scene: for the events of the next frame
         self.controls.gui_wants_keyboard = self._io.want_capture_keyboard
         gui = time.perf_counter()
 
@@ -424,6 +437,9 @@ class Viewer:
         """The imgui frame (panel and marker labels); what the user asked for in the panel."""
         self._imgui_inputs()
         imgui.new_frame()
+        if self.controls.close_popups_requested:  # Esc with a popup open (the popups are drawn below)
+            imgui.internal.close_popup_to_level(0, True)
+            self.controls.close_popups_requested = False
         exact = ExactStatus(self._exact_off, self._exact.notice if self._exact is not None else None)
         shown = self.scene.show_panel
         asked = (
@@ -432,6 +448,13 @@ class Viewer:
         if self.controls.divider_x is not None:
             draw_divider(self.controls.divider_x, self.controls.window_size[1])
         draw_marker_labels(self.scene, *self.controls.window_size)
+        self.controls.gui_wants_mouse = imgui.is_any_item_active()
+        self.controls.gui_popup_open = imgui.is_popup_open("", _ANY_POPUP)
+        if asked.background is not None:  # where the panel is: presses and wheel events there are its
+            x, y, width, height = asked.background
+            self.controls.gui_rect = (x, y, x + width, y + height)
+        else:
+            self.controls.gui_rect = None
         imgui.render()
         if asked.background is not None:
             self._clear_panel_background(asked.background)
@@ -462,12 +485,16 @@ class Viewer:
             clear_box(box, (color.x, color.y, color.z))
 
     def _save_screenshot(self, pixels: np.ndarray) -> Path | None:
-        """P or the panel button: the frame as a timestamped PNG next to the scene."""
-        path = timestamped_path(self.scene.path)
+        """P or the panel button: the frame as a timestamped PNG in the screenshot folder."""
+        path = timestamped_path(
+            self.scene.path.stem if self.scene.path else "vertexlight", self.scene.screenshot_folder
+        )
         try:
             save_png(pixels, path)
         except (OSError, ValueError) as e:  # ValueError: an empty frame (a minimised window)
-            self.scene.notify(f"screenshot not saved: {e}", error=True)
+            where = str(path) if path.is_absolute() else f"{path} in the current directory"
+            named = "" if str(path) in str(e) else f" ({where})"
+            self.scene.notify(f"screenshot not saved: {e}{named}", error=True)
             return None
         self.scene.notify(f"screenshot saved to {path}")
         return path
