@@ -3,7 +3,8 @@
 Builds bench/shade_loop.c (the per-vertex loop in plain C) with gcc -O3 -march=native and times,
 in the same run and on the same float32 frame data:
 - C: the loop, single thread (the single-core anchor);
-- kernel 1T / 2T: the compiled kernel `lighting.kernels.shade_serial` / `shade_parallel` alone;
+- kernel 1T / 2T: the compiled kernel `lighting.kernels.shade_serial` alone, in one call / split over
+  the cores by `kernels.on_cores` (Python threads; the kernel releases the GIL);
 - shade(): the public call (validation, light table, kernel choice by size, output transpose);
 - numpy: the formula as one would first write it in numpy ((V, 3) float64 temporaries).
 Peak is the process's resident high-water mark during the timed calls, above what it held before.
@@ -87,12 +88,19 @@ def c_caller(lib: ctypes.CDLL, mesh: Mesh):
     return (lambda: lib.shade_loop(*args, *outs)), rgb
 
 
-def kernel_caller(kernel, mesh: Mesh):
+def kernel_caller(mesh: Mesh, cores: bool):
+    """A call of the shade kernel on the mesh (on every core or one) and the array it fills."""
     frame = mesh.frame
-    table = frame_lights(mesh)
+    table, ambient = frame_lights(mesh), np.array(AMBIENT)
     rgb = np.empty((mesh.vertex_count, 3), dtype=np.float32)
-    args = (frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64, table, np.array(AMBIENT), rgb)
-    return (lambda: kernel(*args)), rgb
+    columns = (frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64)
+
+    def rows(start: int, stop: int) -> None:
+        kernels.shade_serial(*(c[start:stop] for c in columns), table, ambient, rgb[start:stop])
+
+    if cores:
+        return (lambda: kernels.on_cores(rows, mesh.vertex_count)), rgb
+    return (lambda: rows(0, mesh.vertex_count)), rgb
 
 
 def frame_lights(mesh: Mesh) -> np.ndarray:
@@ -131,8 +139,8 @@ def main() -> None:
             repeat = max(5, args.repeat * 100_000 // v) if v > 100_000 else args.repeat
             c_call, c_rgb = c_caller(libs["C"], mesh)
             vec_call, vec_rgb = c_caller(libs["C vec"], mesh)
-            one, one_rgb = kernel_caller(kernels.shade_serial, mesh)
-            two, two_rgb = kernel_caller(kernels.shade_parallel, mesh)
+            one, one_rgb = kernel_caller(mesh, cores=False)
+            two, two_rgb = kernel_caller(mesh, cores=True)
             cases = {"c": c_call, "vec": vec_call, "one": one, "two": two}
             cases["shade"] = lambda m=mesh: shade(m, LIGHTS, AMBIENT)
             cases["numpy"] = lambda m=mesh: plain_numpy(m, LIGHTS, AMBIENT)

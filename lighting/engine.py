@@ -453,11 +453,11 @@ class Lighting:
                 starts, ends = grid.runs(center, reach)
                 lengths = ends - starts
                 if int(lengths.sum()) <= DENSE_FRACTION * n:
-                    vertices, factors, visited = kernels.footprint(
+                    vertices, factors, kept, visited = kernels.footprint(
                         grid.sorted, grid.order, frame.local64, row, starts, lengths
                     )
                     stats.vertices_visited += visited
-                    return Footprint(vertices, factors) if len(factors) else _UNREACHED
+                    return Footprint(vertices[:kept].copy(), factors[:kept].copy()) if kept else _UNREACHED
         factors = np.empty(n, np.float32)
         kernels.factors_all(frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64, row, factors)
         stats.vertices_visited += n

@@ -83,12 +83,20 @@ def gouraud_error(
     bary = centroid_barycentrics(steps)
     mean_square = np.empty(len(positive))
     largest = np.empty(len(positive), dtype=np.float32)
-    parallel = len(positive) * len(bary) >= PARALLEL_POINTS
-    kernel = kernels.triangle_errors_parallel if parallel else kernels.triangle_errors_serial
-    kernel(
-        mesh.triangles[positive], frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64,
-        displayed, bary, light_table(frame, reaching), np.array(ambient), mean_square, largest,
-    )  # fmt: skip
+    triangles = mesh.triangles[positive]
+    bary32 = np.ascontiguousarray(bary[:, :2].T, dtype=np.float32)
+    table, ambient_row = light_table(frame, reaching), np.array(ambient)
+
+    def rows(start: int, stop: int) -> None:
+        kernels.triangle_errors_serial(
+            triangles[start:stop], frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64,
+            displayed, bary, bary32, table, ambient_row, mean_square[start:stop], largest[start:stop],
+        )  # fmt: skip
+
+    if len(positive) * len(bary) >= PARALLEL_POINTS:
+        kernels.on_cores(rows, len(positive), align=1)
+    else:
+        rows(0, len(positive))
     lit = mean_square >= 0
     per_triangle = np.zeros(mesh.triangle_count)
     per_triangle[positive[lit]] = np.sqrt(mean_square[lit])

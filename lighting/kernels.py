@@ -12,12 +12,22 @@ evaluated again from their float64 offsets, so a light just behind a face gives 
 Compiled with numba (`cache=True`: once per machine; numba keeps the cache next to
 this file, or in the user's cache folder when the package folder is read-only).
 Every function takes and returns plain numpy arrays; `light_table` lays out lights.
+Each loop is compiled once, serial and without the GIL; `on_cores` runs it on both
+cores over slices of its arrays from Python threads. numba's `parallel=True` would
+compile every loop a second time, several times slower than the serial one (seconds
+in a user's first minute) for the same speed.
+Loops and scalar code only: array expressions and slicing inside a kernel cost far
+more compile time than the loops they stand for.
 """
 
 from __future__ import annotations
 
+import os
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 #: Frame units (mesh half-sizes): a point this close to a light is evaluated in float64.
 #: float32 differences carry an absolute error of about 2**-24 here, so beyond NEAR the
@@ -59,8 +69,8 @@ def attenuated_cosine(lx, ly, lz, nx, ny, nz, neg_inv_r, one):
 
 
 @njit(inline="always", **_jit)
-def block_factors(x, y, z, nx, ny, nz, p64, ids, start, stop, light, out):
-    """out[:stop - start] = att * ndotl of points start..stop-1 under one light-table row.
+def block_factors(x, y, z, nx, ny, nz, p64, ids, start, stop, light, out, first):
+    """out[first:first + stop - start] = att * ndotl of points start..stop-1 under one light-table row.
 
     Point i's float64 offset is p64[ids[i]] (p64[i] when `ids` is empty).
     """
@@ -72,7 +82,7 @@ def block_factors(x, y, z, nx, ny, nz, p64, ids, start, stop, light, out):
         for j in range(count):
             i = start + j
             cosine = nx[i] * fx + ny[i] * fy + nz[i] * fz
-            out[j] = (cosine if cosine > 0 else np.float32(0.0)) * att
+            out[first + j] = (cosine if cosine > 0 else np.float32(0.0)) * att
         return
     qx, qy, qz = np.float32(light[Q64]), np.float32(light[Q64 + 1]), np.float32(light[Q64 + 2])
     neg_inv_r = -np.float32(light[INV_R])
@@ -80,7 +90,7 @@ def block_factors(x, y, z, nx, ny, nz, p64, ids, start, stop, light, out):
     for j in range(count):
         i = start + j
         lx, ly, lz = qx - x[i], qy - y[i], qz - z[i]
-        out[j] = attenuated_cosine(lx, ly, lz, nx[i], ny[i], nz[i], neg_inv_r, one)
+        out[first + j] = attenuated_cosine(lx, ly, lz, nx[i], ny[i], nz[i], neg_inv_r, one)
         near += np.int32(lx * lx + ly * ly + lz * lz < _NEAR2)
     if near == 0:
         return
@@ -89,7 +99,7 @@ def block_factors(x, y, z, nx, ny, nz, p64, ids, start, stop, light, out):
         lx, ly, lz = qx - x[i], qy - y[i], qz - z[i]
         if lx * lx + ly * ly + lz * lz < _NEAR2:
             v = ids[i] if len(ids) else i
-            out[j] = np.float32(
+            out[first + j] = np.float32(
                 attenuated_cosine(
                     light[Q64] - p64[v, 0],
                     light[Q64 + 1] - p64[v, 1],
@@ -110,16 +120,17 @@ def _shade(x, y, z, nx, ny, nz, p64, lights, ambient, out):
     """
     empty = np.empty(0, dtype=np.int64)
     count = len(x)
-    for b in prange((count + BLOCK - 1) // BLOCK):
+    for b in range((count + BLOCK - 1) // BLOCK):
         start = b * BLOCK
         size = min(BLOCK, count - start)
         factor = np.empty(BLOCK, dtype=np.float32)
         rgb = np.empty((3, BLOCK), dtype=np.float32)
         for k in range(3):
-            rgb[k, :size] = np.float32(ambient[k])
+            for j in range(size):
+                rgb[k, j] = np.float32(ambient[k])
         for m in range(len(lights)):
             light = lights[m]
-            block_factors(x, y, z, nx, ny, nz, p64, empty, start, start + size, light, factor)
+            block_factors(x, y, z, nx, ny, nz, p64, empty, start, start + size, light, factor, 0)
             for k in range(3):
                 c = np.float32(light[COLOR + k])
                 for j in range(size):
@@ -130,24 +141,21 @@ def _shade(x, y, z, nx, ny, nz, p64, lights, ambient, out):
 
 
 shade_serial = njit(**_jit)(_shade)
-shade_parallel = njit(parallel=True, **_jit)(_shade)
 
 
 @njit(**_jit)
 def factors_all(x, y, z, nx, ny, nz, p64, light, out):
     """out (V,) float32 = att * ndotl of every point under one light."""
     empty = np.empty(0, dtype=np.int64)
-    factor = np.empty(BLOCK, dtype=np.float32)  # a buffer of its own: provably apart from the inputs
     for start in range(0, len(x), BLOCK):
-        stop = min(start + BLOCK, len(x))
-        block_factors(x, y, z, nx, ny, nz, p64, empty, start, stop, light, factor)
-        out[start:stop] = factor[: stop - start]
+        block_factors(x, y, z, nx, ny, nz, p64, empty, start, min(start + BLOCK, len(x)), light, out, start)
 
 
 @njit(**_jit)
 def footprint(sorted_points, order, p64, light, starts, lengths):
-    """(vertex ids, factors) of the points of the runs starts[r]..starts[r]+lengths[r] (grid order)
-    that the light lights (factor > 0), in run order; the candidate count visited."""
+    """(vertex ids, factors, kept, visited): the points of the runs starts[r]..starts[r]+lengths[r]
+    (grid order) that the light lights (factor > 0), in run order, in the first `kept` entries of
+    the two arrays (the caller trims them: slicing compiles slowly); the candidate count visited."""
     x, y, z = sorted_points[0], sorted_points[1], sorted_points[2]
     nx, ny, nz = sorted_points[3], sorted_points[4], sorted_points[5]
     total = 0
@@ -161,13 +169,14 @@ def footprint(sorted_points, order, p64, light, starts, lengths):
         end = starts[r] + lengths[r]
         for start in range(starts[r], end, BLOCK):
             stop = min(start + BLOCK, end)
-            block_factors(x, y, z, nx, ny, nz, p64, order, start, stop, light, factor)
+            block_factors(x, y, z, nx, ny, nz, p64, order, start, stop, light, factor, 0)
             for j in range(stop - start):
                 if factor[j] > 0:
                     vertices[kept] = order[start + j]
                     factors[kept] = factor[j]
                     kept += 1
-    return vertices[:kept].copy(), factors[:kept].copy(), total
+    return vertices, factors, kept, total
+
 
 
 @njit(**_jit)
@@ -214,19 +223,21 @@ def write_rows(out, base, local, bound, vertices):
             out[v, k] = _layered(base, local, k, v, bound)
 
 
-def _triangle_errors(triangles, x, y, z, nx, ny, nz, p64, displayed, weights, lights, ambient, mean_square, largest):
+def _triangle_errors(
+    triangles, x, y, z, nx, ny, nz, p64, displayed, weights, bary32, lights, ambient, mean_square, largest
+):
     """Per triangle t (rows of `triangles`, corner ids): the mean of e² over its sample points and
     the largest e; where no light reaches its box, -1 and 0 (not sampled).
 
-    weights (S, 3) float64: the barycentrics of the sample points. Points and normals are
+    weights (S, 3) float64: the barycentrics of the sample points; bary32 (2, S) float32 their first
+    two, contiguous (made by the caller: array expressions compile slowly). Points and normals are
     interpolated as v2 + b0 (v0 - v2) + b1 (v1 - v2), exact where the corners agree; where the
     interpolated normal vanishes the point faces nowhere and gets ambient only.
     """
     samples = weights.shape[0]
     empty = np.empty(0, dtype=np.int64)
-    bary32 = np.ascontiguousarray(weights[:, :2].T).astype(np.float32)
     triangle_count = triangles.shape[0]
-    for chunk in prange((triangle_count + _TRIANGLES - 1) // _TRIANGLES):  # buffers per chunk, not per triangle
+    for chunk in range((triangle_count + _TRIANGLES - 1) // _TRIANGLES):  # buffers per chunk, not per triangle
         points = np.empty((6, samples), dtype=np.float32)
         here = np.empty((samples, 3), dtype=np.float64)
         rgb = np.empty((3, samples), dtype=np.float32)
@@ -237,11 +248,13 @@ def _triangle_errors(triangles, x, y, z, nx, ny, nz, p64, displayed, weights, li
         for t in range(chunk * _TRIANGLES, min((chunk + 1) * _TRIANGLES, triangle_count)):
             corner = triangles[t]
             exact = False  # a light within NEAR of the triangle's box: its points need float64 offsets
+            reached = False
             for m in range(len(lights)):
                 gap2 = _gap2(lights[m], p64, corner)
                 reach[m] = gap2 < lights[m, REACH] * lights[m, REACH]
+                reached |= reach[m]
                 exact |= gap2 < _NEAR_BOX2
-            if not reach.any():
+            if not reached:
                 mean_square[t] = -1.0
                 largest[t] = 0.0
                 continue
@@ -276,7 +289,7 @@ def _triangle_errors(triangles, x, y, z, nx, ny, nz, p64, displayed, weights, li
             for m in range(len(lights)):
                 if reach[m]:
                     light = lights[m]
-                    block_factors(px, py, pz, qx, qy, qz, here, empty, 0, samples, light, factor)
+                    block_factors(px, py, pz, qx, qy, qz, here, empty, 0, samples, light, factor, 0)
                     for k in range(3):
                         color = np.float32(light[COLOR + k])
                         for s in range(samples):
@@ -315,7 +328,37 @@ def _gap2(light, p64, corner):
 
 
 triangle_errors_serial = njit(**_jit)(_triangle_errors)
-triangle_errors_parallel = njit(parallel=True, **_jit)(_triangle_errors)
+
+
+def _cores() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+#: The threads `on_cores` hands pieces to (created on first use; one per core but the caller's).
+_pool: ThreadPoolExecutor | None = None
+
+
+def on_cores(task: Callable[[int, int], None], count: int, align: int = BLOCK) -> None:
+    """task(start, stop) over [0, count) in one piece per core, run at the same time.
+
+    The pieces start at multiples of `align` (the kernels' block), so each point is
+    computed exactly as in one serial call: the result is bit-identical. The caller
+    runs the first piece; the kernels release the GIL, so the pieces overlap.
+    """
+    global _pool
+    cores = _cores()
+    step = -(-count // cores)
+    step = max(align, -(-step // align) * align)
+    pieces = [(start, min(start + step, count)) for start in range(0, count, step)]
+    if len(pieces) <= 1:
+        task(0, count)
+        return
+    if _pool is None:
+        _pool = ThreadPoolExecutor(max_workers=cores - 1, thread_name_prefix="lighting-kernel")
+    waiting = [_pool.submit(task, start, stop) for start, stop in pieces[1:]]
+    task(*pieces[0])
+    for future in waiting:
+        future.result()
 
 
 @njit(**_jit)

@@ -125,9 +125,19 @@ def shade_into(mesh: Mesh, lights: Iterable[PointLight], ambient: Sequence[float
     reaching = reaching_lights(frame, lights, *mesh.bounds, stats)
     table = light_table(frame, reaching)
     stats.evaluations = len(reaching) * mesh.vertex_count
-    kernel = kernels.shade_parallel if stats.evaluations >= PARALLEL_PAIRS else kernels.shade_serial
     ambient = np.array(color_vector(ambient, "ambient"))
-    kernel(frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64, table, ambient, out)
+    x, y, z, nx, ny, nz, p64 = frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64
+
+    def rows(start: int, stop: int) -> None:
+        part = slice(start, stop)
+        kernels.shade_serial(
+            x[part], y[part], z[part], nx[part], ny[part], nz[part], p64[part], table, ambient, out[part]
+        )
+
+    if stats.evaluations >= PARALLEL_PAIRS:
+        kernels.on_cores(rows, mesh.vertex_count)
+    else:
+        rows(0, mesh.vertex_count)
     return stats
 
 
