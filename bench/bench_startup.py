@@ -1,10 +1,13 @@
 """What the compiled kernels cost at start-up: numba's import, the first compile, loading the cache.
 
 Each case runs in a fresh interpreter (the median of --repeat runs) and times, from before
-`import lighting`, the first shade, engine update and gouraud_error of a small scene, with the
-kernel cache in an empty temporary folder (first run after install: everything compiles) and
-then in the filled one (every later start). The yardstick is the same script without lighting
-(numpy only). Run: .venv/bin/python bench/bench_startup.py [--repeat 5]
+`import lighting`, what the viewer's first frame needs (the first shade and engine updates of a
+small scene, with a light covering it and a small one) and then the first gouraud_error (the
+viewer computes it later, in a background thread), with the kernel cache in an empty temporary
+folder (first run after install: everything compiles) and then in the filled one (every later
+start). Wall and process CPU time (on a shared machine the CPU time is the steadier one). The
+yardstick is the same script without lighting (numpy only).
+Run: .venv/bin/python bench/bench_startup.py [--repeat 5]
 """
 
 from __future__ import annotations
@@ -19,27 +22,32 @@ import tempfile
 #: The timed script: {body} is the import and the first calls, or nothing for the yardstick.
 SCRIPT = """
 import time
-start = time.perf_counter()
+start, cpu = time.perf_counter(), time.process_time()
 import numpy as np
-{body}
-print(time.perf_counter() - start)
+{frame}
+frame, frame_cpu = time.perf_counter() - start, time.process_time() - cpu
+{error}
+print(frame, frame_cpu, time.perf_counter() - start, time.process_time() - cpu)
 """
-FIRST_CALLS = """
+FIRST_FRAME = """
 import lighting
 mesh = lighting.subdivide(lighting.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 0, 1]] * 3, [[0, 1, 2]]), 0.1)
-lights = [lighting.PointLight((0.3, 0.3, 0.5), (1, 1, 1), 2.0)]
+lights = [lighting.PointLight((0.3, 0.3, 0.5), (1, 1, 1), 2.0), lighting.PointLight((0.2, 0.2, 0.05), (1, 1, 1), 0.1)]
 lighting.shade(mesh, lights)
-lighting.Lighting(mesh).update(lights)
-lighting.gouraud_error(mesh, lights, samples=4)
+engine = lighting.Lighting(mesh)
+engine.update(lights)
+engine.update(lights[::-1])
 """
+FIRST_ERROR = "lighting.gouraud_error(mesh, lights, samples=4)"
+#: Columns of the script's output.
+TIMES = ("frame wall", "frame CPU", "+ error wall", "+ error CPU")
 
 
-def run(body: str, cache: str) -> float:
+def run(frame: str, error: str, cache: str) -> list[float]:
     env = {**os.environ, "NUMBA_CACHE_DIR": cache}
-    done = subprocess.run(
-        [sys.executable, "-c", SCRIPT.format(body=body)], capture_output=True, text=True, env=env, check=True
-    )
-    return float(done.stdout.split()[-1])
+    script = SCRIPT.format(frame=frame, error=error)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, check=True)
+    return [float(v) for v in done.stdout.split()[-4:]]
 
 
 def main() -> None:
@@ -52,14 +60,14 @@ def main() -> None:
     cold, warm, bare = [], [], []
     for _ in range(args.repeat):
         with tempfile.TemporaryDirectory() as cache:
-            bare.append(run("", cache))
-            cold.append(run(FIRST_CALLS, cache))
-            warm.append(run(FIRST_CALLS, cache))
-    base = statistics.median(bare)
+            bare.append(run("", "", cache))
+            cold.append(run(FIRST_FRAME, FIRST_ERROR, cache))
+            warm.append(run(FIRST_FRAME, FIRST_ERROR, cache))
+    base = [statistics.median(column) for column in zip(*bare, strict=True)]
+    print(f"{'median s (over the yardstick)':<28} " + " ".join(f"{t:>16}" for t in TIMES))
     for name, times in (("numpy only (yardstick)", bare), ("first run, empty cache", cold), ("later run, cache", warm)):
-        median = statistics.median(times)
-        spread = f"runs {min(times):.3f}-{max(times):.3f}"
-        print(f"{name:<28} {median:7.3f} s  (+{median - base:.3f} s over the yardstick; {spread})")
+        medians = [statistics.median(column) for column in zip(*times, strict=True)]
+        print(f"{name:<28} " + " ".join(f"{m:7.3f} (+{m - b:5.3f})" for m, b in zip(medians, base, strict=True)))
 
 
 if __name__ == "__main__":

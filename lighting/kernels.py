@@ -178,7 +178,6 @@ def footprint(sorted_points, order, p64, light, starts, lengths):
     return vertices, factors, kept, total
 
 
-
 @njit(**_jit)
 def accumulate(layer, vertices, factors, color):
     """layer[v, k] += float64(factor) * color[k] for each (v, factor), k = r, g, b, in order (float64)."""
