@@ -154,15 +154,16 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
     )
     row(table, f"{label}: index", f"{s.index_bytes / 2**20:.1f} MiB")
 
-    times = []
+    times, cpu_times = [], []  # wall, and this thread's CPU time (not counting preemption by other processes)
     dragged = lights[0]
     memory = PeakMemory().__enter__()
     for frame in range(frames):
         a = 0.02 * frame
         lights[0] = dragged = dataclasses.replace(dragged, position=(0.6 * np.cos(a), 0.6 * np.sin(a), 0.02))
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.thread_time()
         colors = engine.update(lights)
         times.append(time.perf_counter() - start)
+        cpu_times.append(time.thread_time() - cpu)
     memory.__exit__()
     drag = 1e3 * float(np.median(times))
     worst = float(abs(colors - shade(mesh, lights)).max())
@@ -171,7 +172,8 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
         f"{label}: drag one light, per frame",
         f"{drag:.3f} ms",
         f"x{plain / drag:.0f} vs shade; p95 {1e3 * np.percentile(times, 95):.3f} ms;"
-        f" max {1e3 * max(times):.2f} ms; {engine.stats.vertices_written} rows written; max |diff| {worst:.1e};"
+        f" max {1e3 * max(times):.2f} ms; CPU p95 {1e3 * np.percentile(cpu_times, 95):.3f} ms,"
+        f" max {1e3 * max(cpu_times):.2f} ms; {engine.stats.vertices_written} rows written; max |diff| {worst:.1e};"
         f" peak +{memory.extra:.0f} MiB",
     )
     recolor = [0.0]

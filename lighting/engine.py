@@ -43,7 +43,7 @@ import numpy as np
 from . import kernels
 from .light import PointLight, color_vector
 from .mesh import Mesh, ShadingFrame
-from .shade import light_table, localize, reaches_box
+from .shade import PARALLEL_PAIRS, light_table, localize, reaches_box
 
 #: Target number of vertices per occupied grid cell.
 PER_CELL = 16
@@ -459,7 +459,12 @@ class Lighting:
                     stats.vertices_visited += visited
                     return Footprint(vertices[:kept].copy(), factors[:kept].copy()) if kept else _UNREACHED
         factors = np.empty(n, np.float32)
-        kernels.factors_all(frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64, row, factors)
+        columns = (frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64)
+
+        def rows(start: int, stop: int) -> None:
+            kernels.factors_all(*(c[start:stop] for c in columns), row, factors[start:stop])
+
+        kernels.rows(rows, n, n, PARALLEL_PAIRS)
         stats.vertices_visited += n
         return Footprint(None, factors)
 
@@ -468,10 +473,16 @@ class Lighting:
     def _sum_base(self, entries: list[_Entry], ambient: tuple[float, float, float]) -> None:
         """base = ambient + every applied dense light, in list order, float32 as `shade` sums."""
         base = self._base
-        base[:] = ambient
-        for entry in entries:
-            if entry.applied and entry.footprint.dense:
-                kernels.add_dense(base, entry.footprint.factors, np.array(entry.light.color))
+        dense = [(e.footprint.factors, np.array(e.light.color)) for e in entries if e.applied and e.footprint.dense]
+        if not dense:
+            base[:] = ambient
+        ambient_row = np.array(ambient)
+
+        def rows(start: int, stop: int) -> None:
+            for k, (factors, color) in enumerate(dense):
+                kernels.add_dense(base[start:stop], factors[start:stop], color, ambient_row, k == 0)
+
+        kernels.rows(rows, len(base), len(base) * len(dense), PARALLEL_PAIRS)
         self._ambient = ambient
 
     def _local_due(self, entries: list[_Entry], deltas: list[Delta], ambient: Sequence[float]) -> bool:

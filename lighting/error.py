@@ -93,10 +93,7 @@ def gouraud_error(
             displayed, bary, bary32, table, ambient_row, mean_square[start:stop], largest[start:stop],
         )  # fmt: skip
 
-    if len(positive) * len(bary) >= PARALLEL_POINTS:
-        kernels.on_cores(rows, len(positive), align=1)
-    else:
-        rows(0, len(positive))
+    kernels.rows(rows, len(positive), len(positive) * len(bary), PARALLEL_POINTS, align=1)
     lit = mean_square >= 0
     per_triangle = np.zeros(mesh.triangle_count)
     per_triangle[positive[lit]] = np.sqrt(mean_square[lit])

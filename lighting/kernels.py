@@ -147,8 +147,12 @@ shade_serial = njit(**_jit)(_shade)
 def factors_all(x, y, z, nx, ny, nz, p64, light, out):
     """out (V,) float32 = att * ndotl of every point under one light."""
     empty = np.empty(0, dtype=np.int64)
+    factor = np.empty(BLOCK, dtype=np.float32)  # a buffer of its own, provably apart from the inputs: vectorised
     for start in range(0, len(x), BLOCK):
-        block_factors(x, y, z, nx, ny, nz, p64, empty, start, min(start + BLOCK, len(x)), light, out, start)
+        stop = min(start + BLOCK, len(x))
+        block_factors(x, y, z, nx, ny, nz, p64, empty, start, stop, light, factor, 0)
+        for j in range(stop - start):
+            out[start + j] = factor[j]
 
 
 @njit(**_jit)
@@ -188,9 +192,17 @@ def accumulate(layer, vertices, factors, color):
 
 
 @njit(**_jit)
-def add_dense(base, factors, color):
-    """base[v, k] += factors[v] * color[k] (float32, every vertex), as `shade` sums."""
+def add_dense(base, factors, color, ambient, first):
+    """base[v, k] += factors[v] * color[k] (float32, every vertex), as `shade` sums; when `first`,
+    base[v, k] = ambient[k] + factors[v] * color[k] (one pass instead of a fill and an add)."""
     c0, c1, c2 = np.float32(color[0]), np.float32(color[1]), np.float32(color[2])
+    if first:
+        a0, a1, a2 = np.float32(ambient[0]), np.float32(ambient[1]), np.float32(ambient[2])
+        for v in range(len(factors)):
+            base[v, 0] = a0 + factors[v] * c0
+            base[v, 1] = a1 + factors[v] * c1
+            base[v, 2] = a2 + factors[v] * c2
+        return
     for v in range(len(factors)):
         base[v, 0] += factors[v] * c0
         base[v, 1] += factors[v] * c1
@@ -358,6 +370,15 @@ def on_cores(task: Callable[[int, int], None], count: int, align: int = BLOCK) -
     task(*pieces[0])
     for future in waiting:
         future.result()
+
+
+def rows(task: Callable[[int, int], None], count: int, work: int, threshold: int, align: int = BLOCK) -> None:
+    """task(start, stop) over [0, count): on every core (`on_cores`) when `work` reaches `threshold`
+    (below it waking the other threads costs more than they save), else in one call."""
+    if work >= threshold:
+        on_cores(task, count, align)
+    else:
+        task(0, count)
 
 
 @njit(**_jit)

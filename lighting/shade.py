@@ -134,10 +134,7 @@ def shade_into(mesh: Mesh, lights: Iterable[PointLight], ambient: Sequence[float
             x[part], y[part], z[part], nx[part], ny[part], nz[part], p64[part], table, ambient, out[part]
         )
 
-    if stats.evaluations >= PARALLEL_PAIRS:
-        kernels.on_cores(rows, mesh.vertex_count)
-    else:
-        rows(0, mesh.vertex_count)
+    kernels.rows(rows, mesh.vertex_count, stats.evaluations, PARALLEL_PAIRS)
     return stats
 
 
