@@ -61,11 +61,12 @@ def main() -> None:
     ambient = (0.1, 0.1, 0.1)
     lighting.gouraud_error(mesh, lights, ambient, samples=2)  # warm up caches (frame, areas)
     before = max_rss_mib()
-    times = []
+    times, cpu_times = [], []  # wall, and the process's CPU time (steadier on a shared machine)
     for _ in range(args.repeat):
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         err = lighting.gouraud_error(mesh, lights, ambient, samples=args.samples)
         times.append(time.perf_counter() - start)
+        cpu_times.append(time.process_time() - cpu)
     median = statistics.median(times)
     points = err.sampled * args.samples**2
     print(f"machine: {machine_name()}")
@@ -73,7 +74,8 @@ def main() -> None:
     print(
         f"gouraud_error samples={args.samples}: median {median:.3f} s over {args.repeat} "
         f"(min {min(times):.3f}, max {max(times):.3f}); {points / 1e6:.1f} M points, "
-        f"{points * len(lights) / median / 1e6:.1f} M point-lights/s"
+        f"{points * len(lights) / median / 1e6:.1f} M point-lights/s;"
+        f" process CPU median {statistics.median(cpu_times):.3f} s"
     )
     print(
         f"  rms {err.rms:.6f}  max {err.max:.6f}  sampled {err.sampled}  out of reach {err.out_of_reach}"
