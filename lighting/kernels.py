@@ -277,43 +277,43 @@ def _triangle_errors(
                 values[6 + k, 0], values[6 + k, 1] = c, displayed[corner[0], k] - c
                 values[6 + k, 2] = displayed[corner[1], k] - c
             w0, w1 = bary32[0], bary32[1]
-            for k in range(6):  # loops over contiguous sample arrays: vectorised
+            # loops over contiguous sample rows, the corner values in locals: LLVM cannot tell the work
+            # buffers apart, so it would reload values[k, :] at every sample and not vectorise
+            for k in range(6):
+                row, c, a, b = points[k], values[k, 0], values[k, 1], values[k, 2]
                 for s in range(samples):
-                    points[k, s] = values[k, 0] + w0[s] * values[k, 1] + w1[s] * values[k, 2]
+                    row[s] = c + w0[s] * a + w1[s] * b
             if exact:
                 for s in range(samples):
                     for k in range(3):
                         a, b, c = p64[corner[0], k], p64[corner[1], k], p64[corner[2], k]
                         here[s, k] = c + weights[s, 0] * (a - c) + weights[s, 1] * (b - c)
+            px, py, pz, qx, qy, qz = points[0], points[1], points[2], points[3], points[4], points[5]
             for s in range(samples):
-                length = np.sqrt(
-                    points[3, s] * points[3, s] + points[4, s] * points[4, s] + points[5, s] * points[5, s]
-                )
+                length = np.sqrt(qx[s] * qx[s] + qy[s] * qy[s] + qz[s] * qz[s])
                 facing[s] = length > 0
                 scale = length if length > 0 else np.float32(1.0)
-                for k in range(3, 6):
-                    points[k, s] = points[k, s] / scale
+                qx[s], qy[s], qz[s] = qx[s] / scale, qy[s] / scale, qz[s] / scale
             for k in range(3):
+                row, c = rgb[k], np.float32(ambient[k])
                 for s in range(samples):
-                    rgb[k, s] = np.float32(ambient[k])
-            px, py, pz, qx, qy, qz = points[0], points[1], points[2], points[3], points[4], points[5]
+                    row[s] = c
             for m in range(len(lights)):
                 if reach[m]:
                     light = lights[m]
                     block_factors(px, py, pz, qx, qy, qz, here, empty, 0, samples, light, factor, 0)
                     for k in range(3):
-                        color = np.float32(light[COLOR + k])
+                        row, color = rgb[k], np.float32(light[COLOR + k])
                         for s in range(samples):
-                            rgb[k, s] += factor[s] * color if facing[s] else np.float32(0.0)
+                            row[s] += factor[s] * color if facing[s] else np.float32(0.0)
             error = factor  # reused: e per sample
             for s in range(samples):
                 error[s] = np.float32(0.0)
             for k in range(3):
+                row, c, a, b = rgb[k], values[6 + k, 0], values[6 + k, 1], values[6 + k, 2]
                 for s in range(samples):
-                    lit = min(max(rgb[k, s], np.float32(0.0)), np.float32(1.0))
-                    error[s] = max(
-                        error[s], abs(values[6 + k, 0] + w0[s] * values[6 + k, 1] + w1[s] * values[6 + k, 2] - lit)
-                    )
+                    lit = min(max(row[s], np.float32(0.0)), np.float32(1.0))
+                    error[s] = max(error[s], abs(c + w0[s] * a + w1[s] * b - lit))
             total = 0.0
             worst = np.float32(0.0)
             for s in range(samples):
