@@ -28,7 +28,7 @@ def format_table(report: Report) -> str:
     if timed:
         header += [f"{path} ms" for path in RENDER_PATHS] + ["path", "total ms"]
     table = [header]
-    chosen, notes = report.chosen, report.notes
+    chosen, fastest, notes = report.chosen, report.fastest, report.notes
     for row in report.rows:
         level = row.level
         cells = [level.label, f"{level.triangles:,}", f"{level.vertices:,}", f"{level.rms:.4g}", f"{level.max:.4g}"]
@@ -39,8 +39,9 @@ def format_table(report: Report) -> str:
                 why = row.not_timed.get(path)
                 cells.append(_ms(value) if value is not None else "-" + "*" * (notes.index(why) + 1 if why else 0))
             cells += [row.render_path, "-" if row.run_ms is None else _ms(row.run_ms)]
-        if row is chosen:
-            cells.append("<- coarsest under target")
+        marks = [f"<- {name}" for name, marked in (("least run time", fastest), ("coarsest", chosen)) if row is marked]
+        if marks:
+            cells.append("; ".join(marks) + " under target")
         table.append(cells)
     widths = [max(len(cells[j]) for cells in table if j < len(cells)) for j in range(len(header))]
     for cells in table:
@@ -50,10 +51,17 @@ def format_table(report: Report) -> str:
     if timed:
         lines.append(
             "frame ms: drawing one frame with fresh colors (as while a light moves), glFinish included; "
-            "total = shade + frame on the path the viewer picks for that size"
+            "total = shade + frame on the faster path (the viewer's automatic choice)"
         )
         lines.append(_exact_line(timing))
-    lines += ["", _verdict(report)]
+    fastest = report.fastest
+    lines.append("")
+    if fastest is not None:
+        lines.append(
+            f"least run time under rms {report.target:g}: {fastest.level.label} ({fastest.level.triangles:,} "
+            f"triangles, rms {fastest.level.rms:.4g}), {report.run_ms(fastest):.3f} ms per update"
+        )
+    lines.append(_verdict(report))
     return "\n".join(lines)
 
 
