@@ -23,6 +23,7 @@ more compile time than the loops they stand for.
 from __future__ import annotations
 
 import os
+import threading
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 
@@ -345,8 +346,10 @@ def _cores() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
-#: The threads `on_cores` hands pieces to (created on first use; one per core but the caller's).
-_pool: ThreadPoolExecutor | None = None
+#: Per calling thread, the threads `on_cores` hands pieces to (one per core but the caller's), made
+#: by that thread on first use: they inherit its CPU priority (the viewer's error worker runs niced,
+#: its frames do not), so a shared pool would run one caller's work at the other's priority.
+_pools = threading.local()
 
 
 def on_cores(task: Callable[[int, int], None], count: int, align: int = BLOCK) -> None:
@@ -356,7 +359,6 @@ def on_cores(task: Callable[[int, int], None], count: int, align: int = BLOCK) -
     computed exactly as in one serial call: the result is bit-identical. The caller
     runs the first piece; the kernels release the GIL, so the pieces overlap.
     """
-    global _pool
     cores = _cores()
     step = -(-count // cores)
     step = max(align, -(-step // align) * align)
@@ -364,9 +366,10 @@ def on_cores(task: Callable[[int, int], None], count: int, align: int = BLOCK) -
     if len(pieces) <= 1:
         task(0, count)
         return
-    if _pool is None:
-        _pool = ThreadPoolExecutor(max_workers=cores - 1, thread_name_prefix="lighting-kernel")
-    waiting = [_pool.submit(task, start, stop) for start, stop in pieces[1:]]
+    pool = getattr(_pools, "pool", None)
+    if pool is None:
+        pool = _pools.pool = ThreadPoolExecutor(max_workers=cores - 1, thread_name_prefix="lighting-kernel")
+    waiting = [pool.submit(task, start, stop) for start, stop in pieces[1:]]
     task(*pieces[0])
     for future in waiting:
         future.result()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
 import shutil
@@ -10,7 +11,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+import pytest
+
 import lighting
+from lighting import kernels
 
 #: Shades a small mesh with the package found on sys.path[0]; prints where it came from and the cache's counts.
 PROBE = """
@@ -65,3 +70,56 @@ def test_a_read_only_package_compiles_into_the_user_cache_folder_and_loads_from_
     cached = list((cache / "numba").rglob("*.nbi"))
     assert any("shade" in path.name for path in cached)
     assert sorted(p.name for p in package.iterdir() if p.suffix in {".nbi", ".nbc"}) == []
+
+
+def test_on_cores_covers_the_range_once_in_block_aligned_pieces():
+    pieces = []
+    kernels.on_cores(lambda start, stop: pieces.append((start, stop)), 5 * kernels.BLOCK + 7)
+    pieces.sort()
+    assert pieces[0][0] == 0 and pieces[-1][1] == 5 * kernels.BLOCK + 7
+    assert all(a[1] == b[0] for a, b in itertools.pairwise(pieces))
+    assert all(start % kernels.BLOCK == 0 for start, _ in pieces)
+
+
+def test_shade_split_over_the_cores_equals_one_serial_kernel_call_bit_for_bit():
+    from lighting.shade import PARALLEL_PAIRS, ShadeStats, light_table, reaching_lights
+    from tests.builders import point_grid
+
+    mesh = point_grid(400, size=2.0)
+    lights = [
+        lighting.PointLight((0.1, 0.3, 0.2), (1.0, 0.5, 0.2), 1.5),
+        lighting.PointLight((-0.4, 0.1, 0.3), (0.2, 0.4, 1.0), 0.6),
+    ]
+    assert mesh.vertex_count * len(lights) >= PARALLEL_PAIRS  # shade takes the split path
+    frame = mesh.frame
+    table = light_table(frame, reaching_lights(frame, lights, *mesh.bounds, ShadeStats()))
+    serial = np.empty((mesh.vertex_count, 3), dtype=np.float32)
+    columns = (frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64)
+    kernels.shade_serial(*columns, table, np.array([0.05, 0.0, 0.1]), serial)
+    np.testing.assert_array_equal(lighting.shade(mesh, lights, (0.05, 0.0, 0.1)), serial)
+
+
+@pytest.mark.skipif(sys.platform != "linux" or kernels._cores() < 2, reason="per-thread nice: Linux, 2+ cores")
+def test_the_helper_threads_run_at_the_priority_of_the_thread_that_calls():
+    import threading
+
+    seen: dict[str, dict[str, int]] = {"main": {}, "worker": {}}
+
+    def record(into: dict[str, int]):
+        def task(start: int, stop: int) -> None:
+            into[threading.current_thread().name] = os.getpriority(os.PRIO_PROCESS, threading.get_native_id())
+
+        return task
+
+    def niced() -> None:
+        os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), os.getpriority(os.PRIO_PROCESS, 0) + 5)
+        kernels.on_cores(record(seen["worker"]), 4 * kernels.BLOCK)
+
+    kernels.on_cores(record(seen["main"]), 4 * kernels.BLOCK)
+    worker = threading.Thread(target=niced, name="niced")
+    worker.start()
+    worker.join()
+    main_nice = os.getpriority(os.PRIO_PROCESS, 0)
+    assert len(seen["main"]) == len(seen["worker"]) == 2  # the caller and a helper each ran a piece
+    assert set(seen["main"].values()) == {main_nice}
+    assert set(seen["worker"].values()) == {min(main_nice + 5, 19)}
