@@ -7,6 +7,8 @@ per-pixel view shows it. Fail, never skip, without a display.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import glfw
 import numpy as np
 import pytest
@@ -14,6 +16,7 @@ from imgui_bundle import imgui
 from PIL import Image
 
 import app.ui.panel
+from app.gl.capabilities import Features, current_features
 from app.main import main
 from app.model.heatmap import COLD, DIFFERENCE_TOP, HOT
 from app.model.scene import Scene
@@ -149,13 +152,17 @@ def test_the_panels_view_section_switches_the_mode(open_viewer, wall_scene, monk
 def test_without_shaders_the_per_pixel_modes_fall_back_to_vertex_lighting_and_say_why(
     open_viewer, wall_scene, monkeypatch
 ):
-    monkeypatch.setattr("app.ui.viewer.current_support", lambda: "per-pixel view off: no GLSL here")
+    def without_glsl() -> Features:  # what a context below OpenGL 2.0 reports: no GLSL version
+        return replace(current_features(), glsl=None)
+
+    monkeypatch.setattr("app.ui.viewer.current_features", without_glsl)
     viewer = open_viewer(wall_scene, SIZE)
     vertex = render(viewer)
     wall_scene.set_view_mode("exact")
     np.testing.assert_array_equal(render(viewer), vertex)
     assert wall_scene.view_mode == "vertex"
-    assert wall_scene.notice.error and wall_scene.notice.text == "per-pixel view off: no GLSL here"
+    assert wall_scene.notice.error and wall_scene.notice.text == viewer.features.exact_view_off
+    assert viewer.features.exact_view_off.startswith("per-pixel view off: it needs OpenGL 2.0 with GLSL 1.20")
 
 
 def test_view_split_on_the_command_line_starts_with_the_divider_in_the_middle_of_the_area_the_panel_leaves(

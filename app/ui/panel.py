@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 from imgui_bundle import imgui, imgui_ctx, implot
 
+from app.gl.capabilities import Features
 from app.model.error_watch import ErrorWatch
 from app.model.heatmap import DIFFERENCE_TOP, STOPS, heat_top
 from app.model.keys import KEYS
@@ -60,10 +61,16 @@ class PanelInput:
 
 
 def draw_panel(
-    scene: Scene, stats: FrameStats, watch: ErrorWatch, exact: ExactStatus | None = None, idle: bool = False
+    scene: Scene,
+    stats: FrameStats,
+    watch: ErrorWatch,
+    exact: ExactStatus | None = None,
+    idle: bool = False,
+    features: Features | None = None,
 ) -> PanelInput:
     """The whole panel, and what the user asked for in it; `exact`: the per-pixel view's state;
-    `idle`: the viewer waits for events after this frame (the panel says so).
+    `idle`: the viewer waits for events after this frame (the panel says so); `features`: the GL
+    context's (its summary is the render path's tooltip).
 
     The window is drawn without its background: blending that rectangle over the scene (a
     third of a 1280x720 frame) was the largest part of the panel's rasterising under
@@ -83,7 +90,7 @@ def draw_panel(
             _tessellation_section(scene, watch, edits)
             _error_view_section(scene, watch, edits)
             _view_section(scene, exact or ExactStatus(), edits)
-            _render_section(scene, edits)
+            _render_section(scene, edits, features)
             _lights_section(scene, edits)
             _rig_section(scene, edits)
             _help_section()
@@ -98,17 +105,23 @@ def _scene_section(scene: Scene) -> None:
     imgui.text(f"texture: {texture}")
 
 
-def _render_section(scene: Scene, edits: list[Edit]) -> None:
+def _render_section(scene: Scene, edits: list[Edit], features: Features | None) -> None:
     imgui.separator_text("Render path")
     auto = f"auto ({scene.auto_render_path})"
     if imgui.radio_button(auto, not scene.render_forced):
         edits.append(Edit(Scene.set_render_path, (None,)))
     for path in RENDER_PATHS:
         imgui.same_line()
+        imgui.begin_disabled(path in scene.render_paths_off)  # the context cannot draw it: greyed, see below
         if imgui.radio_button(path, scene.render_forced and scene.render_path == path):
             edits.append(Edit(Scene.set_render_path, (path,)))
+        imgui.end_disabled()
     with imgui_ctx.push_text_wrap_pos(0.0):
         imgui.text_disabled(f"drawing with {scene.render_path}; {scene.auto_render_reason}")
+        if features is not None:
+            imgui.set_item_tooltip(features.summary())
+        for reason in scene.render_paths_off.values():  # what the GL context lacks (the View section says its own)
+            imgui.text_colored(_ERROR, reason)
     changed, cull = imgui.checkbox("hide faces seen from behind", scene.cull_back_faces)
     if changed:
         edits.append(Edit(Scene.set_cull_back_faces, (cull,)))

@@ -30,10 +30,12 @@ from imgui_bundle import imgui, implot
 from imgui_bundle.python_backends.glfw_backend import GlfwRenderer
 
 import lighting
+from app.gl.capabilities import Features, current_features
 from app.gl.gl_view import begin_scene, clear_box, draw_mesh
+from app.gl.imgui_fixed import FixedFunctionRenderer
 from app.gl.markers import draw_markers, draw_radius
 from app.gl.path_probe import PathProbe
-from app.gl.render_exact import ExactView, current_support, draw_split, open_exact_view
+from app.gl.render_exact import ExactView, draw_split, open_exact_view
 from app.gl.render_immediate import STREAMS, ImmediateRenderer
 from app.gl.renderers import RENDERERS, Renderer
 from app.gl.screenshot import read_pixels
@@ -73,8 +75,11 @@ class Viewer:
     """The window, GL resources, imgui and lighting engine around one `Scene`.
 
     Opening it initialises glfw (WindowError when there is no display or no
-    OpenGL 3.3 compatibility context); `close()` releases everything and
-    terminates glfw, so several viewers can run one after another in a process.
+    OpenGL 1.2 context) and reads what the context offers (`features`: the panel is
+    drawn by imgui-bundle's renderer where GLSL 3.30 runs, else by the fixed-function
+    one; the arrays path and the per-pixel view are off without what they need);
+    `close()` releases everything and terminates glfw, so several viewers can run
+    one after another in a process.
     """
 
     def __init__(self, scene: Scene, options: ViewerOptions | None = None) -> None:
@@ -93,18 +98,21 @@ class Viewer:
         self._exact_off: str | None = None  # why the per-pixel view cannot run here (None: it can)
         self._stale = {"vertex", "exact"}  # the draws that have not yet been given the latest vertex colors
         try:
+            self.features: Features = current_features()
             glfw.swap_interval(1 if self.options.vsync else 0)
             imgui.create_context()
             implot.create_context()
             self._io = imgui.get_io()
             self._io.set_ini_filename(None)  # no imgui.ini left in the working directory
-            self._gui = GlfwRenderer(self.window, attach_callbacks=False)
-            self.texture, warning = load_texture(scene.mesh)
+            self._gui = self._panel_renderer()(self.window, attach_callbacks=False)
+            if self.features.arrays_off:
+                scene.turn_off_render_path("arrays", self.features.arrays_off)
+            self.texture, warning = load_texture(scene.mesh, self.features.mipmaps)
             if warning:
                 print(f"vertexlight: warning: {warning}", file=sys.stderr)
                 scene.notify(warning, error=True)
             self._build_engine()
-            self._exact_off = current_support()
+            self._exact_off = self.features.exact_view_off
             self.watch = ErrorWatch(scene, on_result=glfw.post_empty_event)  # wakes `run` from its wait
             self.controls = Controls(scene)
             self.controls.panel_margin = PANEL_WIDTH + 10
@@ -222,8 +230,9 @@ class Viewer:
 
         if begin_scene(self.scene.camera, self.scene.mesh.frame, width, height):
             self._draw_mesh(changed)
-            draw_radius(self.scene)
-            draw_markers(self.scene, height / max(1, self.controls.window_size[1]))
+            pixel_scale = framebuffer_scale(self.controls.window_size, (width, height))[1]
+            draw_radius(self.scene, pixel_scale)
+            draw_markers(self.scene, pixel_scale, self.features.depth_clamp)
         drawn = time.perf_counter()
 
         asked = self._draw_gui()
@@ -256,6 +265,10 @@ class Viewer:
         """Render one frame and return it as (H, W, 3) uint8, top row first."""
         return self.step(capture=True)
 
+    def _panel_renderer(self) -> type[GlfwRenderer]:
+        """imgui-bundle's programmable renderer where it runs (a little faster), else ours: the same pixels."""
+        return GlfwRenderer if self.features.programmable_panel else FixedFunctionRenderer
+
     def _build_engine(self) -> None:
         """A lighting engine and display buffer for the scene's current mesh."""
         self.engine = lighting.Lighting(self.scene.mesh)
@@ -283,8 +296,10 @@ class Viewer:
         return RENDERERS[path](self.scene.mesh, textured)
 
     def _measuring_paths(self) -> bool:
-        """Whether the automatic render path still needs frames timed on both paths for this mesh."""
-        return not self.scene.render_forced and self.scene.measured_frame_ms is None
+        """Whether the automatic render path still needs frames timed on both paths for this mesh
+        (never where the context cannot draw them all: there is nothing to choose)."""
+        scene = self.scene
+        return not scene.render_forced and not scene.render_paths_off and scene.measured_frame_ms is None
 
     def _draw_probed(self) -> bool:
         """While `_measuring_paths`: this frame's mesh on the path whose turn it is (identical
@@ -411,7 +426,9 @@ class Viewer:
         imgui.new_frame()
         exact = ExactStatus(self._exact_off, self._exact.notice if self._exact is not None else None)
         shown = self.scene.show_panel
-        asked = draw_panel(self.scene, self.stats, self.watch, exact, self.idle) if shown else PanelInput()
+        asked = (
+            draw_panel(self.scene, self.stats, self.watch, exact, self.idle, self.features) if shown else PanelInput()
+        )
         if self.controls.divider_x is not None:
             draw_divider(self.controls.divider_x, self.controls.window_size[1])
         draw_marker_labels(self.scene, *self.controls.window_size)
