@@ -1,8 +1,8 @@
 """What the compiled kernels cost at start-up: numba's import, the first compile, loading the cache.
 
 Each case runs in a fresh interpreter (the median of --repeat runs) and times, from before
-`import lighting`, what the viewer's first frame needs (the first shade and engine updates of a
-small scene, with a light covering it and a small one) and then the first gouraud_error (the
+`import lighting`, what the viewer's first frame needs (`lighting.warm.first_frame`: the first
+shade and engine updates of a small scene) and then the first gouraud_error (the
 viewer computes it later, in a background thread), with the kernel cache in an empty temporary
 folder (first run after install: everything compiles) and then in the filled one (every later
 start). Wall and process CPU time (on a shared machine the CPU time is the steadier one). The
@@ -30,15 +30,10 @@ frame, frame_cpu = time.perf_counter() - start, time.process_time() - cpu
 print(frame, frame_cpu, time.perf_counter() - start, time.process_time() - cpu)
 """
 FIRST_FRAME = """
-import lighting
-mesh = lighting.subdivide(lighting.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 0, 1]] * 3, [[0, 1, 2]]), 0.1)
-lights = [lighting.PointLight((0.3, 0.3, 0.5), (1, 1, 1), 2.0), lighting.PointLight((0.2, 0.2, 0.05), (1, 1, 1), 0.1)]
-lighting.shade(mesh, lights)
-engine = lighting.Lighting(mesh)
-engine.update(lights)
-engine.update(lights[::-1])
+import lighting.warm
+mesh, lights = lighting.warm.first_frame()
 """
-FIRST_ERROR = "lighting.gouraud_error(mesh, lights, samples=4)"
+FIRST_ERROR = "lighting.warm.first_error(mesh, lights)"
 #: Columns of the script's output.
 TIMES = ("frame wall", "frame CPU", "+ error wall", "+ error CPU")
 

@@ -1,0 +1,48 @@
+"""Compile the lighting kernels ahead of use: `python -m lighting.warm`.
+
+numba compiles each kernel the first time a process calls it and caches the machine code
+(once per machine). The setup scripts run this right after installing, so that a user's
+first viewer start does not wait for the compiler; `bench/bench_startup.py` times the same
+calls. A small scene with one light covering it and one small light takes every kernel the
+viewer's first frame and its error readout use.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from .engine import Lighting
+from .error import gouraud_error
+from .light import PointLight
+from .mesh import Mesh
+from .shade import shade
+from .subdivide import subdivide
+
+
+def first_frame() -> tuple[Mesh, list[PointLight]]:
+    """What the viewer's first frame runs: shade and a fresh engine's updates; the scene, for `first_error`."""
+    triangle = Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 0, 1]] * 3, [[0, 1, 2]])
+    mesh = subdivide(triangle, 0.1)
+    lights = [PointLight((0.3, 0.3, 0.5), (1, 1, 1), 2.0), PointLight((0.2, 0.2, 0.05), (1, 1, 1), 0.1)]
+    shade(mesh, lights)
+    engine = Lighting(mesh)
+    engine.update(lights)
+    engine.update(lights[::-1])
+    return mesh, lights
+
+
+def first_error(mesh: Mesh, lights: list[PointLight]) -> None:
+    """What the viewer's background error readout runs first."""
+    gouraud_error(mesh, lights, samples=4)
+
+
+def main() -> int:
+    start = time.perf_counter()
+    first_error(*first_frame())
+    print(f"lighting kernels compiled and cached ({time.perf_counter() - start:.1f} s)", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
