@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from OpenGL import GL
 
-from app.gl.imgui_fixed import Version, version_tuple
+from app.gl.imgui_fixed import Version, gl_string, version_tuple
 from app.gl.render_exact import missing_support
 
 #: Buffer objects (the arrays path): core in OpenGL 1.5, before that an extension.
@@ -83,25 +83,20 @@ class Features:
         return f"OpenGL {self.version}{glsl} on {self.renderer}"
 
 
-def _string(name: int) -> str | None:
-    value = GL.glGetString(name)
-    return value.decode(errors="replace") if value else None
-
-
 def _extensions(version: Version | None) -> frozenset[str]:
     """GL_EXTENSIONS: one string before 3.0, indexed from 3.0 on (the one string is gone in core profiles)."""
     if version is not None and version >= (3, 0):
         count = int(GL.glGetIntegerv(GL.GL_NUM_EXTENSIONS))
         return frozenset(GL.glGetStringi(GL.GL_EXTENSIONS, k).decode(errors="replace") for k in range(count))
-    return frozenset((_string(GL.GL_EXTENSIONS) or "").split())
+    return frozenset((gl_string(GL.GL_EXTENSIONS) or "").split())
 
 
 def current_features() -> Features:
     """The current context's features."""
-    version = _string(GL.GL_VERSION) or "?"
+    version = gl_string(GL.GL_VERSION) or "?"
     return Features(
         version=version,
-        renderer=_string(GL.GL_RENDERER) or "?",
-        glsl=_string(GL.GL_SHADING_LANGUAGE_VERSION),
+        renderer=gl_string(GL.GL_RENDERER) or "?",
+        glsl=gl_string(GL.GL_SHADING_LANGUAGE_VERSION),
         extensions=_extensions(version_tuple(version)),
     )

@@ -91,10 +91,16 @@ def version_tuple(text: str) -> Version | None:
     return (int(found[1]), int(found[2])) if found else None
 
 
+def gl_string(name: int) -> str | None:
+    """A glGetString value (GL_VERSION, GL_RENDERER, ...) as text; None where the context gives none."""
+    value = GL.glGetString(name)
+    return value.decode(errors="replace") if value else None
+
+
 def context_version() -> Version | None:
     """The current context's OpenGL version, None if it does not say."""
-    text = GL.glGetString(GL.GL_VERSION)
-    return version_tuple(text.decode(errors="replace")) if text else None
+    text = gl_string(GL.GL_VERSION)
+    return version_tuple(text) if text else None
 
 
 def missing_entry_points() -> list[str]:

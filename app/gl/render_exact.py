@@ -34,7 +34,6 @@ driver lacks them, `open_exact_view` returns the reason instead of a view.
 
 from __future__ import annotations
 
-import re
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -42,6 +41,7 @@ from OpenGL import GL
 
 import lighting
 from app.gl.gl_view import draw_mesh
+from app.gl.imgui_fixed import gl_string, version_tuple
 from app.gl.render_arrays import ArraysRenderer
 from app.gl.texture import Texture
 from app.model.heatmap import STOPS
@@ -145,16 +145,10 @@ class ShaderError(RuntimeError):
     """The per-pixel view cannot run here; the message says why."""
 
 
-def _version(text: str) -> tuple[int, int] | None:
-    """The leading "major.minor" of a GL version string ("2.1 Mesa 22.3.6" -> (2, 1))."""
-    found = re.match(r"\s*(\d+)\.(\d+)", text)
-    return (int(found[1]), int(found[2])) if found else None
-
-
 def missing_support(gl_version: str, glsl_version: str, has_shaders: bool = True) -> str | None:
     """Why the per-pixel view cannot run on a context with these GL_VERSION and
     GL_SHADING_LANGUAGE_VERSION strings (None: it can)."""
-    gl, glsl = _version(gl_version), _version(glsl_version)
+    gl, glsl = version_tuple(gl_version), version_tuple(glsl_version)
     if has_shaders and gl is not None and gl >= NEEDED_GL and glsl is not None and glsl >= NEEDED_GLSL:
         return None
     found = f"OpenGL {gl_version or '?'} with GLSL {glsl_version or 'none'}"
@@ -162,11 +156,6 @@ def missing_support(gl_version: str, glsl_version: str, has_shaders: bool = True
         f"per-pixel view off: it needs OpenGL {NEEDED_GL[0]}.{NEEDED_GL[1]} with GLSL "
         f"{NEEDED_GLSL[0]}.{NEEDED_GLSL[1]}, the driver offers {found}"
     )
-
-
-def _gl_string(name: int) -> str:
-    value = GL.glGetString(name)
-    return value.decode(errors="replace") if value else ""
 
 
 def fitting_lights_per_pass() -> int:
@@ -374,7 +363,7 @@ class ExactView:
 def current_support() -> str | None:
     """Why the per-pixel view cannot run on the current context (None: it can), without building it."""
     return missing_support(
-        _gl_string(GL.GL_VERSION), _gl_string(GL.GL_SHADING_LANGUAGE_VERSION), bool(GL.glCreateShader)
+        gl_string(GL.GL_VERSION) or "", gl_string(GL.GL_SHADING_LANGUAGE_VERSION) or "", bool(GL.glCreateShader)
     )
 
 

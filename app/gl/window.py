@@ -17,7 +17,7 @@ from typing import TypeVar
 import glfw
 from OpenGL import GL
 
-from app.gl.imgui_fixed import MINIMUM_VERSION, context_version, missing_entry_points
+from app.gl.imgui_fixed import MINIMUM_VERSION, context_version, gl_string, missing_entry_points
 
 T = TypeVar("T")
 
@@ -54,14 +54,10 @@ def _glfw_call(call: Callable[..., T], *args: object) -> tuple[T, str | None]:
     return result, text
 
 
-def _gl_string(name: int) -> str:
-    value = GL.glGetString(name)
-    return value.decode(errors="replace") if value else "?"
-
-
 def context_problem() -> str | None:
     """Why the current context cannot run the viewer (too old, or an entry point missing), None if it can."""
-    offered = f"the driver offers OpenGL {_gl_string(GL.GL_VERSION)} on {_gl_string(GL.GL_RENDERER)}"
+    version, renderer = gl_string(GL.GL_VERSION) or "?", gl_string(GL.GL_RENDERER) or "?"
+    offered = f"the driver offers OpenGL {version} on {renderer}"
     needed = f"OpenGL {NEEDED_VERSION[0]}.{NEEDED_VERSION[1]}"
     version = context_version()
     if version is None or version < NEEDED_VERSION:
