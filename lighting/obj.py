@@ -694,9 +694,6 @@ def _assemble(positions, texcoords, normals, faces: _Faces, cv, ct, cn, smoothin
             around = np.stack([np.bincount(group[grouped], weights=weights[k]) for k in range(3)], axis=1)
             vertex_normals[smooth] = around[group[first[smooth]]]
         vertex_normals[~given & ~(vertex_normals != 0).any(axis=1)] = (0.0, 0.0, 1.0)
-    # exactly rescaled by a power of two to a largest component in [0.5, 1): a subnormal normal
-    # (a `vn 1e-320 ...`, a tiny face in a huge mesh) would otherwise be normalised to the wrong length
-    vertex_normals = np.ldexp(vertex_normals, -np.frexp(np.abs(vertex_normals).max(axis=1))[1][:, None])
 
     uvs = None
     if (ct >= 0).any():
