@@ -1,7 +1,8 @@
 """The viewer on contexts forced down by Mesa: OpenGL 2.1 with GLSL 1.20 (macOS's legacy context) and
 OpenGL 1.4 without buffer objects, glGenerateMipmap or depth clamping (the lowest tested), against the
 default context (OpenGL 4.5 compatibility on llvmpipe). Each runs `tests.viewer_run` in its own process
-(Mesa reads its overrides once per process): the lit room, a drag of a light by its marker, the panel.
+(Mesa reads its overrides once per process): the lit room, a drag of a light by its marker, the panel
+built and the panel shown from its image (the next frame: the same pixels on every context).
 Windowed: run under xvfb-run."""
 
 from __future__ import annotations
@@ -77,6 +78,8 @@ def test_the_default_context_draws_the_lit_room_with_everything_on_and_imgui_bun
     assert lit_room(frames["room"]) and report["after"] != report["before"]
     assert not (frames["panel"] == frames["room"]).all(axis=2)[:, :PANEL_RIGHT].all()  # the panel is there
     assert len(error_rows(frames["panel"])) == 0
+    assert report["panel_reused"]
+    np.testing.assert_array_equal(frames["panel_reused"], frames["panel"])
 
 
 def test_on_opengl_2_1_with_glsl_1_20_room_drag_and_panel_are_pixel_identical_to_the_default_context(
@@ -89,7 +92,8 @@ def test_on_opengl_2_1_with_glsl_1_20_room_drag_and_panel_are_pixel_identical_to
     assert report["off"] == []  # buffers (1.5) and the per-pixel view (GLSL 1.20) are there
     assert report["after"] == default_report["after"] != report["before"]
     assert report["marker_after"] == pytest.approx(report["cursor_after"], abs=0.5)  # the light followed the cursor
-    for name in ("room", "dragged", "panel"):
+    assert report["panel_reused"]
+    for name in ("room", "dragged", "panel", "panel_reused"):
         np.testing.assert_array_equal(frames[name], default_frames[name], err_msg=name)
 
 
@@ -117,3 +121,5 @@ def test_on_opengl_1_4_without_buffers_the_room_and_drag_are_identical_and_the_p
     assert not differ[:, PANEL_RIGHT:].any()  # the scene beside the panel is the same
     assert not differ[: rows[0] - OFF_BUTTON_ROWS].any()  # above the View section: the same
     assert differ[rows[0] :].any()
+    assert report["panel_reused"]
+    np.testing.assert_array_equal(frames["panel_reused"], frames["panel"])

@@ -1,12 +1,13 @@
 """The viewer on the default scene, driven the same way on whatever context the driver gives, for comparing contexts.
 
 `python -m tests.viewer_run OUT.npz` opens the real viewer (MESA_GL_VERSION_OVERRIDE and friends are
-read once per process, so each forced version needs its own process) and saves three frames:
-"room" (the lit room, panel hidden), "dragged" (after dragging light 1 by its marker) and "panel"
-(the panel shown, once the error of the level is known). The clocks the picture depends on (the
-frame statistics', the render paths' timing and imgui's) are faked, so every run draws the same
-panel. Prints the context's features, the render path and light 1 before and after the drag as one
-JSON line.
+read once per process, so each forced version needs its own process) and saves four frames:
+"room" (the lit room, panel hidden), "dragged" (after dragging light 1 by its marker), "panel"
+(the panel shown, once the error of the level is known) and "panel_reused" (the next frame, showing
+the panel's image instead of building it). The clocks the picture depends on (the frame statistics',
+the render paths' timing, imgui's, and the panel's refresh, which sees a second pass between calls so
+that every frame builds the panel) are faked, so every run draws the same panel. Prints the context's
+features, the render path and light 1 before and after the drag as one JSON line.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
+import math
 import time
 from pathlib import Path
 from types import SimpleNamespace
@@ -86,7 +88,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("out", type=Path)
     args = parser.parse_args()
-    viewer_module.time = SimpleNamespace(monotonic=time.monotonic, perf_counter=fake_clock(0.004))  # frame statistics
+    # frame statistics, and the panel's refresh: each frame builds it
+    viewer_module.time = SimpleNamespace(monotonic=fake_clock(1.0), perf_counter=fake_clock(0.004))
     path_probe.time = SimpleNamespace(perf_counter=fake_clock(0.004))  # the render paths' measured frame times
     glfw.get_time = fake_clock(1.0 / 60.0)  # imgui's frame time (imgui-bundle's backend reads it)
     scene = load_scene(DEFAULT_SCENE, aspect=SIZE[0] / SIZE[1])
@@ -100,6 +103,9 @@ def main() -> None:
         await_reading(viewer)
         viewer.stats = FrameStats()
         panel = frames(viewer, 6)
+        viewer._refresh.period = math.inf  # the readouts are fresh enough: the next frame shows the panel's image
+        panel_reused = viewer.screenshot()
+        reused = not viewer.panel_built
         features = viewer.features
         report = {
             "version": features.version,
@@ -114,8 +120,9 @@ def main() -> None:
             "after": list(scene.lights[0].position),
             "cursor_after": list(cursor),
             "marker_after": list(marker(viewer, 0)),
+            "panel_reused": reused,
         }
-    np.savez(args.out, room=room, dragged=dragged, panel=panel)
+    np.savez(args.out, room=room, dragged=dragged, panel=panel, panel_reused=panel_reused)
     print(json.dumps(report))
 
 

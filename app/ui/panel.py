@@ -23,6 +23,7 @@ from app.gl.capabilities import Features
 from app.model.error_watch import ErrorWatch
 from app.model.heatmap import DIFFERENCE_TOP, STOPS, heat_top
 from app.model.keys import KEYS
+from app.model.panel_refresh import REFRESH_HZ
 from app.model.picking import project
 from app.model.scene import RENDER_PATHS, VIEW_MODES, Edit, Scene
 from app.model.stats import FrameStats
@@ -218,7 +219,7 @@ def _rig_section(scene: Scene, edits: list[Edit]) -> None:
 
 
 def _stats_section(stats: FrameStats, watch: ErrorWatch, idle: bool) -> None:
-    imgui.separator_text("Frame")
+    imgui.separator_text(f"Frame (readouts refresh at {REFRESH_HZ} Hz)")
     m, c = stats.medians(), stats.counts
     if stats.count:
         idle_note = "; idle" if idle else ""  # a suffix, not a line: the layout does not move

@@ -34,6 +34,7 @@ from app.gl.capabilities import Features, current_features
 from app.gl.gl_view import begin_scene, clear_box, draw_mesh
 from app.gl.imgui_fixed import FixedFunctionRenderer
 from app.gl.markers import draw_drop_lines, draw_markers, draw_radius
+from app.gl.panel_image import Box, PanelImage, clamp_box
 from app.gl.path_probe import PathProbe
 from app.gl.render_exact import ExactView, draw_split, open_exact_view
 from app.gl.render_immediate import STREAMS, ImmediateRenderer
@@ -44,11 +45,13 @@ from app.gl.window import close_window, open_window
 from app.model.error_watch import ErrorWatch, Reading
 from app.model.framebuffer import framebuffer_scale, scissor_box
 from app.model.heatmap import DIFFERENCE_TOP, heat_colors, heat_top
+from app.model.panel_refresh import PanelRefresh
 from app.model.picking import FootPoints
 from app.model.png import save_png, timestamped_path
 from app.model.scene import RENDER_PATHS, Scene
 from app.model.stats import FrameCounts, FrameStats
 from app.ui.controls import Controls
+from app.ui.overlay import Overlay
 from app.ui.panel import (
     PANEL_WIDTH,
     ExactStatus,
@@ -98,6 +101,8 @@ class Viewer:
         title = f"vertexlight - {scene.path.name}" if scene.path else "vertexlight"
         self.window = open_window(*self.options.size, title)
         self._gui: GlfwRenderer | None = None
+        self._overlay: Overlay | None = None  # the light numbers and the divider: an imgui context of their own
+        self._panel_image: PanelImage | None = None  # the panel's last build, shown on the frames that do not build it
         self._renderer: Renderer | None = None
         self._probe: PathProbe | None = None  # auto render path: both paths timed on the first frames
         self._drawn: tuple | None = None  # what the renderer's colors were last prepared from
@@ -116,6 +121,10 @@ class Viewer:
             self._io = imgui.get_io()
             self._io.set_ini_filename(None)  # no imgui.ini left in the working directory
             self._gui = self._panel_renderer()(self.window, attach_callbacks=False)
+            self._overlay = Overlay(self._io.fonts)
+            self._panel_image = PanelImage()
+            self._refresh = PanelRefresh(settle_frames=SETTLE_FRAMES)
+            self.panel_built = False  # whether the last frame built the panel (else it showed its last image)
             if self.features.arrays_off:
                 scene.turn_off_render_path("arrays", self.features.arrays_off)
             self.texture, warning = load_texture(scene.mesh, self.features.mipmaps)
@@ -153,11 +162,11 @@ class Viewer:
         glfw.set_mouse_button_callback(w, lambda _w, button, action, mods: self.on_mouse_button(button, action, mods))
         glfw.set_scroll_callback(w, lambda _w, dx, dy: self.on_scroll(dx, dy))
         # window events: resized, uncovered, focus, minimised, the cursor in or out: draw again
-        glfw.set_framebuffer_size_callback(w, lambda *_: self.on_window_event())
+        glfw.set_framebuffer_size_callback(w, lambda *_: self.on_panel_event())
         glfw.set_window_refresh_callback(w, lambda *_: self.on_window_event())
-        glfw.set_window_focus_callback(w, lambda *_: self.on_window_event())
+        glfw.set_window_focus_callback(w, lambda *_: self.on_panel_event())
         glfw.set_window_iconify_callback(w, lambda *_: self.on_window_event())
-        glfw.set_cursor_enter_callback(w, lambda *_: self.on_window_event())
+        glfw.set_cursor_enter_callback(w, lambda _w, entered: self.on_cursor_enter(bool(entered)))
 
     def on_window_event(self) -> None:
         """Something happened that the next frames must show: input or a window event."""
@@ -165,29 +174,44 @@ class Viewer:
         self._frames_since_event = 0
         self.idle = False
 
-    def on_key(self, key: int, scancode: int, action: int, mods: int) -> None:
+    def on_panel_event(self) -> None:
+        """An event the panel must react to: it is built on this and the next frames (not shown from its image)."""
         self.on_window_event()
+        self._refresh.input()
+
+    def on_cursor_enter(self, entered: bool) -> None:
+        """The cursor entered or left the window; once it has left, imgui hovers nothing."""
+        self.on_panel_event()
+        if not entered:
+            self._io.add_mouse_pos_event(-imgui.FLT_MAX, -imgui.FLT_MAX)
+
+    def on_key(self, key: int, scancode: int, action: int, mods: int) -> None:
+        self.on_panel_event()  # keys also edit what the panel shows (selection, a light's position)
         if key != glfw.KEY_TAB:  # Tab selects the next light: imgui would move the keyboard into a field
             self._gui.keyboard_callback(self.window, key, scancode, action, mods)
         self.controls.key(key, action, mods)
 
     def on_char(self, codepoint: int) -> None:
-        self.on_window_event()
+        self.on_panel_event()
         self._gui.char_callback(self.window, codepoint)
         self.controls.char(codepoint)
 
     def on_cursor(self, x: float, y: float) -> None:
-        self.on_window_event()
+        over_panel = self.controls.gui_has_mouse()
         self._io.add_mouse_pos_event(x, y)  # the event's position (the backend's handler re-reads the real cursor)
         self.controls.cursor_moved(x, y)
+        if over_panel or self.controls.gui_has_mouse():  # over the panel, onto it or off it: its hover changes
+            self.on_panel_event()
+        else:
+            self.on_window_event()
 
     def on_mouse_button(self, button: int, action: int, mods: int) -> None:
-        self.on_window_event()
+        self.on_panel_event()  # a press on the scene may select a light
         self._gui.mouse_button_callback(self.window, button, action, mods)
         self.controls.mouse_button(button, action, mods)
 
     def on_scroll(self, dx: float, dy: float) -> None:
-        self.on_window_event()
+        self.on_panel_event()
         self._gui.scroll_callback(self.window, dx, dy)
         self.controls.scroll(dx, dy)
 
@@ -217,13 +241,16 @@ class Viewer:
         and SETTLE_SECONDS). Never while minimised."""
         if glfw.get_framebuffer_size(self.window) == (0, 0):
             return False
-        recent = self._frames_since_event < SETTLE_FRAMES or time.monotonic() - self._event_at < SETTLE_SECONDS
-        return recent or self.options.animate or self.watch.due_in() == 0.0 or self._measuring_paths()
+        now = time.monotonic()
+        recent = self._frames_since_event < SETTLE_FRAMES or now - self._event_at < SETTLE_SECONDS
+        due = self.watch.due_in() == 0.0 or self._refresh.due_in(now) == 0.0
+        return recent or due or self.options.animate or self._measuring_paths()
 
     def wait_seconds(self) -> float:
-        """How long `run` may wait for events: until the error watcher is due, or IDLE_WAKE_SECONDS."""
-        due = self.watch.due_in()
-        return IDLE_WAKE_SECONDS if due is None else min(due, IDLE_WAKE_SECONDS)
+        """How long `run` may wait for events: until the error watcher or the panel's refresh is due,
+        or IDLE_WAKE_SECONDS."""
+        dues = (self.watch.due_in(), self._refresh.due_in(time.monotonic()), IDLE_WAKE_SECONDS)
+        return min(due for due in dues if due is not None)
 
     def step(self, capture: bool = False) -> np.ndarray | None:
         """One frame; with `capture`, the frame as (H, W, 3) uint8, read before the swap."""
@@ -249,7 +276,8 @@ class Viewer:
             draw_markers(self.scene, pixel_scale, self.features.depth_clamp)
         drawn = time.perf_counter()
 
-        asked = self._draw_gui()
+        self._draw_overlay()
+        asked = self._draw_panel()
         self.scene.apply(asked.edits)
         shot = asked.screenshot or self.controls.screenshot_requested
         self.controls.screenshot_requested = False
@@ -433,8 +461,42 @@ class Viewer:
             self._heat = (reading, heat_colors(per_triangle, heat_top(per_triangle)))
         return self._heat[1]
 
-    def _draw_gui(self) -> PanelInput:
-        """The imgui frame (panel and marker labels); what the user asked for in the panel."""
+    def _draw_overlay(self) -> None:
+        """The light numbers beside their markers and the split view's divider (its own imgui context)."""
+        window_size = self.controls.window_size
+
+        def content() -> None:
+            if self.controls.divider_x is not None:
+                draw_divider(self.controls.divider_x, window_size[1])
+            draw_marker_labels(self.scene, *window_size)
+
+        scale = framebuffer_scale(window_size, self._framebuffer_size)
+        self._overlay.draw(content, window_size, scale, self._gui.render)
+
+    def _panel_key(self) -> tuple:
+        """What the panel's image depends on besides its live readouts (`PanelRefresh`'s key)."""
+        scene = self.scene
+        sizes = (self._framebuffer_size, self.controls.window_size)
+        return (*sizes, scene.show_panel, self.idle, scene.notice, scene.selected)
+
+    def _draw_panel(self) -> PanelInput:
+        """The panel: built by imgui when it must be (`PanelRefresh`), else its last image; what the
+        user asked for in it (nothing on a frame that shows the image: no input reached it)."""
+        now, key = time.monotonic(), self._panel_key()
+        self.panel_built = not self.scene.show_panel or self._refresh.must_build(now, key)
+        if not self.panel_built:
+            self._panel_image.draw(self._framebuffer_size)
+            self._refresh.reused()
+            return PanelInput()
+        asked = self._build_panel()
+        box = self._panel_box(asked.background)
+        engaged = self._io.want_capture_mouse or self._io.want_capture_keyboard or self.controls.gui_wants_mouse
+        reusable = box is not None and not engaged and not self.controls.gui_popup_open
+        self._refresh.built(now, key, reusable and self._panel_image.capture(box))
+        return asked
+
+    def _build_panel(self) -> PanelInput:
+        """The imgui frame of the panel; what the user asked for in it."""
         self._imgui_inputs()
         imgui.new_frame()
         if self.controls.close_popups_requested:  # Esc with a popup open (the popups are drawn below)
@@ -445,9 +507,6 @@ class Viewer:
         asked = (
             draw_panel(self.scene, self.stats, self.watch, exact, self.idle, self.features) if shown else PanelInput()
         )
-        if self.controls.divider_x is not None:
-            draw_divider(self.controls.divider_x, self.controls.window_size[1])
-        draw_marker_labels(self.scene, *self.controls.window_size)
         self.controls.gui_wants_mouse = imgui.is_any_item_active()
         self.controls.gui_popup_open = imgui.is_popup_open("", _ANY_POPUP)
         if asked.background is not None:  # where the panel is: presses and wheel events there are its
@@ -456,8 +515,10 @@ class Viewer:
         else:
             self.controls.gui_rect = None
         imgui.render()
-        if asked.background is not None:
-            self._clear_panel_background(asked.background)
+        box = self._panel_box(asked.background)
+        if box is not None:  # the panel window's opaque background, which `draw_panel` leaves undrawn
+            color = imgui.get_style().color_(imgui.Col_.window_bg)
+            clear_box(box, (color.x, color.y, color.z))
         self._gui.render(imgui.get_draw_data())
         return asked
 
@@ -472,17 +533,14 @@ class Viewer:
         self._io.delta_time = max(now - self._gui_time, 1e-3) if self._gui_time is not None else 1.0 / 60.0
         self._gui_time = now
 
-    def _clear_panel_background(self, rect: tuple[float, float, float, float]) -> None:
-        """The panel window's opaque background: its rectangle (window coordinates) cleared to
-        imgui's window color, as `draw_panel` leaves it undrawn."""
+    def _panel_box(self, rect: tuple[float, float, float, float] | None) -> Box | None:
+        """The panel window's rectangle (window coordinates) in framebuffer pixels, cut to the framebuffer."""
+        if rect is None:
+            return None
         x, y, width, height = rect
-        draw_data = imgui.get_draw_data()
-        scale = (draw_data.framebuffer_scale.x, draw_data.framebuffer_scale.y)
-        framebuffer_height = self._framebuffer_size[1]
-        box = scissor_box((x, y, x + width, y + height), (0.0, 0.0), scale, framebuffer_height)
-        if box is not None:
-            color = imgui.get_style().color_(imgui.Col_.window_bg)
-            clear_box(box, (color.x, color.y, color.z))
+        scale = framebuffer_scale(self.controls.window_size, self._framebuffer_size)
+        box = scissor_box((x, y, x + width, y + height), (0.0, 0.0), scale, self._framebuffer_size[1])
+        return None if box is None else clamp_box(box, self._framebuffer_size)
 
     def _save_screenshot(self, pixels: np.ndarray) -> Path | None:
         """P or the panel button: the frame as a timestamped PNG in the screenshot folder."""
@@ -527,6 +585,12 @@ class Viewer:
         if self.texture is not None:
             self.texture.delete()
             self.texture = None
+        if self._panel_image is not None:
+            self._panel_image.delete()
+            self._panel_image = None
+        if self._overlay is not None:
+            self._overlay.close()  # before the panel's context, which owns the font atlas
+            self._overlay = None
         if self._gui is not None:
             self._gui.shutdown()
             self._gui = None
