@@ -1,11 +1,15 @@
 """The panel's share of the viewer's frame: the same viewer, frames with and without the panel, interleaved.
 
 One viewer on the bundled scene (1280x720, vsync off, immediate path, the light circling as
-with --animate) draws blocks of BLOCK frames in turn: panel hidden, panel shown, and panel
-shown the way it was drawn before (imgui's own window background, alpha-blended over the
-scene, instead of a glClear of its rectangle: the yardstick of the cut). Per variant the
-median frame (wall time of `Viewer.step`, swap included, which under llvmpipe waits for the
-rasteriser) and the median panel phase (imgui's CPU side and its GL calls).
+with --animate) draws blocks of BLOCK frames in turn: panel hidden; panel shown as the viewer
+draws it (built by imgui at its refresh rate, `app.model.panel_refresh.REFRESH_HZ`, and shown
+from its image on the frames between: the mix is counted); and panel built by imgui on every
+frame (the yardstick: how it was drawn before the image was kept). Per variant the median and
+mean frame (wall time of `Viewer.step`, swap included, which under llvmpipe waits for the
+rasteriser) and the median panel phase (imgui's CPU side and its GL calls, or the image's
+quad); for the viewer's own variant also the median of its built and of its reused frames.
+The panel's share of a frame is (frame - hidden frame) / frame, from the means (the builds'
+cost is spread over the frames between them) and from the medians.
 
 Run: xvfb-run -a -s "-screen 0 1920x1080x24 +extension GLX -noreset" .venv/bin/python bench/bench_panel.py
 """
@@ -13,45 +17,20 @@ Run: xvfb-run -a -s "-screen 0 1920x1080x24 +extension GLX -noreset" .venv/bin/p
 from __future__ import annotations
 
 import argparse
-import contextlib
 import os
 import statistics
 import time
 
 from machine import machine_name
 
-import app.ui.panel as panel
 from app.model.scene import DEFAULT_SCENE, load_scene
 from app.ui.viewer import Viewer, ViewerOptions
 
-BLOCK = 10
+#: Frames per block: at ~10 ms a frame, a few of the viewer's 10 Hz builds fall in each block.
+BLOCK = 30
 WARM_UP = 30
-
-
-class _BlendedBackground:
-    """imgui_ctx with the panel window's background drawn by imgui (the flags dropped)."""
-
-    def __init__(self, real) -> None:
-        self._real = real
-
-    def begin(self, name, p_open=None, flags=0):  # the flags are what is dropped
-        return self._real.begin(name, p_open)
-
-    def __getattr__(self, name):
-        return getattr(self._real, name)
-
-
-@contextlib.contextmanager
-def blended(viewer: Viewer):
-    """The panel as before the cut: imgui's blended window background, no clear."""
-    real = panel.imgui_ctx
-    panel.imgui_ctx = _BlendedBackground(real)
-    viewer._clear_panel_background = lambda rect: None
-    try:
-        yield
-    finally:
-        panel.imgui_ctx = real
-        del viewer._clear_panel_background
+#: A refresh period so short that every frame builds the panel.
+EVERY_FRAME = 1e-9
 
 
 def main() -> None:
@@ -60,30 +39,48 @@ def main() -> None:
     args = p.parse_args()
     print(machine_name(), f"load average {os.getloadavg()[0]:.1f}")
     scene = load_scene(DEFAULT_SCENE, render="immediate")
-    variants = ("panel hidden", "panel shown", "panel, blended background (before)")
+    variants = ("panel hidden", "panel shown (built at its refresh rate, image between)", "panel built every frame")
     frames: dict[str, list[float]] = {v: [] for v in variants}
     phase: dict[str, list[float]] = {v: [] for v in variants}
+    by_kind: dict[bool, list[float]] = {True: [], False: []}  # the viewer's variant: built, reused
     with Viewer(scene, ViewerOptions(vsync=False, animate=True)) as viewer:
+        period = viewer._refresh.period
         for _ in range(WARM_UP):
             viewer.step()
         for _ in range(args.rounds):
             for variant in variants:
                 scene.show_panel = variant != "panel hidden"
-                with blended(viewer) if "before" in variant else contextlib.nullcontext():
-                    viewer.step()  # the first frame of a block settles the change
-                    for _ in range(BLOCK):
-                        start = time.perf_counter()
-                        viewer.step()
-                        frames[variant].append(time.perf_counter() - start)
-                        phase[variant].append(viewer.stats.last("panel"))
-    hidden = statistics.median(frames["panel hidden"])
-    print(f"\n{args.rounds} rounds of {BLOCK} frames per variant, 1280x720, immediate path; medians, ms")
-    print("| variant | frame | panel phase | panel's share of the frame |")
-    print("|---|---:|---:|---:|")
+                viewer._refresh.period = EVERY_FRAME if "every frame" in variant else period
+                for _ in range(viewer._refresh.settle_frames):  # the change settles (the panel built anew)
+                    viewer.step()
+                for _ in range(BLOCK):
+                    start = time.perf_counter()
+                    viewer.step()
+                    spent = time.perf_counter() - start
+                    frames[variant].append(spent)
+                    phase[variant].append(viewer.stats.last("panel"))
+                    if "refresh rate" in variant:
+                        by_kind[viewer.panel_built].append(spent)
+    hidden = frames["panel hidden"]
+    print(f"\n{args.rounds} rounds of {BLOCK} frames per variant, 1280x720, immediate path; ms")
+    print("| variant | frame median | frame mean | panel phase median | panel's share (means / medians) |")
+    print("|---|---:|---:|---:|---:|")
     for variant in variants:
-        frame = statistics.median(frames[variant])
-        share = "-" if variant == "panel hidden" else f"{(frame - hidden) / frame * 100:.0f} %"
-        print(f"| {variant} | {frame * 1e3:.2f} | {statistics.median(phase[variant]) * 1e3:.2f} | {share} |")
+        median, mean = statistics.median(frames[variant]), statistics.fmean(frames[variant])
+        share = "-"
+        if variant != "panel hidden":
+            by_mean = (mean - statistics.fmean(hidden)) / mean * 100
+            by_median = (median - statistics.median(hidden)) / median * 100
+            share = f"{by_mean:.0f} % / {by_median:.0f} %"
+        panel_phase = statistics.median(phase[variant]) * 1e3
+        print(f"| {variant} | {median * 1e3:.2f} | {mean * 1e3:.2f} | {panel_phase:.2f} | {share} |")
+    built, reused = by_kind[True], by_kind[False]
+    print(
+        f"\nthe viewer's variant: {len(built)} frames built the panel, {len(reused)} showed its image "
+        f"({len(built) / max(1, len(built) + len(reused)) * 100:.0f} % built); medians: built "
+        f"{statistics.median(built) * 1e3 if built else float('nan'):.2f} ms, reused "
+        f"{statistics.median(reused) * 1e3 if reused else float('nan'):.2f} ms"
+    )
     print(f"load average {os.getloadavg()[0]:.1f} after")
 
 

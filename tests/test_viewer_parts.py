@@ -30,6 +30,9 @@ def test_frame_stats_medians_fps_history_and_ring_buffer():
     summary = stats.summary("arrays")
     assert "arrays" in summary and all(name in summary for name in (*PHASES, "frame"))
     assert summary.startswith("6 frames (times: the last 4), arrays path")  # said "4 frames" after 6
+    assert "panel built" not in summary  # no frame showed it
+    stats.panel_shown, stats.panel_built = 6, 2
+    assert "\npanel built on 2 of 6 frames shown (its image on the rest)\n" in stats.summary("arrays")
 
 
 def test_save_png_replaces_a_file_whole_and_leaves_no_temporary(tmp_path):

@@ -32,6 +32,8 @@ class FrameStats:
         self._next = 0
         self.count = 0
         self.counts = FrameCounts()
+        self.panel_shown = 0  # frames with the panel: built by imgui, or its image shown
+        self.panel_built = 0  # ... of which built
 
     def record(self, phases: dict[str, float]) -> None:
         """Add one frame: seconds per phase (every name in PHASES)."""
@@ -73,6 +75,9 @@ class FrameStats:
             f"{self.count} frames" if self.count == len(rows) else f"{self.count} frames (times: the last {len(rows)})"
         )
         lines = [f"{frames}, {render_path} path, {self.fps():.1f} fps (median frame)"]
+        if self.panel_shown:
+            shown = f"{self.panel_built} of {self.panel_shown} frames shown"
+            lines.append(f"panel built on {shown} (its image on the rest)")
         lines.append(f"{'phase':<10}{'median ms':>11}{'mean ms':>10}{'p95 ms':>9}")
         columns = [*(rows[:, k] for k in range(len(PHASES))), rows.sum(axis=1)]
         for name, values in zip((*PHASES, "frame"), columns, strict=True):

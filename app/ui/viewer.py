@@ -6,11 +6,13 @@ let the error watcher take in its background results and apply what it decided
 anew for the new mesh), shade the vertices through `lighting.Lighting` (only
 what changed), clamp the colors for display, draw the mesh on the scene's
 render path (or its error heat map) in the scene's view mode (vertex lighting, the
-exact per-pixel view, the two split by a divider, or their difference) and the light markers, draw the imgui panel
-and apply the edits it returns, and swap. `run` draws a frame only when something
-may have changed (`wants_frame`: input, window events, --animate, background
-results, the render-path measurement, and a few frames after each event while
-imgui settles) and otherwise waits for events. Drivable in-process: the
+exact per-pixel view, the two split by a divider, or their difference) and the light markers,
+the light numbers (`Overlay`), then the imgui panel when it must be built (`PanelRefresh`:
+input aimed at it, imgui engaged, its readouts 1/REFRESH_HZ old), applying the edits it
+returns and keeping its pixels, or else its last image (`PanelImage`), and swap. `run` draws a
+frame only when something may have changed (`wants_frame`: input, window events, --animate,
+background results, the render-path measurement, the panel's refresh due, and a few frames
+after each event while imgui settles) and otherwise waits for events. Drivable in-process: the
 input handlers are methods (`on_key`, `on_char`, `on_cursor`, `on_mouse_button`,
 `on_scroll`) that tests call with synthetic events, and `screenshot()` renders a
 frame and returns it.
@@ -484,6 +486,8 @@ class Viewer:
         user asked for in it (nothing on a frame that shows the image: no input reached it)."""
         now, key = time.monotonic(), self._panel_key()
         self.panel_built = not self.scene.show_panel or self._refresh.must_build(now, key)
+        self.stats.panel_shown += self.scene.show_panel
+        self.stats.panel_built += self.scene.show_panel and self.panel_built
         if not self.panel_built:
             self._panel_image.draw(self._framebuffer_size)
             self._refresh.reused()
