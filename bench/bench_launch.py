@@ -29,6 +29,7 @@ from machine import machine_name
 #: Run in the child: the first swapped frame prints the wall time and ends the process.
 FIRST_FRAME = """
 import os, sys, time
+import app.gl  # as `vertexlight` does before glfw: names the GLFW library
 import glfw
 swap = glfw.swap_buffers
 def first(window):
@@ -39,7 +40,8 @@ glfw.swap_buffers = first
 from app.main import main
 main(sys.argv[1:])
 """
-IMPORTS = "import numpy, glfw, OpenGL.GL, imgui_bundle; from imgui_bundle import imgui, implot"
+#: imgui_bundle before glfw: it names its GLFW library for pyGLFW, as the viewer does (see app/gl/glfw_library.py)
+IMPORTS = "import numpy, imgui_bundle, glfw, OpenGL.GL; from imgui_bundle import imgui, implot"
 #: Seconds an idle viewer gets before measuring: its first frames, the render-path probe, the error readout.
 SETTLE_S = 6.0
 IDLE_S = 10.0

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -23,3 +24,59 @@ def test_numba_loads_at_the_first_shade_and_the_viewer_never_loads_matplotlib():
     code = f"lighting_path = {str(scene)!r}\n" + PROBE
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True)
     assert done.stdout.split("\n")[:2] == ["False False", "True False"]
+
+
+CACHE_PROBE = """
+import sys
+import lighting.cache_load
+if sys.argv[1] == "numba's own":
+    lighting.cache_load.install = lambda: False
+from lighting.warm import first_frame, first_error
+import lighting
+mesh, lights = first_frame()
+first_error(mesh, lights)
+registries = ("numba.np.linalg", "numba.typed.typeddict", "numba.np.random.generator_core")
+print(any(name in sys.modules for name in registries))
+sys.stdout.write(lighting.shade(mesh, lights).tobytes().hex())
+"""
+
+
+def test_cached_kernels_load_without_numbas_compiler_registries_and_give_the_same_colors():
+    runs = {
+        loading: subprocess.run(
+            [sys.executable, "-c", CACHE_PROBE, loading], capture_output=True, text=True, cwd=ROOT, check=True
+        ).stdout.split("\n")
+        for loading in ("lighter", "numba's own")
+    }
+    assert runs["lighter"][0] == "False"  # the registries were not imported: the lighter loading ran
+    assert runs["numba's own"][0] == "True"
+    assert runs["lighter"][1] == runs["numba's own"][1]  # bit-identical colors
+
+
+GLFW_PROBE = """
+import os
+import subprocess
+def refuse(*args, **kwargs):
+    raise AssertionError("a subprocess was started")
+subprocess.Popen = refuse
+import app.gl
+import glfw
+print(glfw._glfw._name)
+"""
+
+
+def test_the_gl_layer_names_one_glfw_library_so_importing_glfw_starts_no_version_probe():
+    from app.gl.glfw_library import bundled_library
+
+    env = {k: v for k, v in os.environ.items() if k != "PYGLFW_LIBRARY"}
+    done = subprocess.run([sys.executable, "-c", GLFW_PROBE], capture_output=True, text=True, cwd=ROOT, env=env)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == str(bundled_library())
+    assert "imgui_bundle" in done.stdout  # the library imgui-bundle's native module links: one GLFW per process
+
+
+def test_a_glfw_library_the_user_named_is_kept():
+    env = {**os.environ, "PYGLFW_LIBRARY": "/opt/own/libglfw.so.3"}
+    code = "import os, app.gl; print(os.environ['PYGLFW_LIBRARY'])"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, env=env, check=True)
+    assert done.stdout.strip() == "/opt/own/libglfw.so.3"

@@ -235,7 +235,8 @@ class Viewer:
         self.controls.window_size = glfw.get_window_size(self.window)
         polled = time.perf_counter()
 
-        self.scene.apply(self.watch.tick())  # in auto mode: the level chosen
+        if self.frame_count:  # the first frame goes out before the error readout starts: they would share the cores
+            self.scene.apply(self.watch.tick())  # in auto mode: the level chosen
         rebuilt = self._sync_mesh()
         changed = self._shade() or rebuilt
         shaded = time.perf_counter()
