@@ -158,6 +158,28 @@ def test_hovering_a_widget_builds_the_panel_every_frame_and_shows_its_tooltip_ov
     assert not viewer.panel_built
 
 
+def test_an_open_combo_list_is_drawn_on_every_frame_and_once_closed_the_panel_is_reused_as_before(
+    open_viewer, room, monkeypatch
+):
+    rects = ItemRects(monkeypatch, "begin_combo")
+    viewer = frozen(open_viewer(room, SIZE), monkeypatch)
+    x = XInput(viewer)
+    x.move(*SCENE_SPOT)
+    _, before = built_then_reused(viewer)
+    x.click(*rects.center("level (T)"))
+    x.move(*SCENE_SPOT)  # the list stays open with the mouse elsewhere
+    for _ in range(5):
+        frame = viewer.screenshot()
+        assert viewer.panel_built and viewer.controls.gui_popup_open
+        assert (panel_of(frame) != panel_of(before)).any(axis=2).sum() > 200  # the list of levels
+    x.key("Escape")
+    assert not viewer.controls.gui_popup_open and not viewer.controls.quit_requested
+    for _ in range(viewer._refresh.settle_frames):
+        viewer.step()
+    np.testing.assert_array_equal(viewer.screenshot(), before)
+    assert not viewer.panel_built
+
+
 def test_after_a_resize_the_panel_is_built_for_the_new_size_then_reused_identically(open_viewer, room, monkeypatch):
     viewer = frozen(open_viewer(room, SIZE), monkeypatch)
     built_then_reused(viewer)
