@@ -14,6 +14,7 @@ import pytest
 from imgui_bundle import imgui
 
 from app.gl.panel_image import clamp_box, power_of_two
+from app.model.picking import project
 from app.model.scene import Scene, load_scene
 from app.ui.panel import PANEL_WIDTH
 from app.ui.viewer import SETTLE_SECONDS
@@ -69,16 +70,23 @@ def test_a_frame_showing_the_panels_image_is_pixel_identical_to_the_frame_that_b
         np.testing.assert_array_equal(viewer.screenshot(), built)
 
 
+def label_white(image: np.ndarray, scene: Scene, index: int) -> int:
+    """White pixels where light `index`'s number is drawn (right of and above its marker)."""
+    x, y, _ = project(scene.camera, np.array(scene.lights[index].position), SIZE[0], SIZE[1])
+    x0, y0 = round(x + 11), round(y - 20)
+    return int((image[y0 : y0 + 14, x0 : x0 + 9] >= 250).all(axis=2).sum())
+
+
 def test_the_light_numbers_follow_a_moving_light_on_frames_that_reuse_the_panel(open_viewer, room, monkeypatch):
     viewer = frozen(open_viewer(room, SIZE), monkeypatch)
     before, _ = built_then_reused(viewer)
-    light = room.lights[2]
-    room.move_light(2, np.array(light.position) + np.array([0.6, 0.0, 0.0]))  # no input: the panel is reused
+    assert label_white(before, room, 1) > 5  # the blue light's "2"
+    light = room.lights[1]
+    room.move_light(1, np.array(light.position) + np.array([-1.0, 0.0, 0.5]))  # no input: the panel is reused
     moved = viewer.screenshot()
     assert not viewer.panel_built
     np.testing.assert_array_equal(panel_of(moved), panel_of(before))
-    beside = (moved != before).any(axis=2)[:, PANEL_RIGHT:]
-    assert beside.sum() > 100  # the marker, its number and its light moved in the scene
+    assert label_white(moved, room, 1) > 5 and label_white(before, room, 1) == 0  # its number went with it
 
 
 def test_a_key_that_changes_what_the_panel_shows_is_in_the_panel_on_that_very_frame(open_viewer, room, monkeypatch):
