@@ -61,6 +61,26 @@ def panel_of(image: np.ndarray) -> np.ndarray:
     return image[:, :PANEL_RIGHT]
 
 
+def at_rest(open_viewer, room, monkeypatch, *recorded: str):
+    """A frozen viewer with X input, the mouse over the scene, the panel reused: (viewer, input,
+    the rectangles of the `recorded` imgui items, the frame)."""
+    rects = ItemRects(monkeypatch, *recorded)
+    viewer = frozen(open_viewer(room, SIZE), monkeypatch)
+    x = XInput(viewer)
+    x.move(*SCENE_SPOT)
+    _, before = built_then_reused(viewer)
+    return viewer, x, rects, before
+
+
+def settled(viewer) -> np.ndarray:
+    """The frame once the builds owed to the last event are done: the panel's image reused."""
+    for _ in range(viewer._refresh.settle_frames):
+        viewer.step()
+    frame = viewer.screenshot()
+    assert not viewer.panel_built
+    return frame
+
+
 def test_a_frame_showing_the_panels_image_is_pixel_identical_to_the_frame_that_built_it(open_viewer, room, monkeypatch):
     viewer = frozen(open_viewer(room, SIZE), monkeypatch)
     built, reused = built_then_reused(viewer)
@@ -90,10 +110,7 @@ def test_the_light_numbers_follow_a_moving_light_on_frames_that_reuse_the_panel(
 
 
 def test_a_key_that_changes_what_the_panel_shows_is_in_the_panel_on_that_very_frame(open_viewer, room, monkeypatch):
-    viewer = frozen(open_viewer(room, SIZE), monkeypatch)
-    x = XInput(viewer)
-    x.move(*SCENE_SPOT)
-    _, before = built_then_reused(viewer)
+    viewer, x, _, before = at_rest(open_viewer, room, monkeypatch)
     x.run("key", "e", frames=0)  # the heat map's key: its checkbox in the panel is ticked
     after = viewer.screenshot()
     assert room.show_error and viewer.panel_built
@@ -101,11 +118,7 @@ def test_a_key_that_changes_what_the_panel_shows_is_in_the_panel_on_that_very_fr
 
 
 def test_a_click_on_a_panel_checkbox_shows_at_once_and_stays_when_the_panel_is_reused(open_viewer, room, monkeypatch):
-    rects = ItemRects(monkeypatch, "checkbox")
-    viewer = frozen(open_viewer(room, SIZE), monkeypatch)
-    x = XInput(viewer)
-    x.move(*SCENE_SPOT)
-    _, before = built_then_reused(viewer)
+    viewer, x, rects, before = at_rest(open_viewer, room, monkeypatch, "checkbox")
     label = "hide faces seen from behind"
     x.move(*rects.center(label))
     x.run("click", 1, frames=0)
@@ -117,10 +130,7 @@ def test_a_click_on_a_panel_checkbox_shows_at_once_and_stays_when_the_panel_is_r
             changed_at = k
     assert changed_at is not None and changed_at <= 2
     x.move(*SCENE_SPOT)  # off the panel: it is built once more without the hover, then reused
-    for _ in range(viewer._refresh.settle_frames):
-        viewer.step()
-    reused = viewer.screenshot()
-    assert not viewer.panel_built
+    reused = settled(viewer)
     assert (panel_of(reused) != panel_of(before)).any()
     x0, y0, x1, y1 = (round(v) for v in rects.rects[label])
     tick = (reused[y0:y1, x0:x1] != before[y0:y1, x0:x1]).any(axis=2)
@@ -147,11 +157,7 @@ def test_a_value_that_changes_without_input_is_in_the_panel_within_its_refresh_p
 def test_hovering_a_widget_builds_the_panel_every_frame_and_shows_its_tooltip_over_the_scene(
     open_viewer, room, monkeypatch
 ):
-    rects = ItemRects(monkeypatch, "checkbox")
-    viewer = frozen(open_viewer(room, SIZE), monkeypatch)
-    x = XInput(viewer)
-    x.move(*SCENE_SPOT)
-    _, before = built_then_reused(viewer)
+    viewer, x, rects, before = at_rest(open_viewer, room, monkeypatch, "checkbox")
     x.move(*rects.center("heat map of the error (E)"))
     deadline = time.monotonic() + 1.5  # imgui shows a tooltip once the mouse has rested ~0.5 s
     while time.monotonic() < deadline:
@@ -160,20 +166,13 @@ def test_hovering_a_widget_builds_the_panel_every_frame_and_shows_its_tooltip_ov
     tooltip = (frame != before).any(axis=2)[:, PANEL_RIGHT:]
     assert tooltip.sum() > 200  # the tooltip's box and text reach over the scene
     x.move(*SCENE_SPOT)
-    for _ in range(viewer._refresh.settle_frames):
-        viewer.step()
-    np.testing.assert_array_equal(viewer.screenshot(), before)  # gone, and the panel reused again
-    assert not viewer.panel_built
+    np.testing.assert_array_equal(settled(viewer), before)  # gone, and the panel reused again
 
 
 def test_an_open_combo_list_is_drawn_on_every_frame_and_once_closed_the_panel_is_reused_as_before(
     open_viewer, room, monkeypatch
 ):
-    rects = ItemRects(monkeypatch, "begin_combo")
-    viewer = frozen(open_viewer(room, SIZE), monkeypatch)
-    x = XInput(viewer)
-    x.move(*SCENE_SPOT)
-    _, before = built_then_reused(viewer)
+    viewer, x, rects, before = at_rest(open_viewer, room, monkeypatch, "begin_combo")
     x.click(*rects.center("level (T)"))
     x.move(*SCENE_SPOT)  # the list stays open with the mouse elsewhere
     for _ in range(5):
@@ -182,10 +181,7 @@ def test_an_open_combo_list_is_drawn_on_every_frame_and_once_closed_the_panel_is
         assert (panel_of(frame) != panel_of(before)).any(axis=2).sum() > 200  # the list of levels
     x.key("Escape")
     assert not viewer.controls.gui_popup_open and not viewer.controls.quit_requested
-    for _ in range(viewer._refresh.settle_frames):
-        viewer.step()
-    np.testing.assert_array_equal(viewer.screenshot(), before)
-    assert not viewer.panel_built
+    np.testing.assert_array_equal(settled(viewer), before)
 
 
 def test_after_a_resize_the_panel_is_built_for_the_new_size_then_reused_identically(open_viewer, room, monkeypatch):
