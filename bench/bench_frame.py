@@ -11,7 +11,8 @@ For the bundled scene (~2k triangles) and the same scene subdivided to ~10k tria
 that all see the same load: the C program, then `vertexlight --screenshot ... --frames N
 --stats --animate --render immediate` (panel shown, the default stream), then the same with
 `--render arrays`, then immediate mode with the panel hidden (H; driven in a child process, as
-no option hides it); each a fresh process, N frames, the selected light circling. It prints the
+no option hides it), then immediate mode on `--stream compiled` (panel shown); each a fresh
+process, N frames, the selected light circling. It prints the
 median frame of each and its ratio to C, then the submission (glBegin to glEnd) of each
 immediate-mode stream in this process.
 
@@ -170,12 +171,15 @@ with Viewer(scene, ViewerOptions(size={size}, vsync=False, animate=True)) as vie
 """
 
 
-def run_viewer(obj: Path, rig: Path, path: str, frames: int, shot: Path, panel: bool = True) -> dict[str, float]:
-    """The viewer's median phases (ms) for one run, from its --stats table; with `panel` False,
-    the same frames with the panel hidden (no screenshot)."""
+def run_viewer(
+    obj: Path, rig: Path, path: str, frames: int, shot: Path, panel: bool = True, stream: str | None = None
+) -> dict[str, float]:
+    """The viewer's median phases (ms) for one run, from its --stats table (immediate mode on `stream`,
+    its default when None); with `panel` False, the same frames with the panel hidden (no screenshot)."""
     if panel:
         command = [sys.executable, "-m", "app.main", str(obj), "--lights", str(rig), "--render", path]
         command += ["--screenshot", str(shot), "--frames", str(frames), "--stats", "--animate"]
+        command += ["--stream", stream] if stream else []
     else:
         code = HIDDEN_PANEL.format(aspect=SIZE[0] / SIZE[1], size=SIZE)
         command = [sys.executable, "-c", code, str(obj), str(rig), path, str(frames)]
@@ -252,6 +256,8 @@ def main(argv: list[str] | None = None) -> int:
                     runs.setdefault((obj.stem, path), []).append(run_viewer(obj, rig, path, args.frames, png))
                 hidden = run_viewer(obj, rig, "immediate", args.frames, tmp / "unused.png", panel=False)
                 runs.setdefault((obj.stem, "hidden"), []).append(hidden)
+                compiled = run_viewer(obj, rig, "immediate", args.frames, tmp / "unused.png", stream="compiled")
+                runs.setdefault((obj.stem, "compiled"), []).append(compiled)
                 if c_ppm:
                     save_ppm_as_png(c_ppm, args.shots / f"{obj.stem}_c.png")
             print(f"round {round_ + 1}/{args.rounds} done", file=sys.stderr, flush=True)
@@ -267,6 +273,7 @@ def main(argv: list[str] | None = None) -> int:
                 ("C", "C, tutorial"),
                 ("immediate", "viewer immediate"),
                 ("hidden", "viewer immediate, panel hidden"),
+                ("compiled", "viewer immediate, `--stream compiled`"),
                 ("arrays", "viewer arrays"),
             ):
                 rs = runs[(obj.stem, program_name)]

@@ -10,7 +10,9 @@ corner costs, which is what immediate mode costs from Python:
 - "pointers": glColor3fv, glTexCoord2fv, glVertex3fv given addresses into the float32 arrays,
   driven by `map` (3 calls per corner, no Python loop body);
 - "elements" (the default): glArrayElement(i) per corner, the client arrays pointing at the
-  float32 arrays, so the driver fetches color, uv and position itself (1 call per corner).
+  float32 arrays, so the driver fetches color, uv and position itself (1 call per corner);
+- "compiled": the same glArrayElement(i) calls made by a compiled loop (`app.gl.element_loop`,
+  numba) instead of one ctypes call each from Python.
 
 Every per-corner call goes straight to the driver's entry point through ctypes (PyOpenGL's
 wrappers add about 14 % a call): no error check per call, which is where none is allowed anyway
@@ -55,6 +57,7 @@ _color3fv, _texcoord2fv, _vertex3fv = (
     _entry(n, ctypes.c_void_p) for n in ("glColor3fv", "glTexCoord2fv", "glVertex3fv")
 )
 _array_element = _entry("glArrayElement")
+_ARRAY_ELEMENT_ADDRESS = ctypes.cast(_array_element, ctypes.c_void_p).value
 
 
 class _Corners:
@@ -81,6 +84,15 @@ class _Corners:
     def emit_elements(self) -> None:
         if self._corner_list is None:
             self._corner_list = self.corners.tolist()
+        self._with_client_arrays(lambda: _consume(map(_array_element, self._corner_list)))
+
+    def emit_compiled(self) -> None:
+        from app.gl.element_loop import array_elements  # numba: imported when this stream is first drawn
+
+        self._with_client_arrays(lambda: array_elements(_ARRAY_ELEMENT_ADDRESS, self.corners))
+
+    def _with_client_arrays(self, send_corners: Callable[[], None]) -> None:
+        """glBegin, `send_corners()` (glArrayElement per corner), glEnd, with the client arrays set to ours."""
         arrays = [
             (GL.GL_COLOR_ARRAY, GL.glColorPointer, self.colors),
             (GL.GL_VERTEX_ARRAY, GL.glVertexPointer, self.positions),
@@ -92,7 +104,7 @@ class _Corners:
             GL.glEnableClientState(kind)
             pointer(data.shape[1], GL.GL_FLOAT, 0, data)
         GL.glBegin(GL.GL_TRIANGLES)
-        _consume(map(_array_element, self._corner_list))
+        send_corners()
         GL.glEnd()
         for kind, _, _ in arrays:
             GL.glDisableClientState(kind)
@@ -136,11 +148,15 @@ class _Corners:
         GL.glEnd()
 
 
-#: How each stream draws a set of corners, fastest first.
+#: How each stream draws a set of corners.
 _EMIT: dict[str, Callable[[_Corners], None]] = dict(
-    zip(IMMEDIATE_STREAMS, (_Corners.emit_elements, _Corners.emit_pointers, _Corners.emit_tutorial), strict=True)
+    zip(
+        IMMEDIATE_STREAMS,
+        (_Corners.emit_elements, _Corners.emit_compiled, _Corners.emit_pointers, _Corners.emit_tutorial),
+        strict=True,
+    )
 )
-#: The stream names; the first, the fastest, is the default.
+#: The stream names; the first is the default.
 STREAMS = IMMEDIATE_STREAMS
 
 
