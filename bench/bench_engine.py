@@ -3,7 +3,8 @@
 Prints one table (median milliseconds per update, speed-ups, cache memory):
 - full updates, 3 large lights all moving, 100k and 1M vertices: engine vs shade;
 - many lights: 256 small lights each reaching ~0.5% of a 500k- and a 1M-vertex grid:
-  index build, first full update of a fresh engine, vs all-pairs shade;
+  index build, first full update of a fresh engine, vs all-pairs shade, and the floor
+  any first update meets: one pass writing the (V, 3) output;
 - drag: the same 256 lights, one moving per frame;
 - the contribution cache and index memory of the many-lights case.
 
@@ -66,18 +67,19 @@ def bench_full(table, side: int, repeat: int) -> None:
     engine.update(large_lights(0))
     steps = iter(range(1, 10**9))
     plain, full = [], []
-    for _ in range(repeat):  # interleaved, so both see the same machine load
-        plain.append(median_ms(lambda: shade(mesh, large_lights(0)), 1))
-        full.append(median_ms(lambda: engine.update(large_lights(next(steps))), 1))
+    with PeakMemory() as memory:
+        for _ in range(repeat):  # interleaved, so both see the same machine load
+            plain.append(median_ms(lambda: shade(mesh, large_lights(0)), 1))
+            full.append(median_ms(lambda: engine.update(large_lights(next(steps))), 1))
     plain, full = float(np.median(plain)), float(np.median(full))
-    worst = float(abs(engine.update(large_lights(7)) - shade(mesh, large_lights(7))).max())
+    exact = bool(np.array_equal(engine.update(large_lights(7)), shade(mesh, large_lights(7))))
     label = f"{n // 1000}k vertices, 3 large lights"
     row(table, f"{label}: shade (all pairs)", f"{plain:.2f} ms")
     row(
         table,
         f"{label}: engine, all 3 moving",
         f"{full:.2f} ms",
-        f"x{plain / full:.2f} vs shade; max |diff| {worst:.1e}",
+        f"x{plain / full:.2f} vs shade; equal to shade bit for bit: {exact}; peak +{memory.extra:.0f} MiB (both)",
     )
     lights = large_lights(0)
 
@@ -106,22 +108,30 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
         f"{1e3 * grid.build_seconds:.1f} ms",
         f"cells {grid.dims.tolist()}, {n / grid.occupied:.1f} vertices per occupied cell",
     )
-    firsts, builds, fresh = [], [], []
+    firsts, builds = [], []
     with PeakMemory() as memory:
         for _ in range(5):
             start = time.perf_counter()
             engine = Lighting(mesh)
             builds.append(time.perf_counter() - start)
             firsts.append(median_ms(lambda: engine.update(lights), 1))  # noqa: B023 - called right here
+    first_peak = memory.extra
+    fresh, fresh_cpu, fresh_index, fresh_peak = [], [], [], []
     for _ in range(3):  # a fresh mesh each time: the first update builds the vertex grid too
         twin = Mesh(mesh.positions, mesh.normals, mesh.triangles)
         twin.frame  # noqa: B018 - the frame belongs to the mesh, not to the engine
-        start = time.perf_counter()
-        Lighting(twin).update(lights)
-        fresh.append(1e3 * (time.perf_counter() - start))
+        with PeakMemory() as memory:
+            start, cpu = time.perf_counter(), time.process_time()
+            fresh_engine = Lighting(twin)
+            fresh_engine.update(lights)
+            fresh.append(1e3 * (time.perf_counter() - start))
+            fresh_cpu.append(1e3 * (time.process_time() - cpu))
+        fresh_index.append(1e3 * fresh_engine.grid.build_seconds)
+        fresh_peak.append(memory.extra)
+        del twin, fresh_engine
     first = float(np.median(firsts))
     with_index = float(np.median(fresh))
-    row(table, f"{label}: engine construction (buffers)", f"{1e3 * float(np.median(builds)):.1f} ms")
+    row(table, f"{label}: engine construction (buffers)", f"{1e3 * float(np.median(builds)):.2f} ms")
     s = engine.stats
     worst = float(abs(engine.update(lights) - plain_colors).max())
     row(
@@ -129,13 +139,22 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
         f"{label}: engine, first full update",
         f"{first:.1f} ms",
         f"x{plain / first:.0f} vs shade (runs {', '.join(f'{t:.0f}' for t in firsts)});"
-        f" visited {s.vertices_visited / n:.2f} V; max |diff| {worst:.1e}; peak +{memory.extra:.0f} MiB",
+        f" visited {s.vertices_visited / n:.2f} V; max |diff| {worst:.1e}; peak +{first_peak:.0f} MiB",
     )
     row(
         table,
         f"{label}: fresh engine, first update incl. index build",
         f"{with_index:.1f} ms",
-        f"x{plain / with_index:.0f} vs shade",
+        f"x{plain / with_index:.0f} vs shade; process CPU {float(np.median(fresh_cpu)):.1f} ms;"
+        f" of it the index {float(np.median(fresh_index)):.1f} ms; peak +{max(fresh_peak):.0f} MiB",
+    )
+    floor = median_ms(lambda: np.copyto(engine._out, plain_colors), 9)
+    fresh_floor = median_ms(lambda: np.copyto(np.empty_like(plain_colors), plain_colors), 9)
+    row(
+        table,
+        f"{label}: floor: one pass writing the output",
+        f"{floor:.2f} ms",
+        f"x{plain / floor:.0f} vs shade; into a new array (its pages mapped): {fresh_floor:.2f} ms",
     )
     steps = iter(range(1, 10**9))
 
@@ -143,14 +162,20 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
         dx = 1e-3 * next(steps)
         engine.update([dataclasses.replace(li, position=(li.position[0] + dx, *li.position[1:])) for li in lights])
 
-    every = median_ms(all_move, 5)
-    row(table, f"{label}: engine, all {count} moving", f"{every:.1f} ms", f"x{plain / every:.0f} vs shade")
+    with PeakMemory() as memory:
+        every = median_ms(all_move, 5)
+    row(
+        table,
+        f"{label}: engine, all {count} moving",
+        f"{every:.1f} ms",
+        f"x{plain / every:.0f} vs shade; peak +{memory.extra:.0f} MiB",
+    )
     engine.update(lights)
     row(
         table,
         f"{label}: contribution cache",
         f"{s.cache_bytes / 2**20:.1f} MiB",
-        f"{s.cache_bytes / count / 1024:.0f} KiB per light (12 B per lit vertex)",
+        f"{s.cache_bytes / count / 1024:.0f} KiB per light (8 B per lit vertex, with the unlit candidates' slack)",
     )
     row(table, f"{label}: index", f"{s.index_bytes / 2**20:.1f} MiB")
 
@@ -183,8 +208,11 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
         lights[5] = dataclasses.replace(lights[5], color=(recolor[0], 0.5, 0.5))
         engine.update(lights)
 
-    row(table, f"{label}: recolor one light, per frame", f"{median_ms(recolored, 50):.3f} ms")
-    row(table, f"{label}: nothing changed", f"{median_ms(lambda: engine.update(lights), 50):.3f} ms")
+    with PeakMemory() as memory:
+        recolor_ms = median_ms(recolored, 50)
+        still_ms = median_ms(lambda: engine.update(lights), 50)
+    row(table, f"{label}: recolor one light, per frame", f"{recolor_ms:.3f} ms", f"peak +{memory.extra:.0f} MiB")
+    row(table, f"{label}: nothing changed", f"{still_ms:.3f} ms")
 
 
 def main() -> None:

@@ -3,22 +3,27 @@
 `Lighting(mesh).update(lights, ambient)` gives the colors of `shade(mesh, lights,
 ambient)` while doing only the work the change since the last call needs:
 
-- culling: a light whose sphere misses the mesh box is skipped; otherwise a
-  uniform grid over the vertices (`VertexGrid`, built once per mesh, on first
-  need) yields the few contiguous runs of vertices whose cells overlap the
-  sphere, and the compiled kernel (`kernels.footprint`) walks those runs alone;
-- caching: light is additive, so each light keeps its `Footprint`, the factors
-  att * ndotl of the vertices it reaches; the color is applied only when
-  accumulating, so a recolor or a toggle re-accumulates without the kernel;
+- culling: a uniform grid over the vertices (`VertexGrid`, built once per mesh,
+  on first need, by compiled loops) yields the few contiguous runs of vertices
+  whose cells overlap a light's sphere; the new lights of an update are culled
+  and evaluated together by one compiled call (`kernels.footprints`, one per
+  core for many lights) that walks those runs alone. A light whose sphere
+  misses the vertices lights nothing and costs no vertex;
+- caching: light is additive, so each small light keeps its `Footprint`, the
+  factors att * ndotl of the vertices it lights; the color is applied only when
+  accumulating, so its recolor or toggle re-accumulates without the kernel;
 - incremental: lights are matched to the previous call's by position in the
   list, then by value, then by geometry (position and radius); only what
   changed is accumulated again. Nothing changed: nothing computed.
 
 The colors are the sum of two layers:
 - base, float32: ambient plus the lights covering most of the mesh ("dense"),
-  re-summed from their cached factors whenever one of them or the ambient
-  changes, in list order exactly as `shade` sums (so it never drifts, and with
-  only large lights the colors are `shade`'s to the bit);
+  summed by `shade_into` itself (its kernel, in list order, on both cores)
+  whenever one of them or the ambient changes: a dense light keeps no factors,
+  and a recolor of one costs one pass of `shade`'s kernel, the cost of `shade`.
+  It never drifts, and with only large lights the colors are `shade`'s to the
+  bit. With no small light applied the base is summed straight into the output;
+  with no large light it is the ambient alone (one row, nothing summed);
 - local, float64: the lights reaching a small part of the mesh ("sparse"),
   edited in place (subtract the old contribution, add the new one) and
   re-summed from zero every `rebase_every` edits, when the edit costs more,
@@ -31,7 +36,6 @@ A sparse edit rewrites only the output rows it touched.
 
 from __future__ import annotations
 
-import math
 import time
 import weakref
 from collections import defaultdict
@@ -43,7 +47,7 @@ import numpy as np
 from .compiled import kernels
 from .light import PointLight, color_vector
 from .mesh import Mesh, ShadingFrame
-from .shade import PARALLEL_PAIRS, light_table, localize, reaches_box
+from .shade import FAR, PARALLEL_PAIRS, reaches_box, shade_into
 
 #: Target number of vertices per occupied grid cell.
 PER_CELL = 16
@@ -62,8 +66,10 @@ _EPS64 = float(np.finfo(np.float64).eps)
 #: float32 rounding of the kernel's distance, so no vertex with att > 0 is missed.
 _REACH_MARGIN = 1e-5
 _REACH_SLACK = 1e-30
-#: Absolute slack (frame units, where coordinates are <= 1) on cell bounds.
-_CELL_SLACK = 1e-12
+_F32_MAX = float(np.finfo(np.float32).max)
+#: New lights (to cull and evaluate) from which the engine splits them over the cores: a small
+#: light's work (thousands of vertices) is about what waking the second thread costs.
+_PARALLEL_LIGHTS = 16
 
 
 class VertexGrid:
@@ -73,67 +79,47 @@ class VertexGrid:
     gathered once in that order (`sorted`, (6, V) float32), so the vertices of a
     run of cells along x are one contiguous slice. `offsets[c]:offsets[c + 1]`
     is cell c's range. The cell size is chosen for about `per_cell` vertices per
-    occupied cell, whatever the mesh's dimension (volume, surface, line).
+    occupied cell, whatever the mesh's dimension (volume, surface, line). Built by
+    compiled loops (`kernels.cell_size`, `grid_order`, `gather`): a few passes over the vertices.
     """
 
     def __init__(self, frame: ShadingFrame, per_cell: int = PER_CELL) -> None:
         start = time.perf_counter()
         coords = (frame.x, frame.y, frame.z)
         self.lo = np.array([float(c.min()) for c in coords])
-        span = np.array([float(c.max()) for c in coords]) - self.lo
-        count = len(frame.x)
-        self.cell, self.dims = _cell_size(coords, self.lo, span, count, per_cell)
-        ids = self._cell_ids(coords)
-        self.order, self.offsets = kernels.counting_order(ids, int(np.prod(self.dims)))
-        self.sorted = np.stack([c[self.order] for c in (*coords, frame.nx, frame.ny, frame.nz)])
-        self.occupied = int(np.count_nonzero(np.diff(self.offsets)))
+        self.hi = np.array([float(c.max()) for c in coords])
+        self.cell, self.dims, ids, counts, self.occupied = kernels.cell_size(
+            *coords, self.lo, self.hi - self.lo, per_cell
+        )
+        self.order, self.offsets = kernels.grid_order(ids, counts)
+        del ids, counts
+        count = len(self.order)
+        self.sorted = np.empty((6, count), dtype=np.float32)
+        sources = (*coords, frame.nx, frame.ny, frame.nz)
+
+        def gather(start: int, stop: int) -> None:
+            for row, source in enumerate(sources):
+                kernels.gather(source, self.order, self.sorted, row, start, stop)
+
+        kernels.rows(gather, count, 6 * count, PARALLEL_PAIRS)
         self.build_seconds = time.perf_counter() - start
 
     @property
     def nbytes(self) -> int:
         return self.order.nbytes + self.sorted.nbytes + self.offsets.nbytes
 
-    def _cell_ids(self, coords: Sequence[np.ndarray]) -> np.ndarray:
-        nx, ny, _ = self.dims
-        ix, iy, iz = (np.floor((c - lo) / self.cell).astype(np.int64) for c, lo in zip(coords, self.lo, strict=True))
-        return (iz * ny + iy) * nx + ix
-
-    def _cell_span(self, low: float, high: float, axis: int) -> tuple[int, int]:
-        """First and last cell index along `axis` overlapping [low, high], clipped to the grid."""
-        last, lo = float(self.dims[axis] - 1), float(self.lo[axis])
-        return (
-            math.floor(min(max((low - lo) / self.cell, 0.0), last)),
-            math.floor(min(max((high - lo) / self.cell, 0.0), last)),
-        )
-
-    def _gaps(self, q: float, first: int, last: int, axis: int) -> np.ndarray:
-        """Distance from q to each cell slab first..last along `axis` (0 inside), a hair short."""
-        low = float(self.lo[axis]) + np.arange(first, last + 1) * self.cell
-        return np.maximum(np.maximum(low - q, q - low - self.cell) - _CELL_SLACK, 0.0)
-
     def runs(self, center: Sequence[float], radius: float) -> tuple[np.ndarray, np.ndarray]:
-        """Start and end positions (in sorted order) of the runs of cells a sphere overlaps.
-
-        One run per (z, y) row of cells the sphere reaches, trimmed along x to the
-        sphere's chord through that row; empty runs are dropped. Cell indices are
-        computed exactly as for the vertices, so the runs hold every vertex in the sphere.
-        """
-        cx, cy, cz = (float(c) for c in center)
-        y0, y1 = self._cell_span(cy - radius, cy + radius, 1)
-        z0, z1 = self._cell_span(cz - radius, cz + radius, 2)
-        gy, gz = self._gaps(cy, y0, y1, 1), self._gaps(cz, z0, z1, 2)
-        with np.errstate(over="ignore", invalid="ignore"):
-            room = radius * radius - (gz * gz)[:, None] - (gy * gy)[None, :]
-        inside = room >= 0
-        rows = (np.arange(z0, z1 + 1)[:, None] * int(self.dims[1]) + np.arange(y0, y1 + 1)[None, :])[inside]
-        half = np.sqrt(room[inside])
-        last, lo = float(self.dims[0] - 1), float(self.lo[0])
-        x0 = np.floor(np.clip((cx - half - lo) / self.cell, 0.0, last)).astype(np.int64)
-        x1 = np.floor(np.clip((cx + half - lo) / self.cell, 0.0, last)).astype(np.int64)
-        base = rows * int(self.dims[0])
-        starts, ends = self.offsets[base + x0], self.offsets[base + x1 + 1]
-        nonempty = ends > starts
-        return starts[nonempty], ends[nonempty]
+        """Start and end positions (in sorted order) of the runs of cells a sphere overlaps (`kernels.grid_runs`)."""
+        starts, ends, _ = kernels.grid_runs(
+            self.lo,
+            self.hi,
+            self.cell,
+            self.dims,
+            self.offsets,
+            np.array([center], dtype=np.float64),
+            np.array([radius], dtype=np.float64),
+        )
+        return starts, ends
 
 
 _GRIDS: weakref.WeakKeyDictionary[Mesh, VertexGrid] = weakref.WeakKeyDictionary()
@@ -147,53 +133,18 @@ def vertex_grid(mesh: Mesh) -> VertexGrid:
     return grid
 
 
-def _cell_size(
-    coords: Sequence[np.ndarray], lo: np.ndarray, span: np.ndarray, count: int, per_cell: int
-) -> tuple[float, np.ndarray]:
-    """Cell edge and grid dimensions giving about `per_cell` vertices per occupied cell.
-
-    Occupied cells grow like cell**-D for a mesh of dimension D (3 for a volume,
-    2 for a surface, 1 for a curve): start from the volume guess, then correct
-    with D measured from the last two tries. The dense cell table is capped at
-    4 cells per vertex.
-    """
-    widest = float(span.max())
-    if widest <= 0:
-        return 1.0, np.ones(3, dtype=np.int64)
-    target = max(1.0, count / per_cell)
-    max_cells = 4 * count + 64
-    cell = widest / target ** (1 / 3)
-    tries: list[tuple[float, int]] = []
-    while True:
-        dims = np.floor(span / cell).astype(np.int64) + 1
-        while np.prod(dims.astype(float)) > max_cells:
-            cell *= 1.25
-            dims = np.floor(span / cell).astype(np.int64) + 1
-        marks = np.zeros(int(np.prod(dims)), dtype=bool)
-        ix, iy, iz = (np.floor((c - c0) / cell).astype(np.int64) for c, c0 in zip(coords, lo, strict=True))
-        marks[(iz * dims[1] + iy) * dims[0] + ix] = True
-        occupied = int(np.count_nonzero(marks))
-        tries.append((cell, occupied))
-        if len(tries) == 4 or target / 1.5 <= occupied <= target * 1.5:
-            return cell, dims
-        dimension = 2.0
-        (c_a, o_a), (c_b, o_b) = tries[-2:] if len(tries) >= 2 else (tries[-1], tries[-1])
-        if c_a != c_b and o_a != o_b:
-            dimension = min(3.0, max(1.0, math.log(o_b / o_a) / math.log(c_a / c_b)))
-        cell *= (occupied / target) ** (1 / dimension)
-
-
 @dataclass(frozen=True, eq=False)
 class Footprint:
-    """One light's factors att * ndotl on the vertices it may light, without its color.
+    """One light's factors att * ndotl on the vertices it lights, without its color.
 
-    `vertices` None means every vertex, in mesh order (a light covering most of
-    the mesh: it belongs to the base layer); otherwise the vertices with a
-    nonzero factor. An empty footprint lights nothing.
+    `vertices` None marks a light covering most of the mesh ("dense"): it belongs to
+    the base layer, which `shade`'s own kernel sums afresh, so it keeps no factors.
+    Otherwise the vertices with a nonzero factor and their factors (views into one
+    pair of arrays for all the lights computed in one update). Empty: lights nothing.
     """
 
-    vertices: np.ndarray | None  # intp mesh vertex ids, or None for all
-    factors: np.ndarray  # float32, one per vertex of `vertices` (or of the mesh)
+    vertices: np.ndarray | None  # int32 mesh vertex ids, or None for a dense light
+    factors: np.ndarray  # float32, one per vertex of `vertices` (empty for a dense light)
 
     @property
     def dense(self) -> bool:
@@ -208,7 +159,8 @@ class Footprint:
         return self.factors.nbytes + (0 if self.vertices is None else self.vertices.nbytes)
 
 
-_UNREACHED = Footprint(np.empty(0, dtype=np.intp), np.empty(0, dtype=np.float32))
+_UNREACHED = Footprint(np.empty(0, dtype=np.int32), np.empty(0, dtype=np.float32))
+_DENSE = Footprint(None, np.empty(0, dtype=np.float32))
 
 #: A sparse footprint and the color to add with it (negative to remove it).
 Delta = tuple[Footprint, np.ndarray]
@@ -259,11 +211,11 @@ class EngineStats:
     lights: int = 0
     disabled: int = 0
     out_of_reach: int = 0  # sphere misses the mesh box, or lights no vertex of the cells it reaches
-    changed: int = 0  # lights whose factors were recomputed by the kernel
-    reused: int = 0  # lights re-accumulated from cached factors (new color, toggled)
-    vertices_visited: int = 0  # vertex-light pairs the kernel evaluated
+    changed: int = 0  # lights new in this list or moved: culled (and, if small, evaluated) anew
+    reused: int = 0  # lights kept with a new color or toggled (a small one re-accumulated from its factors)
+    vertices_visited: int = 0  # vertex-light pairs the kernel evaluated (large lights: every vertex, per base sum)
     vertices_written: int = 0  # output rows rewritten
-    resummed_base: bool = False  # ambient and large lights summed again
+    resummed_base: bool = False  # ambient and large lights summed again (by `shade`'s kernel)
     rebased: bool = False  # the local (small lights) layer summed from zero
     seconds: float = 0.0
     cache_bytes: int = 0  # the footprints of the current lights
@@ -292,13 +244,15 @@ class Lighting:
         n = mesh.vertex_count
         self._frame = mesh.frame
         self._grid: VertexGrid | None = None
-        # allocated and touched here, not in the first frame
-        # (V, 3): a vertex's three channels share a cache line when edited at random
-        self._base = np.zeros((n, 3), dtype=np.float32)
+        # (V, 3): a vertex's three channels share a cache line when edited at random. Not touched
+        # here: a first update writes the output and the rows small lights reach, nothing more.
+        self._out = np.empty((n, 3), dtype=np.float32)  # every row written by the first update
         self._local = np.zeros((n, 3), dtype=np.float64)
-        self._out = np.zeros((n, 3), dtype=np.float32)
-        for buffer in (self._base, self._local, self._out):
-            buffer.fill(0)
+        self._local_zero = True  # the local layer holds zeros only
+        self._base: np.ndarray | None = None  # the base layer's rows, made when a sparse light meets a dense one
+        #: what `_write_*` add the local layer to: the ambient as one row, `_base`, or None while the
+        #: base is summed straight into the output (no sparse light applied)
+        self._base_rows: np.ndarray | None = np.zeros((1, 3), dtype=np.float32)
         self._view = self._out.view()
         self._view.flags.writeable = False
         self._entries: list[_Entry] = []
@@ -326,7 +280,7 @@ class Lighting:
         base_changed = base_changed or ambient != self._ambient
         self.changed = base_changed or bool(deltas)
         if base_changed:
-            self._sum_base(entries, ambient)
+            self._sum_base(entries, ambient, stats)
             stats.resummed_base = True
         touched = None
         if deltas:
@@ -335,7 +289,8 @@ class Lighting:
                 stats.rebased = True
             else:
                 self._scatter(deltas)
-                touched = np.concatenate([fp.vertices for fp, _ in deltas])
+                if not base_changed:
+                    touched = np.concatenate([fp.vertices for fp, _ in deltas])
                 magnitude = max(ambient) + self._totals.brightness
                 self._error += _EPS64 * sum(magnitude + float(np.abs(dc).max()) for _, dc in deltas)
                 self._edits += len(deltas)
@@ -430,59 +385,83 @@ class Lighting:
         return entries, base_changed, _merge(deltas)  # type: ignore[arg-type]
 
     def _footprints(self, lights: list[PointLight], stats: EngineStats) -> list[Footprint | None]:
-        """Footprints of new lights (None when disabled)."""
-        return [self._footprint(light, stats) if light.enabled else None for light in lights]
-
-    def _footprint(self, light: PointLight, stats: EngineStats) -> Footprint:
-        """A light's factors: none, on every vertex (dense), or on the vertices of the cell runs it reaches."""
+        """Footprints of new lights (None when disabled): far lights and those covering the mesh
+        are dense; the others are culled and evaluated together (`_culled`)."""
+        footprints: list[Footprint | None] = [None] * len(lights)
+        enabled = [i for i, light in enumerate(lights) if light.enabled]
+        if not enabled:
+            return footprints
+        stats.changed += len(enabled)
         frame = self._frame
-        if not reaches_box(light, *self.mesh.bounds):
-            return _UNREACHED
-        local = localize(frame, light)
-        row = light_table(frame, [(light, local)])[0]
-        stats.changed += 1
-        n = self.mesh.vertex_count
-        if local.far_direction is None:
-            # the kernel's own sphere: its float32 center and radius
-            inv_radius = float(np.float32(local.inv_radius))
-            reach = (1 + _REACH_MARGIN) / inv_radius + _REACH_SLACK if inv_radius > 0 else math.inf
-            center = [float(v) for v in local.position.astype(np.float32)]
-            corner = [abs(c) + h for c, h in zip(center, frame.half_extent, strict=True)]
-            if math.hypot(*corner) > reach:  # not trivially covering the whole mesh
-                grid = self.grid
-                starts, ends = grid.runs(center, reach)
-                lengths = ends - starts
-                if int(lengths.sum()) <= DENSE_FRACTION * n:
-                    vertices, factors, kept, visited = kernels.footprint(
-                        grid.sorted, grid.order, frame.local64, row, starts, lengths
-                    )
-                    stats.vertices_visited += visited
-                    return Footprint(vertices[:kept].copy(), factors[:kept].copy()) if kept else _UNREACHED
-        factors = np.empty(n, np.float32)
-        columns = (frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64)
+        q = frame.to_local(np.array([lights[i].position for i in enabled], dtype=np.float64))
+        near = np.all(np.abs(q) <= FAR, axis=1)  # as `localize` chooses its path
+        for j in np.flatnonzero(~near).tolist():
+            footprints[enabled[j]] = _DENSE if reaches_box(lights[enabled[j]], *self.mesh.bounds) else _UNREACHED
+        chosen = [lights[i] for i, n in zip(enabled, near.tolist(), strict=True) if n]
+        if not chosen:
+            return footprints
+        table = _near_table(frame, q[near], chosen)
+        # the kernel's own spheres: float32 centers and radii, widened
+        centers = table[:, kernels.Q64 : kernels.Q64 + 3].astype(np.float32).astype(np.float64)
+        inv_radius = table[:, kernels.INV_R].astype(np.float32).astype(np.float64)
+        with np.errstate(divide="ignore"):
+            reaches = np.where(inv_radius > 0, (1 + _REACH_MARGIN) / inv_radius + _REACH_SLACK, np.inf)
+        corner = np.sqrt(np.sum((np.abs(centers) + frame.half_extent) ** 2, axis=1))
+        culled = corner > reaches  # not trivially covering the whole mesh
+        places = [i for i, n in zip(enabled, near.tolist(), strict=True) if n]
+        for i, cull in zip(places, culled.tolist(), strict=True):
+            if not cull:
+                footprints[i] = _DENSE
+        if culled.any():
+            places = [i for i, cull in zip(places, culled.tolist(), strict=True) if cull]
+            for i, footprint in zip(
+                places, self._culled(table[culled], centers[culled], reaches[culled], stats), strict=True
+            ):
+                footprints[i] = footprint
+        return footprints
 
-        def rows(start: int, stop: int) -> None:
-            kernels.factors_all(*(c[start:stop] for c in columns), row, factors[start:stop])
+    def _culled(
+        self, table: np.ndarray, centers: np.ndarray, reaches: np.ndarray, stats: EngineStats
+    ) -> list[Footprint]:
+        """Footprints of near lights (light-table rows) from their cell runs: one kernel call per core."""
+        grid, frame = self.grid, self._frame
+        pieces: dict[int, tuple] = {}
 
-        kernels.rows(rows, n, n, PARALLEL_PAIRS)
-        stats.vertices_visited += n
-        return Footprint(None, factors)
+        def evaluate(start: int, stop: int) -> None:
+            pieces[start] = kernels.footprints(
+                grid.sorted, grid.order, frame.local64, grid.lo, grid.hi, grid.cell, grid.dims, grid.offsets,
+                table[start:stop], centers[start:stop], reaches[start:stop], DENSE_FRACTION * len(self._out),
+            )  # fmt: skip
+
+        kernels.rows(evaluate, len(table), len(table), _PARALLEL_LIGHTS, align=1)
+        footprints = []
+        for _, (kinds, vertices, factors, first, visited) in sorted(pieces.items()):
+            stats.vertices_visited += visited
+            bounds = first.tolist()
+            for k, kind in enumerate(kinds.tolist()):
+                a, b = bounds[k], bounds[k + 1]
+                footprints.append(
+                    _DENSE if kind == 2 else Footprint(vertices[a:b], factors[a:b]) if kind else _UNREACHED
+                )
+        return footprints
 
     # -- accumulation -------------------------------------------------------------------------
 
-    def _sum_base(self, entries: list[_Entry], ambient: tuple[float, float, float]) -> None:
-        """base = ambient + every applied dense light, in list order, float32 as `shade` sums."""
-        base = self._base
-        dense = [(e.footprint.factors, np.array(e.light.color)) for e in entries if e.applied and e.footprint.dense]
+    def _sum_base(self, entries: list[_Entry], ambient: tuple[float, float, float], stats: EngineStats) -> None:
+        """base = ambient + every applied dense light, in list order: `shade_into` itself, so with only
+        large lights the colors are `shade`'s to the bit. Summed straight into the output when no
+        sparse light is applied (the output is then the base), else into the base layer."""
+        dense = [e.light for e in entries if e.applied and e.footprint.dense]
         if not dense:
-            base[:] = ambient
-        ambient_row = np.array(ambient)
-
-        def rows(start: int, stop: int) -> None:
-            for k, (factors, color) in enumerate(dense):
-                kernels.add_dense(base[start:stop], factors[start:stop], color, ambient_row, k == 0)
-
-        kernels.rows(rows, len(base), len(base) * len(dense), PARALLEL_PAIRS)
+            self._base_rows = np.array([ambient], dtype=np.float32)
+        else:
+            if self._totals.local_lights == 0:
+                target, self._base_rows = self._out, None
+            else:
+                if self._base is None:
+                    self._base = np.empty_like(self._out)
+                target = self._base_rows = self._base
+            stats.vertices_visited += shade_into(self.mesh, dense, ambient, target).evaluations
         self._ambient = ambient
 
     def _local_due(self, entries: list[_Entry], deltas: list[Delta], ambient: Sequence[float]) -> bool:
@@ -501,26 +480,64 @@ class Lighting:
 
     def _rebase_local(self, entries: list[_Entry]) -> None:
         """local = every applied sparse light, summed from zero."""
-        self._local.fill(0)
+        if not self._local_zero:
+            self._local.fill(0)
+            self._local_zero = True
         self._scatter([(e.footprint, e.color()) for e in entries if e.applied and not e.footprint.dense])
         self._error = 0.0
         self._edits = 0
 
     def _scatter(self, deltas: list[Delta]) -> None:
-        """local += color * factors for each delta, float64, in order."""
-        for footprint, color in deltas:
-            kernels.accumulate(self._local, footprint.vertices, footprint.factors, color)
+        """local += color * factors for each delta, float64, in order; many on both cores, each
+        core the deltas' vertices in its range of rows (so in the same order: bit-identical)."""
+        local = self._local
+
+        def rows(low: int, high: int) -> None:
+            for footprint, color in deltas:
+                kernels.accumulate(local, footprint.vertices, footprint.factors, color, low, high)
+
+        kernels.rows(rows, len(local), sum(len(fp.factors) for fp, _ in deltas), PARALLEL_PAIRS)
+        self._local_zero = self._local_zero and not deltas
+
+    def _base_layer(self) -> np.ndarray:
+        """The rows the local layer is added to; the base copied out of the output first if it was summed there."""
+        if self._base_rows is None:  # the output is the base: no sparse light was applied since the sum
+            if self._base is None:
+                self._base = np.empty_like(self._out)
+            np.copyto(self._base, self._out)
+            self._base_rows = self._base
+        return self._base_rows
 
     def _write_all(self) -> None:
         """out = base + local, every row (base alone when no small light is applied: local is then 0)."""
         if self._totals.local_lights == 0:
-            np.copyto(self._out, self._base)
+            if self._base_rows is not None:  # else the base was summed into the output
+                np.copyto(self._out, self._base_rows)
         else:
-            kernels.write_all(self._out, self._base, self._local, self._error)
+            out, base, local, bound = self._out, self._base_layer(), self._local, self._error
+            uniform = len(base) == 1
+
+            def rows(start: int, stop: int) -> None:
+                kernels.write_all(out[start:stop], base if uniform else base[start:stop], local[start:stop], bound)
+
+            kernels.rows(rows, len(out), len(out), PARALLEL_PAIRS)
 
     def _write_rows(self, vertices: np.ndarray) -> None:
         """out = base + local on these rows only (rounded as `_write_all` rounds)."""
-        kernels.write_rows(self._out, self._base, self._local, self._error, vertices)
+        kernels.write_rows(self._out, self._base_layer(), self._local, self._error, vertices)
+
+
+def _near_table(frame: ShadingFrame, q: np.ndarray, lights: list[PointLight]) -> np.ndarray:
+    """The light-table rows of near lights (frame positions q, (L, 3)), as `light_table` lays
+    out each `localize`d light, for many lights at once."""
+    radii = np.array([light.radius for light in lights], dtype=np.float64)
+    table = np.zeros((len(lights), kernels.ROW))
+    table[:, kernels.Q64 : kernels.Q64 + 3] = q
+    with np.errstate(divide="ignore", over="ignore"):
+        table[:, kernels.INV_R] = np.minimum(frame.scale / radii, _F32_MAX)
+        table[:, kernels.REACH] = radii / frame.scale
+    table[:, kernels.COLOR : kernels.COLOR + 3] = [light.color for light in lights]
+    return table
 
 
 def _merge(deltas: list[Delta]) -> list[Delta]:

@@ -22,6 +22,7 @@ more compile time than the loops they stand for.
 
 from __future__ import annotations
 
+import math
 import os
 import threading
 from collections.abc import Callable
@@ -42,6 +43,8 @@ _TRIANGLES = 64
 #: Points per block: the block's inputs and factors stay in the first-level cache
 #: while every light passes over them.
 BLOCK = 512
+#: Absolute slack (frame units, where coordinates are <= 1) on the grid's cell bounds.
+_CELL_SLACK = 1e-12
 #: Columns of a light table row (see `light_table`).
 Q64, INV_R, FAR, FAR_DIR, FAR_ATT, COLOR, REACH = 0, 3, 4, 5, 8, 9, 12
 ROW = 13
@@ -144,83 +147,245 @@ def _shade(x, y, z, nx, ny, nz, p64, lights, ambient, out):
 shade_serial = njit(**_jit)(_shade)
 
 
-@njit(**_jit)
-def factors_all(x, y, z, nx, ny, nz, p64, light, out):
-    """out (V,) float32 = att * ndotl of every point under one light."""
-    empty = np.empty(0, dtype=np.int64)
-    factor = np.empty(BLOCK, dtype=np.float32)  # a buffer of its own, provably apart from the inputs: vectorised
-    for start in range(0, len(x), BLOCK):
-        stop = min(start + BLOCK, len(x))
-        block_factors(x, y, z, nx, ny, nz, p64, empty, start, stop, light, factor, 0)
-        for j in range(stop - start):
-            out[start + j] = factor[j]
+@njit(inline="always", **_jit)
+def _cell_index(value, lo, cell, last):
+    """The cell along one axis holding `value` (float64), clipped to [0, last]: the one rule for
+    the vertices and for the sphere queries, so a query finds every vertex it should."""
+    t = (value - lo) / cell
+    if not t > 0.0:
+        t = 0.0
+    if t > last:
+        t = last
+    return np.int64(math.floor(t))
 
 
 @njit(**_jit)
-def footprint(sorted_points, order, p64, light, starts, lengths):
-    """(vertex ids, factors, kept, visited): the points of the runs starts[r]..starts[r]+lengths[r]
-    (grid order) that the light lights (factor > 0), in run order, in the first `kept` entries of
-    the two arrays (the caller trims them: slicing compiles slowly); the candidate count visited."""
+def cell_ids(x, y, z, lo, cell, dims, ids):
+    """ids[i] = the cell id (z, y, x) of point i in the grid of `dims` cells of edge `cell` from `lo`."""
+    lo0, lo1, lo2 = lo[0], lo[1], lo[2]  # in locals: the stores to ids might alias them
+    nx, ny, nz = dims[0], dims[1], dims[2]
+    for i in range(len(x)):
+        ix = _cell_index(np.float64(x[i]), lo0, cell, nx - 1)
+        iy = _cell_index(np.float64(y[i]), lo1, cell, ny - 1)
+        iz = _cell_index(np.float64(z[i]), lo2, cell, nz - 1)
+        ids[i] = (iz * ny + iy) * nx + ix
+
+
+@njit(**_jit)
+def cell_size(x, y, z, lo, span, per_cell):
+    """(cell edge, dims, ids, counts, occupied): a uniform grid over the points with about
+    `per_cell` of them per occupied cell; ids the points' cells (`cell_ids`), counts[c + 1] the
+    points of cell c (counts[0] = 0, for `grid_order`).
+
+    First guess: the edge whose grid over the box (each axis at least one cell) has the target
+    count of cells, exact for a box filled evenly (a volume, or a surface as thin as a cell).
+    Occupied cells grow like cell**-D for points of dimension D (3 for a volume, 2 for a surface,
+    1 for a curve): each further try corrects with D measured from the last two, at most 4
+    (two passes over the points each). The cell table is capped at 4 cells per point.
+    """
+    count = len(x)
+    dims = np.ones(3, dtype=np.int64)
+    ids = np.zeros(count, dtype=np.int32)  # cells <= 4 per point + 64
+    widest = max(span[0], span[1], span[2])
+    if not widest > 0:
+        counts = np.zeros(2, dtype=np.int64)
+        counts[1] = count
+        return 1.0, dims, ids, counts, 1
+    target = max(1.0, count / per_cell)
+    max_cells = 4.0 * count + 64.0
+    low, high = widest / (target + 1.0), widest * 2.0  # box cells: over the target at low, 1 at high
+    for _ in range(60):  # bisection in the logarithm
+        middle = np.sqrt(low * high)
+        if (span[0] / middle + 1.0) * (span[1] / middle + 1.0) * (span[2] / middle + 1.0) > target:
+            low = middle
+        else:
+            high = middle
+    cell = high
+    previous_cell, previous_occupied = cell, 0
+    counts = np.zeros(2, dtype=np.int64)
+    occupied = 0
+    for attempt in range(4):
+        while True:
+            for k in range(3):
+                dims[k] = np.int64(math.floor(span[k] / cell)) + 1
+            if np.float64(dims[0]) * np.float64(dims[1]) * np.float64(dims[2]) <= max_cells:
+                break
+            cell *= 1.25
+        cell_ids(x, y, z, lo, cell, dims, ids)
+        counts = np.zeros(dims[0] * dims[1] * dims[2] + 1, dtype=np.int64)
+        for i in range(count):
+            counts[ids[i] + 1] += 1
+        occupied = 0
+        for c in range(1, len(counts)):
+            occupied += counts[c] > 0
+        if attempt == 3 or target / 1.5 <= occupied <= target * 1.5:
+            break
+        dimension = 2.0
+        if attempt > 0 and previous_cell != cell and previous_occupied != occupied:
+            dimension = min(3.0, max(1.0, math.log(occupied / previous_occupied) / math.log(previous_cell / cell)))
+        previous_cell, previous_occupied = cell, occupied
+        cell *= (occupied / target) ** (1.0 / dimension)
+    return cell, dims, ids, counts, occupied
+
+
+@njit(**_jit)
+def grid_order(ids, counts):
+    """(order, offsets): the stable order of the points by cell id and each cell's start (counts made
+    prefix sums in place: cells + 1 offsets). A counting sort: one pass over the points."""
+    cells = len(counts) - 1
+    for c in range(cells):
+        counts[c + 1] += counts[c]
+    fill = np.empty(cells, dtype=np.int64)
+    for c in range(cells):
+        fill[c] = counts[c]
+    order = np.empty(len(ids), dtype=np.int32)
+    for i in range(len(ids)):
+        c = ids[i]
+        at = fill[c]
+        fill[c] = at + 1
+        order[at] = i
+    return order, counts
+
+
+@njit(**_jit)
+def gather(source, order, target, row, start, stop):
+    """target[row, j] = source[order[j]] for start <= j < stop (a gather: sequential writes)."""
+    for j in range(start, stop):
+        target[row, j] = source[order[j]]
+
+
+@njit(inline="always", **_jit)
+def _slab_gap(q, lo, cell, j):
+    """Distance from q to cell slab j along one axis (0 inside), a hair short."""
+    low = lo + j * cell
+    return max(max(low - q, q - low - cell) - _CELL_SLACK, 0.0)
+
+
+@njit(**_jit)
+def grid_runs(lo, hi, cell, dims, offsets, centers, radii):
+    """(starts, ends, first): the runs of sorted positions whose cells sphere i overlaps are
+    starts[r]:ends[r] for first[i] <= r < first[i + 1]; a negative radius asks for none.
+
+    One run per (z, y) row of cells the sphere reaches, trimmed along x to the sphere's chord
+    through that row; rows whose chord misses the points' box [lo, hi] and empty runs are dropped.
+    Cell indices are those of the points (`_cell_index`), so the runs hold every point in the sphere.
+    """
+    lights = len(radii)
+    first = np.zeros(lights + 1, dtype=np.int64)
+    spans = np.zeros((lights, 4), dtype=np.int64)
+    bound = 0
+    for i in range(lights):
+        r = radii[i]
+        if r >= 0:
+            cy, cz = centers[i, 1], centers[i, 2]
+            spans[i, 0] = _cell_index(cy - r, lo[1], cell, dims[1] - 1)
+            spans[i, 1] = _cell_index(cy + r, lo[1], cell, dims[1] - 1)
+            spans[i, 2] = _cell_index(cz - r, lo[2], cell, dims[2] - 1)
+            spans[i, 3] = _cell_index(cz + r, lo[2], cell, dims[2] - 1)
+            bound += (spans[i, 1] - spans[i, 0] + 1) * (spans[i, 3] - spans[i, 2] + 1)
+    starts = np.empty(bound, dtype=np.int64)
+    ends = np.empty(bound, dtype=np.int64)
+    runs = 0
+    for i in range(lights):
+        first[i] = runs
+        r = radii[i]
+        if not r >= 0:
+            continue
+        cx, cy, cz = centers[i, 0], centers[i, 1], centers[i, 2]
+        for iz in range(spans[i, 2], spans[i, 3] + 1):
+            gz = _slab_gap(cz, lo[2], cell, iz)
+            for iy in range(spans[i, 0], spans[i, 1] + 1):
+                gy = _slab_gap(cy, lo[1], cell, iy)
+                room = r * r - gz * gz - gy * gy
+                if not room >= 0:
+                    continue
+                half = np.sqrt(room)
+                if cx + half < lo[0] - _CELL_SLACK or cx - half > hi[0] + _CELL_SLACK:
+                    continue
+                row = (iz * dims[1] + iy) * dims[0]
+                start = offsets[row + _cell_index(cx - half, lo[0], cell, dims[0] - 1)]
+                end = offsets[row + _cell_index(cx + half, lo[0], cell, dims[0] - 1) + 1]
+                if end > start:
+                    starts[runs], ends[runs] = start, end
+                    runs += 1
+    first[lights] = runs
+    return starts, ends, first
+
+
+@njit(**_jit)
+def footprints(sorted_points, order, p64, lo, hi, cell, dims, offsets, table, centers, reaches, dense_limit):
+    """(kind, vertices, factors, first, visited) for the lights of `table` (near lights; light i's
+    cell query is the sphere centers[i], reaches[i], see `grid_runs`):
+    kind[i] 2 (dense) when its runs hold more than `dense_limit` points (not evaluated), else 1 when
+    it lights a point of them (factor > 0), else 0; the vertex ids (mesh order) and factors of the
+    points light i lights are vertices[first[i]:first[i + 1]], factors[...] (in run order, one array
+    for all lights); visited the points evaluated."""
+    starts, ends, runs = grid_runs(lo, hi, cell, dims, offsets, centers, reaches)
+    lights = len(reaches)
+    kind = np.zeros(lights, dtype=np.int8)
+    capacity = 0
+    for i in range(lights):
+        candidates = 0
+        for r in range(runs[i], runs[i + 1]):
+            candidates += ends[r] - starts[r]
+        if candidates > dense_limit:
+            kind[i] = 2
+        else:
+            capacity += candidates
     x, y, z = sorted_points[0], sorted_points[1], sorted_points[2]
     nx, ny, nz = sorted_points[3], sorted_points[4], sorted_points[5]
-    total = 0
-    for r in range(len(starts)):
-        total += lengths[r]
-    vertices = np.empty(total, dtype=np.intp)
-    factors = np.empty(total, dtype=np.float32)
+    vertices = np.empty(capacity, dtype=np.int32)
+    factors = np.empty(capacity, dtype=np.float32)
     factor = np.empty(BLOCK, dtype=np.float32)
+    first = np.zeros(lights + 1, dtype=np.int64)
     kept = 0
-    for r in range(len(starts)):
-        end = starts[r] + lengths[r]
-        for start in range(starts[r], end, BLOCK):
-            stop = min(start + BLOCK, end)
-            block_factors(x, y, z, nx, ny, nz, p64, order, start, stop, light, factor, 0)
-            for j in range(stop - start):
-                if factor[j] > 0:
+    visited = 0
+    for i in range(lights):
+        first[i] = kept
+        if kind[i] == 2:
+            continue
+        light = table[i]
+        for r in range(runs[i], runs[i + 1]):
+            for start in range(starts[r], ends[r], BLOCK):
+                stop = min(start + BLOCK, ends[r])
+                block_factors(x, y, z, nx, ny, nz, p64, order, start, stop, light, factor, 0)
+                visited += stop - start
+                for j in range(stop - start):  # written always, kept if lit: no branch to mispredict
                     vertices[kept] = order[start + j]
                     factors[kept] = factor[j]
-                    kept += 1
-    return vertices, factors, kept, total
+                    kept += factor[j] > 0
+        kind[i] = kept > first[i]
+    first[lights] = kept
+    return kind, vertices, factors, first, visited
 
 
 @njit(**_jit)
-def accumulate(layer, vertices, factors, color):
-    """layer[v, k] += float64(factor) * color[k] for each (v, factor), k = r, g, b, in order (float64)."""
+def accumulate(layer, vertices, factors, color, low, high):
+    """layer[v, k] += float64(factor) * color[k] for each (v, factor) with low <= v < high, k = r, g, b,
+    in order (float64): calls on disjoint vertex ranges may run at the same time."""
+    c0, c1, c2 = color[0], color[1], color[2]
     for j in range(len(vertices)):
-        v, f = vertices[j], np.float64(factors[j])
-        for k in range(3):
-            layer[v, k] += f * color[k]
-
-
-@njit(**_jit)
-def add_dense(base, factors, color, ambient, first):
-    """base[v, k] += factors[v] * color[k] (float32, every vertex), as `shade` sums; when `first`,
-    base[v, k] = ambient[k] + factors[v] * color[k] (one pass instead of a fill and an add)."""
-    c0, c1, c2 = np.float32(color[0]), np.float32(color[1]), np.float32(color[2])
-    if first:
-        a0, a1, a2 = np.float32(ambient[0]), np.float32(ambient[1]), np.float32(ambient[2])
-        for v in range(len(factors)):
-            base[v, 0] = a0 + factors[v] * c0
-            base[v, 1] = a1 + factors[v] * c1
-            base[v, 2] = a2 + factors[v] * c2
-        return
-    for v in range(len(factors)):
-        base[v, 0] += factors[v] * c0
-        base[v, 1] += factors[v] * c1
-        base[v, 2] += factors[v] * c2
+        v = vertices[j]
+        if low <= v < high:
+            f = np.float64(factors[j])
+            layer[v, 0] += f * c0
+            layer[v, 1] += f * c1
+            layer[v, 2] += f * c2
 
 
 @njit(inline="always", **_jit)
 def _layered(base, local, k, v, bound):
     """base + local as float32, local taken as 0 within its rounding bound: it holds sums
-    of non-negative terms, so a value within the bound of 0 is 0 up to rounding."""
+    of non-negative terms, so a value within the bound of 0 is 0 up to rounding. A base of
+    one row is every vertex's (the ambient alone)."""
     extra = local[v, k]
-    return base[v, k] + (np.float32(extra) if extra > bound else np.float32(0.0))
+    row = v if base.shape[0] > 1 else 0
+    return base[row, k] + (np.float32(extra) if extra > bound else np.float32(0.0))
 
 
 @njit(**_jit)
 def write_all(out, base, local, bound):
-    """out (V, 3) = base + local of every vertex."""
+    """out (V, 3) = base + local of every vertex (base (V, 3) or one row for all)."""
     for v in range(out.shape[0]):
         for k in range(3):
             out[v, k] = _layered(base, local, k, v, bound)
@@ -382,20 +547,3 @@ def rows(task: Callable[[int, int], None], count: int, work: int, threshold: int
         on_cores(task, count, align)
     else:
         task(0, count)
-
-
-@njit(**_jit)
-def counting_order(ids, cells):
-    """The stable sort order of `ids` (each in [0, cells)) and each cell's start (cells + 1 offsets):
-    a counting sort, linear in the count, the same order as a stable argsort."""
-    offsets = np.zeros(cells + 1, dtype=np.int64)
-    for i in range(len(ids)):
-        offsets[ids[i] + 1] += 1
-    for c in range(cells):
-        offsets[c + 1] += offsets[c]
-    order = np.empty(len(ids), dtype=np.intp)
-    fill = offsets[:-1].copy()
-    for i in range(len(ids)):
-        order[fill[ids[i]]] = i
-        fill[ids[i]] += 1
-    return order, offsets

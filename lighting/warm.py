@@ -3,12 +3,13 @@
 numba compiles each kernel the first time a process calls it and caches the machine code
 (once per machine). The setup scripts run this right after installing, so that a user's
 first viewer start does not wait for the compiler; `bench/bench_startup.py` times the same
-calls. A small scene with one light covering it and one small light takes every kernel the
-viewer's first frame and its error readout use.
+calls. A small scene with one light covering it and one small light, dragged, takes every kernel
+the viewer's frames and its error readout use.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 
@@ -23,12 +24,13 @@ from .subdivide import subdivide
 def first_frame() -> tuple[Mesh, list[PointLight]]:
     """What the viewer's first frame runs: shade and a fresh engine's updates; the scene, for `first_error`."""
     triangle = Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 0, 1]] * 3, [[0, 1, 2]])
-    mesh = subdivide(triangle, 0.1)
+    mesh = subdivide(triangle, 0.02)  # fine enough for the small light to reach a few % of it
     lights = [PointLight((0.3, 0.3, 0.5), (1, 1, 1), 2.0), PointLight((0.2, 0.2, 0.05), (1, 1, 1), 0.1)]
     shade(mesh, lights)
     engine = Lighting(mesh)
     engine.update(lights)
     engine.update(lights[::-1])
+    engine.update([lights[0], dataclasses.replace(lights[1], position=(0.3, 0.2, 0.05))])  # dragged: its rows
     return mesh, lights
 
 

@@ -130,17 +130,52 @@ def test_moving_one_light_recomputes_only_that_light_and_its_rows():
     assert len(differs) > 0 and set(differs.tolist()) <= set(engine.written_rows.tolist())
 
 
-def test_recolor_and_toggle_reuse_the_cached_factors():
-    mesh = wavy_grid()
-    lights = random_lights(mesh, 6, (0.2, 0.5))
+def test_recolor_and_toggle_of_a_small_light_reuse_its_cached_factors():
+    mesh = wavy_grid(60)
+    lights = random_lights(mesh, 6, (0.05, 0.2))
+    lights[2] = PointLight((0.1, 0.2, 0.2), (1.0, 1.0, 1.0), 0.4)  # lighting a few % of the mesh
     engine = Lighting(mesh)
     engine.update(lights)
+    assert 0 < engine.stats.cache_bytes < 12 * mesh.vertex_count  # small lights: factors kept (12 B each)
     for edit in ({"color": (3.0, 0.0, 0.5)}, {"enabled": False}, {"enabled": True, "color": (0.0, 1.0, 0.0)}):
         lights[2] = dataclasses.replace(lights[2], **edit)
         colors = engine.update(lights)
         assert_same_colors(colors, shade(mesh, lights))
         assert engine.changed and engine.stats.changed == 0 and engine.stats.reused == 1
-        assert engine.stats.vertices_visited == 0
+        assert engine.stats.vertices_visited == 0 and not engine.stats.resummed_base
+
+
+def test_large_lights_are_summed_by_shades_own_kernel_to_the_bit_after_any_edit():
+    mesh = wavy_grid(60)
+    lights = random_lights(mesh, 4, (0.5, 1.0))  # each covering most of the mesh: the base layer
+    engine = Lighting(mesh)
+    np.testing.assert_array_equal(engine.update(lights, (0.1, 0.0, 0.2)), shade(mesh, lights, (0.1, 0.0, 0.2)))
+    assert engine.stats.cache_bytes == 0  # no factors kept for them
+    edits = ({"color": (3.0, 0.0, 0.5)}, {"enabled": False}, {"enabled": True}, {"position": (0.1, 0.2, 0.3)})
+    for edit in edits:
+        lights[2] = dataclasses.replace(lights[2], **edit)
+        colors = engine.update(lights, (0.1, 0.0, 0.2))
+        np.testing.assert_array_equal(colors, shade(mesh, lights, (0.1, 0.0, 0.2)))
+        s, moved = engine.stats, "position" in edit
+        assert engine.changed and s.resummed_base and (s.changed, s.reused) == (moved, not moved)
+        assert s.vertices_visited == mesh.vertex_count * sum(light.enabled for light in lights)  # one pass each
+
+
+def test_a_small_light_joining_and_leaving_large_ones_keeps_their_sum_to_the_bit():
+    mesh = wavy_grid(60)
+    large = random_lights(mesh, 2, (0.6, 1.0))
+    small = PointLight((0.1, 0.2, 0.2), (1.0, 0.5, 0.0), 0.4)
+    ambient = (0.05, 0.1, 0.0)
+    engine = Lighting(mesh)
+    frames = ([*large], [*large, small], [large[0], small], [large[0]], [large[0], small], [large[1], small], [])
+    for lights in frames:  # the base summed into the output alone, then under a small light, and back
+        colors = engine.update(lights, ambient)
+        assert_same_colors(colors, shade(mesh, lights, ambient))
+        if small not in lights:
+            np.testing.assert_array_equal(colors, shade(mesh, lights, ambient))
+        else:
+            assert 0 < engine.stats.cache_bytes < 12 * mesh.vertex_count  # the small one has its factors
+    assert engine.stats.resummed_base and engine.stats.vertices_visited == 0  # ambient alone: no kernel pass
 
 
 def test_ambient_change_alone_needs_no_light_recomputation():
