@@ -185,9 +185,11 @@ def cell_size(x, y, z, lo, span, per_cell):
     """
     count = len(x)
     dims = np.ones(3, dtype=np.int64)
-    ids = np.zeros(count, dtype=np.int32)  # cells <= 4 per point + 64
+    ids = np.empty(count, dtype=np.int32)  # cells <= 4 per point + 64
     widest = max(span[0], span[1], span[2])
-    if not widest > 0:
+    if not widest > 0:  # every point in one cell
+        for i in range(count):
+            ids[i] = 0
         counts = np.zeros(2, dtype=np.int64)
         counts[1] = count
         return 1.0, dims, ids, counts, 1
