@@ -247,8 +247,8 @@ class Lighting:
         # (V, 3): a vertex's three channels share a cache line when edited at random. Not touched
         # here: a first update writes the output and the rows small lights reach, nothing more.
         self._out = np.empty((n, 3), dtype=np.float32)  # every row written by the first update
-        self._local = np.zeros((n, 3), dtype=np.float64)
-        self._local_zero = True  # the local layer holds zeros only
+        self._local: np.ndarray | None = None  # made at the first small light
+        self._local_zero = True  # the local layer holds zeros only (or is not made yet)
         self._base: np.ndarray | None = None  # the base layer's rows, made when a sparse light meets a dense one
         #: what `_write_*` add the local layer to: the ambient as one row, `_base`, or None while the
         #: base is summed straight into the output (no sparse light applied)
@@ -480,7 +480,7 @@ class Lighting:
 
     def _rebase_local(self, entries: list[_Entry]) -> None:
         """local = every applied sparse light, summed from zero."""
-        if not self._local_zero:
+        if not self._local_zero and self._local is not None:
             self._local.fill(0)
             self._local_zero = True
         self._scatter([(e.footprint, e.color()) for e in entries if e.applied and not e.footprint.dense])
@@ -490,6 +490,8 @@ class Lighting:
     def _scatter(self, deltas: list[Delta]) -> None:
         """local += color * factors for each delta, float64, in order; many on both cores, each
         core the deltas' vertices in its range of rows (so in the same order: bit-identical)."""
+        if self._local is None:
+            self._local = np.zeros((len(self._out), 3), dtype=np.float64)
         local = self._local
 
         def rows(low: int, high: int) -> None:
