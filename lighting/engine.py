@@ -40,7 +40,7 @@ import time
 import weakref
 from collections import defaultdict
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -66,6 +66,7 @@ _EPS64 = float(np.finfo(np.float64).eps)
 #: float32 rounding of the kernel's distance, so no vertex with att > 0 is missed.
 _REACH_MARGIN = 1e-5
 _REACH_SLACK = 1e-30
+#: The largest float32: `localize` clamps 1 / radius to it (the kernel reads it as float32).
 _F32_MAX = float(np.finfo(np.float32).max)
 #: New lights (to cull and evaluate) from which the engine splits them over the cores: a small
 #: light's work (thousands of vertices) is about what waking the second thread costs.
@@ -92,7 +93,6 @@ class VertexGrid:
             *coords, self.lo, self.hi - self.lo, per_cell
         )
         self.order, self.offsets = kernels.grid_order(ids, counts)
-        del ids, counts
         count = len(self.order)
         self.sorted = np.empty((6, count), dtype=np.float32)
         sources = (*coords, frame.nx, frame.ny, frame.nz)
@@ -133,18 +133,31 @@ def vertex_grid(mesh: Mesh) -> VertexGrid:
     return grid
 
 
+class _Batch:
+    """The arrays holding the footprints of the lights computed together, and how much of them
+    the current lights still use: a view keeps all of its arrays alive."""
+
+    __slots__ = ("live", "size")
+
+    def __init__(self, size: int) -> None:
+        self.size = size  # bytes, the unlit candidates' slack included
+        self.live = 0  # bytes of its footprints the current entries hold
+
+
 @dataclass(frozen=True, eq=False)
 class Footprint:
     """One light's factors att * ndotl on the vertices it lights, without its color.
 
     `vertices` None marks a light covering most of the mesh ("dense"): it belongs to
     the base layer, which `shade`'s own kernel sums afresh, so it keeps no factors.
-    Otherwise the vertices with a nonzero factor and their factors (views into one
-    pair of arrays for all the lights computed in one update). Empty: lights nothing.
+    Otherwise the vertices with a nonzero factor and their factors: views into the
+    `batch` of the lights computed in one update, or arrays of their own once most
+    of that batch is no longer used (`Lighting._compact`). Empty: lights nothing.
     """
 
     vertices: np.ndarray | None  # int32 mesh vertex ids, or None for a dense light
     factors: np.ndarray  # float32, one per vertex of `vertices` (empty for a dense light)
+    batch: _Batch | None = None
 
     @property
     def dense(self) -> bool:
@@ -192,6 +205,7 @@ class _Totals:
     local_lights: int = 0  # applied sparse lights
     local_size: int = 0  # their footprints' vertices
     brightness: float = 0.0  # sum of applied lights' brightest component: bounds any color
+    shrunk: set[_Batch] = field(default_factory=set)  # batches that lost a footprint since the last compaction
 
     def add(self, entry: _Entry, sign: int) -> None:
         footprint = entry.footprint
@@ -202,6 +216,10 @@ class _Totals:
             self.local_lights += sign
             self.local_size += sign * len(footprint.factors)
         self.brightness += sign * entry.brightness
+        if footprint is not None and footprint.batch is not None:
+            footprint.batch.live += sign * footprint.nbytes
+            if sign < 0:
+                self.shrunk.add(footprint.batch)
 
 
 @dataclass
@@ -306,6 +324,7 @@ class Lighting:
         stats.disabled, stats.out_of_reach, stats.cache_bytes = totals.disabled, totals.unreached, totals.cache_bytes
         stats.index_bytes = 0 if self._grid is None else self._grid.nbytes
         self._entries = entries
+        self._compact()
         stats.seconds = time.perf_counter() - start
         self.stats = stats
         return self._view
@@ -437,13 +456,28 @@ class Lighting:
         footprints = []
         for _, (kinds, vertices, factors, first, visited) in sorted(pieces.items()):
             stats.vertices_visited += visited
+            batch = _Batch(vertices.nbytes + factors.nbytes)
             bounds = first.tolist()
             for k, kind in enumerate(kinds.tolist()):
                 a, b = bounds[k], bounds[k + 1]
                 footprints.append(
-                    _DENSE if kind == 2 else Footprint(vertices[a:b], factors[a:b]) if kind else _UNREACHED
+                    _DENSE if kind == 2 else Footprint(vertices[a:b], factors[a:b], batch) if kind else _UNREACHED
                 )
         return footprints
+
+    def _compact(self) -> None:
+        """Footprints of batches now less than half used copied to arrays of their own, so that
+        the batches' arrays are freed: the memory held stays within about twice what the current
+        lights use, however they move (a few unmoved lights would otherwise keep every batch)."""
+        shrunk = self._totals.shrunk
+        wasteful = {id(batch) for batch in shrunk if 0 < 2 * batch.live < batch.size}
+        shrunk.clear()
+        if not wasteful:
+            return
+        for entry in self._entries:
+            footprint = entry.footprint
+            if footprint is not None and footprint.batch is not None and id(footprint.batch) in wasteful:
+                entry.footprint = Footprint(footprint.vertices.copy(), footprint.factors.copy())
 
     # -- accumulation -------------------------------------------------------------------------
 
@@ -490,9 +524,7 @@ class Lighting:
     def _scatter(self, deltas: list[Delta]) -> None:
         """local += color * factors for each delta, float64, in order; many on both cores, each
         core the deltas' vertices in its range of rows (so in the same order: bit-identical)."""
-        if self._local is None:
-            self._local = np.zeros((len(self._out), 3), dtype=np.float64)
-        local = self._local
+        local = self._local_layer()
 
         def rows(low: int, high: int) -> None:
             for footprint, color in deltas:
@@ -500,6 +532,12 @@ class Lighting:
 
         kernels.rows(rows, len(local), sum(len(fp.factors) for fp, _ in deltas), PARALLEL_PAIRS)
         self._local_zero = self._local_zero and not deltas
+
+    def _local_layer(self) -> np.ndarray:
+        """The local layer, made (zeros) on first need."""
+        if self._local is None:
+            self._local = np.zeros((len(self._out), 3), dtype=np.float64)
+        return self._local
 
     def _base_layer(self) -> np.ndarray:
         """The rows the local layer is added to; the base copied out of the output first if it was summed there."""
@@ -516,7 +554,7 @@ class Lighting:
             if self._base_rows is not None:  # else the base was summed into the output
                 np.copyto(self._out, self._base_rows)
         else:
-            out, base, local, bound = self._out, self._base_layer(), self._local, self._error
+            out, base, local, bound = self._out, self._base_layer(), self._local_layer(), self._error
             uniform = len(base) == 1
 
             def rows(start: int, stop: int) -> None:
@@ -526,7 +564,7 @@ class Lighting:
 
     def _write_rows(self, vertices: np.ndarray) -> None:
         """out = base + local on these rows only (rounded as `_write_all` rounds)."""
-        kernels.write_rows(self._out, self._base_layer(), self._local, self._error, vertices)
+        kernels.write_rows(self._out, self._base_layer(), self._local_layer(), self._error, vertices)
 
 
 def _near_table(frame: ShadingFrame, q: np.ndarray, lights: list[PointLight]) -> np.ndarray:

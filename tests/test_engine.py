@@ -178,6 +178,30 @@ def test_a_small_light_joining_and_leaving_large_ones_keeps_their_sum_to_the_bit
     assert engine.stats.resummed_base and engine.stats.vertices_visited == 0  # ambient alone: no kernel pass
 
 
+def test_a_black_small_light_alone_gives_the_ambient():
+    mesh = wavy_grid(60)
+    black = PointLight((0.1, 0.2, 0.2), (0.0, 0.0, 0.0), 0.4)  # applied, but adds nothing to accumulate
+    engine = Lighting(mesh)
+    np.testing.assert_array_equal(engine.update([black], (0.1, 0.2, 0.3)), shade(mesh, [black], (0.1, 0.2, 0.3)))
+    assert engine.stats.cache_bytes > 0
+
+
+def test_lights_left_behind_by_most_of_their_batch_get_arrays_of_their_own():
+    mesh = wavy_grid(60)
+    lights = [PointLight((x, y, 0.2), (1.0, 0.5, 0.2), 0.35) for x in (-0.6, -0.2, 0.2, 0.6) for y in (-0.5, 0.5)]
+    engine = Lighting(mesh)
+    engine.update(lights)
+    batch = engine._entries[0].footprint.batch
+    assert batch is not None and all(e.footprint.batch is batch for e in engine._entries)  # views of one batch
+    for i in range(5):  # most of the batch moves away, one light at a time
+        lights[i] = dataclasses.replace(lights[i], position=(lights[i].position[0], 0.0, 0.2))
+        colors = engine.update(lights)
+    assert_same_colors(colors, shade(mesh, lights))
+    left = [e.footprint for e in engine._entries[5:]]
+    assert all(fp.batch is None and fp.vertices.base is None for fp in left)  # copied: the batch is freed
+    assert engine.stats.cache_bytes == sum(e.footprint.nbytes for e in engine._entries)
+
+
 def test_ambient_change_alone_needs_no_light_recomputation():
     mesh = wavy_grid()
     lights = random_lights(mesh, 6, (0.2, 0.5))
