@@ -44,6 +44,8 @@ from .compiled import kernels
 from .light import PointLight, color_vector
 from .mesh import Mesh, ShadingFrame
 from .shade import PARALLEL_PAIRS, light_table, localize, reaches_box
+from .tiled_engine import TiledEngines
+from .tiles import mesh_tiles
 
 #: Target number of vertices per occupied grid cell.
 PER_CELL = 16
@@ -289,7 +291,10 @@ class Lighting:
     def __init__(self, mesh: Mesh, rebase_every: int = 1 << 16) -> None:
         self.mesh = mesh
         self.rebase_every = rebase_every
-        n = mesh.vertex_count
+        tiles = mesh_tiles(mesh)
+        #: a mesh of several tiles: one engine per tile, each in its own frame, composed
+        self._tiled = TiledEngines(tiles, [Lighting(t.mesh, rebase_every) for t in tiles]) if len(tiles) > 1 else None
+        n = mesh.vertex_count if self._tiled is None else 0  # tiled: the tiles' engines hold the buffers
         self._frame = mesh.frame
         self._grid: VertexGrid | None = None
         # allocated and touched here, not in the first frame
@@ -319,6 +324,11 @@ class Lighting:
 
     def update(self, lights: Sequence[PointLight], ambient: Sequence[float] = (0.0, 0.0, 0.0)) -> np.ndarray:
         """The vertex colors for these lights and ambient: the reused read-only (V, 3) float32 array."""
+        if self._tiled is not None:  # several tiles: their engines do the work
+            tiled = self._tiled
+            colors = tiled.update(lights, ambient)
+            self.stats, self.changed, self.written_rows = tiled.stats, tiled.changed, tiled.written_rows
+            return colors
         start = time.perf_counter()
         ambient = color_vector(ambient, "ambient")
         stats = EngineStats(lights=len(lights))

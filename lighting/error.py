@@ -30,6 +30,7 @@ from .compiled import kernels
 from .light import PointLight, color_vector
 from .mesh import Mesh
 from .shade import ShadeStats, light_table, reaching_lights, shade
+from .tiles import mesh_tiles
 
 #: Largest accepted `samples` (samples² points per triangle).
 MAX_SAMPLES = 1024
@@ -73,27 +74,22 @@ def gouraud_error(
     steps = _sample_steps(samples)
     lights = _light_list(lights)
     ambient = color_vector(ambient, "ambient")
-    frame = mesh.frame
     displayed = np.clip(shade(mesh, lights, ambient), 0, 1)
-    reaching = reaching_lights(frame, lights, *mesh.bounds, ShadeStats())
-
-    areas = frame.areas  # frame units: finite at any scale, same ratios as world areas
+    areas = mesh.frame.areas  # frame units: finite at any scale, same ratios as world areas
     total_area = float(areas.sum())
     positive = np.flatnonzero(areas > 0)
     bary = centroid_barycentrics(steps)
     mean_square = np.empty(len(positive))
     largest = np.empty(len(positive), dtype=np.float32)
     triangles = mesh.triangles[positive]
-    bary32 = np.ascontiguousarray(bary[:, :2].T, dtype=np.float32)
-    table, ambient_row = light_table(frame, reaching), np.array(ambient)
-
-    def rows(start: int, stop: int) -> None:
-        kernels.triangle_errors_serial(
-            triangles[start:stop], frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64,
-            displayed, bary, bary32, table, ambient_row, mean_square[start:stop], largest[start:stop],
-        )  # fmt: skip
-
-    kernels.rows(rows, len(positive), len(positive) * len(bary), PARALLEL_POINTS, align=1)
+    tiles = mesh_tiles(mesh)
+    if len(tiles) == 1:
+        _sampled_errors(mesh, triangles, displayed, lights, ambient, bary, mean_square, largest)
+    else:  # each group of triangles in the frame of its own corners (see `tiles`)
+        for rows, corners, local, part in tiles.triangle_groups:
+            squares, worst = np.empty(len(rows)), np.empty(len(rows), dtype=np.float32)
+            _sampled_errors(part, local, displayed[corners], lights, ambient, bary, squares, worst)
+            mean_square[rows], largest[rows] = squares, worst
     lit = mean_square >= 0
     per_triangle = np.zeros(mesh.triangle_count)
     per_triangle[positive[lit]] = np.sqrt(mean_square[lit])
@@ -109,6 +105,32 @@ def gouraud_error(
         out_of_reach=len(positive) - sampled,
         zero_area=mesh.triangle_count - len(positive),
     )
+
+
+def _sampled_errors(
+    mesh: Mesh,
+    triangles: np.ndarray,
+    displayed: np.ndarray,
+    lights: list[PointLight],
+    ambient: Sequence[float],
+    bary: np.ndarray,
+    mean_square: np.ndarray,
+    largest: np.ndarray,
+) -> None:
+    """mean_square and largest e of each triangle (corner ids into `mesh`, whose frame evaluates them;
+    `displayed` its vertices' colors) over the sample points `bary`; -1 and 0 where no light reaches."""
+    frame = mesh.frame
+    reaching = reaching_lights(frame, lights, *mesh.bounds, ShadeStats())
+    bary32 = np.ascontiguousarray(bary[:, :2].T, dtype=np.float32)
+    table, ambient_row = light_table(frame, reaching), np.array(ambient)
+
+    def rows(start: int, stop: int) -> None:
+        kernels.triangle_errors_serial(
+            triangles[start:stop], frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64,
+            displayed, bary, bary32, table, ambient_row, mean_square[start:stop], largest[start:stop],
+        )  # fmt: skip
+
+    kernels.rows(rows, len(triangles), len(triangles) * len(bary), PARALLEL_POINTS, align=1)
 
 
 def _sample_steps(samples: int) -> int:

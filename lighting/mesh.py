@@ -107,6 +107,17 @@ class Mesh:
     def frame(self) -> ShadingFrame:
         return ShadingFrame(self)
 
+    def vertex_subset(self, vertices: np.ndarray) -> Mesh:
+        """The mesh of these vertices alone (ids into this mesh), without triangles, uvs or texture:
+        a shading tile. Its values are this mesh's, not validated or normalised again (normalising
+        a unit normal again can move its last bit)."""
+        part = Mesh.__new__(Mesh)
+        part.positions = _readonly(self.positions[vertices])
+        part.normals = _readonly(self.normals[vertices])
+        part.triangles = _readonly(np.zeros((0, 3), dtype=np.int64))
+        part.uvs, part.texture = None, None
+        return part
+
 
 class ShadingFrame:
     """Positions as small float32 offsets from a float64 origin, in units of `scale`.

@@ -1,7 +1,9 @@
 """Vertex lighting: ambient plus, per light, color * max(0, 1 - d/r) * max(0, n.L/d).
 
 The kernel (`kernels`, compiled) works on float32 structure-of-arrays offsets from a
-float64 origin (see `ShadingFrame`), block by block with every light per block.
+float64 origin (see `ShadingFrame`), block by block with every light per block. A mesh
+that one such frame cannot resolve is shaded tile by tile, each tile in its own frame
+(see `tiles`).
 
 Edge cases, all finite by construction:
 - light exactly on a vertex (d == 0): the vertex gets the light's full color
@@ -11,7 +13,7 @@ Edge cases, all finite by construction:
 - light beyond the float32 range of the frame (over 2**24 mesh sizes away):
   its direction and distance are taken once from the mesh centre in float64,
   exact to float32 precision at that distance;
-- a light whose sphere does not touch the mesh's box is skipped.
+- a light whose sphere does not touch the mesh's box (a tile's box, tile by tile) is skipped.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ import numpy as np
 from .compiled import kernels
 from .light import PointLight, color_vector
 from .mesh import Mesh, ShadingFrame, safe_norm
+from .tiles import mesh_tiles
 
 #: Lights farther than this many frame units (mesh half-sizes) from the centre
 #: use the far path: the mesh is a point at float32 precision from there.
@@ -119,14 +122,37 @@ PARALLEL_PAIRS = 1 << 18
 
 
 def shade_into(mesh: Mesh, lights: Iterable[PointLight], ambient: Sequence[float], out: np.ndarray) -> ShadeStats:
-    """Fill out (V, 3) float32 with ambient plus every light that reaches the mesh."""
-    frame = mesh.frame
+    """Fill out (V, 3) float32 with ambient plus every light that reaches the mesh, tile by tile
+    where one frame cannot resolve the whole mesh (see `tiles`)."""
     stats = ShadeStats()
-    reaching = reaching_lights(frame, lights, *mesh.bounds, stats)
-    table = light_table(frame, reaching)
-    stats.evaluations = len(reaching) * mesh.vertex_count
     ambient = np.array(color_vector(ambient, "ambient"))
+    tiles = mesh_tiles(mesh)
+    if len(tiles) == 1:
+        frame = mesh.frame
+        table = light_table(frame, reaching_lights(frame, lights, *mesh.bounds, stats))
+        stats.evaluations = _shade_frame(frame, table, ambient, out)
+        return stats
+    lights = list(lights)
+    enabled = [light for light in lights if light.enabled]
+    stats.lights, stats.disabled = len(lights), len(lights) - len(enabled)
+    candidates = tiles.reached(enabled)  # (L, T): the vectorised box test, then the exact one on its few hits
+    reached = np.zeros(len(enabled), dtype=bool)
+    by_tile = np.empty_like(out)  # tile after tile, in `tiles.order`
+    for t, tile in enumerate(tiles):
+        frame = tile.frame
+        kept = [i for i in np.flatnonzero(candidates[:, t]) if reaches_box(enabled[i], *tile.mesh.bounds)]
+        reached[kept] = True
+        table = light_table(frame, [(enabled[i], localize(frame, enabled[i])) for i in kept])
+        stats.evaluations += _shade_frame(frame, table, ambient, by_tile[tiles.starts[t] : tiles.starts[t + 1]])
+    out[tiles.order] = by_tile
+    stats.out_of_reach = len(enabled) - int(np.count_nonzero(reached))
+    return stats
+
+
+def _shade_frame(frame: ShadingFrame, table: np.ndarray, ambient: np.ndarray, out: np.ndarray) -> int:
+    """out (the frame's vertices, 3) = ambient plus the light table's lights; the vertex-light pairs computed."""
     x, y, z, nx, ny, nz, p64 = frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64
+    evaluations = len(table) * len(x)
 
     def rows(start: int, stop: int) -> None:
         part = slice(start, stop)
@@ -134,8 +160,8 @@ def shade_into(mesh: Mesh, lights: Iterable[PointLight], ambient: Sequence[float
             x[part], y[part], z[part], nx[part], ny[part], nz[part], p64[part], table, ambient, out[part]
         )
 
-    kernels.rows(rows, mesh.vertex_count, stats.evaluations, PARALLEL_PAIRS)
-    return stats
+    kernels.rows(rows, len(x), evaluations, PARALLEL_PAIRS)
+    return evaluations
 
 
 def shade(mesh: Mesh, lights: Iterable[PointLight], ambient: Sequence[float] = (0.0, 0.0, 0.0)) -> np.ndarray:
