@@ -27,7 +27,7 @@ import numpy as np
 from .compiled import kernels
 from .light import PointLight, color_vector
 from .mesh import Mesh, ShadingFrame, safe_norm
-from .tiles import mesh_tiles
+from .tiles import mesh_tiles, scatter_rows
 
 #: Lights farther than this many frame units (mesh half-sizes) from the centre
 #: use the far path: the mesh is a point at float32 precision from there.
@@ -130,37 +130,45 @@ def shade_into(mesh: Mesh, lights: Iterable[PointLight], ambient: Sequence[float
     if len(tiles) == 1:
         frame = mesh.frame
         table = light_table(frame, reaching_lights(frame, lights, *mesh.bounds, stats))
-        stats.evaluations = _shade_frame(frame, table, ambient, out)
+        stats.evaluations = _shade_parts([(frame, table)], ambient, out)
         return stats
     lights = list(lights)
     enabled = [light for light in lights if light.enabled]
     stats.lights, stats.disabled = len(lights), len(lights) - len(enabled)
     candidates = tiles.reached(enabled)  # (L, T): the vectorised box test, then the exact one on its few hits
     reached = np.zeros(len(enabled), dtype=bool)
-    by_tile = np.empty_like(out)  # tile after tile, in `tiles.order`
+    parts = []
     for t, tile in enumerate(tiles):
         frame = tile.frame
         kept = [i for i in np.flatnonzero(candidates[:, t]) if reaches_box(enabled[i], *tile.mesh.bounds)]
         reached[kept] = True
-        table = light_table(frame, [(enabled[i], localize(frame, enabled[i])) for i in kept])
-        stats.evaluations += _shade_frame(frame, table, ambient, by_tile[tiles.starts[t] : tiles.starts[t + 1]])
-    out[tiles.order] = by_tile
+        parts.append((frame, light_table(frame, [(enabled[i], localize(frame, enabled[i])) for i in kept])))
+    by_tile = np.empty_like(out)  # tile after tile, in `tiles.order`
+    stats.evaluations = _shade_parts(parts, ambient, by_tile)
+    scatter_rows(out, tiles.order, by_tile)
     stats.out_of_reach = len(enabled) - int(np.count_nonzero(reached))
     return stats
 
 
-def _shade_frame(frame: ShadingFrame, table: np.ndarray, ambient: np.ndarray, out: np.ndarray) -> int:
-    """out (the frame's vertices, 3) = ambient plus the light table's lights; the vertex-light pairs computed."""
-    x, y, z, nx, ny, nz, p64 = frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64
-    evaluations = len(table) * len(x)
+def _shade_parts(parts: list[tuple[ShadingFrame, np.ndarray]], ambient: np.ndarray, out: np.ndarray) -> int:
+    """out = ambient plus each part's light table on its frame's vertices, the parts' rows one after
+    the other, on both cores when the work is large; the vertex-light pairs computed."""
+    sizes = [len(frame.x) for frame, _ in parts]
+    firsts = np.cumsum([0, *sizes]).tolist()
+    evaluations = sum(len(table) * size for (_, table), size in zip(parts, sizes, strict=True))
 
     def rows(start: int, stop: int) -> None:
-        part = slice(start, stop)
-        kernels.shade_serial(
-            x[part], y[part], z[part], nx[part], ny[part], nz[part], p64[part], table, ambient, out[part]
-        )
+        for (frame, table), first, end in zip(parts, firsts[:-1], firsts[1:], strict=True):
+            if first < stop and start < end:
+                part = slice(max(start, first) - first, min(stop, end) - first)
+                x, y, z, nx, ny, nz, p64 = (
+                    a[part] for a in (frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64)
+                )
+                kernels.shade_serial(
+                    x, y, z, nx, ny, nz, p64, table, ambient, out[part.start + first : part.stop + first]
+                )
 
-    kernels.rows(rows, len(x), evaluations, PARALLEL_PAIRS)
+    kernels.rows(rows, firsts[-1], evaluations, PARALLEL_PAIRS)
     return evaluations
 
 

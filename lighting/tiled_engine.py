@@ -8,16 +8,22 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .light import PointLight
-from .tiles import MeshTiles
+from .light import PointLight, color_vector
+from .tiles import MeshTiles, scatter_rows
+
+#: Stats that describe the engine's state, not the last update's work: a tile left alone keeps its own.
+_STATE = ("cache_bytes", "index_bytes")
 
 
 class TiledEngines:
-    """One `Lighting` per tile, on the tile's own mesh and frame; `update` runs them all and scatters
-    what each rewrote into one reused (V, 3) float32 array (read-only view), as `Lighting.update` does.
+    """One `Lighting` per tile, on the tile's own mesh and frame; `update` gives each tile the enabled
+    lights that may reach its box (one vectorised test), skips the tiles whose lights and ambient are
+    as last time, and scatters what the others rewrote into one reused (V, 3) float32 array
+    (read-only view), as `Lighting.update` does.
 
-    `changed`, `written_rows` (mesh rows, None when every row was rewritten) and `stats` (counts summed
-    over the tiles; lights, disabled and out of reach counted per light, once) follow `Lighting`'s.
+    `changed`, `written_rows` (mesh rows, None when every row was rewritten) and `stats` (the tiles'
+    counts summed; lights, disabled and out of reach counted once per light, out of reach meaning
+    reaching no tile's box) follow `Lighting`'s.
     """
 
     def __init__(self, tiles: MeshTiles, engines: Sequence) -> None:
@@ -26,42 +32,57 @@ class TiledEngines:
         self._out = np.zeros((tiles.mesh.vertex_count, 3), dtype=np.float32)
         self._view = self._out.view()
         self._view.flags.writeable = False
+        self._given: list[list[PointLight] | None] = [None] * len(self.engines)  # each tile's last lights
+        self._ambient: tuple[float, float, float] | None = None
         self.stats = None
         self.changed = False
         self.written_rows: np.ndarray | None = None
 
     def update(self, lights: Sequence[PointLight], ambient: Sequence[float]) -> np.ndarray:
         start = time.perf_counter()
+        ambient = color_vector(ambient, "ambient")
+        for i, light in enumerate(lights):
+            if not isinstance(light, PointLight):
+                raise ValueError(f"lights[{i}]: expected a PointLight, got {light!r}")
+        enabled = [light for light in lights if light.enabled]
+        reach = self.tiles.reached(enabled)  # (L, T), a hair generous: each engine tests exactly
         written: list[np.ndarray] = []
         every_row = True
-        tile_stats = []
-        for tile, engine in zip(self.tiles, self.engines, strict=True):
-            colors = engine.update(lights, ambient)
-            tile_stats.append(engine.stats)
+        worked, idle = [], []
+        for t, (tile, engine) in enumerate(zip(self.tiles, self.engines, strict=True)):
+            mine = [enabled[i] for i in np.flatnonzero(reach[:, t])]
+            if mine == self._given[t] and ambient == self._ambient:
+                idle.append(engine.stats)
+                every_row = False
+                continue
+            colors = engine.update(mine, ambient)
+            self._given[t] = mine
+            worked.append(engine.stats)
             if not engine.changed:
                 every_row = False
             elif engine.written_rows is None:
-                self._out[tile.vertices] = colors
+                scatter_rows(self._out, tile.vertices, colors)
                 written.append(tile.vertices)
             else:
                 rows = engine.written_rows
-                self._out[tile.vertices[rows]] = colors[rows]
+                scatter_rows(self._out, tile.vertices[rows], colors[rows])
                 written.append(tile.vertices[rows])
                 every_row = False
+        self._ambient = ambient
         self.changed = bool(written)
         self.written_rows = None if every_row or not written else np.concatenate(written)
-        self.stats = self._sum(tile_stats, lights)
+        self.stats = _summed(worked, idle)
+        self.stats.lights, self.stats.disabled = len(lights), len(lights) - len(enabled)
+        self.stats.out_of_reach = int(np.count_nonzero(~reach.any(axis=1)))
         self.stats.seconds = time.perf_counter() - start
         return self._view
 
-    def _sum(self, tile_stats: list, lights: Sequence[PointLight]):
-        """The tiles' stats summed (flags: any), with the per-light counts taken once over the mesh."""
-        first = tile_stats[0]
-        summed = {}
-        for field in dataclasses.fields(first):
-            values = [getattr(s, field.name) for s in tile_stats]
-            summed[field.name] = any(values) if isinstance(values[0], bool) else sum(values)
-        enabled = [light for light in lights if light.enabled]
-        summed["lights"], summed["disabled"] = len(lights), len(lights) - len(enabled)
-        summed["out_of_reach"] = int(np.count_nonzero(~self.tiles.reached(enabled).any(axis=1)))
-        return dataclasses.replace(first, **summed)
+
+def _summed(worked: list, idle: list):
+    """The stats of the tiles that updated summed (flags: any), plus the state of those left alone."""
+    first = (worked or idle)[0]
+    summed = {}
+    for field in dataclasses.fields(first):
+        values = [getattr(s, field.name) for s in worked + (idle if field.name in _STATE else [])]
+        summed[field.name] = any(values) if isinstance(getattr(first, field.name), bool) else sum(values)
+    return dataclasses.replace(first, **summed)

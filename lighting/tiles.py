@@ -38,8 +38,9 @@ RESOLUTION_BITS = 16
 #: At most this many tiles per mesh (or triangle groups): the per-tile Python work of a shading pass
 #: stays in the milliseconds.
 MAX_TILES = 1024
-#: The split visits at most WORK x (items) item-copies in all (times 1 + log2 of the tile count for
-#: a balanced split): a chain of ever smaller clusters cannot make it quadratic.
+#: The split visits at most WORK x (items) items in all: a balanced split into T tiles visits about
+#: items x log2(T), and a chain of ever smaller clusters (each split peeling off a few) cannot make
+#: it quadratic.
 WORK = 64
 
 
@@ -80,12 +81,12 @@ def partition(centres: np.ndarray, lo: np.ndarray, hi: np.ndarray, finest: np.nd
             groups.append(ids)
             continue
         budget -= len(ids)
-        extent = float(np.max(_halved(hi[ids].max(axis=0)) - _halved(lo[ids].min(axis=0))))
-        if extent <= 2.0**RESOLUTION_BITS * float(finest[ids].min()):
-            groups.append(ids)
-            continue
         c = centres[ids]
         c_lo, c_hi = c.min(axis=0), c.max(axis=0)
+        box_lo, box_hi = (c_lo, c_hi) if lo is centres and hi is centres else (lo[ids].min(0), hi[ids].max(0))
+        if float(np.max(_halved(box_hi) - _halved(box_lo))) <= 2.0**RESOLUTION_BITS * float(finest[ids].min()):
+            groups.append(ids)
+            continue
         axis = int(np.argmax(_halved(c_hi) - _halved(c_lo)))
         low, high = float(c_lo[axis]), float(c_hi[axis])
         if low == high:  # every centre the same point: nothing to split
@@ -177,6 +178,13 @@ class MeshTiles(Sequence[Tile]):
         gap = safe_norm(q - np.clip(q, lo, hi))  # (L, T) half distances
         radius = np.array([light.radius for light in lights])[:, None] / 2
         return (gap == 0) | (gap * (1 - 1e-9) < radius)
+
+
+def scatter_rows(out: np.ndarray, rows: np.ndarray, values: np.ndarray) -> None:
+    """out[rows] = values for C-contiguous (N, 3) arrays, each row moved as one 12-byte item
+    (three times faster than numpy's row-wise fancy assignment)."""
+    row = np.dtype((np.void, out.strides[0]))
+    np.put(out.view(row).ravel(), rows, np.ascontiguousarray(values).view(row).ravel())
 
 
 _TILES: weakref.WeakKeyDictionary[Mesh, MeshTiles] = weakref.WeakKeyDictionary()
