@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from itertools import accumulate
 
 import numpy as np
 
@@ -154,7 +155,7 @@ def _shade_parts(parts: list[tuple[ShadingFrame, np.ndarray]], ambient: np.ndarr
     """out = ambient plus each part's light table on its frame's vertices, the parts' rows one after
     the other, on both cores when the work is large; the vertex-light pairs computed."""
     sizes = [len(frame.x) for frame, _ in parts]
-    firsts = np.cumsum([0, *sizes]).tolist()
+    firsts = list(accumulate(sizes, initial=0))
     evaluations = sum(len(table) * size for (_, table), size in zip(parts, sizes, strict=True))
 
     def rows(start: int, stop: int) -> None:

@@ -14,6 +14,7 @@ from lighting.compiled import kernels
 from lighting.shade import ShadeStats, light_table, reaching_lights, shade_into
 from lighting.tiles import MAX_TILES, RESOLUTION_BITS, mesh_tiles, partition
 from tests.builders import DEFAULT_SCENE, icosahedron, point_mesh, triangle_grid
+from tests.strategies import extreme_lights, extreme_vertices
 from tests.test_engine import assert_same_colors, light_for
 
 #: Where the feature sits: 0.9 of the huge mesh's half-size from its centre, where a float32
@@ -273,3 +274,25 @@ def test_loose_vertices_impose_nothing_so_a_cloud_of_points_is_one_tile():
     rng = np.random.default_rng(1)
     cloud = point_mesh(rng.uniform(-1e6, 1e6, (1000, 3)) * np.array([1, 1e-12, 1]), rng.normal(size=(1000, 3)))
     assert len(mesh_tiles(cloud)) == 1
+
+
+@st.composite
+def extreme_meshes(draw) -> Mesh:
+    """Loose vertices at extreme coordinates (tiny, huge, subnormal, far apart) joined by random triangles."""
+    vertices = draw(extreme_vertices)
+    corner = st.integers(0, len(vertices) - 1)
+    triangles = draw(st.lists(st.tuples(corner, corner, corner), max_size=12))
+    return Mesh([v for v, _ in vertices], [n for _, n in vertices], np.array(triangles, dtype=int).reshape(-1, 3))
+
+
+@settings(max_examples=150, deadline=None)
+@given(mesh=extreme_meshes(), lights=extreme_lights)
+def test_extreme_meshes_split_into_a_partition_and_tiled_shading_engine_and_error_agree_and_stay_finite(mesh, lights):
+    tiles = mesh_tiles(mesh)
+    assert 1 <= len(tiles) <= MAX_TILES
+    assert sorted(tiles.order.tolist()) == list(range(mesh.vertex_count))
+    colors = shade(mesh, lights)
+    assert np.isfinite(colors).all()
+    assert_same_colors(Lighting(mesh).update(lights), colors)
+    error = gouraud_error(mesh, lights, samples=2)
+    assert np.isfinite(error.rms) and np.isfinite(error.per_triangle).all()
