@@ -45,7 +45,6 @@ from .light import PointLight, color_vector
 from .mesh import Mesh, ShadingFrame
 from .shade import PARALLEL_PAIRS, light_table, localize, reaches_box
 from .tiled_engine import TiledEngines
-from .tiles import mesh_tiles
 
 #: Target number of vertices per occupied grid cell.
 PER_CELL = 16
@@ -291,7 +290,7 @@ class Lighting:
     def __init__(self, mesh: Mesh, rebase_every: int = 1 << 16) -> None:
         self.mesh = mesh
         self.rebase_every = rebase_every
-        tiles = mesh_tiles(mesh)
+        tiles = mesh.tiles
         #: a mesh of several tiles: one engine per tile, each in its own frame, composed
         self._tiled = TiledEngines(tiles, [Lighting(t.mesh, rebase_every) for t in tiles]) if len(tiles) > 1 else None
         n = mesh.vertex_count if self._tiled is None else 0  # tiled: the tiles' engines hold the buffers

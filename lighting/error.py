@@ -30,7 +30,6 @@ from .compiled import kernels
 from .light import PointLight, color_vector
 from .mesh import Mesh
 from .shade import ShadeStats, light_table, reaching_lights, shade
-from .tiles import mesh_tiles
 
 #: Largest accepted `samples` (samples² points per triangle).
 MAX_SAMPLES = 1024
@@ -82,7 +81,7 @@ def gouraud_error(
     mean_square = np.empty(len(positive))
     largest = np.empty(len(positive), dtype=np.float32)
     triangles = mesh.triangles[positive]
-    tiles = mesh_tiles(mesh)
+    tiles = mesh.tiles
     if len(tiles) == 1:
         _sampled_errors(mesh, triangles, displayed, lights, ambient, bary, mean_square, largest)
     else:  # each group of triangles in the frame of its own corners (see `tiles`)

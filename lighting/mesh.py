@@ -5,8 +5,12 @@ from __future__ import annotations
 import math
 from functools import cached_property
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .tiles import MeshTiles
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -18,7 +22,7 @@ class Mesh:
     """Triangle mesh with per-vertex positions, unit normals and optional uvs.
 
     Arrays are copied, validated and frozen (read-only): a mesh never changes,
-    so derived data (bounds, areas, the float32 shading frame) is computed once.
+    so derived data (bounds, areas, the float32 shading frame, its tiles) is computed once.
     Raises ValueError naming the field for wrong shapes, non-finite values,
     zero-length normals or out-of-range triangle indices.
     """
@@ -106,6 +110,13 @@ class Mesh:
     @cached_property
     def frame(self) -> ShadingFrame:
         return ShadingFrame(self)
+
+    @cached_property
+    def tiles(self) -> MeshTiles:
+        """The parts shaded each in a frame of its own: one, the mesh itself, for ordinary meshes (see `tiles`)."""
+        from .tiles import MeshTiles  # imported here: tiles builds meshes of this module's Mesh
+
+        return MeshTiles(self)
 
     def vertex_subset(self, vertices: np.ndarray) -> Mesh:
         """The mesh of these vertices alone (ids into this mesh), without triangles, uvs or texture:

@@ -28,7 +28,7 @@ import numpy as np
 from .compiled import kernels
 from .light import PointLight, color_vector
 from .mesh import Mesh, ShadingFrame, safe_norm
-from .tiles import mesh_tiles, scatter_rows
+from .tiles import scatter_rows
 
 #: Lights farther than this many frame units (mesh half-sizes) from the centre
 #: use the far path: the mesh is a point at float32 precision from there.
@@ -127,7 +127,7 @@ def shade_into(mesh: Mesh, lights: Iterable[PointLight], ambient: Sequence[float
     where one frame cannot resolve the whole mesh (see `tiles`)."""
     stats = ShadeStats()
     ambient = np.array(color_vector(ambient, "ambient"))
-    tiles = mesh_tiles(mesh)
+    tiles = mesh.tiles
     if len(tiles) == 1:
         frame = mesh.frame
         table = light_table(frame, reaching_lights(frame, lights, *mesh.bounds, stats))

@@ -19,7 +19,6 @@ The error metric groups triangles by the same rule (a triangle's box, its own sh
 
 from __future__ import annotations
 
-import weakref
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -112,7 +111,8 @@ class Tile:
 
 
 class MeshTiles(Sequence[Tile]):
-    """A mesh's tiles: one (the mesh itself) for ordinary meshes, else its parts by the rule above.
+    """A mesh's tiles (`Mesh.tiles`, found once per mesh): one (the mesh itself) for ordinary meshes,
+    else its parts by the rule above.
 
     `order` lists the vertices tile by tile (tile t's are `order[starts[t]:starts[t + 1]]`), so a
     (V, 3) array filled tile by tile reaches mesh order in one scatter.
@@ -185,14 +185,3 @@ def scatter_rows(out: np.ndarray, rows: np.ndarray, values: np.ndarray) -> None:
     (three times faster than numpy's row-wise fancy assignment)."""
     row = np.dtype((np.void, out.strides[0]))
     np.put(out.view(row).ravel(), rows, np.ascontiguousarray(values).view(row).ravel())
-
-
-_TILES: weakref.WeakKeyDictionary[Mesh, MeshTiles] = weakref.WeakKeyDictionary()
-
-
-def mesh_tiles(mesh: Mesh) -> MeshTiles:
-    """The tiles of a mesh, found once and shared by every shading pass and engine on it."""
-    tiles = _TILES.get(mesh)
-    if tiles is None:
-        tiles = _TILES[mesh] = MeshTiles(mesh)
-    return tiles
