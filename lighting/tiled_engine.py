@@ -13,13 +13,15 @@ from .tiles import MeshTiles, scatter_rows
 
 #: Stats that describe the engine's state, not the last update's work: a tile left alone keeps its own.
 _STATE = ("cache_bytes", "index_bytes")
+#: Stats counted once per light over the whole mesh.
+_COUNTS = ("lights", "disabled", "out_of_reach")
 
 
 class TiledEngines:
     """One `Lighting` per tile, on the tile's own mesh and frame; `update` gives each tile the enabled
-    lights that may reach its box (one vectorised test), skips the tiles whose lights and ambient are
-    as last time, and scatters what the others rewrote into one reused (V, 3) float32 array
-    (read-only view), as `Lighting.update` does.
+    lights that may reach its box (one vectorised test), leaves alone the tiles whose lights and
+    ambient are as last time, and scatters what the others rewrote into one reused (V, 3) float32
+    array (read-only view), as `Lighting.update` does.
 
     `changed`, `written_rows` (mesh rows, None when every row was rewritten) and `stats` (the tiles'
     counts summed; lights, disabled and out of reach counted once per light, out of reach meaning
@@ -32,7 +34,9 @@ class TiledEngines:
         self._out = np.zeros((tiles.mesh.vertex_count, 3), dtype=np.float32)
         self._view = self._out.view()
         self._view.flags.writeable = False
-        self._given: list[list[PointLight] | None] = [None] * len(self.engines)  # each tile's last lights
+        self._lights: list[PointLight] | None = None  # the last update's lights, its enabled ones and their reach
+        self._enabled: list[PointLight] | None = None
+        self._reach = np.zeros((0, len(self.engines)), dtype=bool)
         self._ambient: tuple[float, float, float] | None = None
         self.stats = None
         self.changed = False
@@ -44,19 +48,22 @@ class TiledEngines:
         for i, light in enumerate(lights):
             if not isinstance(light, PointLight):
                 raise ValueError(f"lights[{i}]: expected a PointLight, got {light!r}")
+        if list(lights) == self._lights and ambient == self._ambient:  # nothing changed: nothing to do
+            self.changed, self.written_rows = False, None
+            kept = {field: getattr(self.stats, field) for field in _COUNTS + _STATE}
+            self.stats = dataclasses.replace(type(self.stats)(**kept), seconds=time.perf_counter() - start)
+            return self._view
+        self._lights = list(lights)
         enabled = [light for light in lights if light.enabled]
         reach = self.tiles.reached(enabled)  # (L, T), a hair generous: each engine tests exactly
+        dirty = self._dirty(enabled, reach, ambient)
+        self._enabled, self._reach = enabled, reach
         written: list[np.ndarray] = []
-        every_row = True
-        worked, idle = [], []
-        for t, (tile, engine) in enumerate(zip(self.tiles, self.engines, strict=True)):
-            mine = [enabled[i] for i in np.flatnonzero(reach[:, t])]
-            if mine == self._given[t] and ambient == self._ambient:
-                idle.append(engine.stats)
-                every_row = False
-                continue
-            colors = engine.update(mine, ambient)
-            self._given[t] = mine
+        every_row = bool(dirty.all())
+        worked = []
+        for t in np.flatnonzero(dirty).tolist():
+            tile, engine = self.tiles[t], self.engines[t]
+            colors = engine.update([enabled[i] for i in np.flatnonzero(reach[:, t])], ambient)
             worked.append(engine.stats)
             if not engine.changed:
                 every_row = False
@@ -68,6 +75,7 @@ class TiledEngines:
                 scatter_rows(self._out, tile.vertices[rows], colors[rows])
                 written.append(tile.vertices[rows])
                 every_row = False
+        idle = [self.engines[t].stats for t in np.flatnonzero(~dirty).tolist()]
         self._ambient = ambient
         self.changed = bool(written)
         self.written_rows = None if every_row or not written else np.concatenate(written)
@@ -76,6 +84,17 @@ class TiledEngines:
         self.stats.out_of_reach = int(np.count_nonzero(~reach.any(axis=1)))
         self.stats.seconds = time.perf_counter() - start
         return self._view
+
+    def _dirty(self, enabled: list[PointLight], reach: np.ndarray, ambient: tuple[float, float, float]) -> np.ndarray:
+        """(T,) bool: the tiles whose lights (the enabled ones that may reach them) or ambient may have
+        changed since the last update, from the light-tile reach matrices (no loop over tiles)."""
+        before, reach_before = self._enabled, self._reach
+        if before is None or ambient != self._ambient:
+            return np.ones(len(self.engines), dtype=bool)
+        if len(before) != len(enabled):  # lights shifted: every tile reached before or now (their engines match)
+            return reach.any(axis=0) | reach_before.any(axis=0)
+        moved = np.array([a is not b and a != b for a, b in zip(enabled, before, strict=True)], dtype=bool)
+        return (reach != reach_before).any(axis=0) | (reach[moved] | reach_before[moved]).any(axis=0)
 
 
 def _summed(worked: list, idle: list):

@@ -268,6 +268,9 @@ def test_a_tiled_engine_counts_each_light_once_and_only_those_reaching_no_tile_a
     engine = Lighting(huge)
     engine.update([*far, missing], AMBIENT)
     assert engine.stats.lights == 4 and engine.stats.out_of_reach == 1 and engine.stats.disabled == 0
+    engine.update([*far, missing], AMBIENT)  # nothing changed: nothing computed, the counts kept
+    assert not engine.changed and engine.stats.vertices_visited == 0 and engine.stats.changed == 0
+    assert engine.stats.lights == 4 and engine.stats.out_of_reach == 1
     stats = shade_into(huge, [*far, missing], AMBIENT, np.empty((huge.vertex_count, 3), np.float32))
     assert stats.lights == 4 and stats.out_of_reach == 1 and stats.evaluations == 3 * 162
 
