@@ -116,10 +116,13 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
             builds.append(time.perf_counter() - start)
             firsts.append(median_ms(lambda: engine.update(lights), 1))  # noqa: B023 - called right here
     first_peak = memory.extra
-    fresh, fresh_cpu, fresh_index, fresh_peak = [], [], [], []
+    fresh, fresh_cpu, fresh_index, fresh_peak, tiles_ms = [], [], [], [], []
     for _ in range(3):  # a fresh mesh each time: the first update builds the vertex grid too
         twin = Mesh(mesh.positions, mesh.normals, mesh.triangles)
-        twin.frame  # noqa: B018 - the frame belongs to the mesh, not to the engine
+        twin.frame  # noqa: B018 - the frame and the tiles belong to the mesh, not to the engine
+        start = time.perf_counter()
+        twin.tiles  # noqa: B018
+        tiles_ms.append(1e3 * (time.perf_counter() - start))
         with PeakMemory() as memory:
             start, cpu = time.perf_counter(), time.process_time()
             fresh_engine = Lighting(twin)
@@ -146,7 +149,8 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
         f"{label}: fresh engine, first update incl. index build",
         f"{with_index:.1f} ms",
         f"x{plain / with_index:.0f} vs shade; process CPU {float(np.median(fresh_cpu)):.1f} ms;"
-        f" of it the index {float(np.median(fresh_index)):.1f} ms; peak +{max(fresh_peak):.0f} MiB",
+        f" of it the index {float(np.median(fresh_index)):.1f} ms; peak +{max(fresh_peak):.0f} MiB;"
+        f" not counted: the mesh's frame and its tiles ({float(np.median(tiles_ms)):.1f} ms)",
     )
     floor = median_ms(lambda: np.copyto(engine._out, plain_colors), 9)
     fresh_floor = median_ms(lambda: np.copyto(np.empty_like(plain_colors), plain_colors), 9)
