@@ -1,7 +1,9 @@
 """Vertex lighting: ambient plus, per light, color * max(0, 1 - d/r) * max(0, n.L/d).
 
 The kernel (`kernels`, compiled) works on float32 structure-of-arrays offsets from a
-float64 origin (see `ShadingFrame`), block by block with every light per block.
+float64 origin (see `ShadingFrame`), block by block with every light per block. A mesh
+that one such frame cannot resolve is shaded tile by tile, each tile in its own frame
+(see `tiles`).
 
 Edge cases, all finite by construction:
 - light exactly on a vertex (d == 0): the vertex gets the light's full color
@@ -11,7 +13,7 @@ Edge cases, all finite by construction:
 - light beyond the float32 range of the frame (over 2**24 mesh sizes away):
   its direction and distance are taken once from the mesh centre in float64,
   exact to float32 precision at that distance;
-- a light whose sphere does not touch the mesh's box is skipped.
+- a light whose sphere does not touch the mesh's box (a tile's box, tile by tile) is skipped.
 """
 
 from __future__ import annotations
@@ -19,12 +21,14 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from itertools import accumulate
 
 import numpy as np
 
 from .compiled import kernels
 from .light import PointLight, color_vector
 from .mesh import Mesh, ShadingFrame, safe_norm
+from .tiles import scatter_rows
 
 #: Lights farther than this many frame units (mesh half-sizes) from the centre
 #: use the far path: the mesh is a point at float32 precision from there.
@@ -119,23 +123,54 @@ PARALLEL_PAIRS = 1 << 18
 
 
 def shade_into(mesh: Mesh, lights: Iterable[PointLight], ambient: Sequence[float], out: np.ndarray) -> ShadeStats:
-    """Fill out (V, 3) float32 with ambient plus every light that reaches the mesh."""
-    frame = mesh.frame
+    """Fill out (V, 3) float32 with ambient plus every light that reaches the mesh, tile by tile
+    where one frame cannot resolve the whole mesh (see `tiles`)."""
     stats = ShadeStats()
-    reaching = reaching_lights(frame, lights, *mesh.bounds, stats)
-    table = light_table(frame, reaching)
-    stats.evaluations = len(reaching) * mesh.vertex_count
     ambient = np.array(color_vector(ambient, "ambient"))
-    x, y, z, nx, ny, nz, p64 = frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64
+    tiles = mesh.tiles
+    if len(tiles) == 1:
+        frame = mesh.frame
+        table = light_table(frame, reaching_lights(frame, lights, *mesh.bounds, stats))
+        stats.evaluations = _shade_parts([(frame, table)], ambient, out)
+        return stats
+    lights = list(lights)
+    enabled = [light for light in lights if light.enabled]
+    stats.lights, stats.disabled = len(lights), len(lights) - len(enabled)
+    candidates = tiles.reached(enabled)  # (L, T): the vectorised box test, then the exact one on its few hits
+    reached = np.zeros(len(enabled), dtype=bool)
+    parts = []
+    for t, tile in enumerate(tiles):
+        frame = tile.frame
+        kept = [i for i in np.flatnonzero(candidates[:, t]) if reaches_box(enabled[i], *tile.mesh.bounds)]
+        reached[kept] = True
+        parts.append((frame, light_table(frame, [(enabled[i], localize(frame, enabled[i])) for i in kept])))
+    by_tile = np.empty_like(out)  # tile after tile, in `tiles.order`
+    stats.evaluations = _shade_parts(parts, ambient, by_tile)
+    scatter_rows(out, tiles.order, by_tile)
+    stats.out_of_reach = len(enabled) - int(np.count_nonzero(reached))
+    return stats
+
+
+def _shade_parts(parts: list[tuple[ShadingFrame, np.ndarray]], ambient: np.ndarray, out: np.ndarray) -> int:
+    """out = ambient plus each part's light table on its frame's vertices, the parts' rows one after
+    the other, on both cores when the work is large; the vertex-light pairs computed."""
+    sizes = [len(frame.x) for frame, _ in parts]
+    firsts = list(accumulate(sizes, initial=0))
+    evaluations = sum(len(table) * size for (_, table), size in zip(parts, sizes, strict=True))
 
     def rows(start: int, stop: int) -> None:
-        part = slice(start, stop)
-        kernels.shade_serial(
-            x[part], y[part], z[part], nx[part], ny[part], nz[part], p64[part], table, ambient, out[part]
-        )
+        for (frame, table), first, end in zip(parts, firsts[:-1], firsts[1:], strict=True):
+            if first < stop and start < end:
+                part = slice(max(start, first) - first, min(stop, end) - first)
+                x, y, z, nx, ny, nz, p64 = (
+                    a[part] for a in (frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64)
+                )
+                kernels.shade_serial(
+                    x, y, z, nx, ny, nz, p64, table, ambient, out[part.start + first : part.stop + first]
+                )
 
-    kernels.rows(rows, mesh.vertex_count, stats.evaluations, PARALLEL_PAIRS)
-    return stats
+    kernels.rows(rows, firsts[-1], evaluations, PARALLEL_PAIRS)
+    return evaluations
 
 
 def shade(mesh: Mesh, lights: Iterable[PointLight], ambient: Sequence[float] = (0.0, 0.0, 0.0)) -> np.ndarray:
