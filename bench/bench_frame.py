@@ -11,7 +11,8 @@ For the bundled scene (~2k triangles) and the same scene subdivided to ~10k tria
 that all see the same load: the C program, then `vertexlight --screenshot ... --frames N
 --stats --animate --render immediate` (panel shown, the default stream), then the same with
 `--render arrays`, then immediate mode with the panel hidden (H; driven in a child process, as
-no option hides it), then immediate mode on `--stream compiled` (panel shown); each a fresh
+no option hides it), then immediate mode on `--stream elements` (panel shown: one ctypes call a
+corner from Python instead of the default compiled loop); each a fresh
 process, N frames, the selected light circling. It prints the
 median frame of each and its ratio to C, then the submission (glBegin to glEnd) of each
 immediate-mode stream in this process.
@@ -256,8 +257,8 @@ def main(argv: list[str] | None = None) -> int:
                     runs.setdefault((obj.stem, path), []).append(run_viewer(obj, rig, path, args.frames, png))
                 hidden = run_viewer(obj, rig, "immediate", args.frames, tmp / "unused.png", panel=False)
                 runs.setdefault((obj.stem, "hidden"), []).append(hidden)
-                compiled = run_viewer(obj, rig, "immediate", args.frames, tmp / "unused.png", stream="compiled")
-                runs.setdefault((obj.stem, "compiled"), []).append(compiled)
+                elements = run_viewer(obj, rig, "immediate", args.frames, tmp / "unused.png", stream="elements")
+                runs.setdefault((obj.stem, "elements"), []).append(elements)
                 if c_ppm:
                     save_ppm_as_png(c_ppm, args.shots / f"{obj.stem}_c.png")
             print(f"round {round_ + 1}/{args.rounds} done", file=sys.stderr, flush=True)
@@ -273,7 +274,7 @@ def main(argv: list[str] | None = None) -> int:
                 ("C", "C, tutorial"),
                 ("immediate", "viewer immediate"),
                 ("hidden", "viewer immediate, panel hidden"),
-                ("compiled", "viewer immediate, `--stream compiled`"),
+                ("elements", "viewer immediate, `--stream elements`"),
                 ("arrays", "viewer arrays"),
             ):
                 rs = runs[(obj.stem, program_name)]

@@ -19,8 +19,8 @@ want=$(sha256sum pyproject.toml | cut -d' ' -f1)
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   .venv/bin/python -m pip install --quiet --disable-pip-version-check --upgrade pip
   .venv/bin/python -m pip install --quiet --disable-pip-version-check -e "$spec"
-  # numba compiles the lighting kernels once per machine: now, not at the viewer's first start
+  # numba compiles the lighting kernels and immediate mode's loop once per machine: now, not at the viewer's first start
   echo "Compiling the lighting kernels (once per install)..." >&2
-  .venv/bin/python -m lighting.warm
+  .venv/bin/python -m app.warm
   echo "$want" > "$stamp"
 fi

@@ -82,7 +82,7 @@ def test_the_streams_are_named_and_the_tutorials_literal_calls_are_one_of_them()
 
 
 def test_an_unknown_stream_is_refused_naming_the_option(scene):
-    with pytest.raises(ValueError, match="stream: expected one of elements, compiled, pointers, tutorial, got 'fast'"):
+    with pytest.raises(ValueError, match="stream: expected one of compiled, elements, pointers, tutorial, got 'fast'"):
         ImmediateRenderer(scene.mesh, textured=True, stream="fast")
 
 

@@ -36,6 +36,15 @@ def _each_corner(address: int, corners: np.ndarray) -> None:
         _call_void_int(address, corner)
 
 
+#: The one signature the stream calls it with: an entry point's address, the int64 corner ids.
+SIGNATURE = (types.int64, types.int64[::1])
+
+
+def compile_ahead() -> None:
+    """Compile (and cache) the loop for `SIGNATURE` without calling it: no GL context needed."""
+    _each_corner.compile(SIGNATURE)
+
+
 def array_elements(address: int, corners: np.ndarray) -> None:
     """Call glArrayElement (its entry point at `address`) once for each of the int64 `corners`, in order."""
     _each_corner(address, corners)

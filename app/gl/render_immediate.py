@@ -9,10 +9,10 @@ corner costs, which is what immediate mode costs from Python:
   floats from Python lists (3 calls and 8 float arguments per textured corner);
 - "pointers": glColor3fv, glTexCoord2fv, glVertex3fv given addresses into the float32 arrays,
   driven by `map` (3 calls per corner, no Python loop body);
-- "elements" (the default): glArrayElement(i) per corner, the client arrays pointing at the
-  float32 arrays, so the driver fetches color, uv and position itself (1 call per corner);
-- "compiled": the same glArrayElement(i) calls made by a compiled loop (`app.gl.element_loop`,
-  numba) instead of one ctypes call each from Python.
+- "compiled" (the default): glArrayElement(i) per corner made by a compiled loop
+  (`app.gl.element_loop`, numba), no Python-to-C call per corner;
+- "elements": the same glArrayElement(i) calls, one ctypes call each from Python, the client
+  arrays pointing at the float32 arrays, so the driver fetches color, uv and position itself.
 
 Every per-corner call goes straight to the driver's entry point through ctypes (PyOpenGL's
 wrappers add about 14 % a call): no error check per call, which is where none is allowed anyway

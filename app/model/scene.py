@@ -32,7 +32,7 @@ DEFAULT_SCENE = Path(__file__).resolve().parents[2] / "assets" / "scene.obj"
 #: The first is the reference, drawable on any context; the others fall back to it (`turn_off_render_path`).
 RENDER_PATHS = ("immediate", "arrays")
 #: Immediate mode's streams of per-corner calls (`app.gl.render_immediate`), the default first.
-IMMEDIATE_STREAMS = ("elements", "compiled", "pointers", "tutorial")
+IMMEDIATE_STREAMS = ("compiled", "elements", "pointers", "tutorial")
 #: The automatic choice draws up to this many triangles in immediate mode: a textured
 #: triangle is 9 PyOpenGL calls, measured ~5.5 us with Mesa llvmpipe, so about 14 ms
 #: of drawing, which with shading, the panel and the swap keeps 30 fps or more.
