@@ -16,13 +16,13 @@ INDIRECT_1_4 = Features("1.4 (2.1 Mesa 22.3.6)", "llvmpipe", None, frozenset({"G
 
 def test_a_modern_context_has_everything_and_imgui_bundles_renderer():
     f = MESA_4_5
-    assert f.programmable_panel and f.depth_clamp and f.mipmaps == "generate"
+    assert f.programmable_panel and f.depth_clamp
     assert f.arrays_off is None and f.exact_view_off is None
 
 
 def test_a_2_1_legacy_context_has_buffers_and_the_per_pixel_view_but_not_the_programmable_panel():
     f = MACOS_2_1
-    assert not f.programmable_panel and not f.depth_clamp and f.mipmaps == "parameter"
+    assert not f.programmable_panel and not f.depth_clamp
     assert f.arrays_off is None and f.exact_view_off is None
 
 
@@ -36,17 +36,16 @@ def test_a_1_4_context_without_the_buffer_extension_turns_arrays_and_the_per_pix
 
 
 @pytest.mark.parametrize(
-    "extensions, mipmaps, depth_clamp, arrays",
+    "extensions, depth_clamp, arrays",
     [
-        (set(), "none", False, False),
-        ({"GL_SGIS_generate_mipmap"}, "parameter", False, False),
-        ({"GL_ARB_framebuffer_object", "GL_ARB_depth_clamp"}, "generate", True, False),
-        ({"GL_NV_depth_clamp", "GL_ARB_vertex_buffer_object"}, "none", True, True),
+        (set(), False, False),
+        ({"GL_ARB_depth_clamp"}, True, False),
+        ({"GL_NV_depth_clamp", "GL_ARB_vertex_buffer_object"}, True, True),
     ],
 )
-def test_an_extension_gives_a_1_3_context_what_a_later_version_has_built_in(extensions, mipmaps, depth_clamp, arrays):
+def test_an_extension_gives_a_1_3_context_what_a_later_version_has_built_in(extensions, depth_clamp, arrays):
     f = Features("1.3 Vendor", "gpu", None, frozenset(extensions))
-    assert (f.mipmaps, f.depth_clamp, f.arrays_off is None) == (mipmaps, depth_clamp, arrays)
+    assert (f.depth_clamp, f.arrays_off is None) == (depth_clamp, arrays)
 
 
 @pytest.mark.parametrize(

@@ -72,7 +72,7 @@ def error_rows(frame: np.ndarray) -> np.ndarray:
 def test_the_default_context_draws_the_lit_room_with_everything_on_and_imgui_bundles_panel_renderer(default_run):
     report, frames = default_run
     assert version_tuple(report["version"]) >= (3, 3) and report["programmable_panel"]
-    assert report["off"] == [] and report["mipmaps"] == "generate" and report["depth_clamp"]
+    assert report["off"] == [] and report["depth_clamp"]
     assert report["paths_measured"]  # both render paths timed on the first frames
     assert all(frame.shape == (SIZE[1], SIZE[0], 3) for frame in frames.values())
     assert lit_room(frames["room"]) and report["after"] != report["before"]
@@ -106,7 +106,7 @@ def test_on_opengl_1_4_without_buffers_the_room_and_drag_are_identical_and_the_p
     report, frames = run_viewer(tmp_path, OPENGL_1_4)
     default_report, default_frames = default_run
     assert version_tuple(report["version"]) == (1, 4)
-    assert report["mipmaps"] == "parameter" and not report["depth_clamp"] and report["render_path"] == "immediate"
+    assert not report["depth_clamp"] and report["render_path"] == "immediate"
     assert not report["paths_measured"]  # one path drawable: none timed against another
     arrays, exact = report["off"]
     assert arrays.startswith("arrays path off: it needs OpenGL 1.5 or GL_ARB_vertex_buffer_object")

@@ -136,3 +136,19 @@ def test_every_stream_draws_the_flat_heat_map_in_the_tutorials_pixels_after_the_
     assert_all_like_the_tutorial(shots)
     lit_shot, hot, cool, kept = shots[REFERENCE]
     assert np.any(lit_shot != hot) and np.any(hot != cool) and np.array_equal(cool, kept)
+
+
+def test_only_the_compiled_stream_runs_the_compiled_loop_and_it_is_the_default(timer, scene, monkeypatch):
+    from app.gl import element_loop
+
+    calls = []
+    original = element_loop.array_elements
+    monkeypatch.setattr(element_loop, "array_elements", lambda *args: calls.append(args) or original(*args))
+    colors = lit_colors(scene, scene.mesh, scene.ambient)
+    ran = {}
+    for stream in STREAMS:
+        calls.clear()
+        frame(timer, scene, lambda s=stream: ImmediateRenderer(scene.mesh, textured=True, stream=s).draw(colors, True))
+        ran[stream] = len(calls)
+    assert ran == {"compiled": 1, "elements": 0, "pointers": 0, "tutorial": 0}
+    assert STREAMS[0] == "compiled"

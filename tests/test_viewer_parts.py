@@ -12,7 +12,7 @@ from PIL import Image
 
 from app import main as cli
 from app.gl.markers import display_color
-from app.gl.texture import read_image
+from app.gl.texture import mip_levels, read_image
 from app.model.png import save_png, timestamped_path
 from app.model.stats import PHASES, FrameStats
 
@@ -127,3 +127,18 @@ def test_every_render_path_has_a_renderer_of_that_name_with_the_renderer_protoco
     for path, factory in RENDERERS.items():
         assert factory.name == path
         assert all(callable(getattr(factory, method)) for method in ("draw", "draw_flat", "delete"))
+
+
+def test_mip_levels_halve_each_side_down_to_one_texel_and_average_the_texels_they_cover():
+    checker = np.zeros((4, 6, 4), dtype=np.uint8)
+    checker[::2, ::2] = checker[1::2, 1::2] = 255  # a one-texel checkerboard, opaque white and clear black
+    levels = mip_levels(checker)
+    assert [level.shape[:2] for level in levels] == [(4, 6), (2, 3), (1, 1)]
+    assert levels[0] is checker
+    assert np.abs(levels[1].astype(int) - 128).max() <= 1  # each 2x2 block: half white, half black
+    assert all(level.dtype == np.uint8 and level.shape[2] == 4 for level in levels)
+
+
+def test_mip_levels_of_a_single_texel_is_the_texel_alone():
+    texel = np.array([[[10, 20, 30, 255]]], dtype=np.uint8)
+    assert [level.tolist() for level in mip_levels(texel)] == [texel.tolist()]

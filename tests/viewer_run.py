@@ -111,7 +111,6 @@ def main() -> None:
             "version": features.version,
             "glsl": features.glsl,
             "off": [reason for reason in (features.arrays_off, features.exact_view_off) if reason],
-            "mipmaps": features.mipmaps,
             "depth_clamp": features.depth_clamp,
             "programmable_panel": features.programmable_panel,
             "render_path": scene.render_path,

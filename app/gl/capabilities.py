@@ -18,10 +18,6 @@ from app.gl.render_exact import missing_support
 
 #: Buffer objects (the arrays path): core in OpenGL 1.5, before that an extension.
 BUFFERS = ((1, 5), ("GL_ARB_vertex_buffer_object",))
-#: glGenerateMipmap: core in 3.0, or with the ARB framebuffer object extension (same names).
-GENERATE_MIPMAP = ((3, 0), ("GL_ARB_framebuffer_object",))
-#: The GL_GENERATE_MIPMAP texture parameter (mipmaps built at upload): core in 1.4.
-MIPMAP_PARAMETER = ((1, 4), ("GL_SGIS_generate_mipmap",))
 #: GL_DEPTH_CLAMP (markers not clipped by the near and far planes): core in 3.2; NV's enum is the same.
 DEPTH_CLAMP = ((3, 2), ("GL_ARB_depth_clamp", "GL_NV_depth_clamp"))
 #: imgui-bundle's own panel renderer: "#version 330" shaders and vertex array objects. Not needed (the
@@ -43,14 +39,6 @@ class Features:
         version, extensions = need
         found = version_tuple(self.version)
         return (found is not None and found >= version) or not self.extensions.isdisjoint(extensions)
-
-    @property
-    def mipmaps(self) -> str:
-        """How textures get mipmaps: "generate" (glGenerateMipmap), "parameter" (GL_GENERATE_MIPMAP)
-        or "none" (GL_LINEAR: distant texels alias)."""
-        if self.has(GENERATE_MIPMAP):
-            return "generate"
-        return "parameter" if self.has(MIPMAP_PARAMETER) else "none"
 
     @property
     def depth_clamp(self) -> bool:

@@ -20,7 +20,6 @@ import numpy as np
 from OpenGL import GL
 
 import lighting
-from app.gl.capabilities import current_features
 from app.gl.gl_view import begin_scene, draw_mesh
 from app.gl.render_exact import open_exact_view
 from app.gl.renderers import RENDERERS, Renderer
@@ -65,7 +64,7 @@ class FrameTimer:
             glfw.swap_interval(0)
             self.size: tuple[int, int] = glfw.get_framebuffer_size(self.window)
             self.gl_renderer = GL.glGetString(GL.GL_RENDERER).decode(errors="replace")
-            self.texture, self.warning = load_texture(mesh, current_features().mipmaps)
+            self.texture, self.warning = load_texture(mesh)
         except BaseException:
             close_window(self.window)
             raise

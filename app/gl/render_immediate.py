@@ -70,7 +70,7 @@ class _Corners:
         self.positions = np.ascontiguousarray(positions, dtype=np.float32)
         self.uvs = None if uvs is None else np.ascontiguousarray(uvs, dtype=np.float32)
         self.colors = np.zeros_like(self.positions)
-        self.corners = np.ascontiguousarray(corners, dtype=np.int64)
+        self.corners = np.array(corners, dtype=np.int64)  # its own, writable: the compiled loop's one signature
         self._corner_list: list[int] | None = None
         self._calls: tuple[list[Callable], list[int]] | None = None
         self._floats: tuple[list[float], list[float] | None] | None = None
@@ -148,14 +148,10 @@ class _Corners:
         GL.glEnd()
 
 
-#: How each stream draws a set of corners.
-_EMIT: dict[str, Callable[[_Corners], None]] = dict(
-    zip(
-        IMMEDIATE_STREAMS,
-        (_Corners.emit_elements, _Corners.emit_compiled, _Corners.emit_pointers, _Corners.emit_tutorial),
-        strict=True,
-    )
-)
+#: How each stream draws a set of corners: each stream's `emit_` method, by its name.
+_EMIT: dict[str, Callable[[_Corners], None]] = {
+    stream: getattr(_Corners, f"emit_{stream}") for stream in IMMEDIATE_STREAMS
+}
 #: The stream names; the first is the default.
 STREAMS = IMMEDIATE_STREAMS
 

@@ -67,27 +67,45 @@ def _rgba(image: Image.Image) -> Image.Image:
         raise ValueError(f"images of mode {image.mode} cannot be converted to RGB") from None
 
 
-class Texture:
-    """A GL texture object holding RGBA pixels, repeating, for GL_MODULATE; mipmapped as the context
-    allows (`Features.mipmaps`: glGenerateMipmap from 3.0, GL_GENERATE_MIPMAP from 1.4, else none)."""
+def mip_levels(pixels: np.ndarray) -> list[np.ndarray]:
+    """The mipmap chain of (H, W, 4) uint8 pixels, level 0 first: each level half the one before
+    (at least 1 texel a side), each texel the plain average of the 2x2 it covers (an odd last row
+    or column is left out), down to 1x1.
 
-    def __init__(self, pixels: np.ndarray, mipmaps: str = "generate") -> None:
+    Built here, not by the driver: glGenerateMipmap (and 1.4's GL_GENERATE_MIPMAP) cost llvmpipe
+    about 65 ms at their first use in a process (it compiles a shader for them), a tenth of the
+    viewer's start; this takes about 1 ms for the bundled 256x256 texture, and uploading levels
+    is OpenGL 1.0, so every context the viewer opens gets mipmaps.
+    """
+    levels = [pixels]
+    while max(levels[-1].shape[:2]) > 1:
+        total = levels[-1].astype(np.uint16)
+        for axis in (0, 1):  # rows, then columns: pairs summed (a single one counted twice)
+            total = np.moveaxis(total, axis, 0)
+            even = len(total) // 2 * 2
+            total = total[0:even:2] + total[1:even:2] if even else total * 2
+            total = np.moveaxis(total, 0, axis)
+        levels.append(np.ascontiguousarray((total + 2) // 4, dtype=np.uint8))
+    return levels
+
+
+class Texture:
+    """A GL texture object holding RGBA pixels and their mipmaps (`mip_levels`), repeating, for GL_MODULATE."""
+
+    def __init__(self, pixels: np.ndarray) -> None:
         self.height, self.width = pixels.shape[:2]
         self.gl_id = int(GL.glGenTextures(1))
         GL.glBindTexture(GL.GL_TEXTURE_2D, self.gl_id)
         GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 1)
         GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_S, GL.GL_REPEAT)
         GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_T, GL.GL_REPEAT)
-        minify = GL.GL_LINEAR if mipmaps == "none" else GL.GL_LINEAR_MIPMAP_LINEAR
-        GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MIN_FILTER, minify)
+        GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MIN_FILTER, GL.GL_LINEAR_MIPMAP_LINEAR)
         GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MAG_FILTER, GL.GL_LINEAR)
-        if mipmaps == "parameter":
-            GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_GENERATE_MIPMAP, GL.GL_TRUE)
-        GL.glTexImage2D(
-            GL.GL_TEXTURE_2D, 0, GL.GL_RGBA, self.width, self.height, 0, GL.GL_RGBA, GL.GL_UNSIGNED_BYTE, pixels
-        )
-        if mipmaps == "generate":
-            GL.glGenerateMipmap(GL.GL_TEXTURE_2D)
+        for level, texels in enumerate(mip_levels(pixels)):
+            height, width = texels.shape[:2]
+            GL.glTexImage2D(
+                GL.GL_TEXTURE_2D, level, GL.GL_RGBA, width, height, 0, GL.GL_RGBA, GL.GL_UNSIGNED_BYTE, texels
+            )
         GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
 
     def bind(self) -> None:
@@ -105,9 +123,9 @@ class Texture:
         GL.glDeleteTextures([self.gl_id])
 
 
-def load_texture(mesh: lighting.Mesh, mipmaps: str = "generate") -> tuple[Texture | None, str | None]:
+def load_texture(mesh: lighting.Mesh) -> tuple[Texture | None, str | None]:
     """The mesh's texture and a warning (or None): no texture for a mesh without one or
-    without uvs; a white texture when its image cannot be read. `mipmaps`: see `Texture`."""
+    without uvs; a white texture when its image cannot be read."""
     if mesh.texture is None or mesh.uvs is None:
         warning = None if mesh.texture is None else f"texture {mesh.texture} ignored: the mesh has no uvs"
         return None, warning
@@ -116,4 +134,4 @@ def load_texture(mesh: lighting.Mesh, mipmaps: str = "generate") -> tuple[Textur
         pixels, warning = read_image(mesh.texture, max_size), None
     except ValueError as e:
         pixels, warning = WHITE, f"texture {mesh.texture} unreadable ({e}): drawing it white"
-    return Texture(pixels, mipmaps), warning
+    return Texture(pixels), warning

@@ -129,7 +129,7 @@ class Viewer:
             self.panel_built = False  # whether the last frame built the panel (else it showed its last image)
             if self.features.arrays_off:
                 scene.turn_off_render_path("arrays", self.features.arrays_off)
-            self.texture, warning = load_texture(scene.mesh, self.features.mipmaps)
+            self.texture, warning = load_texture(scene.mesh)
             if warning:
                 print(f"vertexlight: warning: {warning}", file=sys.stderr)
                 scene.notify(warning, error=True)
