@@ -35,6 +35,19 @@ def test_frame_stats_medians_fps_history_and_ring_buffer():
     assert "\npanel built on 2 of 6 frames shown (its image on the rest)\n" in stats.summary("arrays")
 
 
+def test_the_frame_time_plot_is_scaled_to_ordinary_frames_not_to_the_slow_first_one():
+    stats = FrameStats(history=240)
+    assert stats.plot_top() == (1.0, False)  # no frame yet
+    stats.record(dict.fromkeys(PHASES, 0.150))  # the first frame: 600 ms in all
+    for _ in range(60):
+        stats.record(dict.fromkeys(PHASES, 0.004))  # 16 ms frames
+    top, clipped = stats.plot_top()
+    assert top == pytest.approx(24.0) and clipped  # 1.5 x the 95th percentile; the first frame drawn clipped
+    for _ in range(240):
+        stats.record(dict.fromkeys(PHASES, 0.004))  # the first frame out of the ring
+    assert stats.plot_top() == (pytest.approx(24.0), False)
+
+
 def test_save_png_replaces_a_file_whole_and_leaves_no_temporary(tmp_path):
     path = tmp_path / "shot.png"
     path.write_bytes(b"old")

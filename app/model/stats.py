@@ -54,6 +54,19 @@ class FrameStats:
         """Total time of each recorded frame (s), oldest first: the panel's plot."""
         return self._recent().sum(axis=1)
 
+    def plot_top(self) -> tuple[float, bool]:
+        """The frame-time plot's upper bound (ms) and whether some frames are above it (drawn clipped).
+
+        1.5x the 95th percentile, not the slowest frame: the first frame (loading the kernels, the
+        texture, the window) takes tens of times an ordinary one, and would flatten the plot for
+        the next `history` drawn frames, a long while in a viewer that draws only on change.
+        """
+        times = self.frame_times() * 1e3
+        if not len(times):
+            return 1.0, False
+        top = max(1.0, 1.5 * float(np.percentile(times, 95)))
+        return top, bool(times.max() > top)
+
     def medians(self) -> dict[str, float]:
         """Median seconds per phase and for the whole frame (`frame`); zeros before any frame."""
         rows = self._recent()

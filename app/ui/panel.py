@@ -234,11 +234,11 @@ def _stats_section(stats: FrameStats, watch: ErrorWatch, idle: bool) -> None:
     imgui.text(f"lights {c.lights}, skipped {c.lights_skipped}; vertices lit {c.vertices_lit:,}")
     times = stats.frame_times() * 1e3
     if len(times) and implot.begin_plot("##frame times", (-1, 44), implot.Flags_.no_legend | implot.Flags_.no_menus):
-        top = max(1.0, float(times.max()) * 1.2)
+        top, clipped = stats.plot_top()
         implot.setup_axes("", "", implot.AxisFlags_.no_tick_labels, implot.AxisFlags_.no_tick_labels)
         implot.setup_axes_limits(0, len(times), 0, top, imgui.Cond_.always)
         implot.plot_line("frame", np.ascontiguousarray(times))
-        label = f"0 to {top:.0f} ms"  # a low plot: its scale written inside it, not in ticks
+        label = f"0 to {top:.0f} ms" + (", slower clipped" if clipped else "")  # the scale inside: no ticks
         implot.plot_text(label, 0, top, (imgui.calc_text_size(label).x / 2 + 4, 8))
         implot.end_plot()
 
