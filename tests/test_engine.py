@@ -372,10 +372,9 @@ def edit_sequences(draw):
     return mesh, frames
 
 
-@settings(max_examples=300, deadline=None)
-@given(edit_sequences())
-def test_random_edit_sequences_match_shade(case):
-    mesh, frames = case
+def assert_engine_follows_shade(mesh, frames) -> None:
+    """One engine through `frames` ((lights, ambient) each): shade's colors every frame, `changed` and
+    `written_rows` telling the truth, and its counts kept up to date as a fresh engine counts them."""
     engine = Lighting(mesh)
     previous = previous_want = None
     for lights, ambient in frames:
@@ -395,6 +394,12 @@ def test_random_edit_sequences_match_shade(case):
         fresh.update(lights, ambient)
         assert s.out_of_reach == fresh.stats.out_of_reach  # kept up to date, not recounted
         previous, previous_want = colors.copy(), want
+
+
+@settings(max_examples=300, deadline=None)
+@given(edit_sequences())
+def test_random_edit_sequences_match_shade(case):
+    assert_engine_follows_shade(*case)
 
 
 @settings(max_examples=150, deadline=None)

@@ -17,7 +17,7 @@ from lighting.shade import ShadeStats, light_table, reaching_lights, shade_into
 from lighting.tiles import MAX_TILES, RESOLUTION_BITS, partition
 from tests.builders import DEFAULT_SCENE, icosahedron, point_mesh, triangle_grid
 from tests.strategies import extreme_lights, extreme_vertices
-from tests.test_engine import assert_same_colors, light_for
+from tests.test_engine import assert_engine_follows_shade, assert_same_colors, light_for
 
 #: Where the feature sits: 0.9 of the huge mesh's half-size from its centre, where a float32
 #: offset of the mesh's own frame steps by 0.06 (60 feature sizes).
@@ -245,20 +245,7 @@ def tiled_edit_sequences(draw):
 @settings(max_examples=80, deadline=None)
 @given(tiled_edit_sequences())
 def test_the_engine_on_a_tiled_mesh_matches_shade_under_random_edits(case):
-    mesh, frames = case
-    engine = Lighting(mesh)
-    previous = None
-    for lights, ambient in frames:
-        colors = engine.update(lights, ambient)
-        assert_same_colors(colors, shade(mesh, lights, ambient))
-        if previous is not None and not engine.changed:
-            np.testing.assert_array_equal(colors, previous)
-        if previous is not None and engine.changed and engine.written_rows is not None:
-            differs = np.flatnonzero((colors != previous).any(axis=1))
-            assert set(differs.tolist()) <= set(engine.written_rows.tolist())
-        stats = engine.stats
-        assert stats.lights == len(lights) and stats.disabled == sum(not light.enabled for light in lights)
-        previous = colors.copy()
+    assert_engine_follows_shade(*case)
 
 
 def test_a_tiled_engine_counts_each_light_once_and_only_those_reaching_no_tile_as_out_of_reach():
