@@ -47,7 +47,7 @@ import numpy as np
 from .compiled import kernels
 from .light import PointLight, color_vector
 from .mesh import Mesh, ShadingFrame
-from .shade import FAR, PARALLEL_PAIRS, reaches_box, shade_into
+from .shade import PARALLEL_PAIRS, near, near_table, reaches_box, shade_into
 from .tiled_engine import TiledEngines
 
 #: Target number of vertices per occupied grid cell.
@@ -67,8 +67,6 @@ _EPS64 = float(np.finfo(np.float64).eps)
 #: float32 rounding of the kernel's distance, so no vertex with att > 0 is missed.
 _REACH_MARGIN = 1e-5
 _REACH_SLACK = 1e-30
-#: The largest float32: `localize` clamps 1 / radius to it (the kernel reads it as float32).
-_F32_MAX = float(np.finfo(np.float32).max)
 #: New lights (to cull and evaluate) from which the engine splits them over the cores: a small
 #: light's work (thousands of vertices) is about what waking the second thread costs.
 _PARALLEL_LIGHTS = 16
@@ -422,13 +420,13 @@ class Lighting:
         stats.changed += len(enabled)
         frame = self._frame
         q = frame.to_local(np.array([lights[i].position for i in enabled], dtype=np.float64))
-        near = np.all(np.abs(q) <= FAR, axis=1)  # as `localize` chooses its path
-        for j in np.flatnonzero(~near).tolist():
+        nearby = near(q)  # as `localize` chooses its path
+        for j in np.flatnonzero(~nearby).tolist():
             footprints[enabled[j]] = _DENSE if reaches_box(lights[enabled[j]], *self.mesh.bounds) else _UNREACHED
-        chosen = [lights[i] for i, n in zip(enabled, near.tolist(), strict=True) if n]
+        chosen = [lights[i] for i, n in zip(enabled, nearby.tolist(), strict=True) if n]
         if not chosen:
             return footprints
-        table = _near_table(frame, q[near], chosen)
+        table = near_table(frame, q[nearby], chosen)
         # the kernel's own spheres: float32 centers and radii, widened
         centers = table[:, kernels.Q64 : kernels.Q64 + 3].astype(np.float32).astype(np.float64)
         inv_radius = table[:, kernels.INV_R].astype(np.float32).astype(np.float64)
@@ -436,7 +434,7 @@ class Lighting:
             reaches = np.where(inv_radius > 0, (1 + _REACH_MARGIN) / inv_radius + _REACH_SLACK, np.inf)
         corner = np.sqrt(np.sum((np.abs(centers) + frame.half_extent) ** 2, axis=1))
         culled = corner > reaches  # not trivially covering the whole mesh
-        places = [i for i, n in zip(enabled, near.tolist(), strict=True) if n]
+        places = [i for i, n in zip(enabled, nearby.tolist(), strict=True) if n]
         for i, cull in zip(places, culled.tolist(), strict=True):
             if not cull:
                 footprints[i] = _DENSE
@@ -574,19 +572,6 @@ class Lighting:
     def _write_rows(self, vertices: np.ndarray) -> None:
         """out = base + local on these rows only (rounded as `_write_all` rounds)."""
         kernels.write_rows(self._out, self._base_layer(), self._local_layer(), self._error, vertices)
-
-
-def _near_table(frame: ShadingFrame, q: np.ndarray, lights: list[PointLight]) -> np.ndarray:
-    """The light-table rows of near lights (frame positions q, (L, 3)), as `light_table` lays
-    out each `localize`d light, for many lights at once."""
-    radii = np.array([light.radius for light in lights], dtype=np.float64)
-    table = np.zeros((len(lights), kernels.ROW))
-    table[:, kernels.Q64 : kernels.Q64 + 3] = q
-    with np.errstate(divide="ignore", over="ignore"):
-        table[:, kernels.INV_R] = np.minimum(frame.scale / radii, _F32_MAX)
-        table[:, kernels.REACH] = radii / frame.scale
-    table[:, kernels.COLOR : kernels.COLOR + 3] = [light.color for light in lights]
-    return table
 
 
 def _merge(deltas: list[Delta]) -> list[Delta]:

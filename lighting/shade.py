@@ -57,12 +57,22 @@ def reaches_box(light: PointLight, lo: Sequence[float], hi: Sequence[float]) -> 
     return gap == 0 or gap < light.radius / 2
 
 
+def near(q_local: np.ndarray) -> np.ndarray:
+    """Whether lights at these frame positions (..., 3) take the near path (else the far one)."""
+    return np.all(np.abs(q_local) <= FAR, axis=-1)
+
+
+def inverse_radius(frame: ShadingFrame, radius: float | np.ndarray) -> np.ndarray:
+    """1 / radius in frame units, clamped to the float32 range the kernels read it in."""
+    with np.errstate(over="ignore"):
+        return np.minimum(frame.scale / np.asarray(radius, dtype=np.float64), _F32_MAX)
+
+
 def localize(frame: ShadingFrame, light: PointLight) -> LocalLight:
     """Express a light in the frame's units, choosing the near or far path."""
     q_local = frame.to_local(light.position)
-    if np.all(np.abs(q_local) <= FAR):
-        inv_r = min(frame.scale / light.radius, _F32_MAX)
-        return LocalLight(q_local, inv_r, None, 0.0)
+    if near(q_local):
+        return LocalLight(q_local, float(inverse_radius(frame, light.radius)), None, 0.0)
     half = np.asarray(light.position, dtype=np.float64) / 2 - frame.origin / 2
     dist_half = float(safe_norm(half))
     att = max(0.0, 1.0 - dist_half / (light.radius / 2))
@@ -70,20 +80,29 @@ def localize(frame: ShadingFrame, light: PointLight) -> LocalLight:
     return LocalLight(q_local, 0.0, direction, att)
 
 
-def light_table(frame: ShadingFrame, lights: Sequence[tuple[PointLight, LocalLight]]) -> np.ndarray:
-    """(L, kernels.ROW) float64: the lights as the compiled kernels read them (see `kernels`)."""
+def near_table(frame: ShadingFrame, q_local: np.ndarray, lights: Sequence[PointLight]) -> np.ndarray:
+    """(L, kernels.ROW) float64: near lights (frame positions q_local, (L, 3)) as the compiled kernels
+    read them (see `kernels`), built for all at once."""
+    radii = np.array([light.radius for light in lights], dtype=np.float64)
     table = np.zeros((len(lights), kernels.ROW))
-    for row, (light, local) in zip(table, lights, strict=True):
-        if local.far_direction is None:
-            row[kernels.Q64 : kernels.Q64 + 3] = local.position
-            row[kernels.INV_R] = local.inv_radius
-        else:
+    table[:, kernels.Q64 : kernels.Q64 + 3] = np.reshape(q_local, (len(lights), 3))
+    table[:, kernels.INV_R] = inverse_radius(frame, radii)
+    with np.errstate(over="ignore"):
+        table[:, kernels.REACH] = radii / frame.scale
+    table[:, kernels.COLOR : kernels.COLOR + 3] = np.reshape([light.color for light in lights], (len(lights), 3))
+    return table
+
+
+def light_table(frame: ShadingFrame, lights: Sequence[tuple[PointLight, LocalLight]]) -> np.ndarray:
+    """(L, kernels.ROW) float64: the lights as the compiled kernels read them (see `kernels`):
+    `near_table`'s rows, the far lights' direction and attenuation in place of position and radius."""
+    table = near_table(frame, np.array([local.position for _, local in lights]), [light for light, _ in lights])
+    for row, (_, local) in zip(table, lights, strict=True):
+        if local.far_direction is not None:
+            row[kernels.Q64 : kernels.INV_R + 1] = 0.0
             row[kernels.FAR] = 1
             row[kernels.FAR_DIR : kernels.FAR_DIR + 3] = local.far_direction
             row[kernels.FAR_ATT] = local.far_attenuation
-        row[kernels.COLOR : kernels.COLOR + 3] = light.color
-        with np.errstate(over="ignore"):
-            row[kernels.REACH] = light.radius / frame.scale
     return table
 
 
