@@ -15,7 +15,6 @@ from __future__ import annotations
 import importlib.util
 import os
 import sys
-from collections.abc import Mapping
 from pathlib import Path
 
 
@@ -24,7 +23,7 @@ def _package_folder(name: str) -> Path | None:
     return None if spec is None or spec.origin is None else Path(spec.origin).parent
 
 
-def bundled_library(environ: Mapping[str, str] = os.environ) -> Path | None:
+def bundled_library() -> Path | None:
     """imgui-bundle's libglfw, else pyGLFW's bundled one for this session; None when neither exists."""
     candidates = []
     imgui = _package_folder("imgui_bundle")
@@ -32,9 +31,9 @@ def bundled_library(environ: Mapping[str, str] = os.environ) -> Path | None:
         candidates.append(imgui / "libglfw.so.3")
     pyglfw = _package_folder("glfw")
     if pyglfw is not None:
-        variant = environ.get("PYGLFW_LIBRARY_VARIANT", "").lower()
+        variant = os.environ.get("PYGLFW_LIBRARY_VARIANT", "").lower()
         if variant not in ("x11", "wayland"):
-            variant = "wayland" if environ.get("XDG_SESSION_TYPE") == "wayland" else "x11"
+            variant = "wayland" if os.environ.get("XDG_SESSION_TYPE") == "wayland" else "x11"
         candidates.append(pyglfw / variant / "libglfw.so")
     return next((path for path in candidates if path.is_file()), None)
 

@@ -493,15 +493,14 @@ class Viewer:
             self._panel_image.draw(self._framebuffer_size)
             self._refresh.reused()
             return PanelInput()
-        asked = self._build_panel()
-        box = self._panel_box(asked.background)
+        asked, box = self._build_panel()
         engaged = self._io.want_capture_mouse or self._io.want_capture_keyboard or self.controls.gui_wants_mouse
         reusable = box is not None and not engaged and not self.controls.gui_popup_open
         self._refresh.built(now, key, reusable and self._panel_image.capture(box))
         return asked
 
-    def _build_panel(self) -> PanelInput:
-        """The imgui frame of the panel; what the user asked for in it."""
+    def _build_panel(self) -> tuple[PanelInput, Box | None]:
+        """The imgui frame of the panel; what the user asked for in it, and its box (`_panel_box`)."""
         self._imgui_inputs()
         imgui.new_frame()
         if self.controls.close_popups_requested:  # Esc with a popup open (the popups are drawn below)
@@ -525,7 +524,7 @@ class Viewer:
             color = imgui.get_style().color_(imgui.Col_.window_bg)
             clear_box(box, (color.x, color.y, color.z))
         self._gui.render(imgui.get_draw_data())
-        return asked
+        return asked, box
 
     def _imgui_inputs(self) -> None:
         """What the backend's `process_inputs` sets (display size, framebuffer scale, time step),
