@@ -62,17 +62,20 @@ def near(q_local: np.ndarray) -> np.ndarray:
     return np.all(np.abs(q_local) <= FAR, axis=-1)
 
 
-def inverse_radius(frame: ShadingFrame, radius: float | np.ndarray) -> np.ndarray:
-    """1 / radius in frame units, clamped to the float32 range the kernels read it in."""
+def inverse_radius(frame: ShadingFrame, radius: float | np.ndarray) -> float | np.ndarray:
+    """1 / radius in frame units, clamped to the float32 range the kernels read it in; for one
+    radius (a float: plain arithmetic, which `localize` runs per light per update) or an array."""
+    if isinstance(radius, float):
+        return min(frame.scale / radius, _F32_MAX)  # a float quotient overflows to inf, silently
     with np.errstate(over="ignore"):
-        return np.minimum(frame.scale / np.asarray(radius, dtype=np.float64), _F32_MAX)
+        return np.minimum(frame.scale / radius, _F32_MAX)
 
 
 def localize(frame: ShadingFrame, light: PointLight) -> LocalLight:
     """Express a light in the frame's units, choosing the near or far path."""
     q_local = frame.to_local(light.position)
     if near(q_local):
-        return LocalLight(q_local, float(inverse_radius(frame, light.radius)), None, 0.0)
+        return LocalLight(q_local, inverse_radius(frame, light.radius), None, 0.0)
     half = np.asarray(light.position, dtype=np.float64) / 2 - frame.origin / 2
     dist_half = float(safe_norm(half))
     att = max(0.0, 1.0 - dist_half / (light.radius / 2))
@@ -83,13 +86,15 @@ def localize(frame: ShadingFrame, light: PointLight) -> LocalLight:
 def near_table(frame: ShadingFrame, q_local: np.ndarray, lights: Sequence[PointLight]) -> np.ndarray:
     """(L, kernels.ROW) float64: near lights (frame positions q_local, (L, 3)) as the compiled kernels
     read them (see `kernels`), built for all at once."""
-    radii = np.array([light.radius for light in lights], dtype=np.float64)
     table = np.zeros((len(lights), kernels.ROW))
-    table[:, kernels.Q64 : kernels.Q64 + 3] = np.reshape(q_local, (len(lights), 3))
+    if not lights:
+        return table
+    radii = np.array([light.radius for light in lights])
+    table[:, kernels.Q64 : kernels.Q64 + 3] = q_local
     table[:, kernels.INV_R] = inverse_radius(frame, radii)
     with np.errstate(over="ignore"):
         table[:, kernels.REACH] = radii / frame.scale
-    table[:, kernels.COLOR : kernels.COLOR + 3] = np.reshape([light.color for light in lights], (len(lights), 3))
+    table[:, kernels.COLOR : kernels.COLOR + 3] = [light.color for light in lights]
     return table
 
 
