@@ -41,6 +41,8 @@ import weakref
 from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from itertools import compress
+from operator import is_not
 
 import numpy as np
 
@@ -175,7 +177,7 @@ _UNREACHED = Footprint(np.empty(0, dtype=np.int32), np.empty(0, dtype=np.float32
 _DENSE = Footprint(None, np.empty(0, dtype=np.float32))
 
 #: A sparse footprint and the color to add with it (negative to remove it).
-Delta = tuple[Footprint, np.ndarray]
+Delta = tuple[Footprint, tuple[float, float, float]]
 
 
 class _Entry:
@@ -189,9 +191,11 @@ class _Entry:
         self.applied = light.enabled and footprint is not None and footprint.reached
         self.brightness = max(light.color) if self.applied else 0.0
 
-    def color(self) -> np.ndarray:
-        """What the entry contributes (zero when not applied)."""
-        return np.array(self.light.color if self.applied else (0.0, 0.0, 0.0))
+    def color(self, sign: float = 1.0) -> tuple[float, float, float]:
+        """What the entry contributes, times `sign` (zero when not applied). Plain floats: a frame
+        handles a few of them, where numpy's per-call cost would outweigh the arithmetic."""
+        r, g, b = self.light.color if self.applied else (0.0, 0.0, 0.0)
+        return (sign * r, sign * g, sign * b)
 
 
 @dataclass
@@ -276,13 +280,14 @@ class Lighting:
         self._view = self._out.view()
         self._view.flags.writeable = False
         self._entries: list[_Entry] = []
+        self._lights: list[PointLight] = []  # the last update's lights: equal to its entries' lights
         self._totals = _Totals()
         self._ambient: tuple[float, float, float] | None = None  # None: nothing summed yet
         self._error = 0.0  # bound on the local layer's accumulated rounding (absolute)
         self._edits = 0  # local edits since its last re-sum
         self.stats = EngineStats()
         self.changed = False
-        self.written_rows: np.ndarray | None = None
+        self._written: list[np.ndarray] | np.ndarray | None = None  # `written_rows`, in parts until read
 
     @property
     def grid(self) -> VertexGrid:
@@ -296,7 +301,7 @@ class Lighting:
         if self._tiled is not None:  # several tiles: their engines do the work
             tiled = self._tiled
             colors = tiled.update(lights, ambient)
-            self.stats, self.changed, self.written_rows = tiled.stats, tiled.changed, tiled.written_rows
+            self.stats, self.changed, self._written = tiled.stats, tiled.changed, tiled.written_rows
             return colors
         start = time.perf_counter()
         ambient = color_vector(ambient, "ambient")
@@ -315,26 +320,35 @@ class Lighting:
             else:
                 self._scatter(deltas)
                 if not base_changed:
-                    touched = np.concatenate([fp.vertices for fp, _ in deltas])
+                    touched = [fp.vertices for fp, _ in deltas]
                 magnitude = max(ambient) + self._totals.brightness
-                self._error += _EPS64 * sum(magnitude + float(np.abs(dc).max()) for _, dc in deltas)
+                self._error += _EPS64 * sum(magnitude + max(map(abs, dc)) for _, dc in deltas)
                 self._edits += len(deltas)
-        self.written_rows = touched
+        self._written = touched
         if base_changed or stats.rebased:
             self._write_all()
-            self.written_rows = None
+            self._written = None
             stats.vertices_written = len(self._out)
         elif touched is not None:
-            self._write_rows(touched)
-            stats.vertices_written = len(touched)
+            for rows in touched:
+                self._write_rows(rows)
+            stats.vertices_written = sum(map(len, touched))
         totals = self._totals
         stats.disabled, stats.out_of_reach, stats.cache_bytes = totals.disabled, totals.unreached, totals.cache_bytes
         stats.index_bytes = 0 if self._grid is None else self._grid.nbytes
-        self._entries = entries
+        self._entries, self._lights = entries, list(lights)
         self._compact()
         stats.seconds = time.perf_counter() - start
         self.stats = stats
         return self._view
+
+    @property
+    def written_rows(self) -> np.ndarray | None:
+        """The rows the last update rewrote (may repeat), None when it rewrote every row; joined on first
+        read: most frames nobody asks."""
+        if isinstance(self._written, list):
+            self._written = np.concatenate(self._written)
+        return self._written
 
     # -- matching the new list against the previous one -------------------------------------
 
@@ -349,15 +363,15 @@ class Lighting:
         delta of the local layer.
         """
         old = self._entries
-        entries: list[_Entry | None] = [None] * len(lights)
-        unmatched: list[int] = []
-        for i, light in enumerate(lights):
-            if i < len(old) and (old[i].light is light or old[i].light == light):
-                entries[i] = old[i]
-            else:
-                unmatched.append(i)
+        kept = min(len(old), len(lights))
+        previous = self._lights
+        unmatched = [i for i in compress(range(kept), map(is_not, previous, lights)) if previous[i] != lights[i]]
+        unmatched += range(kept, len(lights))
         if not unmatched and len(old) == len(lights):
             return old, False, []
+        entries: list[_Entry | None] = old[:kept] + [None] * (len(lights) - kept)
+        for i in unmatched:
+            entries[i] = None
         spare = [old[i] for i in unmatched if i < len(old)] + old[len(lights) :]
         by_value: dict[PointLight, list[_Entry]] = defaultdict(list)
         for entry in spare:
@@ -407,7 +421,7 @@ class Lighting:
                     if e.footprint.dense:
                         base_changed = True
                     else:
-                        deltas.append((e.footprint, sign * e.color()))
+                        deltas.append((e.footprint, e.color(sign)))
         return entries, base_changed, _merge(deltas)  # type: ignore[arg-type]
 
     def _footprints(self, lights: list[PointLight], stats: EngineStats) -> list[Footprint | None]:
@@ -421,29 +435,29 @@ class Lighting:
         frame = self._frame
         q = frame.to_local(np.array([lights[i].position for i in enabled], dtype=np.float64))
         nearby = near(q)  # as `localize` chooses its path
-        for j in np.flatnonzero(~nearby).tolist():
-            footprints[enabled[j]] = _DENSE if reaches_box(lights[enabled[j]], *self.mesh.bounds) else _UNREACHED
-        chosen = [lights[i] for i, n in zip(enabled, nearby.tolist(), strict=True) if n]
-        if not chosen:
-            return footprints
-        table = near_table(frame, q[nearby], chosen)
-        # the kernel's own spheres: float32 centers and radii, widened
-        centers = table[:, kernels.Q64 : kernels.Q64 + 3].astype(np.float32).astype(np.float64)
-        inv_radius = table[:, kernels.INV_R].astype(np.float32).astype(np.float64)
-        with np.errstate(divide="ignore"):
-            reaches = np.where(inv_radius > 0, (1 + _REACH_MARGIN) / inv_radius + _REACH_SLACK, np.inf)
-        corner = np.sqrt(np.sum((np.abs(centers) + frame.half_extent) ** 2, axis=1))
-        culled = corner > reaches  # not trivially covering the whole mesh
-        places = [i for i, n in zip(enabled, nearby.tolist(), strict=True) if n]
-        for i, cull in zip(places, culled.tolist(), strict=True):
-            if not cull:
-                footprints[i] = _DENSE
-        if culled.any():
-            places = [i for i, cull in zip(places, culled.tolist(), strict=True) if cull]
-            for i, footprint in zip(
-                places, self._culled(table[culled], centers[culled], reaches[culled], stats), strict=True
-            ):
-                footprints[i] = footprint
+        places = enabled
+        flags = nearby.tolist()  # plain lists: numpy's reductions cost microseconds on a few lights
+        if False in flags:  # far lights: the mesh is a point from there, lit whole or not at all
+            for i, n in zip(enabled, flags, strict=True):
+                if not n:
+                    footprints[i] = _DENSE if reaches_box(lights[i], *self.mesh.bounds) else _UNREACHED
+            places = [i for i, n in zip(enabled, flags, strict=True) if n]
+            if not places:
+                return footprints
+            q = q[nearby]
+        table = near_table(frame, q, [lights[i] for i in places])
+        centers, reaches, culled = kernels.spheres(table, frame.half_extent, _REACH_MARGIN, _REACH_SLACK)
+        flags = culled.tolist()
+        if False in flags:  # spheres holding the whole mesh
+            for i, cull in zip(places, flags, strict=True):
+                if not cull:
+                    footprints[i] = _DENSE
+            places = [i for i, cull in zip(places, flags, strict=True) if cull]
+            if not places:
+                return footprints
+            table, centers, reaches = table[culled], centers[culled], reaches[culled]
+        for i, footprint in zip(places, self._culled(table, centers, reaches, stats), strict=True):
+            footprints[i] = footprint
         return footprints
 
     def _culled(
@@ -516,7 +530,7 @@ class Lighting:
         if delta_cost >= _RESUM_COST * len(self._out) + totals.local_size:
             return True
         magnitude = max(ambient) + totals.brightness
-        error = self._error + _EPS64 * sum(magnitude + float(np.abs(dc).max()) for _, dc in deltas)
+        error = self._error + _EPS64 * sum(magnitude + max(map(abs, dc)) for _, dc in deltas)
         return error > _ERROR_ULPS * _EPS32 * max(magnitude, 1.0)
 
     def _rebase_local(self, entries: list[_Entry]) -> None:
@@ -579,5 +593,7 @@ def _merge(deltas: list[Delta]) -> list[Delta]:
     merged: dict[int, Delta] = {}
     for footprint, dc in deltas:
         key = id(footprint)
-        merged[key] = (footprint, merged[key][1] + dc) if key in merged else (footprint, dc)
-    return [(footprint, dc) for footprint, dc in merged.values() if dc.any()]
+        if key in merged:
+            dc = tuple(a + b for a, b in zip(merged[key][1], dc, strict=True))
+        merged[key] = (footprint, dc)
+    return [(footprint, dc) for footprint, dc in merged.values() if any(dc)]

@@ -366,6 +366,50 @@ def footprints(sorted_points, order, p64, lo, hi, cell, dims, offsets, table, ce
 
 
 @njit(**_jit)
+def clamped_inverse(scale, radius, largest):
+    """scale / radius, clamped to `largest` (the float32 range the kernels read an inverse radius in)."""
+    return min(scale / radius, largest)
+
+
+@njit(**_jit)
+def near_rows(q, radii, colors, scale, largest):
+    """(L, ROW) float64 light-table rows of near lights at frame positions q (L, 3): inverse radius
+    scale / r clamped to `largest` (the float32 range), reach r / scale, colors (L, 3); compiled
+    because the engine builds one for each light moved, every frame."""
+    table = np.zeros((len(radii), ROW))
+    for i in range(len(radii)):
+        for k in range(3):
+            table[i, Q64 + k] = q[i, k]
+            table[i, COLOR + k] = colors[i, k]
+        table[i, INV_R] = clamped_inverse(scale, radii[i], largest)
+        table[i, REACH] = radii[i] / scale
+    return table
+
+
+@njit(**_jit)
+def spheres(table, half_extent, margin, slack):
+    """(centers, reaches, culled) of near light-table rows as the kernels see them: float32 centers,
+    the float32 radius widened by `margin` (relative) and `slack` (absolute), infinite for an inverse
+    radius of 0; culled where the sphere does not hold the whole box of half sizes `half_extent`
+    around the frame's centre (the light needs its vertices found)."""
+    count = len(table)
+    centers = np.empty((count, 3))
+    reaches = np.empty(count)
+    culled = np.empty(count, dtype=np.bool_)
+    for i in range(count):
+        corner = 0.0
+        for k in range(3):
+            c = np.float64(np.float32(table[i, Q64 + k]))
+            centers[i, k] = c
+            side = abs(c) + half_extent[k]
+            corner += side * side
+        inv_radius = np.float64(np.float32(table[i, INV_R]))
+        reaches[i] = (1 + margin) / inv_radius + slack if inv_radius > 0 else np.inf
+        culled[i] = np.sqrt(corner) > reaches[i]
+    return centers, reaches, culled
+
+
+@njit(**_jit)
 def accumulate(layer, vertices, factors, color, low, high):
     """layer[v, k] += float64(factor) * color[k] for each (v, factor) with low <= v < high, k = r, g, b,
     in order (float64): calls on disjoint vertex ranges may run at the same time."""

@@ -158,6 +158,8 @@ class ShadingFrame:
         fraction, exponent = math.frexp(extent)
         self.scale_exponent = min(max(exponent - (fraction == 0.5) - shift, -1074), 1023) if extent > 0 else 0
         self.scale = math.ldexp(1.0, self.scale_exponent)
+        with np.errstate(over="ignore"):  # the origin in these units, for `to_local` (inf when absurdly far)
+            self._origin_local = np.ldexp(self.origin, -self.scale_exponent)
         local64 = self.to_local(mesh.positions)
         self.local64 = _readonly(local64)
         self.x, self.y, self.z = (_readonly(np.ascontiguousarray(local64[:, k], dtype=np.float32)) for k in range(3))
@@ -175,9 +177,7 @@ class ShadingFrame:
         vertices and lights alike, so a light placed exactly on a vertex lands on it
         bit for bit; inf where a point lies absurdly far away."""
         with np.errstate(over="ignore", invalid="ignore"):
-            return np.ldexp(np.asarray(point, dtype=np.float64), -self.scale_exponent) - np.ldexp(
-                self.origin, -self.scale_exponent
-            )
+            return np.ldexp(np.asarray(point, dtype=np.float64), -self.scale_exponent) - self._origin_local
 
 
 def _scaled_rows(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

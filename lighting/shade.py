@@ -59,16 +59,13 @@ def reaches_box(light: PointLight, lo: Sequence[float], hi: Sequence[float]) -> 
 
 def near(q_local: np.ndarray) -> np.ndarray:
     """Whether lights at these frame positions (..., 3) take the near path (else the far one)."""
-    return np.all(np.abs(q_local) <= FAR, axis=-1)
+    return np.logical_and.reduce(np.abs(q_local) <= FAR, axis=-1)  # np.all's work, without its wrapper
 
 
-def inverse_radius(frame: ShadingFrame, radius: float | np.ndarray) -> float | np.ndarray:
-    """1 / radius in frame units, clamped to the float32 range the kernels read it in; for one
-    radius (a float: plain arithmetic, which `localize` runs per light per update) or an array."""
-    if isinstance(radius, float):
-        return min(frame.scale / radius, _F32_MAX)  # a float quotient overflows to inf, silently
-    with np.errstate(over="ignore"):
-        return np.minimum(frame.scale / radius, _F32_MAX)
+def inverse_radius(frame: ShadingFrame, radius: float) -> float:
+    """1 / radius in frame units, clamped to the float32 range the kernels read it in (their own rule,
+    `kernels.clamped_inverse`)."""
+    return kernels.clamped_inverse(frame.scale, radius, _F32_MAX)
 
 
 def localize(frame: ShadingFrame, light: PointLight) -> LocalLight:
@@ -86,16 +83,11 @@ def localize(frame: ShadingFrame, light: PointLight) -> LocalLight:
 def near_table(frame: ShadingFrame, q_local: np.ndarray, lights: Sequence[PointLight]) -> np.ndarray:
     """(L, kernels.ROW) float64: near lights (frame positions q_local, (L, 3)) as the compiled kernels
     read them (see `kernels`), built for all at once."""
-    table = np.zeros((len(lights), kernels.ROW))
     if not lights:
-        return table
+        return np.zeros((0, kernels.ROW))
     radii = np.array([light.radius for light in lights])
-    table[:, kernels.Q64 : kernels.Q64 + 3] = q_local
-    table[:, kernels.INV_R] = inverse_radius(frame, radii)
-    with np.errstate(over="ignore"):
-        table[:, kernels.REACH] = radii / frame.scale
-    table[:, kernels.COLOR : kernels.COLOR + 3] = [light.color for light in lights]
-    return table
+    colors = np.array([light.color for light in lights])
+    return kernels.near_rows(np.asarray(q_local, dtype=np.float64), radii, colors, frame.scale, _F32_MAX)
 
 
 def light_table(frame: ShadingFrame, lights: Sequence[tuple[PointLight, LocalLight]]) -> np.ndarray:
