@@ -36,6 +36,7 @@ A sparse edit rewrites only the output rows it touched.
 
 from __future__ import annotations
 
+import math
 import time
 import weakref
 from collections import defaultdict
@@ -82,7 +83,7 @@ class VertexGrid:
     run of cells along x are one contiguous slice. `offsets[c]:offsets[c + 1]`
     is cell c's range. The cell size is chosen for about `per_cell` vertices per
     occupied cell, whatever the mesh's dimension (volume, surface, line). Built by
-    compiled loops (`kernels.cell_size`, `grid_order`, `gather`): a few passes over the vertices.
+    compiled loops on every core (`kernels.cell_counts`, `grid_fill`, `gather`): a few passes over the vertices.
     """
 
     def __init__(self, frame: ShadingFrame, per_cell: int = PER_CELL) -> None:
@@ -90,10 +91,8 @@ class VertexGrid:
         coords = (frame.x, frame.y, frame.z)
         self.lo = np.array([float(c.min()) for c in coords])
         self.hi = np.array([float(c.max()) for c in coords])
-        self.cell, self.dims, ids, counts, self.occupied = kernels.cell_size(
-            *coords, self.lo, self.hi - self.lo, per_cell
-        )
-        self.order, self.offsets = kernels.grid_order(ids, counts)
+        ids, pieces = self._cells(coords, self.hi - self.lo, per_cell)
+        self.order, self.offsets = self._sorted(ids, pieces)
         count = len(self.order)
         self.sorted = np.empty((6, count), dtype=np.float32)
         sources = (*coords, frame.nx, frame.ny, frame.nz)
@@ -104,6 +103,76 @@ class VertexGrid:
 
         kernels.rows(gather, count, 6 * count, PARALLEL_PAIRS)
         self.build_seconds = time.perf_counter() - start
+
+    def _cells(self, coords: tuple[np.ndarray, ...], span: np.ndarray, per_cell: int) -> tuple[np.ndarray, dict]:
+        """The cell size (`cell`, `dims`, `occupied`) for about `per_cell` points per occupied cell, the
+        points' cell ids, and the cell counts of each piece of the points (by first point) as the
+        cores counted them (`kernels.cell_counts`), for `_sorted`.
+
+        First guess: the edge whose grid over the box has the target count of cells, exact for a box
+        filled evenly (a volume, or a surface as thin as a cell). Occupied cells grow like cell**-D
+        for points of dimension D (3 for a volume, 2 for a surface, 1 for a curve): each further try
+        corrects with D measured from the last two, at most 4 (one pass over the points each, on
+        every core). The cell table is capped at 4 cells per point.
+        """
+        count = len(coords[0])
+        ids = np.empty(count, dtype=np.int32)  # cells <= 4 per point + 64
+        if not span.max() > 0:  # every point in one cell
+            self.cell, self.dims, self.occupied = 1.0, np.ones(3, dtype=np.int64), 1
+            return ids, self._counted(coords, self.cell, self.dims, ids)
+        target = max(1.0, count / per_cell)
+        max_cells = 4.0 * count + 64.0
+        cell = kernels.cell_guess(span, target)
+        previous_cell, previous_occupied = cell, 0
+        for attempt in range(4):
+            while True:
+                dims = np.floor(span / cell).astype(np.int64) + 1
+                if float(dims[0]) * float(dims[1]) * float(dims[2]) <= max_cells:
+                    break
+                cell *= 1.25
+            pieces = self._counted(coords, cell, dims, ids)
+            occupied = int(np.count_nonzero(sum(pieces.values())))
+            if attempt == 3 or target / 1.5 <= occupied <= target * 1.5:
+                break
+            dimension = 2.0
+            if attempt > 0 and previous_cell != cell and previous_occupied != occupied:
+                dimension = min(3.0, max(1.0, math.log(occupied / previous_occupied) / math.log(previous_cell / cell)))
+            previous_cell, previous_occupied = cell, occupied
+            cell *= (occupied / target) ** (1.0 / dimension)
+        self.cell, self.dims, self.occupied = cell, dims, occupied
+        return ids, pieces
+
+    def _counted(self, coords: tuple[np.ndarray, ...], cell: float, dims: np.ndarray, ids: np.ndarray) -> dict:
+        """The points' cell ids written into `ids`, and each core's piece's cell counts (by first point)."""
+        pieces: dict[int, np.ndarray] = {}
+        cells = int(dims[0] * dims[1] * dims[2])
+
+        def count(start: int, stop: int) -> None:
+            counts = pieces[start] = np.zeros(cells, dtype=np.int32)
+            kernels.cell_counts(*coords, self.lo, cell, dims, ids, counts, start, stop)
+
+        kernels.rows(count, len(ids), len(ids), PARALLEL_PAIRS)
+        return pieces
+
+    @staticmethod
+    def _sorted(ids: np.ndarray, pieces: dict[int, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        """(order, offsets): the stable order of the points by cell id, and each cell's start (cells + 1
+        offsets). A counting sort, each piece of the points placed by the core that counted it, from
+        where the pieces before it end in each cell: the order of one serial pass."""
+        total = sum(pieces.values())
+        offsets = np.zeros(len(total) + 1, dtype=np.int64)
+        np.cumsum(total, out=offsets[1:])
+        fills, fill = {}, offsets[:-1].copy()
+        for start in sorted(pieces):
+            fills[start] = fill
+            fill = fill + pieces[start]
+        order = np.empty(len(ids), dtype=np.int32)
+
+        def place(start: int, stop: int) -> None:  # the counting pass's pieces: same count and threshold
+            kernels.grid_fill(ids, fills[start], order, start, stop)
+
+        kernels.rows(place, len(ids), len(ids), PARALLEL_PAIRS)
+        return order, offsets
 
     @property
     def nbytes(self) -> int:

@@ -164,93 +164,46 @@ def _cell_index(value, lo, cell, last):
 
 
 @njit(**_jit)
-def cell_ids(x, y, z, lo, cell, dims, ids):
-    """ids[i] = the cell id (z, y, x) of point i in the grid of `dims` cells of edge `cell` from `lo`."""
+def cell_counts(x, y, z, lo, cell, dims, ids, counts, start, stop):
+    """For start <= i < stop: ids[i] = the cell id (z, y, x) of point i in the grid of `dims` cells of
+    edge `cell` from `lo`, and counts[ids[i]] += 1. One pass; calls on disjoint ranges, each with its
+    own counts, may run at the same time."""
     lo0, lo1, lo2 = lo[0], lo[1], lo[2]  # in locals: the stores to ids might alias them
     nx, ny, nz = dims[0], dims[1], dims[2]
-    for i in range(len(x)):
+    for i in range(start, stop):
         ix = _cell_index(np.float64(x[i]), lo0, cell, nx - 1)
         iy = _cell_index(np.float64(y[i]), lo1, cell, ny - 1)
         iz = _cell_index(np.float64(z[i]), lo2, cell, nz - 1)
-        ids[i] = (iz * ny + iy) * nx + ix
+        c = (iz * ny + iy) * nx + ix
+        ids[i] = c
+        counts[c] += 1
 
 
 @njit(**_jit)
-def cell_size(x, y, z, lo, span, per_cell):
-    """(cell edge, dims, ids, counts, occupied): a uniform grid over the points with about
-    `per_cell` of them per occupied cell; ids the points' cells (`cell_ids`), counts[c + 1] the
-    points of cell c (counts[0] = 0, for `grid_order`).
-
-    First guess: the edge whose grid over the box (each axis at least one cell) has the target
-    count of cells, exact for a box filled evenly (a volume, or a surface as thin as a cell).
-    Occupied cells grow like cell**-D for points of dimension D (3 for a volume, 2 for a surface,
-    1 for a curve): each further try corrects with D measured from the last two, at most 4
-    (two passes over the points each). The cell table is capped at 4 cells per point.
-    """
-    count = len(x)
-    dims = np.ones(3, dtype=np.int64)
-    ids = np.empty(count, dtype=np.int32)  # cells <= 4 per point + 64
+def cell_guess(span, target):
+    """The cell edge whose grid over a box of sides `span` (each axis at least one cell) has `target`
+    cells: a bisection in the logarithm (the box's widest side must be > 0)."""
     widest = max(span[0], span[1], span[2])
-    if not widest > 0:  # every point in one cell
-        for i in range(count):
-            ids[i] = 0
-        counts = np.zeros(2, dtype=np.int64)
-        counts[1] = count
-        return 1.0, dims, ids, counts, 1
-    target = max(1.0, count / per_cell)
-    max_cells = 4.0 * count + 64.0
     low, high = widest / (target + 1.0), widest * 2.0  # box cells: over the target at low, 1 at high
-    for _ in range(60):  # bisection in the logarithm
+    for _ in range(60):
         middle = np.sqrt(low * high)
         if (span[0] / middle + 1.0) * (span[1] / middle + 1.0) * (span[2] / middle + 1.0) > target:
             low = middle
         else:
             high = middle
-    cell = high
-    previous_cell, previous_occupied = cell, 0
-    counts = np.zeros(2, dtype=np.int64)
-    occupied = 0
-    for attempt in range(4):
-        while True:
-            for k in range(3):
-                dims[k] = np.int64(math.floor(span[k] / cell)) + 1
-            if np.float64(dims[0]) * np.float64(dims[1]) * np.float64(dims[2]) <= max_cells:
-                break
-            cell *= 1.25
-        cell_ids(x, y, z, lo, cell, dims, ids)
-        counts = np.zeros(dims[0] * dims[1] * dims[2] + 1, dtype=np.int64)
-        for i in range(count):
-            counts[ids[i] + 1] += 1
-        occupied = 0
-        for c in range(1, len(counts)):
-            occupied += counts[c] > 0
-        if attempt == 3 or target / 1.5 <= occupied <= target * 1.5:
-            break
-        dimension = 2.0
-        if attempt > 0 and previous_cell != cell and previous_occupied != occupied:
-            dimension = min(3.0, max(1.0, math.log(occupied / previous_occupied) / math.log(previous_cell / cell)))
-        previous_cell, previous_occupied = cell, occupied
-        cell *= (occupied / target) ** (1.0 / dimension)
-    return cell, dims, ids, counts, occupied
+    return high
 
 
 @njit(**_jit)
-def grid_order(ids, counts):
-    """(order, offsets): the stable order of the points by cell id and each cell's start (counts made
-    prefix sums in place: cells + 1 offsets). A counting sort: one pass over the points."""
-    cells = len(counts) - 1
-    for c in range(cells):
-        counts[c + 1] += counts[c]
-    fill = np.empty(cells, dtype=np.int64)
-    for c in range(cells):
-        fill[c] = counts[c]
-    order = np.empty(len(ids), dtype=np.int32)
-    for i in range(len(ids)):
+def grid_fill(ids, fill, order, start, stop):
+    """order[fill[c]++] = i for start <= i < stop, c = ids[i]: the counting sort's placing pass, stable;
+    calls on disjoint ranges may run at the same time when each starts its cells where the ranges
+    before it end."""
+    for i in range(start, stop):
         c = ids[i]
         at = fill[c]
         fill[c] = at + 1
         order[at] = i
-    return order, counts
 
 
 @njit(**_jit)

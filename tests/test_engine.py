@@ -178,6 +178,27 @@ def test_a_small_light_joining_and_leaving_large_ones_keeps_their_sum_to_the_bit
     assert engine.stats.resummed_base and engine.stats.vertices_visited == 0  # ambient alone: no kernel pass
 
 
+def test_a_grid_of_many_points_in_one_place_is_one_cell_in_their_order():
+    count = 300_000  # placed on both cores
+    mesh = Mesh(np.full((count, 3), 2.5), np.tile((0.0, 0.0, 1.0), (count, 1)), np.zeros((0, 3), int))
+    grid = VertexGrid(mesh.frame)
+    assert grid.occupied == 1 and grid.offsets.tolist() == [0, count]
+    np.testing.assert_array_equal(grid.order, np.arange(count))
+
+
+def test_the_grid_built_on_both_cores_orders_points_as_one_stable_sort_by_cell():
+    mesh = cloud(300_000)  # over PARALLEL_PAIRS points: counted and placed on both cores
+    frame = mesh.frame
+    grid = VertexGrid(frame, per_cell=16)
+    cells = [
+        np.clip(np.floor((c.astype(np.float64) - grid.lo[k]) / grid.cell), 0, grid.dims[k] - 1).astype(np.int64)
+        for k, c in enumerate((frame.x, frame.y, frame.z))
+    ]
+    ids = (cells[2] * grid.dims[1] + cells[1]) * grid.dims[0] + cells[0]
+    np.testing.assert_array_equal(grid.order, np.argsort(ids, kind="stable"))
+    np.testing.assert_array_equal(grid.offsets, np.searchsorted(ids[grid.order], np.arange(len(grid.offsets))))
+
+
 def test_a_black_small_light_alone_gives_the_ambient():
     mesh = wavy_grid(60)
     black = PointLight((0.1, 0.2, 0.2), (0.0, 0.0, 0.0), 0.4)  # applied, but adds nothing to accumulate
