@@ -92,7 +92,9 @@ def gouraud_error(
     lit = mean_square >= 0
     per_triangle = np.zeros(mesh.triangle_count)
     per_triangle[positive[lit]] = np.sqrt(mean_square[lit])
-    weighted = float(mean_square[lit] @ areas[positive[lit]])
+    # a pairwise sum, not `@`: above 10k elements OpenBLAS wakes its threads for a dot product, and they
+    # spin for ~0.1 s after it, stealing a core from the next call's kernel (0.18 against 0.125 s at 100k)
+    weighted = float(np.sum(mean_square[lit] * areas[positive[lit]]))
     sampled = int(np.count_nonzero(lit))
     per_triangle.setflags(write=False)
     return ErrorResult(
