@@ -42,8 +42,6 @@ NEAR = 2.0**-8
 _NEAR2 = np.float32(NEAR * NEAR)
 #: A triangle whose box is farther than this from every light has no sample point within NEAR.
 _NEAR_BOX2 = (2 * NEAR) ** 2
-#: Triangles per chunk of the error kernel (one set of work buffers each).
-_TRIANGLES = 64
 #: Points per block: the block's inputs and factors stay in the first-level cache
 #: while every light passes over them.
 BLOCK = 512
@@ -416,83 +414,118 @@ def _triangle_errors(
     two, contiguous (made by the caller: array expressions compile slowly). Points and normals are
     interpolated as v2 + b0 (v0 - v2) + b1 (v1 - v2), exact where the corners agree; where the
     interpolated normal vanishes the point faces nowhere and gets ambient only.
+    The lit triangles go in blocks of about BLOCK points (2 triangles at samples=16): each light passes
+    over a whole block, and each point and each triangle's sums come out as they would one by one.
     """
     samples = weights.shape[0]
+    per_block = max(1, BLOCK // samples)  # triangles per block
+    size = per_block * samples
     empty = np.empty(0, dtype=np.int64)
+    points = np.empty((6, size), dtype=np.float32)
+    here = np.empty((size, 3), dtype=np.float64)
+    rgb = np.empty((3, size), dtype=np.float32)
+    factor = np.empty(size, dtype=np.float32)
+    facing = np.empty(size, dtype=np.bool_)
+    # the same buffers by triangle of the block: rows indexed from 0, so LLVM knows no index is negative
+    points_by = points.reshape((6, per_block, samples))
+    rgb_by = rgb.reshape((3, per_block, samples))
+    factor_by = factor.reshape((per_block, samples))
+    facing_by = facing.reshape((per_block, samples))
+    values = np.empty((per_block, 9, 3), dtype=np.float32)  # per triangle and quantity: v2, v0 - v2, v1 - v2
+    reach = np.empty((per_block, len(lights)), dtype=np.bool_)
+    block = np.empty(per_block, dtype=np.int64)  # the block's triangles
+    w0, w1 = bary32[0], bary32[1]
     triangle_count = triangles.shape[0]
-    for chunk in range((triangle_count + _TRIANGLES - 1) // _TRIANGLES):  # buffers per chunk, not per triangle
-        points = np.empty((6, samples), dtype=np.float32)
-        here = np.empty((samples, 3), dtype=np.float64)
-        rgb = np.empty((3, samples), dtype=np.float32)
-        factor = np.empty(samples, dtype=np.float32)
-        facing = np.empty(samples, dtype=np.bool_)
-        values = np.empty((9, 3), dtype=np.float32)  # per quantity: v2, v0 - v2, v1 - v2
-        reach = np.empty(len(lights), dtype=np.bool_)
-        for t in range(chunk * _TRIANGLES, min((chunk + 1) * _TRIANGLES, triangle_count)):
+    t = 0
+    while t < triangle_count:
+        count = 0
+        exact = False  # a light within NEAR of a triangle's box: the block's points need float64 offsets
+        while t < triangle_count and count < per_block:
             corner = triangles[t]
-            exact = False  # a light within NEAR of the triangle's box: its points need float64 offsets
             reached = False
             for m in range(len(lights)):
                 gap2 = _gap2(lights[m], p64, corner)
-                reach[m] = gap2 < lights[m, REACH] * lights[m, REACH]
-                reached |= reach[m]
+                reach[count, m] = gap2 < lights[m, REACH] * lights[m, REACH]
+                reached |= reach[count, m]
                 exact |= gap2 < _NEAR_BOX2
-            if not reached:
+            if reached:
+                block[count] = t
+                count += 1
+            else:
                 mean_square[t] = -1.0
                 largest[t] = 0.0
-                continue
+            t += 1
+        points_in_block = count * samples
+        for i in range(count):
+            corner = triangles[block[i]]
             for k, source in enumerate((x, y, z, nx, ny, nz)):
                 c = source[corner[2]]
-                values[k, 0], values[k, 1], values[k, 2] = c, source[corner[0]] - c, source[corner[1]] - c
+                values[i, k, 0], values[i, k, 1], values[i, k, 2] = c, source[corner[0]] - c, source[corner[1]] - c
             for k in range(3):
                 c = displayed[corner[2], k]
-                values[6 + k, 0], values[6 + k, 1] = c, displayed[corner[0], k] - c
-                values[6 + k, 2] = displayed[corner[1], k] - c
-            w0, w1 = bary32[0], bary32[1]
+                values[i, 6 + k, 0], values[i, 6 + k, 1] = c, displayed[corner[0], k] - c
+                values[i, 6 + k, 2] = displayed[corner[1], k] - c
             # loops over contiguous sample rows, the corner values in locals: LLVM cannot tell the work
-            # buffers apart, so it would reload values[k, :] at every sample and not vectorise
+            # buffers apart, so it would reload values[i, k, :] at every sample and not vectorise
             for k in range(6):
-                row, c, a, b = points[k], values[k, 0], values[k, 1], values[k, 2]
+                row, c, a, b = points_by[k, i], values[i, k, 0], values[i, k, 1], values[i, k, 2]
                 for s in range(samples):
                     row[s] = c + w0[s] * a + w1[s] * b
             if exact:
+                first = i * samples
                 for s in range(samples):
                     for k in range(3):
                         a, b, c = p64[corner[0], k], p64[corner[1], k], p64[corner[2], k]
-                        here[s, k] = c + weights[s, 0] * (a - c) + weights[s, 1] * (b - c)
-            px, py, pz, qx, qy, qz = points[0], points[1], points[2], points[3], points[4], points[5]
-            for s in range(samples):
-                length = np.sqrt(qx[s] * qx[s] + qy[s] * qy[s] + qz[s] * qz[s])
-                facing[s] = length > 0
-                scale = length if length > 0 else np.float32(1.0)
-                qx[s], qy[s], qz[s] = qx[s] / scale, qy[s] / scale, qz[s] / scale
-            for k in range(3):
-                row, c = rgb[k], np.float32(ambient[k])
-                for s in range(samples):
-                    row[s] = c
-            for m in range(len(lights)):
-                if reach[m]:
-                    light = lights[m]
-                    block_factors(px, py, pz, qx, qy, qz, here, empty, 0, samples, light, factor, 0)
+                        here[first + s, k] = c + weights[s, 0] * (a - c) + weights[s, 1] * (b - c)
+        px, py, pz, qx, qy, qz = points[0], points[1], points[2], points[3], points[4], points[5]
+        for s in range(points_in_block):
+            length = np.sqrt(qx[s] * qx[s] + qy[s] * qy[s] + qz[s] * qz[s])
+            facing[s] = length > 0
+            scale = length if length > 0 else np.float32(1.0)
+            qx[s], qy[s], qz[s] = qx[s] / scale, qy[s] / scale, qz[s] / scale
+        for k in range(3):
+            row, c = rgb[k], np.float32(ambient[k])
+            for s in range(points_in_block):
+                row[s] = c
+        for m in range(len(lights)):
+            lit = False
+            for i in range(count):
+                lit |= reach[i, m]
+            if not lit:
+                continue
+            light = lights[m]
+            block_factors(px, py, pz, qx, qy, qz, here, empty, 0, points_in_block, light, factor, 0)
+            for i in range(count):
+                if reach[i, m]:
+                    f, front = factor_by[i], facing_by[i]
                     for k in range(3):
-                        row, color = rgb[k], np.float32(light[COLOR + k])
+                        row, color = rgb_by[k, i], np.float32(light[COLOR + k])
                         for s in range(samples):
-                            row[s] += factor[s] * color if facing[s] else np.float32(0.0)
-            error = factor  # reused: e per sample
-            for s in range(samples):
-                error[s] = np.float32(0.0)
+                            row[s] += f[s] * color if front[s] else np.float32(0.0)
+        for s in range(points_in_block):
+            factor[s] = np.float32(0.0)
+        for i in range(count):
+            error = factor_by[i]  # reused: e per point
             for k in range(3):
-                row, c, a, b = rgb[k], values[6 + k, 0], values[6 + k, 1], values[6 + k, 2]
+                row, c, a, b = rgb_by[k, i], values[i, 6 + k, 0], values[i, 6 + k, 1], values[i, 6 + k, 2]
                 for s in range(samples):
                     lit = min(max(row[s], np.float32(0.0)), np.float32(1.0))
                     error[s] = max(error[s], abs(c + w0[s] * a + w1[s] * b - lit))
-            total = 0.0
-            worst = np.float32(0.0)
+        i = 0
+        while i < count:  # two triangles' sums at a time: each in sample order, their additions overlapping
+            e, f = factor_by[i], factor_by[min(i + 1, count - 1)]
+            total_a, total_b = 0.0, 0.0
+            worst_a, worst_b = np.float32(0.0), np.float32(0.0)
             for s in range(samples):
-                total += np.float64(error[s]) * np.float64(error[s])
-                worst = max(worst, error[s])
-            mean_square[t] = total / samples
-            largest[t] = worst
+                total_a += np.float64(e[s]) * np.float64(e[s])
+                total_b += np.float64(f[s]) * np.float64(f[s])
+                worst_a, worst_b = max(worst_a, e[s]), max(worst_b, f[s])
+            mean_square[block[i]] = total_a / samples
+            largest[block[i]] = worst_a
+            if i + 1 < count:
+                mean_square[block[i + 1]] = total_b / samples
+                largest[block[i + 1]] = worst_b
+            i += 2
 
 
 @njit(inline="always", **_jit)
