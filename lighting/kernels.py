@@ -92,13 +92,13 @@ def block_factors(x, y, z, nx, ny, nz, p64, ids, start, stop, light, out, first)
         return
     qx, qy, qz = np.float32(light[Q64]), np.float32(light[Q64 + 1]), np.float32(light[Q64 + 2])
     neg_inv_r = -np.float32(light[INV_R])
-    near = np.int32(0)
+    near = False  # a flag, not a count: numba sums integers in int64, which halves the loop's vector width
     for j in range(count):
         i = start + j
         lx, ly, lz = qx - x[i], qy - y[i], qz - z[i]
         out[first + j] = attenuated_cosine(lx, ly, lz, nx[i], ny[i], nz[i], neg_inv_r, one)
-        near += np.int32(lx * lx + ly * ly + lz * lz < _NEAR2)
-    if near == 0:
+        near |= lx * lx + ly * ly + lz * lz < _NEAR2
+    if not near:
         return
     for j in range(count):
         i = start + j
