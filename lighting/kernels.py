@@ -414,118 +414,112 @@ def _triangle_errors(
     two, contiguous (made by the caller: array expressions compile slowly). Points and normals are
     interpolated as v2 + b0 (v0 - v2) + b1 (v1 - v2), exact where the corners agree; where the
     interpolated normal vanishes the point faces nowhere and gets ambient only.
-    The lit triangles go in blocks of about BLOCK points (2 triangles at samples=16): each light passes
-    over a whole block, and each point and each triangle's sums come out as they would one by one.
+    One triangle at a time, its samples in one row per quantity, each stage one loop over the samples
+    (several rows per loop: fewer passes, and LLVM vectorises them); the sums of two triangles at once.
     """
     samples = weights.shape[0]
-    per_block = max(1, BLOCK // samples)  # triangles per block
-    size = per_block * samples
     empty = np.empty(0, dtype=np.int64)
-    points = np.empty((6, size), dtype=np.float32)
-    here = np.empty((size, 3), dtype=np.float64)
-    rgb = np.empty((3, size), dtype=np.float32)
-    factor = np.empty(size, dtype=np.float32)
-    facing = np.empty(size, dtype=np.bool_)
-    # the same buffers by triangle of the block: rows indexed from 0, so LLVM knows no index is negative
-    points_by = points.reshape((6, per_block, samples))
-    rgb_by = rgb.reshape((3, per_block, samples))
-    factor_by = factor.reshape((per_block, samples))
-    facing_by = facing.reshape((per_block, samples))
-    values = np.empty((per_block, 9, 3), dtype=np.float32)  # per triangle and quantity: v2, v0 - v2, v1 - v2
-    reach = np.empty((per_block, len(lights)), dtype=np.bool_)
-    block = np.empty(per_block, dtype=np.int64)  # the block's triangles
-    w0, w1 = bary32[0], bary32[1]
     triangle_count = triangles.shape[0]
-    t = 0
-    while t < triangle_count:
-        count = 0
-        exact = False  # a light within NEAR of a triangle's box: the block's points need float64 offsets
-        while t < triangle_count and count < per_block:
-            corner = triangles[t]
-            reached = False
-            for m in range(len(lights)):
-                gap2 = _gap2(lights[m], p64, corner)
-                reach[count, m] = gap2 < lights[m, REACH] * lights[m, REACH]
-                reached |= reach[count, m]
-                exact |= gap2 < _NEAR_BOX2
-            if reached:
-                block[count] = t
-                count += 1
-            else:
-                mean_square[t] = -1.0
-                largest[t] = 0.0
-            t += 1
-        points_in_block = count * samples
-        for i in range(count):
-            corner = triangles[block[i]]
-            for k, source in enumerate((x, y, z, nx, ny, nz)):
-                c = source[corner[2]]
-                values[i, k, 0], values[i, k, 1], values[i, k, 2] = c, source[corner[0]] - c, source[corner[1]] - c
-            for k in range(3):
-                c = displayed[corner[2], k]
-                values[i, 6 + k, 0], values[i, 6 + k, 1] = c, displayed[corner[0], k] - c
-                values[i, 6 + k, 2] = displayed[corner[1], k] - c
-            # loops over contiguous sample rows, the corner values in locals: LLVM cannot tell the work
-            # buffers apart, so it would reload values[i, k, :] at every sample and not vectorise
-            for k in range(6):
-                row, c, a, b = points_by[k, i], values[i, k, 0], values[i, k, 1], values[i, k, 2]
-                for s in range(samples):
-                    row[s] = c + w0[s] * a + w1[s] * b
-            if exact:
-                first = i * samples
-                for s in range(samples):
-                    for k in range(3):
-                        a, b, c = p64[corner[0], k], p64[corner[1], k], p64[corner[2], k]
-                        here[first + s, k] = c + weights[s, 0] * (a - c) + weights[s, 1] * (b - c)
+    points = np.empty((6, samples), dtype=np.float32)
+    here = np.empty((samples, 3), dtype=np.float64)
+    rgb = np.empty((3, samples), dtype=np.float32)
+    factor = np.empty(samples, dtype=np.float32)
+    facing = np.empty(samples, dtype=np.bool_)
+    values = np.empty((9, 3), dtype=np.float32)  # per quantity: v2, v0 - v2, v1 - v2
+    reach = np.empty(len(lights), dtype=np.bool_)
+    errors = np.empty((2, samples), dtype=np.float32)  # e of two lit triangles, summed together
+    pending = -1  # the lit triangle whose e wait in errors[0] for a second one's
+    for t in range(triangle_count):
+        corner = triangles[t]
+        exact = False  # a light within NEAR of the triangle's box: its points need float64 offsets
+        reached = False
+        for m in range(len(lights)):
+            gap2 = _gap2(lights[m], p64, corner)
+            reach[m] = gap2 < lights[m, REACH] * lights[m, REACH]
+            reached |= reach[m]
+            exact |= gap2 < _NEAR_BOX2
+        if not reached:
+            mean_square[t] = -1.0
+            largest[t] = 0.0
+            continue
+        for k, source in enumerate((x, y, z, nx, ny, nz)):
+            c = source[corner[2]]
+            values[k, 0], values[k, 1], values[k, 2] = c, source[corner[0]] - c, source[corner[1]] - c
+        for k in range(3):
+            c = displayed[corner[2], k]
+            values[6 + k, 0], values[6 + k, 1] = c, displayed[corner[0], k] - c
+            values[6 + k, 2] = displayed[corner[1], k] - c
+        w0, w1 = bary32[0], bary32[1]
+        # one loop per stage over the sample rows, the corner values in locals: LLVM cannot tell the
+        # work buffers apart, so it would reload values[k, :] at every sample and not vectorise
         px, py, pz, qx, qy, qz = points[0], points[1], points[2], points[3], points[4], points[5]
-        for s in range(points_in_block):
-            length = np.sqrt(qx[s] * qx[s] + qy[s] * qy[s] + qz[s] * qz[s])
+        cx, ax, bx = values[0, 0], values[0, 1], values[0, 2]
+        cy, ay, by = values[1, 0], values[1, 1], values[1, 2]
+        cz, az, bz = values[2, 0], values[2, 1], values[2, 2]
+        for s in range(samples):
+            px[s] = cx + w0[s] * ax + w1[s] * bx
+            py[s] = cy + w0[s] * ay + w1[s] * by
+            pz[s] = cz + w0[s] * az + w1[s] * bz
+        cx, ax, bx = values[3, 0], values[3, 1], values[3, 2]
+        cy, ay, by = values[4, 0], values[4, 1], values[4, 2]
+        cz, az, bz = values[5, 0], values[5, 1], values[5, 2]
+        for s in range(samples):
+            ux = cx + w0[s] * ax + w1[s] * bx
+            uy = cy + w0[s] * ay + w1[s] * by
+            uz = cz + w0[s] * az + w1[s] * bz
+            length = np.sqrt(ux * ux + uy * uy + uz * uz)
             facing[s] = length > 0
             scale = length if length > 0 else np.float32(1.0)
-            qx[s], qy[s], qz[s] = qx[s] / scale, qy[s] / scale, qz[s] / scale
-        for k in range(3):
-            row, c = rgb[k], np.float32(ambient[k])
-            for s in range(points_in_block):
-                row[s] = c
-        for m in range(len(lights)):
-            lit = False
-            for i in range(count):
-                lit |= reach[i, m]
-            if not lit:
-                continue
-            light = lights[m]
-            block_factors(px, py, pz, qx, qy, qz, here, empty, 0, points_in_block, light, factor, 0)
-            for i in range(count):
-                if reach[i, m]:
-                    f, front = factor_by[i], facing_by[i]
-                    for k in range(3):
-                        row, color = rgb_by[k, i], np.float32(light[COLOR + k])
-                        for s in range(samples):
-                            row[s] += f[s] * color if front[s] else np.float32(0.0)
-        for s in range(points_in_block):
-            factor[s] = np.float32(0.0)
-        for i in range(count):
-            error = factor_by[i]  # reused: e per point
-            for k in range(3):
-                row, c, a, b = rgb_by[k, i], values[i, 6 + k, 0], values[i, 6 + k, 1], values[i, 6 + k, 2]
-                for s in range(samples):
-                    lit = min(max(row[s], np.float32(0.0)), np.float32(1.0))
-                    error[s] = max(error[s], abs(c + w0[s] * a + w1[s] * b - lit))
-        i = 0
-        while i < count:  # two triangles' sums at a time: each in sample order, their additions overlapping
-            e, f = factor_by[i], factor_by[min(i + 1, count - 1)]
-            total_a, total_b = 0.0, 0.0
-            worst_a, worst_b = np.float32(0.0), np.float32(0.0)
+            qx[s], qy[s], qz[s] = ux / scale, uy / scale, uz / scale
+        if exact:
             for s in range(samples):
-                total_a += np.float64(e[s]) * np.float64(e[s])
-                total_b += np.float64(f[s]) * np.float64(f[s])
-                worst_a, worst_b = max(worst_a, e[s]), max(worst_b, f[s])
-            mean_square[block[i]] = total_a / samples
-            largest[block[i]] = worst_a
-            if i + 1 < count:
-                mean_square[block[i + 1]] = total_b / samples
-                largest[block[i + 1]] = worst_b
-            i += 2
+                for k in range(3):
+                    a, b, c = p64[corner[0], k], p64[corner[1], k], p64[corner[2], k]
+                    here[s, k] = c + weights[s, 0] * (a - c) + weights[s, 1] * (b - c)
+        red, green, blue = rgb[0], rgb[1], rgb[2]
+        ar, ag, ab = np.float32(ambient[0]), np.float32(ambient[1]), np.float32(ambient[2])
+        for s in range(samples):
+            red[s], green[s], blue[s] = ar, ag, ab
+        for m in range(len(lights)):
+            if reach[m]:
+                light = lights[m]
+                block_factors(px, py, pz, qx, qy, qz, here, empty, 0, samples, light, factor, 0)
+                cr, cg, cb = np.float32(light[COLOR]), np.float32(light[COLOR + 1]), np.float32(light[COLOR + 2])
+                for s in range(samples):
+                    f = factor[s] if facing[s] else np.float32(0.0)
+                    red[s] += f * cr
+                    green[s] += f * cg
+                    blue[s] += f * cb
+        error = errors[0] if pending < 0 else errors[1]
+        c0, a0, b0 = values[6, 0], values[6, 1], values[6, 2]
+        c1, a1, b1 = values[7, 0], values[7, 1], values[7, 2]
+        c2, a2, b2 = values[8, 0], values[8, 1], values[8, 2]
+        zero, one = np.float32(0.0), np.float32(1.0)
+        for s in range(samples):
+            e = max(zero, abs(c0 + w0[s] * a0 + w1[s] * b0 - min(max(red[s], zero), one)))
+            e = max(e, abs(c1 + w0[s] * a1 + w1[s] * b1 - min(max(green[s], zero), one)))
+            error[s] = max(e, abs(c2 + w0[s] * a2 + w1[s] * b2 - min(max(blue[s], zero), one)))
+        if pending < 0:
+            pending = t
+        else:
+            _pair_sums(errors[0], errors[1], pending, t, mean_square, largest)
+            pending = -1
+    if pending >= 0:
+        _pair_sums(errors[0], errors[0], pending, pending, mean_square, largest)
+
+
+@njit(inline="always", **_jit)
+def _pair_sums(e, f, a, b, mean_square, largest):
+    """mean_square and largest of triangles a and b from their e per sample point, e and f: each sum
+    in sample order as alone, the two interleaved so that their additions overlap."""
+    total_a, total_b = 0.0, 0.0
+    worst_a, worst_b = np.float32(0.0), np.float32(0.0)
+    for s in range(e.shape[0]):
+        total_a += np.float64(e[s]) * np.float64(e[s])
+        total_b += np.float64(f[s]) * np.float64(f[s])
+        worst_a, worst_b = max(worst_a, e[s]), max(worst_b, f[s])
+    mean_square[a], largest[a] = total_a / e.shape[0], worst_a
+    mean_square[b], largest[b] = total_b / e.shape[0], worst_b
 
 
 @njit(inline="always", **_jit)
