@@ -109,6 +109,23 @@ def test_closed_form_far_from_the_origin():
     assert err.rms == pytest.approx(rms, rel=1e-5)
 
 
+def test_a_triangles_error_does_not_depend_on_its_neighbours_in_the_list():
+    """Reversed, or without its first lit triangle, the list gives every triangle bit for bit the same
+    error: the kernel sums two lit triangles at a time (unlit ones in between), each on its own."""
+    mesh = lighting.subdivide(icosahedron(jitter=0.3, seed=7), 0.4)
+    lights = [
+        lighting.PointLight((1.2, 0.2, 0.1), (1, 0.2, 0.1), 0.9),
+        lighting.PointLight((-0.3, 1.1, 0.4), (0.1, 0.3, 1), 0.6),
+    ]
+    full = lighting.gouraud_error(mesh, lights, (0.05, 0.02, 0.0), samples=5)
+    assert 0 < full.out_of_reach < mesh.triangle_count and full.sampled >= 3
+    every = np.arange(mesh.triangle_count)
+    for order in (every[::-1], np.delete(every, np.flatnonzero(full.per_triangle)[0])):  # other pairs
+        part = lighting.Mesh(mesh.positions, mesh.normals, mesh.triangles[order])
+        err = lighting.gouraud_error(part, lights, (0.05, 0.02, 0.0), samples=5)
+        np.testing.assert_array_equal(err.per_triangle, full.per_triangle[order])
+
+
 def test_dark_triangles_are_skipped_and_weigh_their_area():
     """A second, unlit square of 3 times the area divides rms² by 4; its triangles are not sampled."""
     a, h, r = 1.0, 0.25, 1.0
