@@ -145,7 +145,7 @@ def _count_triangles(half: np.ndarray, limit: float, stop_above: int) -> float:
         splits = (rows > limit).sum(axis=1)
         done = splits == 0
         total += float(weight[done].sum())
-        at_least = total + float(weight[~done] @ (splits[~done] + 1))
+        at_least = total + float(np.sum(weight[~done] * (splits[~done] + 1)))  # not `@`: see gouraud_error
         if not at_least <= stop_above:
             return at_least
         c, b, a = rows[splits == 1].T  # a long: bisected by the median d to it
