@@ -323,18 +323,17 @@ def clamped_inverse(scale, radius, largest):
 
 
 @njit(**_jit)
-def near_rows(q, radii, colors, scale, largest):
-    """(L, ROW) float64 light-table rows of near lights at frame positions q (L, 3): inverse radius
-    scale / r clamped to `largest` (the float32 range), reach r / scale, colors (L, 3); compiled
-    because the engine builds one for each light moved, every frame."""
-    table = np.zeros((len(radii), ROW))
+def near_rows(table, q, radii, colors, scale, largest):
+    """Fill `table` (L, ROW) float64, zeros, with the light-table rows of near lights at frame positions
+    q (L, 3): inverse radius scale / r clamped to `largest` (the float32 range), reach r / scale,
+    colors (L, 3); compiled because the engine builds one for each light moved, every frame (the
+    table is made by the caller: a kernel making a 2-d array takes ~30 ms longer to load)."""
     for i in range(len(radii)):
         for k in range(3):
             table[i, Q64 + k] = q[i, k]
             table[i, COLOR + k] = colors[i, k]
         table[i, INV_R] = clamped_inverse(scale, radii[i], largest)
         table[i, REACH] = radii[i] / scale
-    return table
 
 
 @njit(**_jit)

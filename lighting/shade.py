@@ -83,11 +83,12 @@ def localize(frame: ShadingFrame, light: PointLight) -> LocalLight:
 def near_table(frame: ShadingFrame, q_local: np.ndarray, lights: Sequence[PointLight]) -> np.ndarray:
     """(L, kernels.ROW) float64: near lights (frame positions q_local, (L, 3)) as the compiled kernels
     read them (see `kernels`), built for all at once."""
-    if not lights:
-        return np.zeros((0, kernels.ROW))
-    radii = np.array([light.radius for light in lights])
-    colors = np.array([light.color for light in lights])
-    return kernels.near_rows(np.asarray(q_local, dtype=np.float64), radii, colors, frame.scale, _F32_MAX)
+    table = np.zeros((len(lights), kernels.ROW))
+    if lights:
+        radii = np.array([light.radius for light in lights])
+        colors = np.array([light.color for light in lights])
+        kernels.near_rows(table, np.asarray(q_local, dtype=np.float64), radii, colors, frame.scale, _F32_MAX)
+    return table
 
 
 def light_table(frame: ShadingFrame, lights: Sequence[tuple[PointLight, LocalLight]]) -> np.ndarray:
