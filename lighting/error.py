@@ -33,6 +33,8 @@ from .shade import ShadeStats, light_table, reaching_lights, shade
 
 #: Largest accepted `samples` (samples² points per triangle).
 MAX_SAMPLES = 1024
+#: Default `samples`: 256 points per triangle, the report's and the viewer's live readout's.
+SAMPLES = 16
 #: Sample points from which both cores pay for waking the second thread (bench/bench_error.py).
 PARALLEL_POINTS = 1 << 14
 
@@ -64,7 +66,7 @@ def centroid_barycentrics(samples: int) -> np.ndarray:
 
 
 def gouraud_error(
-    mesh: Mesh, lights: Iterable[PointLight], ambient: Sequence[float] = (0.0, 0.0, 0.0), samples: int = 16
+    mesh: Mesh, lights: Iterable[PointLight], ambient: Sequence[float] = (0.0, 0.0, 0.0), samples: int = SAMPLES
 ) -> ErrorResult:
     """How far the drawn (vertex-interpolated) colors are from exact lighting, per DESIGN.md.
 

@@ -19,7 +19,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .error import ErrorResult, gouraud_error
+from .error import SAMPLES, ErrorResult, gouraud_error
 from .light import PointLight, positive_finite
 from .mesh import Mesh, safe_norm
 from .shade import shade_into
@@ -97,7 +97,7 @@ def measure_level(
     max_edge: float | None,
     lights: Sequence[PointLight],
     ambient: Sequence[float],
-    samples: int = 16,
+    samples: int = SAMPLES,
     repeat: int = 15,
     evaluate: Callable[..., ErrorResult] = gouraud_error,
 ) -> tuple[Level, ErrorResult]:
@@ -124,7 +124,7 @@ def measure(
     lights: Sequence[PointLight],
     ambient: Sequence[float],
     max_edges: Sequence[float],
-    samples: int = 16,
+    samples: int = SAMPLES,
     repeat: int = 15,
     progress: Callable[[int, int, str], None] | None = None,
     target: float | None = None,

@@ -17,6 +17,7 @@ import pytest
 import lighting
 from app.model.error_watch import LIVE_SAMPLES, SETTLE_SECONDS, ErrorWatch
 from app.model.scene import Edit, Scene
+from app.report.measure import build_report
 from lighting import PointLight
 from lighting.tradeoff import coarsest_under
 
@@ -92,6 +93,15 @@ def test_the_reading_is_gouraud_error_of_the_level_shown_under_the_current_light
     np.testing.assert_array_equal(reading.error.per_triangle, expected.per_triangle)
     assert (reading.level.triangles, reading.level.vertices) == (32, 25) and reading.level.max_edge is None
     assert reading.level.shade_ms > 0 and reading.seconds > 0
+
+
+def test_the_reading_is_the_reports_number_for_the_level_shown(floor, watches):
+    scene = Scene(floor(4, 10.0), [CENTRED], AMBIENT)
+    watch = watches(scene)
+    tick(watch)
+    until(watch, lambda: watch.reading is not None)
+    report = build_report(scene, "floor", [], gl=False).rows[0].level  # `vertexlight report`'s own sampling
+    assert report.max_edge is None and (watch.reading.level.rms, watch.reading.level.max) == (report.rms, report.max)
 
 
 def test_tick_never_waits_for_the_worker_and_a_result_for_old_lights_is_discarded(floor, watches):

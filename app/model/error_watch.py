@@ -38,13 +38,14 @@ from dataclasses import dataclass
 import lighting
 from app.model.scene import Edit, Scene
 from app.model.tessellation import Tessellation
-from lighting.error import ErrorResult
+from lighting.error import SAMPLES, ErrorResult
 from lighting.light import PointLight
 from lighting.tradeoff import Level, coarsest_under, measure_level
 
-#: Sample steps per triangle edge in the live readout (64 points per triangle; the report
-#: uses 16, 256 points): about 4 times faster, rms within about 1% of it on the default scene.
-LIVE_SAMPLES = 8
+#: Sample steps per triangle edge in the live readout: the report's (256 points per triangle), so
+#: the panel shows the report's number for the level and lights shown; with the compiled error
+#: kernel that costs what 64 points did before (100k triangles: 0.06 s on 2 cores).
+LIVE_SAMPLES = SAMPLES
 #: Seconds the lighting must stay unchanged before its error is computed.
 SETTLE_SECONDS = 0.3
 #: Shading updates timed per level (their median is the level's shade_ms).

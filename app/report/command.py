@@ -16,6 +16,7 @@ from app.model.scene import DEFAULT_SCENE, DEFAULT_TARGET_ERROR, load_scene
 from app.report.measure import FRAME_SIZE, build_report
 from app.report.plot import write_plot
 from app.report.table import format_table
+from lighting.error import SAMPLES
 from lighting.rig import RigError
 from lighting.tradeoff import default_max_edges
 
@@ -74,7 +75,9 @@ def parser() -> argparse.ArgumentParser:
         metavar="N",
         help=f"N max edges halving from half the longest edge (default {DEFAULT_LEVELS})",
     )
-    p.add_argument("--samples", type=positive_int, default=16, metavar="S", help="error samples per edge (default 16)")
+    p.add_argument(
+        "--samples", type=positive_int, default=SAMPLES, metavar="S", help=f"error samples per edge (default {SAMPLES})"
+    )
     p.add_argument(
         "--target",
         type=positive_float,

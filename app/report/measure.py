@@ -24,6 +24,7 @@ import numpy as np
 
 import lighting
 from app.model.scene import DEFAULT_TARGET_ERROR, RENDER_PATHS, Scene, choose_render_path
+from lighting.error import SAMPLES
 from lighting.machine import machine_name
 from lighting.tradeoff import Level, coarsest_under, measure
 
@@ -164,7 +165,7 @@ def build_report(
     scene: Scene,
     scene_name: str,
     max_edges: Sequence[float],
-    samples: int = 16,
+    samples: int = SAMPLES,
     target: float = DEFAULT_TARGET_ERROR,
     gl: bool = True,
     progress: Progress | None = None,
