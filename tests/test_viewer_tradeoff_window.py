@@ -12,6 +12,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from imgui_bundle import imgui
 
 import lighting
 from app.model.heatmap import COLD, heat_colors, heat_top
@@ -130,6 +131,28 @@ def test_auto_mode_switches_the_viewer_to_a_level_that_lights_the_pool(open_view
     lit = render(viewer)
     assert (patch(lit, *xy) - patch(authored, *xy)).min() > 60
     assert viewer.watch.reading.level is auto.chosen and not viewer.watch.stale
+
+
+def test_the_auto_table_at_1280x720_shows_each_number_on_one_line(open_viewer, wall_scene, monkeypatch):
+    heights: dict[str, float] = {}  # a cell's text -> the height it took, over the line's
+    for name in ("text", "text_colored"):
+        real = getattr(imgui, name)
+
+        def drawn(*args, real=real):
+            real(*args)
+            label = next(a for a in args if isinstance(a, str))
+            heights[label] = imgui.get_item_rect_size()[1] / imgui.get_text_line_height()
+
+        monkeypatch.setattr(imgui, name, drawn)
+    wall_scene.show_panel = True
+    viewer = open_viewer(wall_scene, SIZE)
+    wall_scene.set_auto_tessellation(True)
+    step_until(viewer, lambda: viewer.watch.auto is not None)
+    render(viewer, frames=12)  # the panel's readouts refresh at 10 Hz
+    levels = viewer.watch.auto.levels
+    cells = [c for level in levels for c in (f"{level.triangles:,}", f"{level.rms:.4f}", f"{level.max:.3f}")]
+    assert len(levels) > 1 and set(cells) <= set(heights)
+    assert max(heights[c] for c in [*cells, "as authored"]) < 1.5, heights
 
 
 @pytest.mark.parametrize("path", ["immediate", "arrays"])

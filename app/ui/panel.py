@@ -313,7 +313,9 @@ def _auto_choice(watch: ErrorWatch) -> None:
     flags = imgui.TableFlags_.borders_inner_h | imgui.TableFlags_.sizing_fixed_fit
     if auto is None:
         return
-    with imgui_ctx.begin_table("levels", 5, flags) as table:
+    # the cells unwrapped: the section wraps its lines at the panel's edge, and in a fitted table that
+    # edge is the column's, so every number wider than its header broke over two lines ("0.0 / 561")
+    with imgui_ctx.push_text_wrap_pos(-1.0), imgui_ctx.begin_table("levels", 5, flags) as table:
         if not table:
             return
         for name in ("max edge", "triangles", "rms", "max", "shade ms"):
