@@ -91,8 +91,8 @@ class VertexGrid:
         coords = (frame.x, frame.y, frame.z)
         self.lo = np.array([float(c.min()) for c in coords])
         self.hi = np.array([float(c.max()) for c in coords])
-        ids, pieces = self._cells(coords, self.hi - self.lo, per_cell)
-        self.order, self.offsets = self._sorted(ids, pieces)
+        ids, pieces, total = self._cells(coords, self.hi - self.lo, per_cell)
+        self.order, self.offsets = self._sorted(ids, pieces, total)
         count = len(self.order)
         self.sorted = np.empty((6, count), dtype=np.float32)
         sources = (*coords, frame.nx, frame.ny, frame.nz)
@@ -104,10 +104,12 @@ class VertexGrid:
         kernels.rows(gather, count, 6 * count, PARALLEL_PAIRS)
         self.build_seconds = time.perf_counter() - start
 
-    def _cells(self, coords: tuple[np.ndarray, ...], span: np.ndarray, per_cell: int) -> tuple[np.ndarray, dict]:
+    def _cells(
+        self, coords: tuple[np.ndarray, ...], span: np.ndarray, per_cell: int
+    ) -> tuple[np.ndarray, dict, np.ndarray]:
         """The cell size (`cell`, `dims`, `occupied`) for about `per_cell` points per occupied cell, the
-        points' cell ids, and the cell counts of each piece of the points (by first point) as the
-        cores counted them (`kernels.cell_counts`), for `_sorted`.
+        points' cell ids, the cell counts of each piece of the points (by first point) as the cores
+        counted them (`kernels.cell_counts`), and their sum, for `_sorted`.
 
         First guess: the edge whose grid over the box has the target count of cells, exact for a box
         filled evenly (a volume, or a surface as thin as a cell). Occupied cells grow like cell**-D
@@ -119,7 +121,8 @@ class VertexGrid:
         ids = np.empty(count, dtype=np.int32)  # cells <= 4 per point + 64
         if not span.max() > 0:  # every point in one cell
             self.cell, self.dims, self.occupied = 1.0, np.ones(3, dtype=np.int64), 1
-            return ids, self._counted(coords, self.cell, self.dims, ids)
+            pieces = self._counted(coords, self.cell, self.dims, ids)
+            return ids, pieces, sum(pieces.values())
         target = max(1.0, count / per_cell)
         max_cells = 4.0 * count + 64.0
         cell = kernels.cell_guess(span, target)
@@ -131,7 +134,8 @@ class VertexGrid:
                     break
                 cell *= 1.25
             pieces = self._counted(coords, cell, dims, ids)
-            occupied = int(np.count_nonzero(sum(pieces.values())))
+            total = sum(pieces.values())
+            occupied = int(np.count_nonzero(total))
             if attempt == 3 or target / 1.5 <= occupied <= target * 1.5:
                 break
             dimension = 2.0
@@ -140,7 +144,7 @@ class VertexGrid:
             previous_cell, previous_occupied = cell, occupied
             cell *= (occupied / target) ** (1.0 / dimension)
         self.cell, self.dims, self.occupied = cell, dims, occupied
-        return ids, pieces
+        return ids, pieces, total
 
     def _counted(self, coords: tuple[np.ndarray, ...], cell: float, dims: np.ndarray, ids: np.ndarray) -> dict:
         """The points' cell ids written into `ids`, and each core's piece's cell counts (by first point)."""
@@ -155,11 +159,10 @@ class VertexGrid:
         return pieces
 
     @staticmethod
-    def _sorted(ids: np.ndarray, pieces: dict[int, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    def _sorted(ids: np.ndarray, pieces: dict[int, np.ndarray], total: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(order, offsets): the stable order of the points by cell id, and each cell's start (cells + 1
         offsets). A counting sort, each piece of the points placed by the core that counted it, from
         where the pieces before it end in each cell: the order of one serial pass."""
-        total = sum(pieces.values())
         offsets = np.zeros(len(total) + 1, dtype=np.int64)
         np.cumsum(total, out=offsets[1:])
         fills, fill = {}, offsets[:-1].copy()
