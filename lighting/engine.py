@@ -50,7 +50,7 @@ import numpy as np
 from .compiled import kernels
 from .light import PointLight, color_vector
 from .mesh import Mesh, ShadingFrame
-from .shade import PARALLEL_PAIRS, near, near_table, reaches_box, shade_into
+from .shade import F32_MAX, PARALLEL_PAIRS, near, near_table, reaches_box, shade_into
 from .tiled_engine import TiledEngines
 
 #: Target number of vertices per occupied grid cell.
@@ -378,7 +378,34 @@ class Lighting:
         start = time.perf_counter()
         ambient = color_vector(ambient, "ambient")
         stats = EngineStats(lights=len(lights))
-        entries, base_changed, deltas = self._match(lights, stats)
+        previous = self._lights
+        kept = min(len(previous), len(lights))
+        unmatched = [i for i in compress(range(kept), map(is_not, previous, lights)) if previous[i] != lights[i]]
+        unmatched += range(kept, len(lights))
+        entries = None
+        if len(unmatched) == 1 and len(lights) == len(previous) and ambient == self._ambient:
+            entries = self._moved(lights, unmatched[0], ambient, stats)
+        if entries is None:
+            entries = self._edit(lights, unmatched, ambient, stats)
+        totals = self._totals
+        stats.disabled, stats.out_of_reach, stats.cache_bytes = totals.disabled, totals.unreached, totals.cache_bytes
+        stats.index_bytes = 0 if self._grid is None else self._grid.nbytes
+        self._entries, self._lights = entries, list(lights)
+        self._compact()
+        stats.seconds = time.perf_counter() - start
+        self.stats = stats
+        return self._view
+
+    def _edit(
+        self,
+        lights: Sequence[PointLight],
+        unmatched: list[int],
+        ambient: tuple[float, float, float],
+        stats: EngineStats,
+    ) -> list[_Entry]:
+        """The general update: the lights matched (`_match`), the layers summed or edited, the output
+        rows rewritten; the new entries."""
+        entries, base_changed, deltas = self._match(lights, unmatched, stats)
         base_changed = base_changed or ambient != self._ambient
         self.changed = base_changed or bool(deltas)
         if base_changed:
@@ -393,8 +420,7 @@ class Lighting:
                 self._scatter(deltas)
                 if not base_changed:
                     touched = [fp.vertices for fp, _ in deltas]
-                magnitude = max(ambient) + self._totals.brightness
-                self._error += _EPS64 * sum(magnitude + max(map(abs, dc)) for _, dc in deltas)
+                self._error = self._edited_error([dc for _, dc in deltas], max(ambient) + self._totals.brightness)
                 self._edits += len(deltas)
         self._written = touched
         if base_changed or stats.rebased:
@@ -405,14 +431,62 @@ class Lighting:
             for rows in touched:
                 self._write_rows(rows)
             stats.vertices_written = sum(map(len, touched))
+        return entries
+
+    def _moved(
+        self, lights: Sequence[PointLight], i: int, ambient: tuple[float, float, float], stats: EngineStats
+    ) -> list[_Entry] | None:
+        """The usual frame of a drag, one small light moved (or resized) and nothing else changed, in one
+        compiled call (`kernels.moved`) instead of `_edit`'s dozen: the same checks, the same arithmetic
+        in the same order, so the same colors to the bit. The new entries, or None when the frame is not
+        that case or the edit is not due (nothing is changed then: `_edit` does the frame)."""
+        light, old = lights[i], self._entries[i]
+        footprint = old.footprint
+        if not (
+            isinstance(light, PointLight)
+            and light.enabled
+            and old.applied
+            and not footprint.dense
+            and any(light.color)
+            and any(old.light.color)  # else `_merge` drops a delta
+            and (light.position, light.radius) != (old.light.position, old.light.radius)  # else a recolor
+        ):
+            return None
         totals = self._totals
-        stats.disabled, stats.out_of_reach, stats.cache_bytes = totals.disabled, totals.unreached, totals.cache_bytes
-        stats.index_bytes = 0 if self._grid is None else self._grid.nbytes
-        self._entries, self._lights = entries, list(lights)
-        self._compact()
-        stats.seconds = time.perf_counter() - start
-        self.stats = stats
-        return self._view
+        removed = len(footprint.factors)
+        # `_local_due`'s checks for the two deltas (+ new, - old) once the totals count the new entry
+        # and not the old one; in the re-sum's cost the new footprint's size cancels out
+        if self._edits + 2 > self.rebase_every or self._resum_cheaper(removed, totals.local_size - removed):
+            return None
+        magnitude = max(ambient) + ((totals.brightness + max(light.color)) - old.brightness)
+        color, old_color = light.color, old.color(-1.0)
+        error = self._edited_error([color, old_color], magnitude)
+        if _too_coarse(error, magnitude):
+            return None
+        frame = self._frame
+        q = frame.to_local(np.array([light.position], dtype=np.float64))
+        if not near(q[0]):
+            return None
+        grid = self.grid
+        kind, vertices, factors, first, visited = kernels.moved(
+            q, light.radius, color, frame.scale, F32_MAX, frame.half_extent, _REACH_MARGIN, _REACH_SLACK,
+            grid.sorted, grid.order, frame.local64, grid.lo, grid.hi, grid.cell, grid.dims, grid.offsets,
+            DENSE_FRACTION * len(self._out),
+            self._out, self._base_layer(), self._local_layer(), error, footprint.vertices, footprint.factors, old_color,
+        )  # fmt: skip
+        if kind[0] != 1:  # lit nothing, or dense (by its candidates or its sphere): nothing was written
+            return None
+        lit = int(first[1])
+        new = _Entry(light, Footprint(vertices[:lit], factors[:lit], _Batch(vertices.nbytes + factors.nbytes)))
+        totals.add(new, 1)
+        totals.add(old, -1)
+        self._error, self._edits, self._local_zero = error, self._edits + 2, False
+        self._written = [new.footprint.vertices, footprint.vertices]
+        self.changed = True
+        stats.changed, stats.vertices_visited, stats.vertices_written = 1, visited, lit + removed
+        entries = self._entries.copy()
+        entries[i] = new
+        return entries
 
     @property
     def written_rows(self) -> np.ndarray | None:
@@ -424,11 +498,13 @@ class Lighting:
 
     # -- matching the new list against the previous one -------------------------------------
 
-    def _match(self, lights: Sequence[PointLight], stats: EngineStats) -> tuple[list[_Entry], bool, list[Delta]]:
+    def _match(
+        self, lights: Sequence[PointLight], unmatched: list[int], stats: EngineStats
+    ) -> tuple[list[_Entry], bool, list[Delta]]:
         """Entries for `lights` reusing the previous ones; whether the base changed; the local deltas.
 
         Same object or equal value at the same index: reused as is (the usual
-        frame: nothing or one light edited). The rest is matched by value (a
+        frame: nothing or one light edited); `unmatched` are the other indices. The rest is matched by value (a
         reordering), then by geometry (a new color or a toggle keeps the
         factors), and whatever is left is computed anew or removed. A change
         to a dense light changes the base; a change to a sparse one is a
@@ -436,9 +512,6 @@ class Lighting:
         """
         old = self._entries
         kept = min(len(old), len(lights))
-        previous = self._lights
-        unmatched = [i for i in compress(range(kept), map(is_not, previous, lights)) if previous[i] != lights[i]]
-        unmatched += range(kept, len(lights))
         if not unmatched and len(old) == len(lights):
             return old, False, []
         entries: list[_Entry | None] = old[:kept] + [None] * (len(lights) - kept)
@@ -498,24 +571,34 @@ class Lighting:
 
     def _footprints(self, lights: list[PointLight], stats: EngineStats) -> list[Footprint | None]:
         """Footprints of new lights (None when disabled): far lights and those covering the mesh
-        are dense; the others are culled and evaluated together (`_culled`)."""
+        are dense (`_placed`); the others are culled and evaluated together (`_culled`)."""
+        stats.changed += sum(light.enabled for light in lights)
+        footprints, places, table, centers, reaches = self._placed(lights)
+        if places:
+            for i, footprint in zip(places, self._culled(table, centers, reaches, stats), strict=True):
+                footprints[i] = footprint
+        return footprints
+
+    def _placed(self, lights: list[PointLight]) -> tuple[list[Footprint | None], list[int], np.ndarray, ...]:
+        """(footprints, places, table, centers, reaches): the footprints of the new lights that need no
+        vertex search (None when disabled; far lights, whose mesh is a point, and spheres holding the
+        whole mesh: dense or unreached), and the others' indices (`places`) with their light-table rows
+        and culling spheres (`kernels.spheres`); None for the arrays when there are none."""
         footprints: list[Footprint | None] = [None] * len(lights)
-        enabled = [i for i, light in enumerate(lights) if light.enabled]
-        if not enabled:
-            return footprints
-        stats.changed += len(enabled)
+        places = [i for i, light in enumerate(lights) if light.enabled]
+        if not places:
+            return footprints, places, None, None, None
         frame = self._frame
-        q = frame.to_local(np.array([lights[i].position for i in enabled], dtype=np.float64))
+        q = frame.to_local(np.array([lights[i].position for i in places], dtype=np.float64))
         nearby = near(q)  # as `localize` chooses its path
-        places = enabled
         flags = nearby.tolist()  # plain lists: numpy's reductions cost microseconds on a few lights
         if False in flags:  # far lights: the mesh is a point from there, lit whole or not at all
-            for i, n in zip(enabled, flags, strict=True):
+            for i, n in zip(places, flags, strict=True):
                 if not n:
                     footprints[i] = _DENSE if reaches_box(lights[i], *self.mesh.bounds) else _UNREACHED
-            places = [i for i, n in zip(enabled, flags, strict=True) if n]
+            places = [i for i, n in zip(places, flags, strict=True) if n]
             if not places:
-                return footprints
+                return footprints, places, None, None, None
             q = q[nearby]
         table = near_table(frame, q, [lights[i] for i in places])
         centers, reaches, culled = kernels.spheres(table, frame.half_extent, _REACH_MARGIN, _REACH_SLACK)
@@ -526,11 +609,9 @@ class Lighting:
                     footprints[i] = _DENSE
             places = [i for i, cull in zip(places, flags, strict=True) if cull]
             if not places:
-                return footprints
+                return footprints, places, None, None, None
             table, centers, reaches = table[culled], centers[culled], reaches[culled]
-        for i, footprint in zip(places, self._culled(table, centers, reaches, stats), strict=True):
-            footprints[i] = footprint
-        return footprints
+        return footprints, places, table, centers, reaches
 
     def _culled(
         self, table: np.ndarray, centers: np.ndarray, reaches: np.ndarray, stats: EngineStats
@@ -598,12 +679,20 @@ class Lighting:
         totals = self._totals
         if totals.local_lights == 0:
             return True  # back to exactly zero
-        delta_cost = sum(len(fp.factors) for fp, _ in deltas)
-        if delta_cost >= _RESUM_COST * len(self._out) + totals.local_size:
+        if self._resum_cheaper(sum(len(fp.factors) for fp, _ in deltas), totals.local_size):
             return True
         magnitude = max(ambient) + totals.brightness
-        error = self._error + _EPS64 * sum(magnitude + max(map(abs, dc)) for _, dc in deltas)
-        return error > _ERROR_ULPS * _EPS32 * max(magnitude, 1.0)
+        return _too_coarse(self._edited_error([dc for _, dc in deltas], magnitude), magnitude)
+
+    def _resum_cheaper(self, delta_cost: int, local_size: int) -> bool:
+        """Whether re-summing the local layer (holding `local_size` factors once edited) costs less than
+        an edit of `delta_cost` factors."""
+        return delta_cost >= _RESUM_COST * len(self._out) + local_size
+
+    def _edited_error(self, colors: list[tuple[float, float, float]], magnitude: float) -> float:
+        """The local layer's rounding bound once edited by deltas of these colors, on colors bounded by
+        `magnitude` (ambient and applied lights)."""
+        return self._error + _EPS64 * sum(magnitude + max(map(abs, dc)) for dc in colors)
 
     def _rebase_local(self, entries: list[_Entry]) -> None:
         """local = every applied sparse light, summed from zero."""
@@ -658,6 +747,11 @@ class Lighting:
     def _write_rows(self, vertices: np.ndarray) -> None:
         """out = base + local on these rows only (rounded as `_write_all` rounds)."""
         kernels.write_rows(self._out, self._base_layer(), self._local_layer(), self._error, vertices)
+
+
+def _too_coarse(error: float, magnitude: float) -> bool:
+    """Whether a local layer's rounding bound nears float32 resolution of colors bounded by `magnitude`."""
+    return error > _ERROR_ULPS * _EPS32 * max(magnitude, 1.0)
 
 
 def _merge(deltas: list[Delta]) -> list[Delta]:

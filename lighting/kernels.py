@@ -533,6 +533,40 @@ def _gap2(light, p64, corner):
     return gap2
 
 
+@njit(**_jit)
+def moved(
+    q, radius, color, scale, largest, half_extent, margin, slack,
+    sorted_points, order, p64, lo, hi, cell, dims, offsets, dense_limit,
+    out, base, local, bound, old_vertices, old_factors, old_color,
+):  # fmt: skip
+    """A drag's frame in one call, for one near light moved to frame position q (1, 3): its light-table
+    row (`near_rows`), culling sphere (`spheres`) and `footprints`, and, when it lights a point and is
+    not dense (kind 1), the local layer's edit in the engine's order: += color times its factors, then
+    += old_color (negative: the removal) times the old footprint's, then the output rows of both
+    rewritten (`write_rows`, with the layer's new rounding bound). Otherwise nothing is written, and
+    kind is 2 for a sphere holding the whole mesh. Returns what `footprints` returns."""
+    table = np.zeros((1, ROW))
+    radii = np.full(1, radius)
+    colors = np.empty((1, 3))
+    for k in range(3):
+        colors[0, k] = color[k]
+    near_rows(table, q, radii, colors, scale, largest)
+    centers, reaches, culled = spheres(table, half_extent, margin, slack)
+    if not culled[0]:
+        nothing = np.zeros(2, dtype=np.int64)
+        return np.full(1, 2, dtype=np.int8), np.empty(0, dtype=np.int32), np.empty(0, dtype=np.float32), nothing, 0
+    kind, vertices, factors, first, visited = footprints(
+        sorted_points, order, p64, lo, hi, cell, dims, offsets, table, centers, reaches, dense_limit
+    )
+    if kind[0] == 1:
+        lit, lit_factors = vertices[: first[1]], factors[: first[1]]
+        accumulate(local, lit, lit_factors, color, 0, len(local))
+        accumulate(local, old_vertices, old_factors, old_color, 0, len(local))
+        write_rows(out, base, local, bound, lit)
+        write_rows(out, base, local, bound, old_vertices)
+    return kind, vertices, factors, first, visited
+
+
 triangle_errors_serial = njit(**_jit)(_triangle_errors)
 
 

@@ -33,7 +33,8 @@ from .tiles import scatter_rows
 #: Lights farther than this many frame units (mesh half-sizes) from the centre
 #: use the far path: the mesh is a point at float32 precision from there.
 FAR = 2.0**24
-_F32_MAX = float(np.finfo(np.float32).max)
+#: The largest float32: the kernels read inverse radii in float32, clamped to it.
+F32_MAX = float(np.finfo(np.float32).max)
 
 
 @dataclass(frozen=True)
@@ -65,7 +66,7 @@ def near(q_local: np.ndarray) -> np.ndarray:
 def inverse_radius(frame: ShadingFrame, radius: float) -> float:
     """1 / radius in frame units, clamped to the float32 range the kernels read it in (their own rule,
     `kernels.clamped_inverse`)."""
-    return kernels.clamped_inverse(frame.scale, radius, _F32_MAX)
+    return kernels.clamped_inverse(frame.scale, radius, F32_MAX)
 
 
 def localize(frame: ShadingFrame, light: PointLight) -> LocalLight:
@@ -87,7 +88,7 @@ def near_table(frame: ShadingFrame, q_local: np.ndarray, lights: Sequence[PointL
     if lights:
         radii = np.array([light.radius for light in lights])
         colors = np.array([light.color for light in lights])
-        kernels.near_rows(table, np.asarray(q_local, dtype=np.float64), radii, colors, frame.scale, _F32_MAX)
+        kernels.near_rows(table, np.asarray(q_local, dtype=np.float64), radii, colors, frame.scale, F32_MAX)
     return table
 
 

@@ -324,6 +324,65 @@ def test_ten_thousand_moves_do_not_drift(rebase_every):
         assert 10_000 // rebase_every <= rebases <= 2 * 10_000 // rebase_every + 1
 
 
+def test_a_drag_frame_in_one_call_equals_the_general_path_to_the_bit():
+    """The one-call path of a drag (`Lighting._moved`) against the general one (the same engine with it
+    turned off), through random moves (off the mesh, far away, back onto it), resizes, recolors, toggles
+    and re-sums: the same colors, float64 layer, rounding bound, edit count, stats and rewritten rows, bit for bit."""
+    mesh = wavy_grid(80)
+    rng = np.random.default_rng(7)
+    small = [
+        PointLight((*rng.uniform(-1, 1, 2), 0.15), tuple(rng.uniform(0, 2, 3)), rng.uniform(0.2, 0.35))
+        for _ in range(12)
+    ]
+    lights = [*small, PointLight((0.0, 0.0, 1.0), (0.3, 0.3, 0.3), 5.0)]  # and one covering the mesh
+    fast, general = Lighting(mesh, rebase_every=101), Lighting(mesh, rebase_every=101)
+    general._moved = lambda *args: None
+    taken = 0
+    moved = fast._moved
+
+    def counted(*args):
+        nonlocal taken
+        entries = moved(*args)
+        taken += entries is not None
+        return entries
+
+    fast._moved = counted
+    ambient = (0.05, 0.02, 0.0)
+    for step in range(800):
+        i = int(rng.integers(0, 12))
+        light, pick = lights[i], rng.random()
+        if pick < 0.75:
+            x, y, z = light.position
+            jump = rng.random()  # now and then off the mesh, far away, or back onto it anywhere
+            if jump < 0.03:
+                position = (3.0, 3.0, z)
+            elif jump < 0.04:
+                position = (1e9, 0.0, z)
+            elif jump < 0.1:
+                position = (*rng.uniform(-1, 1, 2), z)
+            else:
+                position = (x + rng.normal(0, 0.05), y + rng.normal(0, 0.05), z)
+            lights[i] = dataclasses.replace(light, position=position)
+        elif pick < 0.85:
+            lights[i] = dataclasses.replace(light, radius=float(np.clip(light.radius * rng.uniform(0.6, 1.6), 0.05, 3)))
+        elif pick < 0.95:
+            lights[i] = dataclasses.replace(light, color=tuple(rng.uniform(0.0, 3.0, 3)))
+        else:
+            lights[i] = dataclasses.replace(light, enabled=not light.enabled)
+        got, want = fast.update(lights, ambient), general.update(lights, ambient)
+        assert np.array_equal(got, want), step
+        assert (fast._local is None) == (general._local is None), step
+        assert fast._local is None or np.array_equal(fast._local, general._local), step  # float64, same order
+        assert (fast._error, fast._edits, fast.changed) == (general._error, general._edits, general.changed), step
+        assert fast.stats == dataclasses.replace(general.stats, seconds=fast.stats.seconds), step
+        rows, rows_want = fast.written_rows, general.written_rows
+        assert (rows is None) == (rows_want is None), step
+        if rows is not None:
+            assert np.array_equal(np.sort(rows), np.sort(rows_want)), step
+    assert taken >= 120  # a good share of the frames (168 of 800 with this seed) went the one-call way
+    assert_same_colors(got, shade(mesh, lights, ambient))
+
+
 @pytest.mark.parametrize("radius", [10.0, 0.3])  # covering the mesh (base layer), or local
 def test_removing_a_blinding_light_leaves_no_trace_of_its_rounding(radius):
     mesh = wavy_grid()
