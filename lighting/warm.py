@@ -30,7 +30,8 @@ def first_frame() -> tuple[Mesh, list[PointLight]]:
     engine = Lighting(mesh)
     engine.update(lights)
     engine.update(lights[::-1])
-    engine.update([lights[0], dataclasses.replace(lights[1], position=(0.3, 0.2, 0.05))])  # dragged: its rows
+    engine.update([lights[0], dataclasses.replace(lights[1], position=(0.3, 0.2, 0.05))])  # its rows rewritten
+    engine.update([lights[0], dataclasses.replace(lights[1], position=(0.3, 0.25, 0.05))])  # dragged: one call
     return mesh, lights
 
 

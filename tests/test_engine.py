@@ -383,6 +383,24 @@ def test_a_drag_frame_in_one_call_equals_the_general_path_to_the_bit():
     assert_same_colors(got, shade(mesh, lights, ambient))
 
 
+def test_the_warm_up_drags_a_light_the_one_call_way(monkeypatch):
+    """`lighting.warm.first_frame` (what setup compiles ahead) runs a drag's one-call path, so a user's
+    first drag loads its kernel from the cache instead of compiling it."""
+    from lighting import warm
+
+    taken = []
+    moved = Lighting._moved
+
+    def counted(self, *args):
+        entries = moved(self, *args)
+        taken.append(entries is not None)
+        return entries
+
+    monkeypatch.setattr(Lighting, "_moved", counted)
+    warm.first_frame()
+    assert True in taken
+
+
 @pytest.mark.parametrize("radius", [10.0, 0.3])  # covering the mesh (base layer), or local
 def test_removing_a_blinding_light_leaves_no_trace_of_its_rounding(radius):
     mesh = wavy_grid()
