@@ -376,7 +376,10 @@ class Lighting:
             self.stats, self.changed, self._written = tiled.stats, tiled.changed, tiled.written_rows
             return colors
         start = time.perf_counter()
-        ambient = color_vector(ambient, "ambient")
+        if type(ambient) is tuple and ambient == self._ambient:
+            ambient = self._ambient  # equal to the one validated last time: no need to validate again
+        else:
+            ambient = color_vector(ambient, "ambient")
         stats = EngineStats(lights=len(lights))
         previous = self._lights
         kept = min(len(previous), len(lights))

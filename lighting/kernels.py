@@ -363,14 +363,19 @@ def spheres(table, half_extent, margin, slack):
 def accumulate(layer, vertices, factors, color, low, high):
     """layer[v, k] += float64(factor) * color[k] for each (v, factor) with low <= v < high, k = r, g, b,
     in order (float64): calls on disjoint vertex ranges may run at the same time."""
-    c0, c1, c2 = color[0], color[1], color[2]
     for j in range(len(vertices)):
         v = vertices[j]
         if low <= v < high:
-            f = np.float64(factors[j])
-            layer[v, 0] += f * c0
-            layer[v, 1] += f * c1
-            layer[v, 2] += f * c2
+            _add_row(layer, v, factors[j], color)
+
+
+@njit(inline="always", **_jit)
+def _add_row(layer, v, factor, color):
+    """layer[v] += float64(factor) * color, channel by channel (float64)."""
+    f = np.float64(factor)
+    layer[v, 0] += f * color[0]
+    layer[v, 1] += f * color[1]
+    layer[v, 2] += f * color[2]
 
 
 @njit(inline="always", **_jit)
@@ -542,8 +547,8 @@ def moved(
     """A drag's frame in one call, for one near light moved to frame position q (1, 3): its light-table
     row (`near_rows`), culling sphere (`spheres`) and `footprints`, and, when it lights a point and is
     not dense (kind 1), the local layer's edit in the engine's order: += color times its factors, then
-    += old_color (negative: the removal) times the old footprint's, then the output rows of both
-    rewritten (`write_rows`, with the layer's new rounding bound). Otherwise nothing is written, and
+    += old_color (negative: the removal) times the old footprint's, and the output rows of both
+    rewritten (as `write_rows` does, with the layer's new rounding bound). Otherwise nothing is written, and
     kind is 2 for a sphere holding the whole mesh. Returns what `footprints` returns."""
     table = np.zeros((1, ROW))
     radii = np.full(1, radius)
@@ -561,9 +566,12 @@ def moved(
     if kind[0] == 1:
         lit, lit_factors = vertices[: first[1]], factors[: first[1]]
         accumulate(local, lit, lit_factors, color, 0, len(local))
-        accumulate(local, old_vertices, old_factors, old_color, 0, len(local))
+        for j in range(len(old_vertices)):  # a row is final once its removal is added: written at once
+            v = old_vertices[j]
+            _add_row(local, v, old_factors[j], old_color)
+            for k in range(3):
+                out[v, k] = _layered(base, local, k, v, bound)
         write_rows(out, base, local, bound, lit)
-        write_rows(out, base, local, bound, old_vertices)
     return kind, vertices, factors, first, visited
 
 
