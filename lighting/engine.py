@@ -50,7 +50,7 @@ import numpy as np
 from .compiled import kernels
 from .light import PointLight, color_vector
 from .mesh import Mesh, ShadingFrame
-from .shade import F32_MAX, PARALLEL_PAIRS, near, near_table, reaches_box, shade_into
+from .shade import F32_MAX, FAR, PARALLEL_PAIRS, near, near_table, reaches_box, shade_into
 from .tiled_engine import TiledEngines
 
 #: Target number of vertices per occupied grid cell.
@@ -466,18 +466,15 @@ class Lighting:
         error = self._edited_error([color, old_color], magnitude)
         if _too_coarse(error, magnitude):
             return None
-        frame = self._frame
-        q = frame.to_local(np.array([light.position], dtype=np.float64))
-        if not near(q[0]):
-            return None
-        grid = self.grid
+        frame, grid = self._frame, self.grid
         kind, vertices, factors, first, visited = kernels.moved(
-            q, light.radius, color, frame.scale, F32_MAX, frame.half_extent, _REACH_MARGIN, _REACH_SLACK,
+            light.position, -frame.scale_exponent, frame.origin_local, FAR, light.radius, color,
+            frame.scale, F32_MAX, frame.half_extent, _REACH_MARGIN, _REACH_SLACK,
             grid.sorted, grid.order, frame.local64, grid.lo, grid.hi, grid.cell, grid.dims, grid.offsets,
             DENSE_FRACTION * len(self._out),
             self._out, self._base_layer(), self._local_layer(), error, footprint.vertices, footprint.factors, old_color,
         )  # fmt: skip
-        if kind[0] != 1:  # lit nothing, or dense (by its candidates or its sphere): nothing was written
+        if kind[0] != 1:  # lit nothing, dense (by its candidates or its sphere) or far: nothing was written
             return None
         lit = int(first[1])
         new = _Entry(light, Footprint(vertices[:lit], factors[:lit], _Batch(vertices.nbytes + factors.nbytes)))

@@ -55,6 +55,35 @@ _jit = {"cache": True, "nogil": True, "error_model": "numpy"}
 
 
 @njit(inline="always", **_jit)
+def _frame_units(value, exponent, origin):
+    """A world coordinate in a frame's units: value * 2**exponent (exact, a power of two) - origin, float64;
+    inf where a point lies absurdly far away."""
+    return math.ldexp(value, exponent) - origin
+
+
+@njit(**_jit)
+def to_local(points, exponent, origin, out):
+    """out (N, 3) = world points (N, 3) in a frame's units (`_frame_units`, origin (3,) in those units):
+    the one formula for vertices and lights alike, so a light placed exactly on a vertex lands on it."""
+    for i in range(points.shape[0]):
+        for k in range(3):
+            out[i, k] = _frame_units(points[i, k], exponent, origin[k])
+
+
+@njit(inline="always", **_jit)
+def _is_near(q, i, far):
+    """Whether the light at frame position q[i] takes the near path: every coordinate within `far`."""
+    return abs(q[i, 0]) <= far and abs(q[i, 1]) <= far and abs(q[i, 2]) <= far
+
+
+@njit(**_jit)
+def near_flags(q, far, out):
+    """out[i] = whether frame position q[i] (N, 3) takes the near path (`_is_near`)."""
+    for i in range(q.shape[0]):
+        out[i] = _is_near(q, i, far)
+
+
+@njit(inline="always", **_jit)
 def attenuated_cosine(lx, ly, lz, nx, ny, nz, neg_inv_r, one):
     """max(0, 1 - d/r) * max(0, n.L/d) for L = (lx, ly, lz), in the precision of the arguments.
 
@@ -540,16 +569,23 @@ def _gap2(light, p64, corner):
 
 @njit(**_jit)
 def moved(
-    q, radius, color, scale, largest, half_extent, margin, slack,
+    position, exponent, origin, far, radius, color, scale, largest, half_extent, margin, slack,
     sorted_points, order, p64, lo, hi, cell, dims, offsets, dense_limit,
     out, base, local, bound, old_vertices, old_factors, old_color,
 ):  # fmt: skip
-    """A drag's frame in one call, for one near light moved to frame position q (1, 3): its light-table
-    row (`near_rows`), culling sphere (`spheres`) and `footprints`, and, when it lights a point and is
+    """A drag's frame in one call, for one light moved to world `position` (3,): its frame position
+    (`to_local`), and when near (`_is_near`) its light-table row (`near_rows`), culling sphere
+    (`spheres`) and `footprints`, and, when it lights a point and is
     not dense (kind 1), the local layer's edit in the engine's order: += color times its factors, then
     += old_color (negative: the removal) times the old footprint's, and the output rows of both
     rewritten (as `write_rows` does, with the layer's new rounding bound). Otherwise nothing is written, and
-    kind is 2 for a sphere holding the whole mesh. Returns what `footprints` returns."""
+    kind is 2 for a sphere holding the whole mesh, 3 for a far light. Returns what `footprints` returns."""
+    q = np.empty((1, 3))
+    for k in range(3):
+        q[0, k] = _frame_units(position[k], exponent, origin[k])
+    nothing = np.zeros(2, dtype=np.int64)
+    if not _is_near(q, 0, far):
+        return np.full(1, 3, dtype=np.int8), np.empty(0, dtype=np.int32), np.empty(0, dtype=np.float32), nothing, 0
     table = np.zeros((1, ROW))
     radii = np.full(1, radius)
     colors = np.empty((1, 3))
@@ -558,7 +594,6 @@ def moved(
     near_rows(table, q, radii, colors, scale, largest)
     centers, reaches, culled = spheres(table, half_extent, margin, slack)
     if not culled[0]:
-        nothing = np.zeros(2, dtype=np.int64)
         return np.full(1, 2, dtype=np.int8), np.empty(0, dtype=np.int32), np.empty(0, dtype=np.float32), nothing, 0
     kind, vertices, factors, first, visited = footprints(
         sorted_points, order, p64, lo, hi, cell, dims, offsets, table, centers, reaches, dense_limit

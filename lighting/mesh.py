@@ -9,6 +9,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .compiled import kernels
+
 if TYPE_CHECKING:
     from .tiles import MeshTiles
 
@@ -159,7 +161,7 @@ class ShadingFrame:
         self.scale_exponent = min(max(exponent - (fraction == 0.5) - shift, -1074), 1023) if extent > 0 else 0
         self.scale = math.ldexp(1.0, self.scale_exponent)
         with np.errstate(over="ignore"):  # the origin in these units, for `to_local` (inf when absurdly far)
-            self._origin_local = np.ldexp(self.origin, -self.scale_exponent)
+            self.origin_local = _readonly(np.ldexp(self.origin, -self.scale_exponent))
         local64 = self.to_local(mesh.positions)
         self.local64 = _readonly(local64)
         self.x, self.y, self.z = (_readonly(np.ascontiguousarray(local64[:, k], dtype=np.float32)) for k in range(3))
@@ -173,11 +175,13 @@ class ShadingFrame:
         self.areas = _readonly(np.ldexp(mantissa, exponent - self.area_exponent))
 
     def to_local(self, point: np.ndarray) -> np.ndarray:
-        """World points in this frame's units (float64), by the one formula used for
-        vertices and lights alike, so a light placed exactly on a vertex lands on it
-        bit for bit; inf where a point lies absurdly far away."""
-        with np.errstate(over="ignore", invalid="ignore"):
-            return np.ldexp(np.asarray(point, dtype=np.float64), -self.scale_exponent) - self._origin_local
+        """World points (..., 3) in this frame's units (float64), by the one formula used for
+        vertices and lights alike (`kernels.to_local`), so a light placed exactly on a vertex
+        lands on it bit for bit; inf where a point lies absurdly far away."""
+        points = np.asarray(point, dtype=np.float64)
+        local = np.empty(points.shape)
+        kernels.to_local(points.reshape(-1, 3), -self.scale_exponent, self.origin_local, local.reshape(-1, 3))
+        return local
 
 
 def _scaled_rows(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -59,8 +59,12 @@ def reaches_box(light: PointLight, lo: Sequence[float], hi: Sequence[float]) -> 
 
 
 def near(q_local: np.ndarray) -> np.ndarray:
-    """Whether lights at these frame positions (..., 3) take the near path (else the far one)."""
-    return np.logical_and.reduce(np.abs(q_local) <= FAR, axis=-1)  # np.all's work, without its wrapper
+    """Whether lights at these frame positions (..., 3) take the near path (else the far one): every
+    coordinate within FAR (`kernels.near_flags`)."""
+    q = np.asarray(q_local, dtype=np.float64)
+    flags = np.empty(q.shape[:-1], dtype=np.bool_)
+    kernels.near_flags(q.reshape(-1, 3), FAR, flags.reshape(-1))
+    return flags
 
 
 def inverse_radius(frame: ShadingFrame, radius: float) -> float:
