@@ -42,7 +42,7 @@ import weakref
 from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from itertools import compress
+from itertools import compress, count
 from operator import is_not
 
 import numpy as np
@@ -381,10 +381,9 @@ class Lighting:
         else:
             ambient = color_vector(ambient, "ambient")
         stats = EngineStats(lights=len(lights))
+        lights = list(lights)
         previous = self._lights
-        kept = min(len(previous), len(lights))
-        unmatched = [i for i in compress(range(kept), map(is_not, previous, lights)) if previous[i] != lights[i]]
-        unmatched += range(kept, len(lights))
+        unmatched = _unmatched(previous, lights)
         entries = None
         if len(unmatched) == 1 and len(lights) == len(previous) and ambient == self._ambient:
             entries = self._moved(lights, unmatched[0], ambient, stats)
@@ -393,7 +392,7 @@ class Lighting:
         totals = self._totals
         stats.disabled, stats.out_of_reach, stats.cache_bytes = totals.disabled, totals.unreached, totals.cache_bytes
         stats.index_bytes = 0 if self._grid is None else self._grid.nbytes
-        self._entries, self._lights = entries, list(lights)
+        self._entries, self._lights = entries, lights
         self._compact()
         stats.seconds = time.perf_counter() - start
         self.stats = stats
@@ -747,6 +746,23 @@ class Lighting:
     def _write_rows(self, vertices: np.ndarray) -> None:
         """out = base + local on these rows only (rounded as `_write_all` rounds)."""
         kernels.write_rows(self._out, self._base_layer(), self._local_layer(), self._error, vertices)
+
+
+def _unmatched(previous: list[PointLight], lights: list[PointLight]) -> list[int]:
+    """The indices of `lights` whose light is neither the same object as `previous`'s at that index nor
+    equal to it, and those past its end. The per-light calls stop at the first light that is not the
+    same object; the rest is compared by the lists' own loop (identity, then equality, in C), so the
+    usual frame, with one light edited, costs little whatever its place in the list."""
+    kept = min(len(previous), len(lights))
+    first = next(compress(count(), map(is_not, previous, lights)), kept)
+    if first == kept:
+        unmatched = []
+    elif previous[first + 1 : kept] == lights[first + 1 : kept]:
+        unmatched = [first] if previous[first] != lights[first] else []
+    else:
+        unmatched = [i for i in compress(range(kept), map(is_not, previous, lights)) if previous[i] != lights[i]]
+    unmatched += range(kept, len(lights))
+    return unmatched
 
 
 def _too_coarse(error: float, magnitude: float) -> bool:

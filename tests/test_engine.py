@@ -383,6 +383,26 @@ def test_a_drag_frame_in_one_call_equals_the_general_path_to_the_bit():
     assert_same_colors(got, shade(mesh, lights, ambient))
 
 
+def test_lights_are_matched_by_identity_then_equality_at_their_index():
+    from lighting.engine import _unmatched
+
+    a, b, c, d = (PointLight((float(i), 0.0, 0.0), (1.0, 1.0, 1.0), 1.0) for i in range(4))
+    twin = dataclasses.replace(b)  # equal to b, another object
+    moved = dataclasses.replace(b, position=(9.0, 0.0, 0.0))
+    assert _unmatched([a, b, c], [a, b, c]) == []
+    assert _unmatched([a, b, c], [a, twin, c]) == []
+    assert _unmatched([a, b, c], [a, moved, c]) == [1]
+    assert _unmatched([a, b, c], [moved, b, c]) == [0]
+    assert _unmatched([a, b, c], [a, b, moved]) == [2]
+    assert _unmatched([a, b, c], [a, twin, moved]) == [2]  # the first other object is equal: matched
+    assert _unmatched([a, b, c], [moved, b, d]) == [0, 2]
+    assert _unmatched([a, b, c], [c, b, a]) == [0, 2]
+    assert _unmatched([a, b], [a, b, c, d]) == [2, 3]
+    assert _unmatched([a, b, c], [a, moved]) == [1]
+    assert _unmatched([], [a]) == [0]
+    assert _unmatched([a], []) == []
+
+
 def test_the_warm_up_drags_a_light_the_one_call_way(monkeypatch):
     """`lighting.warm.first_frame` (what setup compiles ahead) runs a drag's one-call path, so a user's
     first drag loads its kernel from the cache instead of compiling it."""
