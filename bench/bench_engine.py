@@ -5,7 +5,7 @@ Prints one table (median milliseconds per update, speed-ups, cache memory):
 - many lights: 256 small lights each reaching ~0.5% of a 500k- and a 1M-vertex grid:
   index build, first full update of a fresh engine, vs all-pairs shade, and the floor
   any first update meets: one pass writing the (V, 3) output;
-- drag: the same 256 lights, one moving per frame;
+- drag: the same 256 lights, one moving per frame (the middle one of the list);
 - the contribution cache and index memory of the many-lights case.
 
 Run: .venv/bin/python bench/bench_engine.py [--quick]
@@ -184,11 +184,12 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
     row(table, f"{label}: index", f"{s.index_bytes / 2**20:.1f} MiB")
 
     times, cpu_times = [], []  # wall, and this thread's CPU time (not counting preemption by other processes)
-    dragged = lights[0]
+    middle = count // 2  # the engine matches lights in list order: not its first one
+    dragged = lights[middle]
     memory = PeakMemory().__enter__()
     for frame in range(frames):
         a = 0.02 * frame
-        lights[0] = dragged = dataclasses.replace(dragged, position=(0.6 * np.cos(a), 0.6 * np.sin(a), 0.02))
+        lights[middle] = dragged = dataclasses.replace(dragged, position=(0.6 * np.cos(a), 0.6 * np.sin(a), 0.02))
         start, cpu = time.perf_counter(), time.thread_time()
         colors = engine.update(lights)
         times.append(time.perf_counter() - start)

@@ -14,7 +14,9 @@ ambient)` while doing only the work the change since the last call needs:
   accumulating, so its recolor or toggle re-accumulates without the kernel;
 - incremental: lights are matched to the previous call's by position in the
   list, then by value, then by geometry (position and radius); only what
-  changed is accumulated again. Nothing changed: nothing computed.
+  changed is accumulated again. Nothing changed: nothing computed. The usual
+  frame of a drag, one small light moved, is one compiled call (`kernels.moved`)
+  doing what the general path does, in its order.
 
 The colors are the sum of two layers:
 - base, float32: ambient plus the lights covering most of the mesh ("dense"),
