@@ -84,6 +84,25 @@ def test_a_mesh_spanning_the_whole_float_range_has_a_finite_frame():
     np.testing.assert_allclose(mesh.frame.local64[:2, 0], [-1e308 / 2**1023, 1e308 / 2**1023], rtol=1e-15)
 
 
+@PROPS
+@given(st.lists(st.tuples(component, component, component), min_size=1, max_size=5), st.floats(1e-300, 1e300))
+def test_to_local_is_the_exact_power_of_two_shift_of_the_offset_and_inf_when_absurdly_far(points, size):
+    """World points, any shape (..., 3), in frame units: 2**-e * p - origin, each step rounded once (the
+    shift is exact unless subnormal), inf or nan where absurdly far, never an error or a warning; a
+    vertex's own position gives its row of `local64` bit for bit."""
+    mesh = lighting.Mesh(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]]) * size + size, [[0, 0, 1]] * 3, [[0, 1, 2]])
+    frame = mesh.frame
+    world = np.array(points)
+    with np.errstate(over="ignore", invalid="ignore"):
+        want = np.ldexp(world, -frame.scale_exponent) - frame.origin_local
+    with np.errstate(all="raise"):
+        got = frame.to_local(world)
+        assert np.array_equal(got, want, equal_nan=True)
+        assert np.array_equal(frame.to_local(world.reshape(-1, 1, 3)), want.reshape(-1, 1, 3), equal_nan=True)
+        assert np.array_equal(frame.to_local(points[0]), want[0], equal_nan=True)  # a tuple, shape (3,)
+        assert np.array_equal(frame.to_local(mesh.positions), frame.local64)
+
+
 def exact_area(corners, unit: int = 0) -> float:
     """Half the length of the exact cross product of the float corners' edges, over 2**unit, to 60 digits."""
     a, b, c = ([Fraction(x) for x in p] for p in corners)
