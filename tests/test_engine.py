@@ -326,8 +326,9 @@ def test_ten_thousand_moves_do_not_drift(rebase_every):
 
 def test_a_drag_frame_in_one_call_equals_the_general_path_to_the_bit():
     """The one-call path of a drag (`Lighting._moved`) against the general one (the same engine with it
-    turned off), through random moves (off the mesh, far away, back onto it), resizes, recolors, toggles
-    and re-sums: the same colors, float64 layer, rounding bound, edit count, stats and rewritten rows, bit for bit."""
+    turned off), through random moves (off the mesh, far away, back onto it, exactly onto a vertex),
+    resizes (near zero, holding the mesh), recolors (up to MAX_COLOR), toggles and re-sums: the same
+    colors, float64 layer, rounding bound, edit count, stats and rewritten rows, bit for bit."""
     mesh = wavy_grid(80)
     rng = np.random.default_rng(7)
     small = [
@@ -360,13 +361,20 @@ def test_a_drag_frame_in_one_call_equals_the_general_path_to_the_bit():
                 position = (1e9, 0.0, z)
             elif jump < 0.1:
                 position = (*rng.uniform(-1, 1, 2), z)
+            elif jump < 0.13:  # exactly on a vertex
+                position = tuple(mesh.positions[int(rng.integers(mesh.vertex_count))].tolist())
             else:
                 position = (x + rng.normal(0, 0.05), y + rng.normal(0, 0.05), z)
             lights[i] = dataclasses.replace(light, position=position)
         elif pick < 0.85:
-            lights[i] = dataclasses.replace(light, radius=float(np.clip(light.radius * rng.uniform(0.6, 1.6), 0.05, 3)))
+            radius = float(np.clip(light.radius * rng.uniform(0.6, 1.6), 0.05, 3))
+            extreme = rng.random()  # now and then near zero, or holding the whole mesh
+            lights[i] = dataclasses.replace(light, radius=1e-9 if extreme < 0.1 else 1e3 if extreme < 0.2 else radius)
         elif pick < 0.95:
-            lights[i] = dataclasses.replace(light, color=tuple(rng.uniform(0.0, 3.0, 3)))
+            bright = rng.random() < 0.1  # now and then as bright as a light may be
+            lights[i] = dataclasses.replace(
+                light, color=(MAX_COLOR,) * 3 if bright else tuple(rng.uniform(0.0, 3.0, 3))
+            )
         else:
             lights[i] = dataclasses.replace(light, enabled=not light.enabled)
         got, want = fast.update(lights, ambient), general.update(lights, ambient)
@@ -379,7 +387,8 @@ def test_a_drag_frame_in_one_call_equals_the_general_path_to_the_bit():
         assert (rows is None) == (rows_want is None), step
         if rows is not None:
             assert np.array_equal(np.sort(rows), np.sort(rows_want)), step
-    assert taken >= 120  # a good share of the frames (168 of 800 with this seed) went the one-call way
+    print("TAKEN", taken)
+    assert taken >= 120  # a good share of the frames (144 of 800 with this seed) went the one-call way
     assert_same_colors(got, shade(mesh, lights, ambient))
 
 
