@@ -7,7 +7,6 @@ import sys
 from pathlib import Path
 
 from app.cli_args import add_normals_option, attach_values, load_failure, positive_int, window_size
-from app.gl.window import WindowError
 from app.model.scene import DEFAULT_SCENE, IMMEDIATE_STREAMS, RENDER_PATHS, VIEW_MODES, load_scene
 from lighting import ObjError
 from lighting.rig import RigError
@@ -60,7 +59,9 @@ def main(argv: list[str] | None = None) -> int:
 def run(args: argparse.Namespace) -> int:
     """Open the viewer as the options say; the exit status: 0, or 2 when it cannot run (bad input, no
     display or no suitable OpenGL context, a screenshot that cannot be written), with one line on stderr."""
-    # imported here: OpenGL and imgui (the viewer) load in ~0.5 s, which --help and `report` need not wait for
+    # imported here: glfw, OpenGL and imgui (the window, the viewer) load in ~0.3-0.5 s, which --help and
+    # `report` need not wait for (a test checks they are not imported)
+    from app.gl.window import WindowError
     from app.model.png import save_png, unwritable_reason
     from app.ui.viewer import Viewer, ViewerOptions
 

@@ -1,10 +1,13 @@
-"""What a fresh process imports before it needs it: numba only at the first shade, matplotlib never for the viewer."""
+"""What a fresh process imports before it needs it: numba only at the first shade, matplotlib never for the viewer,
+the window's libraries (glfw, OpenGL, imgui) not for `--help` or `report`."""
 
 from __future__ import annotations
 
 import os
 import subprocess
 import sys
+
+import pytest
 
 from tests.builders import ROOT
 
@@ -24,6 +27,27 @@ def test_numba_loads_at_the_first_shade_and_the_viewer_never_loads_matplotlib():
     code = f"lighting_path = {str(scene)!r}\n" + PROBE
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True)
     assert done.stdout.split("\n")[:2] == ["False False", "True False"]
+
+
+HELP_PROBE = """
+import sys
+import app.main
+try:
+    app.main.main(sys.argv[1:])
+except SystemExit:
+    pass
+import app.report.command
+print(sorted({name.split(".")[0] for name in sys.modules} & {"glfw", "OpenGL", "imgui_bundle", "numba"}))
+"""
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["report", "--help"]])
+def test_help_and_the_report_command_load_neither_the_window_libraries_nor_numba(argv):
+    done = subprocess.run(
+        [sys.executable, "-c", HELP_PROBE, *argv], capture_output=True, text=True, cwd=ROOT, check=True
+    )
+    assert "usage: vertexlight" in done.stdout
+    assert done.stdout.strip().splitlines()[-1] == "[]"
 
 
 CACHE_PROBE = """
