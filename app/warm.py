@@ -16,7 +16,7 @@ from lighting import warm
 
 def main() -> int:
     start = time.perf_counter()
-    warm.first_error(*warm.first_frame())
+    warm.compile_all()
     compile_ahead()
     print(f"lighting kernels and the immediate-mode loop compiled and cached ({time.perf_counter() - start:.1f} s)",
           file=sys.stderr)  # fmt: skip

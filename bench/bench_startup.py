@@ -2,11 +2,11 @@
 
 Each case runs in a fresh interpreter (the median of --repeat runs) and times, from before
 `import lighting`, what the viewer's first frame needs (`lighting.warm.first_frame`: the first
-shade and engine updates of a small scene) and then the first gouraud_error (the
-viewer computes it later, in a background thread), with the kernel cache in an empty temporary
-folder (first run after install: everything compiles) and then in the filled one (every later
-start). Wall and process CPU time (on a shared machine the CPU time is the steadier one). The
-yardstick is the same script without lighting (numpy only).
+shade and engine update of a small scene) and then the first edits of its lights and the first
+gouraud_error (the viewer runs them later: at the first drag, and in a background thread), with
+the kernel cache in an empty temporary folder (first run after install: everything compiles) and
+then in the filled one (every later start). Wall and process CPU time (on a shared machine the
+CPU time is the steadier one). The yardstick is the same script without lighting (numpy only).
 Run: .venv/bin/python bench/bench_startup.py [--repeat 5]
 """
 
@@ -33,9 +33,9 @@ FIRST_FRAME = """
 import lighting.warm
 mesh, lights = lighting.warm.first_frame()
 """
-FIRST_ERROR = "lighting.warm.first_error(mesh, lights)"
+FIRST_ERROR = "lighting.warm.first_edits(mesh, lights); lighting.warm.first_error(mesh, lights)"
 #: Columns of the script's output.
-TIMES = ("frame wall", "frame CPU", "+ error wall", "+ error CPU")
+TIMES = ("frame wall", "frame CPU", "+ edits, error wall", "+ edits, error CPU")
 
 
 def run(frame: str, error: str, cache: str) -> list[float]:

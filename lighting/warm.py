@@ -22,17 +22,23 @@ from .subdivide import subdivide
 
 
 def first_frame() -> tuple[Mesh, list[PointLight]]:
-    """What the viewer's first frame runs: shade and a fresh engine's updates; the scene, for `first_error`."""
+    """What the viewer's first frame runs: shade and a fresh engine's first update; the scene, for the rest."""
     triangle = Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 0, 1]] * 3, [[0, 1, 2]])
     mesh = subdivide(triangle, 0.02)  # fine enough for the small light to reach a few % of it
     lights = [PointLight((0.3, 0.3, 0.5), (1, 1, 1), 2.0), PointLight((0.2, 0.2, 0.05), (1, 1, 1), 0.1)]
     shade(mesh, lights)
+    Lighting(mesh).update(lights)
+    return mesh, lights
+
+
+def first_edits(mesh: Mesh, lights: list[PointLight]) -> None:
+    """What the first edits of the lights run: a reordering, the small light moved (its rows rewritten),
+    then dragged (a drag's one-call path)."""
     engine = Lighting(mesh)
     engine.update(lights)
     engine.update(lights[::-1])
-    engine.update([lights[0], dataclasses.replace(lights[1], position=(0.3, 0.2, 0.05))])  # its rows rewritten
-    engine.update([lights[0], dataclasses.replace(lights[1], position=(0.3, 0.25, 0.05))])  # dragged: one call
-    return mesh, lights
+    engine.update([lights[0], dataclasses.replace(lights[1], position=(0.3, 0.2, 0.05))])
+    engine.update([lights[0], dataclasses.replace(lights[1], position=(0.3, 0.25, 0.05))])
 
 
 def first_error(mesh: Mesh, lights: list[PointLight]) -> None:
@@ -40,9 +46,16 @@ def first_error(mesh: Mesh, lights: list[PointLight]) -> None:
     gouraud_error(mesh, lights, samples=4)
 
 
+def compile_all() -> None:
+    """Every kernel the viewer runs: its first frame's, the first edits', the error readout's."""
+    mesh, lights = first_frame()
+    first_edits(mesh, lights)
+    first_error(mesh, lights)
+
+
 def main() -> int:
     start = time.perf_counter()
-    first_error(*first_frame())
+    compile_all()
     print(f"lighting kernels compiled and cached ({time.perf_counter() - start:.1f} s)", file=sys.stderr)
     return 0
 

@@ -413,7 +413,7 @@ def test_lights_are_matched_by_identity_then_equality_at_their_index():
 
 
 def test_the_warm_up_drags_a_light_the_one_call_way(monkeypatch):
-    """`lighting.warm.first_frame` (what setup compiles ahead) runs a drag's one-call path, so a user's
+    """`lighting.warm.first_edits` (what setup compiles ahead) runs a drag's one-call path, so a user's
     first drag loads its kernel from the cache instead of compiling it."""
     from lighting import warm
 
@@ -426,7 +426,7 @@ def test_the_warm_up_drags_a_light_the_one_call_way(monkeypatch):
         return entries
 
     monkeypatch.setattr(Lighting, "_moved", counted)
-    warm.first_frame()
+    warm.first_edits(*warm.first_frame())
     assert True in taken
 
 

@@ -55,9 +55,10 @@ import sys
 import lighting.cache_load
 if sys.argv[1] == "numba's own":
     lighting.cache_load.install = lambda: False
-from lighting.warm import first_frame, first_error
+from lighting.warm import first_edits, first_error, first_frame
 import lighting
 mesh, lights = first_frame()
+first_edits(mesh, lights)
 first_error(mesh, lights)
 registries = ("numba.np.linalg", "numba.typed.typeddict", "numba.np.random.generator_core")
 print(any(name in sys.modules for name in registries))
