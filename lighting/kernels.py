@@ -574,12 +574,12 @@ def moved(
     out, base, local, bound, old_vertices, old_factors, old_color,
 ):  # fmt: skip
     """A drag's frame in one call, for one light moved to world `position` (3,): its frame position
-    (`to_local`), and when near (`_is_near`) its light-table row (`near_rows`), culling sphere
-    (`spheres`) and `footprints`, and, when it lights a point and is
-    not dense (kind 1), the local layer's edit in the engine's order: += color times its factors, then
-    += old_color (negative: the removal) times the old footprint's, and the output rows of both
-    rewritten (as `write_rows` does, with the layer's new rounding bound). Otherwise nothing is written, and
-    kind is 2 for a sphere holding the whole mesh, 3 for a far light. Returns what `footprints` returns."""
+    (`to_local`); when near (`_is_near`), its light-table row (`near_rows`), culling sphere (`spheres`)
+    and `footprints`; when it lights a point and is not dense (kind 1), the local layer's edit in the
+    engine's order (+= color times its factors, then += old_color, negative, times the old footprint's)
+    and the output rows of both rewritten as `write_rows` does, with the layer's new rounding bound.
+    Otherwise nothing is written, and kind is 2 for a sphere holding the whole mesh, 3 for a far light.
+    Returns what `footprints` returns."""
     q = np.empty((1, 3))
     for k in range(3):
         q[0, k] = _frame_units(position[k], exponent, origin[k])
