@@ -180,7 +180,9 @@ class ShadingFrame:
         lands on it bit for bit; inf where a point lies absurdly far away."""
         points = np.asarray(point, dtype=np.float64)
         local = np.empty(points.shape)
-        kernels.to_local(points.reshape(-1, 3), -self.scale_exponent, self.origin_local, local.reshape(-1, 3))
+        rows = points.reshape(-1, 3).view()
+        rows.flags.writeable = False  # one compiled version, read-only like the mesh's positions
+        kernels.to_local(rows, -self.scale_exponent, self.origin_local, local.reshape(-1, 3))
         return local
 
 
