@@ -44,7 +44,7 @@ import weakref
 from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from itertools import compress, count
+from itertools import compress, count, islice
 from operator import is_not
 
 import numpy as np
@@ -505,11 +505,11 @@ class Lighting:
         """Entries for `lights` reusing the previous ones; whether the base changed; the local deltas.
 
         Same object or equal value at the same index: reused as is (the usual
-        frame: nothing or one light edited); `unmatched` are the other indices. The rest is matched by value (a
-        reordering), then by geometry (a new color or a toggle keeps the
-        factors), and whatever is left is computed anew or removed. A change
-        to a dense light changes the base; a change to a sparse one is a
-        delta of the local layer.
+        frame: nothing or one light edited); `unmatched` are the other indices
+        (`_unmatched`). Those are matched by value (a reordering), then by
+        geometry (a new color or a toggle keeps the factors), and whatever is
+        left is computed anew or removed. A change to a dense light changes
+        the base; a change to a sparse one is a delta of the local layer.
         """
         old = self._entries
         kept = min(len(old), len(lights))
@@ -761,8 +761,9 @@ def _unmatched(previous: list[PointLight], lights: list[PointLight]) -> list[int
         unmatched = []
     elif previous[first + 1 : kept] == lights[first + 1 : kept]:
         unmatched = [first] if previous[first] != lights[first] else []
-    else:
-        unmatched = [i for i in compress(range(kept), map(is_not, previous, lights)) if previous[i] != lights[i]]
+    else:  # from the first other object on
+        others = compress(range(first, kept), map(is_not, islice(previous, first, kept), islice(lights, first, kept)))
+        unmatched = [i for i in others if previous[i] != lights[i]]
     unmatched += range(kept, len(lights))
     return unmatched
 

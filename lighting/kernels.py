@@ -567,6 +567,18 @@ def _gap2(light, p64, corner):
     return gap2
 
 
+@njit(inline="always", **_jit)
+def _none_found(kind):
+    """`footprints`'s result for one light of this kind whose vertices were not searched."""
+    return (
+        np.full(1, kind, dtype=np.int8),
+        np.empty(0, dtype=np.int32),
+        np.empty(0, dtype=np.float32),
+        np.zeros(2, dtype=np.int64),
+        0,
+    )
+
+
 @njit(**_jit)
 def moved(
     position, exponent, origin, far, radius, color, scale, largest, half_extent, margin, slack,
@@ -583,9 +595,8 @@ def moved(
     q = np.empty((1, 3))
     for k in range(3):
         q[0, k] = _frame_units(position[k], exponent, origin[k])
-    nothing = np.zeros(2, dtype=np.int64)
     if not _is_near(q, 0, far):
-        return np.full(1, 3, dtype=np.int8), np.empty(0, dtype=np.int32), np.empty(0, dtype=np.float32), nothing, 0
+        return _none_found(3)
     table = np.zeros((1, ROW))
     radii = np.full(1, radius)
     colors = np.empty((1, 3))
@@ -594,7 +605,7 @@ def moved(
     near_rows(table, q, radii, colors, scale, largest)
     centers, reaches, culled = spheres(table, half_extent, margin, slack)
     if not culled[0]:
-        return np.full(1, 2, dtype=np.int8), np.empty(0, dtype=np.int32), np.empty(0, dtype=np.float32), nothing, 0
+        return _none_found(2)
     kind, vertices, factors, first, visited = footprints(
         sorted_points, order, p64, lo, hi, cell, dims, offsets, table, centers, reaches, dense_limit
     )

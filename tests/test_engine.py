@@ -387,7 +387,6 @@ def test_a_drag_frame_in_one_call_equals_the_general_path_to_the_bit():
         assert (rows is None) == (rows_want is None), step
         if rows is not None:
             assert np.array_equal(np.sort(rows), np.sort(rows_want)), step
-    print("TAKEN", taken)
     assert taken >= 120  # a good share of the frames (144 of 800 with this seed) went the one-call way
     assert_same_colors(got, shade(mesh, lights, ambient))
 
