@@ -42,7 +42,6 @@ class LocalLight:
     """A light expressed in a frame: what the kernel needs, all finite."""
 
     position: np.ndarray  # (3,) float64 frame units (near lights only)
-    inv_radius: float  # frame units, clamped to float32 range
     far_direction: np.ndarray | None  # unit (3,) when far, else None
     far_attenuation: float  # att at the mesh centre when far
 
@@ -67,22 +66,16 @@ def near(q_local: np.ndarray) -> np.ndarray:
     return flags
 
 
-def inverse_radius(frame: ShadingFrame, radius: float) -> float:
-    """1 / radius in frame units, clamped to the float32 range the kernels read it in (their own rule,
-    `kernels.clamped_inverse`)."""
-    return kernels.clamped_inverse(frame.scale, radius, F32_MAX)
-
-
 def localize(frame: ShadingFrame, light: PointLight) -> LocalLight:
     """Express a light in the frame's units, choosing the near or far path."""
     q_local = frame.to_local(light.position)
     if near(q_local):
-        return LocalLight(q_local, inverse_radius(frame, light.radius), None, 0.0)
+        return LocalLight(q_local, None, 0.0)
     half = np.asarray(light.position, dtype=np.float64) / 2 - frame.origin / 2
     dist_half = float(safe_norm(half))
     att = max(0.0, 1.0 - dist_half / (light.radius / 2))
     direction = half / dist_half
-    return LocalLight(q_local, 0.0, direction, att)
+    return LocalLight(q_local, direction, att)
 
 
 def near_table(frame: ShadingFrame, q_local: np.ndarray, lights: Sequence[PointLight]) -> np.ndarray:

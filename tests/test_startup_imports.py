@@ -61,20 +61,21 @@ mesh, lights = first_frame()
 first_edits(mesh, lights)
 first_error(mesh, lights)
 registries = ("numba.np.linalg", "numba.typed.typeddict", "numba.np.random.generator_core")
-print(any(name in sys.modules for name in registries))
+print(any(name in sys.modules for name in registries), "numba.np.arrayobj" in sys.modules)
 sys.stdout.write(lighting.shade(mesh, lights).tobytes().hex())
 """
 
 
-def test_cached_kernels_load_without_numbas_compiler_registries_and_give_the_same_colors():
+def test_cached_kernels_load_without_numbas_compiler_registries_or_array_module_and_give_the_same_colors():
     runs = {
         loading: subprocess.run(
             [sys.executable, "-c", CACHE_PROBE, loading], capture_output=True, text=True, cwd=ROOT, check=True
         ).stdout.split("\n")
         for loading in ("lighter", "numba's own")
     }
-    assert runs["lighter"][0] == "False"  # the registries were not imported: the lighter loading ran
-    assert runs["numba's own"][0] == "True"
+    # neither the registries nor the module of numba's array code were imported: the lighter loading ran
+    assert runs["lighter"][0] == "False False"
+    assert runs["numba's own"][0] == "True True"
     assert runs["lighter"][1] == runs["numba's own"][1]  # bit-identical colors
 
 

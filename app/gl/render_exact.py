@@ -45,8 +45,9 @@ from app.gl.imgui_fixed import gl_string, version_tuple
 from app.gl.render_arrays import ArraysRenderer
 from app.gl.texture import Texture
 from app.model.heatmap import STOPS
+from lighting.compiled import kernels
 from lighting.light import PointLight, color_vector
-from lighting.shade import ShadeStats, reaching_lights
+from lighting.shade import ShadeStats, light_table, reaching_lights
 
 #: OpenGL and GLSL the shader needs: GLSL 1.20 (OpenGL 2.1) for const arrays; 2.1 legacy
 #: contexts (macOS, old drivers) have it.
@@ -336,10 +337,11 @@ class ExactView:
     ) -> None:
         """One draw of the mesh with these lights (pairs of PointLight and its LocalLight) and mode;
         the vertex `colors` are sent only where the mode reads them and they changed."""
+        rows = light_table(self.mesh.frame, chunk)  # as the kernels read them: the inverse radius clamped
         for k, (light, local) in enumerate(chunk):
             if local.far_direction is None:
                 self._positions[k, :3], self._positions[k, 3] = local.position, 1.0
-                self._colors[k, 3] = local.inv_radius
+                self._colors[k, 3] = rows[k, kernels.INV_R]
             else:
                 self._positions[k, :3], self._positions[k, 3] = local.far_direction, 0.0
                 self._colors[k, 3] = local.far_attenuation
