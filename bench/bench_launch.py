@@ -4,7 +4,8 @@ Startup: `vertexlight` on the bundled scene as a fresh process, several runs; th
 time is wall clock from just before the process is spawned to the return of its
 first glfw.swap_buffers (the process then exits at once). Yardsticks from the same
 runs: a bare `python -c pass`, and the same process importing the modules the
-viewer needs (numpy, glfw, PyOpenGL, imgui-bundle) and nothing else.
+viewer needs (numpy, glfw, PyOpenGL, imgui-bundle) and nothing else. Python's
+bytecode is kept between the runs, as on a user's machine (`machine.user_environment`).
 
 Idle: `vertexlight` left open (vsync on, as a user starts it), given SETTLE_S to
 draw its first frames and compute its error readout, then its CPU time
@@ -24,7 +25,7 @@ import subprocess
 import sys
 import time
 
-from machine import machine_name
+from machine import machine_name, user_environment
 
 #: Run in the child: the first swapped frame prints the wall time and ends the process.
 FIRST_FRAME = """
@@ -51,7 +52,7 @@ TICKS = os.sysconf("SC_CLK_TCK")
 def wall_seconds(args: list[str], until_printed: bool) -> float:
     """Seconds from spawning `python args` to its printed time (until_printed) or to its exit."""
     start = time.time()
-    done = subprocess.run([sys.executable, *args], capture_output=True, text=True, check=True)
+    done = subprocess.run([sys.executable, *args], capture_output=True, text=True, env=user_environment(), check=True)
     if until_printed:
         return float(done.stdout.strip().splitlines()[-1]) - start
     return time.time() - start
@@ -66,7 +67,9 @@ def cpu_seconds(pid: int) -> float:
 
 def idle_share(extra: list[str]) -> float:
     """Share of one core an open viewer uses over IDLE_S seconds after SETTLE_S seconds."""
-    viewer = subprocess.Popen([sys.executable, "-m", "app.main", *extra], stdout=subprocess.DEVNULL)
+    viewer = subprocess.Popen(
+        [sys.executable, "-m", "app.main", *extra], stdout=subprocess.DEVNULL, env=user_environment()
+    )
     try:
         time.sleep(SETTLE_S)
         if viewer.poll() is not None:

@@ -7,9 +7,9 @@ gouraud_error (the viewer runs them later: at the first drag, and in a backgroun
 the kernel cache in an empty temporary folder (first run after install: everything compiles) and
 then in the filled one (every later start). Wall and process CPU time (on a shared machine the
 CPU time is the steadier one). The yardstick is the same script without lighting (numpy only).
-Python's bytecode is cached as well, in a temporary folder (PYTHONPYCACHEPREFIX), as it is on a
-user's machine from the first start on: with PYTHONDONTWRITEBYTECODE set, as in some sandboxes,
-every start would compile lighting's sources again (about 0.05 s on the AMD EPYC machine).
+Python keeps the bytecode of lighting's sources (`machine.user_environment`), as it does on a user's
+machine from the first start on: with PYTHONDONTWRITEBYTECODE set, as in some sandboxes, every start
+would compile them again (about 0.05 s on the AMD EPYC machine).
 With --baseline DIR, a folder holding another version's `lighting` (`git archive REV lighting |
 tar -x -C DIR`), later starts to the first frame are then timed in rounds: this checkout's, that
 version's and the yardstick's in turn, each version with its own filled cache. A change's gain is a
@@ -21,12 +21,13 @@ Run: .venv/bin/python bench/bench_startup.py [--repeat 5] [--baseline DIR --roun
 from __future__ import annotations
 
 import argparse
-import os
 import statistics
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+from machine import machine_name, user_environment
 
 #: The timed script: {body} is the import and the first calls, or nothing for the yardstick.
 SCRIPT = """
@@ -45,14 +46,11 @@ mesh, lights = lighting.warm.first_frame()
 FIRST_ERROR = "lighting.warm.first_edits(mesh, lights); lighting.warm.first_error(mesh, lights)"
 #: Columns of the script's output.
 TIMES = ("frame wall", "frame CPU", "+ edits, error wall", "+ edits, error CPU")
-#: Python's bytecode cache for the runs (it mirrors the sources' paths; removed at exit).
-BYTECODE = tempfile.TemporaryDirectory()
 
 
 def run(frame: str, error: str, cache: str, root: Path | None = None) -> list[float]:
     """The script's four times, with the kernel cache in `cache` and, given a `root`, its `lighting`."""
-    env = {name: value for name, value in os.environ.items() if name != "PYTHONDONTWRITEBYTECODE"}
-    env |= {"NUMBA_CACHE_DIR": cache, "PYTHONPYCACHEPREFIX": BYTECODE.name}
+    env = user_environment() | {"NUMBA_CACHE_DIR": cache}
     if root is not None:
         env["PYTHONPATH"] = str(root)
     script = SCRIPT.format(frame=frame, error=error)
@@ -90,8 +88,6 @@ def main() -> None:
     parser.add_argument("--baseline", type=Path, help="a folder holding another version's lighting package")
     parser.add_argument("--rounds", type=int, default=25, help="later starts against the baseline, in turn")
     args = parser.parse_args()
-    from machine import machine_name
-
     print(f"machine: {machine_name()}")
     cold, warm, bare = [], [], []
     for _ in range(args.repeat):

@@ -1,7 +1,8 @@
-"""Shared by the benchmarks: the machine's name for the record, and robust timing."""
+"""Shared by the benchmarks: the machine's name for the record, robust timing, child processes as users run them."""
 
 from __future__ import annotations
 
+import os
 import statistics
 import time
 from collections.abc import Callable
@@ -9,7 +10,14 @@ from pathlib import Path
 
 from lighting.machine import machine_name
 
-__all__ = ["PeakMemory", "machine_name", "median_ms", "median_seconds"]
+__all__ = ["PeakMemory", "machine_name", "median_ms", "median_seconds", "user_environment"]
+
+
+def user_environment() -> dict[str, str]:
+    """The environment for a timed child process, as on a user's machine: Python keeps the bytecode of
+    what it imports (in the sources' `__pycache__`) even where PYTHONDONTWRITEBYTECODE is set, as in
+    some sandboxes, where every start would compile the project's sources again."""
+    return {name: value for name, value in os.environ.items() if name != "PYTHONDONTWRITEBYTECODE"}
 
 
 def median_seconds(fn: Callable[[], object], repeat: int, warmup: bool = True) -> float:
