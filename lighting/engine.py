@@ -127,7 +127,7 @@ class VertexGrid:
             return ids, pieces, sum(pieces.values())
         target = max(1.0, count / per_cell)
         max_cells = 4.0 * count + 64.0
-        cell = kernels.cell_guess(span, target)
+        cell = _cell_guess(span.tolist(), target)
         previous_cell, previous_occupied = cell, 0
         for attempt in range(4):
             while True:
@@ -195,6 +195,21 @@ class VertexGrid:
             np.array([radius], dtype=np.float64),
         )
         return starts, ends
+
+
+def _cell_guess(span: list[float], target: float) -> float:
+    """The cell edge whose grid over a box of sides `span` (each axis at least one cell) has `target`
+    cells: a bisection in the logarithm (the box's widest side must be > 0). Plain floats: once per
+    grid, where loading a compiled version would cost the first frame milliseconds."""
+    widest = max(span)
+    low, high = widest / (target + 1.0), widest * 2.0  # box cells: over the target at low, 1 at high
+    for _ in range(60):
+        middle = math.sqrt(low * high)
+        if (span[0] / middle + 1.0) * (span[1] / middle + 1.0) * (span[2] / middle + 1.0) > target:
+            low = middle
+        else:
+            high = middle
+    return high
 
 
 _GRIDS: weakref.WeakKeyDictionary[Mesh, VertexGrid] = weakref.WeakKeyDictionary()

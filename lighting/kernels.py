@@ -207,21 +207,6 @@ def cell_counts(x, y, z, lo, cell, dims, ids, counts, start, stop):
 
 
 @njit(**_jit)
-def cell_guess(span, target):
-    """The cell edge whose grid over a box of sides `span` (each axis at least one cell) has `target`
-    cells: a bisection in the logarithm (the box's widest side must be > 0)."""
-    widest = max(span[0], span[1], span[2])
-    low, high = widest / (target + 1.0), widest * 2.0  # box cells: over the target at low, 1 at high
-    for _ in range(60):
-        middle = np.sqrt(low * high)
-        if (span[0] / middle + 1.0) * (span[1] / middle + 1.0) * (span[2] / middle + 1.0) > target:
-            low = middle
-        else:
-            high = middle
-    return high
-
-
-@njit(**_jit)
 def grid_fill(ids, fill, order, start, stop):
     """order[fill[c]++] = i for start <= i < stop, c = ids[i]: the counting sort's placing pass, stable;
     calls on disjoint ranges may run at the same time when each starts its cells where the ranges
