@@ -53,7 +53,8 @@ def reaches_box(light: PointLight, lo: Sequence[float], hi: Sequence[float]) -> 
     so nothing overflows at 1e308; a light inside the box always reaches it, even
     when half its radius underflows to 0.
     """
-    gap = math.hypot(*((q - min(max(q, a), b)) / 2 for q, a, b in zip(light.position, lo, hi, strict=True)))
+    (qx, qy, qz), (ax, ay, az), (bx, by, bz) = light.position, lo, hi
+    gap = math.hypot((qx - min(max(qx, ax), bx)) / 2, (qy - min(max(qy, ay), by)) / 2, (qz - min(max(qz, az), bz)) / 2)
     return gap == 0 or gap < light.radius / 2
 
 
@@ -66,16 +67,25 @@ def near(q_local: np.ndarray) -> np.ndarray:
     return flags
 
 
-def localize(frame: ShadingFrame, light: PointLight) -> LocalLight:
-    """Express a light in the frame's units, choosing the near or far path."""
-    q_local = frame.to_local(light.position)
-    if near(q_local):
-        return LocalLight(q_local, None, 0.0)
+def localize(frame: ShadingFrame, lights: Sequence[PointLight]) -> list[LocalLight]:
+    """Express lights in the frame's units, each on the near or far path: one compiled call each for
+    all the lights' positions and paths, not one per light (at 3 lights, the calls of a small mesh's
+    `shade` cost about what its kernel does)."""
+    if not lights:
+        return []
+    q_local = frame.to_local(np.array([light.position for light in lights], dtype=np.float64))
+    return [
+        LocalLight(q, None, 0.0) if is_near else _far(frame, light, q)
+        for light, q, is_near in zip(lights, q_local, near(q_local).tolist(), strict=True)
+    ]
+
+
+def _far(frame: ShadingFrame, light: PointLight, q_local: np.ndarray) -> LocalLight:
+    """A light on the far path: its direction and attenuation from the mesh centre, in float64."""
     half = np.asarray(light.position, dtype=np.float64) / 2 - frame.origin / 2
     dist_half = float(safe_norm(half))
     att = max(0.0, 1.0 - dist_half / (light.radius / 2))
-    direction = half / dist_half
-    return LocalLight(q_local, direction, att)
+    return LocalLight(q_local, half / dist_half, att)
 
 
 def near_table(frame: ShadingFrame, q_local: np.ndarray, lights: Sequence[PointLight]) -> np.ndarray:
@@ -120,6 +130,7 @@ def reaching_lights(
     frame: ShadingFrame, lights: Iterable[PointLight], lo: np.ndarray, hi: np.ndarray, stats: ShadeStats
 ) -> list[tuple[PointLight, LocalLight]]:
     """The enabled lights whose sphere reaches the box [lo, hi], in the frame; counts the others in stats."""
+    lo, hi = np.asarray(lo, dtype=np.float64).tolist(), np.asarray(hi, dtype=np.float64).tolist()  # plain floats
     kept = []
     for light in lights:
         stats.lights += 1
@@ -128,8 +139,8 @@ def reaching_lights(
         elif not reaches_box(light, lo, hi):
             stats.out_of_reach += 1
         else:
-            kept.append((light, localize(frame, light)))
-    return kept
+            kept.append(light)
+    return list(zip(kept, localize(frame, kept), strict=True))
 
 
 #: Vertex-light pairs from which both cores pay for waking the second thread (measured by
@@ -158,7 +169,8 @@ def shade_into(mesh: Mesh, lights: Iterable[PointLight], ambient: Sequence[float
         frame = tile.frame
         kept = [i for i in np.flatnonzero(candidates[:, t]) if reaches_box(enabled[i], *tile.mesh.bounds)]
         reached[kept] = True
-        parts.append((frame, light_table(frame, [(enabled[i], localize(frame, enabled[i])) for i in kept])))
+        tile_lights = [enabled[i] for i in kept]
+        parts.append((frame, light_table(frame, list(zip(tile_lights, localize(frame, tile_lights), strict=True)))))
     by_tile = np.empty_like(out)  # tile after tile, in `tiles.order`
     stats.evaluations = _shade_parts(parts, ambient, by_tile)
     scatter_rows(out, tiles.order, by_tile)
@@ -176,13 +188,11 @@ def _shade_parts(parts: list[tuple[ShadingFrame, np.ndarray]], ambient: np.ndarr
     def rows(start: int, stop: int) -> None:
         for (frame, table), first, end in zip(parts, firsts[:-1], firsts[1:], strict=True):
             if first < stop and start < end:
-                part = slice(max(start, first) - first, min(stop, end) - first)
-                x, y, z, nx, ny, nz, p64 = (
-                    a[part] for a in (frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64)
-                )
-                kernels.shade_serial(
-                    x, y, z, nx, ny, nz, p64, table, ambient, out[part.start + first : part.stop + first]
-                )
+                low, high = max(start, first) - first, min(stop, end) - first
+                arrays = (frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz, frame.local64)
+                if (low, high) != (0, end - first):  # a piece of the part: views of its rows
+                    arrays = tuple(a[low:high] for a in arrays)
+                kernels.shade_serial(*arrays, table, ambient, out[first + low : first + high])
 
     kernels.rows(rows, firsts[-1], evaluations, PARALLEL_PAIRS)
     return evaluations

@@ -182,7 +182,7 @@ def far_and_touching_lights(room: Scene) -> Scene:
         lighting.PointLight(position=(0.0, 1e9, 0.0), color=(1.0, 1.0, 1.0), radius=3e9),
         lighting.PointLight(position=(0.0, 0.0, 0.0), color=(0.2, 1.0, 0.4), radius=2.0),
     ]
-    assert localize(room.mesh.frame, room.lights[0]).far_direction is not None
+    assert localize(room.mesh.frame, room.lights[:1])[0].far_direction is not None
     assert (room.mesh.positions == 0).all(axis=1).any()
     return room
 
