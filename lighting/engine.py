@@ -586,24 +586,14 @@ class Lighting:
         return entries, base_changed, _merge(deltas)  # type: ignore[arg-type]
 
     def _footprints(self, lights: list[PointLight], stats: EngineStats) -> list[Footprint | None]:
-        """Footprints of new lights (None when disabled): far lights and those covering the mesh
-        are dense (`_placed`); the others are culled and evaluated together (`_culled`)."""
-        stats.changed += sum(light.enabled for light in lights)
-        footprints, places, table, centers, reaches = self._placed(lights)
-        if places:
-            for i, footprint in zip(places, self._culled(table, centers, reaches, stats), strict=True):
-                footprints[i] = footprint
-        return footprints
-
-    def _placed(self, lights: list[PointLight]) -> tuple[list[Footprint | None], list[int], np.ndarray, ...]:
-        """(footprints, places, table, centers, reaches): the footprints of the new lights that need no
-        vertex search (None when disabled; far lights, whose mesh is a point, and spheres holding the
-        whole mesh: dense or unreached), and the others' indices (`places`) with their light-table rows
-        and culling spheres (`kernels.spheres`); None for the arrays when there are none."""
+        """Footprints of new lights (None when disabled): far lights, whose mesh is a point, are dense or
+        unreached, and spheres holding the whole mesh dense, without a vertex search; the others are
+        culled and evaluated together (`_culled`)."""
         footprints: list[Footprint | None] = [None] * len(lights)
         places = [i for i, light in enumerate(lights) if light.enabled]
+        stats.changed += len(places)
         if not places:
-            return footprints, places, None, None, None
+            return footprints
         frame = self._frame
         q = frame.to_local(np.array([lights[i].position for i in places], dtype=np.float64))
         nearby = near(q)  # as `localize` chooses its path
@@ -614,7 +604,7 @@ class Lighting:
                     footprints[i] = _DENSE if reaches_box(lights[i], *self.mesh.bounds) else _UNREACHED
             places = [i for i, n in zip(places, flags, strict=True) if n]
             if not places:
-                return footprints, places, None, None, None
+                return footprints
             q = q[nearby]
         table = near_table(frame, q, [lights[i] for i in places])
         centers, reaches, culled = kernels.spheres(table, frame.half_extent, _REACH_MARGIN, _REACH_SLACK)
@@ -625,9 +615,11 @@ class Lighting:
                     footprints[i] = _DENSE
             places = [i for i, cull in zip(places, flags, strict=True) if cull]
             if not places:
-                return footprints, places, None, None, None
+                return footprints
             table, centers, reaches = table[culled], centers[culled], reaches[culled]
-        return footprints, places, table, centers, reaches
+        for i, footprint in zip(places, self._culled(table, centers, reaches, stats), strict=True):
+            footprints[i] = footprint
+        return footprints
 
     def _culled(
         self, table: np.ndarray, centers: np.ndarray, reaches: np.ndarray, stats: EngineStats
