@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import re
 
+from lighting.io.obj import NORMALS
 from lighting.light import positive_finite
-from lighting.obj import NORMALS
 
 #: A value that argparse would take for an option because it starts with "-" (such as "-5x10"),
 #: where an option never starts with a digit or a dot.

@@ -9,7 +9,7 @@ from pathlib import Path
 from app.cli_args import add_normals_option, attach_values, load_failure, positive_int, window_size
 from app.model.scene import DEFAULT_SCENE, IMMEDIATE_STREAMS, RENDER_PATHS, VIEW_MODES, load_scene
 from lighting import ObjError
-from lighting.rig import RigError
+from lighting.io.rig import RigError
 
 #: Options whose value may look like an option (a negative number): see `attach_values`.
 VALUE_OPTIONS = ("--size", "--frames")

@@ -1,6 +1,6 @@
 """Compile everything the viewer runs through numba, ahead of use: `python -m app.warm`.
 
-The setup scripts run it right after installing: the lighting kernels (`lighting.warm`) and
+The setup scripts run it right after installing: the lighting kernels (`lighting.shading.warm`) and
 immediate mode's compiled per-corner loop (`app.gl.element_loop`), so that a user's first
 viewer start does not wait for the compiler (a test checks that it then compiles nothing).
 """
@@ -11,7 +11,7 @@ import sys
 import time
 
 from app.gl.element_loop import compile_ahead
-from lighting import warm
+from lighting.shading import warm
 
 
 def main() -> int:

@@ -21,7 +21,7 @@ import numpy as np
 from machine import PeakMemory, machine_name, median_ms
 
 from lighting import Lighting, Mesh, PointLight, shade
-from lighting.engine import vertex_grid
+from lighting.shading.engine import vertex_grid
 
 
 def height_field(side: int) -> Mesh:

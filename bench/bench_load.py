@@ -23,7 +23,7 @@ import trimesh
 from machine import machine_name, median_seconds
 
 import lighting
-from lighting.obj import ObjWarning
+from lighting.io.obj import ObjWarning
 
 # 400 x 250 grid cells: 100k quads, 200k triangles.
 CELLS_U, CELLS_V = 400, 250

@@ -3,7 +3,7 @@
 Builds bench/shade_loop.c (the per-vertex loop in plain C) with gcc -O3 -march=native and times,
 in the same run and on the same float32 frame data:
 - C: the loop, single thread (the single-core anchor);
-- kernel 1T / 2T: the compiled kernel `lighting.kernels.shade_serial` alone, in one call / split over
+- kernel 1T / 2T: the compiled kernel `lighting.shading.kernels.shade_serial` alone, in one call / split over
   the cores by `kernels.on_cores` (Python threads; the kernel releases the GIL);
 - shade(): the public call (validation, light table, kernel choice by size, output transpose);
 - numpy: the formula as one would first write it in numpy ((V, 3) float64 temporaries).
@@ -24,8 +24,9 @@ from pathlib import Path
 import numpy as np
 from machine import PeakMemory, machine_name, median_seconds
 
-from lighting import Mesh, PointLight, ShadeStats, kernels, shade
-from lighting.shade import light_table, reaching_lights
+from lighting import Mesh, PointLight, ShadeStats, shade
+from lighting.shading import kernels
+from lighting.shading.shade import light_table, reaching_lights
 
 LIGHTS = [
     PointLight((0.3, 0.8, 0.2), (1.0, 0.2, 0.2), 1.5),

@@ -1,7 +1,7 @@
 """What the compiled kernels cost at start-up: numba's import, the first compile, loading the cache.
 
 Each case runs in a fresh interpreter (the median of --repeat runs) and times, from before
-`import lighting`, what the viewer's first frame needs (`lighting.warm.first_frame`: the first
+`import lighting`, what the viewer's first frame needs (`lighting.shading.warm.first_frame`: the first
 shade and engine update of a small scene) and then the first edits of its lights and the first
 gouraud_error (the viewer runs them later: at the first drag, and in a background thread), with
 the kernel cache in an empty temporary folder (first run after install: everything compiles) and
@@ -40,10 +40,10 @@ frame, frame_cpu = time.perf_counter() - start, time.process_time() - cpu
 print(frame, frame_cpu, time.perf_counter() - start, time.process_time() - cpu)
 """
 FIRST_FRAME = """
-import lighting.warm
-mesh, lights = lighting.warm.first_frame()
+import lighting.shading.warm
+mesh, lights = lighting.shading.warm.first_frame()
 """
-FIRST_ERROR = "lighting.warm.first_edits(mesh, lights); lighting.warm.first_error(mesh, lights)"
+FIRST_ERROR = "lighting.shading.warm.first_edits(mesh, lights); lighting.shading.warm.first_error(mesh, lights)"
 #: Columns of the script's output.
 TIMES = ("frame wall", "frame CPU", "+ edits, error wall", "+ edits, error CPU")
 

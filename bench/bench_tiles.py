@@ -18,8 +18,8 @@ import numpy as np
 from machine import machine_name, median_seconds
 
 from lighting import Lighting, Mesh, PointLight, gouraud_error, shade, subdivide
+from lighting.geometry.tiles import MeshTiles
 from lighting.mesh import ShadingFrame
-from lighting.tiles import MeshTiles
 
 HALF = 1e6  # the grid spans [-HALF, HALF]²
 FEATURE_AT = np.array([0.9 * HALF, 0.3 * HALF, 1e3])  # 1000 above the grid

@@ -8,7 +8,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from lighting.machine import machine_name
+from lighting.measuring.machine import machine_name
 
 __all__ = ["PeakMemory", "machine_name", "median_ms", "median_seconds", "user_environment"]
 

@@ -1,5 +1,5 @@
 /* The tutorial's per-vertex lighting loop in plain C: the single-core yardstick of bench_shade.py.
- * Same data as lighting.shade (float32 structure-of-arrays offsets in the mesh's frame), same
+ * Same data as lighting.shading.shade (float32 structure-of-arrays offsets in the mesh's frame), same
  * formula and clamps, lights outer and vertices inner, no fast-math.
  * Build (bench_shade.py does it): gcc -O3 -march=native -shared -fPIC -o shade_loop.so shade_loop.c -lm
  */

@@ -1,13 +1,13 @@
 """vertexlight's headless lighting core: meshes, OBJ loading, lights, shading."""
 
-from .engine import Lighting
-from .error import gouraud_error
+from .geometry.subdivide import subdivide
+from .io.obj import ObjError, load_obj
+from .io.rig import RigError
 from .light import MAX_COLOR, PointLight
+from .measuring.error import gouraud_error
 from .mesh import Mesh
-from .obj import ObjError, load_obj
-from .rig import RigError
-from .shade import ShadeStats, shade
-from .subdivide import subdivide
+from .shading.engine import Lighting
+from .shading.shade import ShadeStats, shade
 
 __all__ = [
     "MAX_COLOR",

@@ -9,10 +9,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .compiled import kernels
+from .shading.compiled import kernels
 
 if TYPE_CHECKING:
-    from .tiles import MeshTiles
+    from .geometry.tiles import MeshTiles
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -116,7 +116,7 @@ class Mesh:
     @cached_property
     def tiles(self) -> MeshTiles:
         """The parts shaded each in a frame of its own: one, the mesh itself, for ordinary meshes (see `tiles`)."""
-        from .tiles import MeshTiles  # imported here: tiles builds meshes of this module's Mesh
+        from .geometry.tiles import MeshTiles  # imported here: tiles builds meshes of this module's Mesh
 
         return MeshTiles(self)
 

@@ -30,7 +30,7 @@ import numpy as np
 from PIL import Image
 
 from lighting import PointLight
-from lighting.rig import Rig, save_rig
+from lighting.io.rig import Rig, save_rig
 
 OBJ_NAME = "scene.obj"
 MTL_NAME = "scene.mtl"

@@ -15,7 +15,7 @@ import pytest
 from PIL import Image
 
 import lighting
-from lighting.rig import load_rig
+from lighting.io.rig import load_rig
 from tests.builders import ROOT
 
 ASSETS = ROOT / "assets"

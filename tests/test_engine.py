@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lighting import MAX_COLOR, Lighting, Mesh, PointLight, shade
-from lighting.engine import VertexGrid
+from lighting.shading.engine import VertexGrid
 from tests.strategies import extreme_lights, extreme_vertices
 
 
@@ -392,7 +392,7 @@ def test_a_drag_frame_in_one_call_equals_the_general_path_to_the_bit():
 
 
 def test_lights_are_matched_by_identity_then_equality_at_their_index():
-    from lighting.engine import _unmatched
+    from lighting.shading.engine import _unmatched
 
     a, b, c, d = (PointLight((float(i), 0.0, 0.0), (1.0, 1.0, 1.0), 1.0) for i in range(4))
     twin = dataclasses.replace(b)  # equal to b, another object
@@ -412,9 +412,9 @@ def test_lights_are_matched_by_identity_then_equality_at_their_index():
 
 
 def test_the_warm_up_drags_a_light_the_one_call_way(monkeypatch):
-    """`lighting.warm.first_edits` (what setup compiles ahead) runs a drag's one-call path, so a user's
+    """`lighting.shading.warm.first_edits` (what setup compiles ahead) runs a drag's one-call path, so a user's
     first drag loads its kernel from the cache instead of compiling it."""
-    from lighting import warm
+    from lighting.shading import warm
 
     taken = []
     moved = Lighting._moved

@@ -11,8 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import lighting
-from lighting.error import centroid_barycentrics
-from lighting.rig import load_rig
+from lighting.io.rig import load_rig
+from lighting.measuring.error import centroid_barycentrics
 from tests.builders import ROOT, icosahedron, square_facing_z, triangle_grid
 
 

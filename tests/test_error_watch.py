@@ -19,7 +19,7 @@ from app.model.error_watch import LIVE_SAMPLES, SETTLE_SECONDS, ErrorWatch
 from app.model.scene import Edit, Scene
 from app.report.measure import build_report
 from lighting import PointLight
-from lighting.tradeoff import coarsest_under
+from lighting.measuring.tradeoff import coarsest_under
 
 AMBIENT = (0.1, 0.1, 0.1)
 #: Over the middle of a 10 x 10 floor of two triangles: it reaches none of their corners.

@@ -1,4 +1,4 @@
-"""lighting.files.write_atomic: a file replaced whole or not at all, whatever fails on the way."""
+"""lighting.io.files.write_atomic: a file replaced whole or not at all, whatever fails on the way."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import stat
 
 import pytest
 
-from lighting.files import write_atomic
+from lighting.io.files import write_atomic
 
 
 def raising(code: int):

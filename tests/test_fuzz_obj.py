@@ -19,8 +19,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from lighting import Mesh, ObjError, load_obj, obj
-from lighting.obj import ObjWarning
+from lighting import Mesh, ObjError, load_obj
+from lighting.io import obj
+from lighting.io.obj import ObjWarning
 from tests.builders import DEFAULT_SCENE, ROOT
 from tests.test_properties import assert_valid_mesh
 

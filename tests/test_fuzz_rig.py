@@ -17,8 +17,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from lighting import MAX_COLOR, PointLight, RigError, rig
-from lighting.rig import Rig, load_rig, save_rig
+from lighting import MAX_COLOR, PointLight, RigError
+from lighting.io import rig
+from lighting.io.rig import Rig, load_rig, save_rig
 from tests.builders import ROOT
 from tests.test_fuzz_obj import mutate, mutation
 

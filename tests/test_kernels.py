@@ -15,14 +15,14 @@ import numpy as np
 import pytest
 
 import lighting
-from lighting import kernels
+from lighting.shading import kernels
 
 #: Shades a small mesh with the package found on sys.path[0]; prints where it came from and the cache's counts.
 PROBE = """
 import json, sys
 import numpy as np
 import lighting
-from lighting import kernels
+from lighting.shading import kernels
 mesh = lighting.Mesh([[0, 0, 0], [1, 0, 0]], [[0, 0, 1], [0, 0, 1]], np.zeros((0, 3), int))
 colors = lighting.shade(mesh, [lighting.PointLight((0, 0, 1), (1, 1, 1), 4.0)])
 stats = kernels.shade_serial.stats
@@ -36,8 +36,9 @@ def read_only_copy(folder: Path) -> Path:
     can be made where a file of that name stands)."""
     package = folder / "site" / "lighting"
     shutil.copytree(Path(lighting.__file__).parent, package, ignore=shutil.ignore_patterns("__pycache__"))
-    (package / "__pycache__").write_text("")
-    for path in [package, *package.iterdir()]:
+    for sub in [package, *(p for p in package.rglob("*") if p.is_dir())]:
+        (sub / "__pycache__").write_text("")
+    for path in [package, *package.rglob("*")]:
         path.chmod(path.stat().st_mode & ~(stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH))
     return package
 
@@ -61,7 +62,7 @@ def test_a_read_only_package_compiles_into_the_user_cache_folder_and_loads_from_
         first = probe(package.parent, cache)
         second = probe(package.parent, cache)
     finally:
-        for path in [package, *package.iterdir()]:
+        for path in [package, *package.rglob("*")]:
             path.chmod(path.stat().st_mode | stat.S_IWUSR)
     assert Path(first["file"]).parent == package
     assert first["colors"][0] == [0.75, 0.75, 0.75]  # straight below the light, 1 away: att 0.75, ndotl 1
@@ -69,7 +70,7 @@ def test_a_read_only_package_compiles_into_the_user_cache_folder_and_loads_from_
     assert second["colors"] == first["colors"]
     cached = list((cache / "numba").rglob("*.nbi"))
     assert any("shade" in path.name for path in cached)
-    assert sorted(p.name for p in package.iterdir() if p.suffix in {".nbi", ".nbc"}) == []
+    assert sorted(p.name for p in package.rglob("*") if p.suffix in {".nbi", ".nbc"}) == []
 
 
 def test_on_cores_covers_the_range_once_in_block_aligned_pieces():
@@ -82,7 +83,7 @@ def test_on_cores_covers_the_range_once_in_block_aligned_pieces():
 
 
 def test_shade_split_over_the_cores_equals_one_serial_kernel_call_bit_for_bit():
-    from lighting.shade import PARALLEL_PAIRS, ShadeStats, light_table, reaching_lights
+    from lighting.shading.shade import PARALLEL_PAIRS, ShadeStats, light_table, reaching_lights
     from tests.builders import point_grid
 
     mesh = point_grid(400, size=2.0)

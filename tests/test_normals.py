@@ -1,4 +1,4 @@
-"""Crease-angle clustering of corners (lighting.normals), against a plain union-find."""
+"""Crease-angle clustering of corners (lighting.geometry.normals), against a plain union-find."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lighting.normals import _components, crease_clusters
+from lighting.geometry.normals import _components, crease_clusters
 
 
 def union_find(n: int, a: list[int], b: list[int]) -> list[int]:

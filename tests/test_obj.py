@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from lighting import Mesh, ObjError, load_obj
-from lighting.obj import ObjWarning, _combine
+from lighting.io.obj import ObjWarning, _combine
 
 FIXTURES = Path(__file__).parent / "fixtures" / "obj"
 

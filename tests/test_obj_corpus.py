@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from lighting import ObjError, load_obj
-from lighting.obj import ObjWarning
+from lighting.io.obj import ObjWarning
 from tests.test_properties import assert_valid_mesh
 
 CORPUS = Path(__file__).parent / "data" / "obj"

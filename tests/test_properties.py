@@ -19,8 +19,8 @@ from hypothesis import strategies as st
 
 import lighting
 from lighting import MAX_COLOR, PointLight
+from lighting.geometry.subdivide import _rounding_steps
 from lighting.mesh import safe_norm
-from lighting.subdivide import _rounding_steps
 
 PROPS = settings(derandomize=True, database=None, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 EPS32 = 2.0**-24

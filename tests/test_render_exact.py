@@ -29,8 +29,8 @@ from app.gl.texture import Texture, load_texture
 from app.gl.window import close_window, open_window
 from app.model.heatmap import COLD, heat_colors
 from app.model.scene import Scene, load_scene
-from lighting import kernels
-from lighting.shade import ShadeStats, light_table, localize, reaching_lights
+from lighting.shading import kernels
+from lighting.shading.shade import ShadeStats, light_table, localize, reaching_lights
 from tests.builders import DEFAULT_SCENE, ROOT
 from tests.test_viewer_tradeoff_window import WALL_LIGHT, WALL_Z, exact_ratio, plane_barycentrics
 from tests.test_viewer_window import SIZE, on_screen, patch

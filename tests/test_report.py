@@ -1,8 +1,8 @@
-"""`vertexlight report`: the table, JSON and plot against lighting.tradeoff on a small scene.
+"""`vertexlight report`: the table, JSON and plot against lighting.measuring.tradeoff on a small scene.
 
 The scene is one big quad with a small light over its middle that reaches none
 of its corners: as authored, vertex lighting misses the light entirely. Expected
-numbers come from `lighting.tradeoff.measure` on the same inputs. The last tests
+numbers come from `lighting.measuring.tradeoff.measure` on the same inputs. The last tests
 are windowed (a real hidden glfw window, Xvfb in CI): without a display they fail.
 """
 
@@ -26,9 +26,9 @@ from app.model.scene import DEFAULT_TARGET_ERROR, RENDER_PATHS, choose_render_pa
 from app.report.command import main as report_main
 from app.report.measure import FRAME_SIZE, FrameTiming, Report, Row
 from app.report.table import format_table
+from lighting.io.rig import Rig, load_rig, save_rig
 from lighting.light import PointLight
-from lighting.rig import Rig, load_rig, save_rig
-from lighting.tradeoff import Level, coarsest_under, default_max_edges, measure
+from lighting.measuring.tradeoff import Level, coarsest_under, default_max_edges, measure
 
 QUAD_OBJ = """\
 v -5 0 -5

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from lighting import PointLight, RigError
-from lighting.rig import Rig, load_rig, save_rig
+from lighting.io.rig import Rig, load_rig, save_rig
 
 RIG = Rig(
     (

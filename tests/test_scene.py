@@ -21,7 +21,7 @@ from app.model.scene import (
     render_path_reason,
 )
 from lighting import PointLight
-from lighting.rig import RigError, load_rig
+from lighting.io.rig import RigError, load_rig
 from tests.builders import DEFAULT_SCENE
 
 RED = PointLight(position=(1.0, 1.0, 0.0), color=(1.0, 0.0, 0.0), radius=2.0, name="red")

@@ -52,10 +52,10 @@ def test_help_and_the_report_command_load_neither_the_window_libraries_nor_numba
 
 CACHE_PROBE = """
 import sys
-import lighting.cache_load
+import lighting.shading.cache_load
 if sys.argv[1] == "numba's own":
-    lighting.cache_load.install = lambda: False
-from lighting.warm import first_edits, first_error, first_frame
+    lighting.shading.cache_load.install = lambda: False
+from lighting.shading.warm import first_edits, first_error, first_frame
 import lighting
 mesh, lights = first_frame()
 first_edits(mesh, lights)

@@ -13,11 +13,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import lighting
+from lighting.geometry.subdivide import SUBDIVIDE_MAX_TRIANGLES
 from lighting.mesh import safe_norm
-from lighting.subdivide import SUBDIVIDE_MAX_TRIANGLES
 from tests.builders import ROOT, affine_uv, cube_with_seams, icosahedron, triangle_grid
 
-subdivide_module = importlib.import_module("lighting.subdivide")  # the function shadows the module
+subdivide_module = importlib.import_module("lighting.geometry.subdivide")  # the function shadows the module
 
 
 def edge_lengths(mesh: lighting.Mesh) -> np.ndarray:

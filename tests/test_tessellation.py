@@ -15,7 +15,7 @@ from app.model.scene import AUTO_IMMEDIATE_MAX_TRIANGLES, Scene
 from app.model.tessellation import CUSTOM_KEPT, Tessellation
 from app.ui.controls import Controls
 from lighting import PointLight
-from lighting.tradeoff import default_max_edges, level_label, longest_edge, triangle_budget
+from lighting.measuring.tradeoff import default_max_edges, level_label, longest_edge, triangle_budget
 
 LIGHT = PointLight(position=(0.0, 0.5, 0.0), color=(1.0, 1.0, 1.0), radius=2.0)
 

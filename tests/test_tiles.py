@@ -12,9 +12,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lighting import Lighting, Mesh, PointLight, gouraud_error, load_obj, shade, subdivide
-from lighting.compiled import kernels
-from lighting.shade import ShadeStats, light_table, reaching_lights, shade_into
-from lighting.tiles import MAX_TILES, RESOLUTION_BITS, partition
+from lighting.geometry.tiles import MAX_TILES, RESOLUTION_BITS, partition
+from lighting.shading.compiled import kernels
+from lighting.shading.shade import ShadeStats, light_table, reaching_lights, shade_into
 from tests.builders import DEFAULT_SCENE, icosahedron, point_mesh, triangle_grid
 from tests.strategies import extreme_lights, extreme_vertices
 from tests.test_engine import assert_engine_follows_shade, assert_same_colors, light_for

@@ -5,9 +5,9 @@ import itertools
 import numpy as np
 import pytest
 
-import lighting.tradeoff as tradeoff
+import lighting.measuring.tradeoff as tradeoff
 from lighting import Mesh, PointLight
-from lighting.tradeoff import Level, coarsest_under, default_max_edges, longest_edge, measure, triangle_budget
+from lighting.measuring.tradeoff import Level, coarsest_under, default_max_edges, longest_edge, measure, triangle_budget
 
 
 def big_square(size=10.0) -> Mesh:

@@ -463,7 +463,7 @@ def test_the_report_prints_what_it_measured_when_finer_levels_exceed_the_triangl
 def test_the_report_never_prints_a_negative_cost_from_timing_noise(tmp_path):
     from app.report.measure import FrameTiming, Report, Row
     from app.report.table import format_table
-    from lighting.tradeoff import Level
+    from lighting.measuring.tradeoff import Level
 
     scene = tmp_path / "quad.obj"
     scene.write_text(QUAD)

@@ -45,9 +45,9 @@ from app.gl.imgui_fixed import gl_string, version_tuple
 from app.gl.render_arrays import ArraysRenderer
 from app.gl.texture import Texture
 from app.model.heatmap import STOPS
-from lighting.compiled import kernels
 from lighting.light import PointLight, color_vector
-from lighting.shade import ShadeStats, light_table, reaching_lights
+from lighting.shading.compiled import kernels
+from lighting.shading.shade import ShadeStats, light_table, reaching_lights
 
 #: OpenGL and GLSL the shader needs: GLSL 1.20 (OpenGL 2.1) for const arrays; 2.1 legacy
 #: contexts (macOS, old drivers) have it.

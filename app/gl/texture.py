@@ -16,7 +16,7 @@ from OpenGL import GL
 from PIL import Image, UnidentifiedImageError
 
 import lighting
-from lighting.files import read_file
+from lighting.io.files import read_file
 
 WHITE = np.full((1, 1, 4), 255, dtype=np.uint8)
 #: Grey levels of one channel at full intensity, for the modes Pillow's own conversion to 8 bits

@@ -7,7 +7,7 @@ worker thread:
 - a fixed tessellation: the error of the level shown;
 - auto mode: the offered levels, coarsest first, until one meets the target
   (triangle counts only grow along the series, so none after it can be
-  coarser); `lighting.tradeoff.coarsest_under` then picks among those
+  coarser); `lighting.measuring.tradeoff.coarsest_under` then picks among those
   evaluated, and `tick` returns the switch to it as an `Edit` for the viewer to
   apply. The levels' readings come back too, so the error of the level
   switched to shows at once.
@@ -38,9 +38,9 @@ from dataclasses import dataclass
 import lighting
 from app.model.scene import Edit, Scene
 from app.model.tessellation import Tessellation
-from lighting.error import SAMPLES, ErrorResult
 from lighting.light import PointLight
-from lighting.tradeoff import Level, coarsest_under, measure_level
+from lighting.measuring.error import SAMPLES, ErrorResult
+from lighting.measuring.tradeoff import Level, coarsest_under, measure_level
 
 #: Sample steps per triangle edge in the live readout: the report's (256 points per triangle), so
 #: the panel shows the report's number for the level and lights shown; with the compiled error

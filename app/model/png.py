@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from lighting.files import write_atomic
+from lighting.io.files import write_atomic
 
 
 def save_png(pixels: np.ndarray, path: Path) -> Path:

@@ -22,10 +22,10 @@ import numpy as np
 import lighting
 from app.model.camera import OrbitCamera
 from app.model.tessellation import Tessellation
+from lighting.io.obj import ObjWarning
+from lighting.io.rig import Rig, RigError, load_rig, save_rig
 from lighting.light import PointLight, color_vector, positive_finite
-from lighting.obj import ObjWarning
-from lighting.rig import Rig, RigError, load_rig, save_rig
-from lighting.tradeoff import level_label
+from lighting.measuring.tradeoff import level_label
 
 #: The scene `vertexlight` and `vertexlight report` open when given none.
 DEFAULT_SCENE = Path(__file__).resolve().parents[2] / "assets" / "scene.obj"

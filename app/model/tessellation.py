@@ -1,10 +1,10 @@
 """The tessellations the viewer offers for one authored mesh, each built once and kept.
 
 A level is the mesh as authored (`max_edge` None) or `lighting.subdivide(authored,
-max_edge)`. The levels offered are `lighting.tradeoff.default_max_edges`, coarsest
+max_edge)`. The levels offered are `lighting.measuring.tradeoff.default_max_edges`, coarsest
 first: the series the report measures, which auto mode searches. The user may
 ask for any other limit; the last few of those are kept too. Meshes are built on
-first request, within the report's triangle budget (`lighting.tradeoff.triangle_budget`:
+first request, within the report's triangle budget (`lighting.measuring.tradeoff.triangle_budget`:
 20x the authored mesh, at least 200k, at most 2M), from the main thread (a choice in the panel) or from the error
 watcher's background thread (auto mode), so the cache is guarded by a lock; the
 subdivision itself runs outside it, so a frame never waits for the other thread.
@@ -17,7 +17,7 @@ import threading
 
 import lighting
 from lighting.light import positive_finite
-from lighting.tradeoff import default_max_edges, longest_edge, triangle_budget
+from lighting.measuring.tradeoff import default_max_edges, longest_edge, triangle_budget
 
 #: Levels offered: half the longest edge, then halving this many times minus one.
 LEVELS = 6

@@ -16,9 +16,9 @@ from app.model.scene import DEFAULT_SCENE, DEFAULT_TARGET_ERROR, load_scene
 from app.report.measure import FRAME_SIZE, build_report
 from app.report.plot import write_plot
 from app.report.table import format_table
-from lighting.error import SAMPLES
-from lighting.rig import RigError
-from lighting.tradeoff import default_max_edges
+from lighting.io.rig import RigError
+from lighting.measuring.error import SAMPLES
+from lighting.measuring.tradeoff import default_max_edges
 
 PROG = "vertexlight report"
 DEFAULT_LEVELS = 6

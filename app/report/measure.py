@@ -1,7 +1,7 @@
 """`vertexlight report`, measuring: vertex-lighting error and run time over a series of tessellations.
 
 For the mesh as authored and then `subdivide` at each max edge: triangles,
-vertices, rms and max error (`lighting.tradeoff.measure`), shading time per
+vertices, rms and max error (`lighting.measuring.tradeoff.measure`), shading time per
 update and, where a GL context opens, the frame time of each render path
 (`app.gl.frame_timing`), and the frame time of the exact per-pixel view of the
 authored mesh (the reference the error is measured against, lit on the GPU),
@@ -24,9 +24,9 @@ import numpy as np
 
 import lighting
 from app.model.scene import DEFAULT_TARGET_ERROR, RENDER_PATHS, Scene, choose_render_path
-from lighting.error import SAMPLES
-from lighting.machine import machine_name
-from lighting.tradeoff import Level, coarsest_under, measure
+from lighting.measuring.error import SAMPLES
+from lighting.measuring.machine import machine_name
+from lighting.measuring.tradeoff import Level, coarsest_under, measure
 
 #: Framebuffer the frames are timed at.
 FRAME_SIZE = (1280, 720)
@@ -170,7 +170,7 @@ def build_report(
     gl: bool = True,
     progress: Progress | None = None,
 ) -> Report:
-    """Measure the levels (bounded: see `lighting.tradeoff.measure`; ValueError naming the field
+    """Measure the levels (bounded: see `lighting.measuring.tradeoff.measure`; ValueError naming the field
     for bad input), then time their frames.
 
     progress(done, total, label) goes through two phases: error and shading, then frame times."""

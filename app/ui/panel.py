@@ -28,7 +28,7 @@ from app.model.picking import project
 from app.model.scene import RENDER_PATHS, VIEW_MODES, Edit, Scene
 from app.model.stats import FrameStats
 from lighting.light import MAX_COLOR
-from lighting.tradeoff import level_label
+from lighting.measuring.tradeoff import level_label
 
 PANEL_WIDTH = 380
 #: The panel window's title, its imgui name.

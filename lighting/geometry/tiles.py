@@ -26,8 +26,8 @@ from functools import cached_property
 
 import numpy as np
 
-from .light import PointLight
-from .mesh import Mesh, ShadingFrame, safe_norm
+from ..light import PointLight
+from ..mesh import Mesh, ShadingFrame, safe_norm
 
 #: A part's box may span 2**16 of its shortest edge: the 100k-vertex grid (316 edges across), the
 #: bundled scene and scanned models stay one tile, even those with a few sliver edges (ogre: box 29,000

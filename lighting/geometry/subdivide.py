@@ -28,8 +28,8 @@ import math
 
 import numpy as np
 
-from .light import positive_finite
-from .mesh import Mesh, safe_norm
+from ..light import positive_finite
+from ..mesh import Mesh, safe_norm
 
 #: Refuse a subdivision whose result would hold more triangles than this
 #: (about 2 GiB of arrays once positions, normals and uvs are counted).

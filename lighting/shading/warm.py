@@ -1,4 +1,4 @@
-"""Compile the lighting kernels ahead of use: `python -m lighting.warm`.
+"""Compile the lighting kernels ahead of use: `python -m lighting.shading.warm`.
 
 numba compiles each kernel the first time a process calls it and caches the machine code
 (once per machine). The setup scripts run this right after installing, so that a user's
@@ -13,12 +13,12 @@ import dataclasses
 import sys
 import time
 
+from ..geometry.subdivide import subdivide
+from ..light import PointLight
+from ..measuring.error import gouraud_error
+from ..mesh import Mesh
 from .engine import Lighting
-from .error import gouraud_error
-from .light import PointLight
-from .mesh import Mesh
 from .shade import shade
-from .subdivide import subdivide
 
 
 def first_frame() -> tuple[Mesh, list[PointLight]]:

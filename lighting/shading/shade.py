@@ -25,10 +25,10 @@ from itertools import accumulate
 
 import numpy as np
 
+from ..geometry.tiles import scatter_rows
+from ..light import PointLight, color_vector
+from ..mesh import Mesh, ShadingFrame, safe_norm
 from .compiled import kernels
-from .light import PointLight, color_vector
-from .mesh import Mesh, ShadingFrame, safe_norm
-from .tiles import scatter_rows
 
 #: Lights farther than this many frame units (mesh half-sizes) from the centre
 #: use the far path: the mesh is a point at float32 precision from there.

@@ -20,8 +20,8 @@ import reprlib
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..light import PointLight, color_vector
 from .files import read_file, write_atomic
-from .light import PointLight, color_vector
 
 VERSION = 1
 #: Largest rig file read (bytes): some hundred thousand lights.

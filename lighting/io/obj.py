@@ -26,7 +26,7 @@ Decisions:
   file that has `vn`) their polygon's normal; smooth faces (`s 1`, ...) the area-weighted sum of
   the normals of the faces of the same group around that position. A file with neither `vn` nor
   `s` (scans, most exports of positions only) is smooth, split where neighbouring polygons meet
-  at more than the crease angle (lighting.normals): a cube stays sharp, a bunny is smooth.
+  at more than the crease angle (lighting.geometry.normals): a cube stays sharp, a bunny is smooth.
   `load_obj(normals="smooth" | "flat")` applies one rule to every face instead.
 - A face corner naming a `vt` or `vn` in a file that has none loads without it, with a warning
   (both peers, trimesh and tinyobjloader, do so); an index past the ones a file has is refused.
@@ -69,9 +69,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..geometry.normals import CREASE_DEGREES, crease_clusters
+from ..mesh import Mesh
 from .files import read_file
-from .mesh import Mesh
-from .normals import CREASE_DEGREES, crease_clusters
 
 
 class ObjError(ValueError):
@@ -120,7 +120,7 @@ def load_obj(path: str | Path, normals: str = "auto") -> Mesh:
     """The mesh in an OBJ file, its texture from the first `map_Kd` its materials name.
 
     `normals`: "auto" takes the file's `vn` and `s` groups, and for a file with neither
-    computes smooth normals split at the crease angle (lighting.normals.CREASE_DEGREES);
+    computes smooth normals split at the crease angle (lighting.geometry.normals.CREASE_DEGREES);
     "smooth" and "flat" compute them from the geometry for every face, whatever the file says.
     Raises ObjError ("file:line: what") for a malformed file, a missing file or one without
     faces; repairs and omissions are reported as ObjWarning (see the module notes).

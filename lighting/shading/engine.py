@@ -49,9 +49,9 @@ from operator import is_not
 
 import numpy as np
 
+from ..light import PointLight, color_vector
+from ..mesh import Mesh, ShadingFrame
 from .compiled import kernels
-from .light import PointLight, color_vector
-from .mesh import Mesh, ShadingFrame
 from .shade import F32_MAX, FAR, PARALLEL_PAIRS, near, near_table, reaches_box, shade_into
 from .tiled_engine import TiledEngines
 

@@ -26,10 +26,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .compiled import kernels
-from .light import PointLight, color_vector
-from .mesh import Mesh
-from .shade import ShadeStats, light_table, reaching_lights, shade
+from ..light import PointLight, color_vector
+from ..mesh import Mesh
+from ..shading.compiled import kernels
+from ..shading.shade import ShadeStats, light_table, reaching_lights, shade
 
 #: Largest accepted `samples` (samples² points per triangle).
 MAX_SAMPLES = 1024

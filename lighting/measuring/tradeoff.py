@@ -19,11 +19,11 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..geometry.subdivide import subdivide
+from ..light import PointLight, positive_finite
+from ..mesh import Mesh, safe_norm
+from ..shading.shade import shade_into
 from .error import SAMPLES, ErrorResult, gouraud_error
-from .light import PointLight, positive_finite
-from .mesh import Mesh, safe_norm
-from .shade import shade_into
-from .subdivide import subdivide
 
 #: A level holds at most this many times the authored triangles...
 BUDGET_FACTOR = 20

@@ -8,8 +8,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .light import PointLight, color_vector
-from .tiles import MeshTiles, scatter_rows
+from ..geometry.tiles import MeshTiles, scatter_rows
+from ..light import PointLight, color_vector
 
 #: Stats that describe the engine's state, not the last update's work: a tile left alone keeps its own.
 _STATE = ("cache_bytes", "index_bytes")

@@ -1,4 +1,4 @@
-"""`kernels`: the compiled kernels (`lighting.kernels`), imported on first use.
+"""`kernels`: the compiled kernels (`lighting.shading.kernels`), imported on first use.
 
 numba's import and the loading of the kernels' cached machine code take about half a
 second; importing `lighting` need not: a program pays for them when it first shades
@@ -13,11 +13,11 @@ from types import ModuleType
 
 
 class _OnFirstUse:
-    """Stands for `lighting.kernels`: the first attribute read imports it, and each name read
+    """Stands for `lighting.shading.kernels`: the first attribute read imports it, and each name read
     is kept on this object, so later reads are plain attribute lookups."""
 
     def __getattr__(self, name: str) -> object:
-        module: ModuleType = importlib.import_module("lighting.kernels")
+        module: ModuleType = importlib.import_module("lighting.shading.kernels")
         value = getattr(module, name)
         setattr(self, name, value)
         return value
