@@ -25,7 +25,7 @@ from lighting.io.obj import ObjWarning
 from tests.builders import DEFAULT_SCENE, ROOT
 from tests.test_properties import assert_valid_mesh
 
-CUBE = ROOT / "tests" / "fixtures" / "obj" / "cube.obj"
+CUBE = ROOT / "tests" / "data" / "obj" / "own" / "cube.obj"
 SCENE = DEFAULT_SCENE
 FUZZ = settings(derandomize=True, database=None, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 TRIANGLE = b"v 0 0 0\nv 1 0 0\nv 0 1 0\n"

@@ -13,7 +13,7 @@ import pytest
 from lighting import Mesh, ObjError, load_obj
 from lighting.io.obj import ObjWarning, _combine
 
-FIXTURES = Path(__file__).parent / "fixtures" / "obj"
+FIXTURES = Path(__file__).parent / "data" / "obj" / "own"
 
 
 def write(tmp_path: Path, content: str | bytes, name: str = "m.obj") -> Path:

@@ -19,10 +19,13 @@ from tests.test_properties import assert_valid_mesh
 
 CORPUS = Path(__file__).parent / "data" / "obj"
 MANIFEST = json.loads((CORPUS / "manifest.json").read_text())
+#: Files written for this project's own tests (not from a loader's corpus, so not in the manifest).
+OWN = "own"
 
 
 def test_manifest_lists_every_corpus_file_with_its_source_and_outcome():
-    files = {str(p.relative_to(CORPUS)) for p in CORPUS.rglob("*") if p.suffix.lower() == ".obj"}
+    paths = (p.relative_to(CORPUS) for p in CORPUS.rglob("*") if p.suffix.lower() == ".obj")
+    files = {str(p) for p in paths if p.parts[0] != OWN}
     assert files == {entry["file"] for entry in MANIFEST}
     assert len(files) >= 40
     for entry in MANIFEST:

@@ -23,7 +23,7 @@ print("numba" in sys.modules, "matplotlib" in sys.modules)
 
 
 def test_numba_loads_at_the_first_shade_and_the_viewer_never_loads_matplotlib():
-    scene = ROOT / "tests" / "fixtures" / "obj" / "cube.obj"
+    scene = ROOT / "tests" / "data" / "obj" / "own" / "cube.obj"
     code = f"lighting_path = {str(scene)!r}\n" + PROBE
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True)
     assert done.stdout.split("\n")[:2] == ["False False", "True False"]

@@ -19,7 +19,7 @@ from app.model.scene import Scene, load_scene
 from app.ui.panel import PANEL_WIDTH
 from app.ui.viewer import SETTLE_SECONDS
 from tests.builders import DEFAULT_SCENE
-from tests.test_viewer_first_minutes import SCENE_SPOT, ItemRects, XInput
+from tests.test_viewer_first_minutes_window import SCENE_SPOT, ItemRects, XInput
 from tests.test_viewer_redraw_window import run_until_idle
 from tests.test_viewer_window import SIZE
 

@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from tests.test_faults import run_vertexlight
+from tests.test_faults_window import run_vertexlight
 
 pytestmark = pytest.mark.window
 
