@@ -4,10 +4,16 @@ from __future__ import annotations
 
 import math
 
+from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 
 from app.model.camera import MAX_PITCH, OrbitCamera
 from lighting import PointLight
+
+#: The fuzz tests' settings: the same examples on every run (derandomized, no example database), so a
+#: failure reproduces anywhere; no deadline and no too-slow check, since a slow example on a loaded
+#: machine is not a fault of the code under test.
+FUZZ = settings(derandomize=True, database=None, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 #: Coordinates from the ordinary to the absurd: tiny, huge, subnormal, far from the origin.
 extreme = st.one_of(

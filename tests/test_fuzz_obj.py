@@ -16,18 +16,18 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lighting import Mesh, ObjError, load_obj
 from lighting.io import obj
 from lighting.io.obj import ObjWarning
 from tests.builders import DEFAULT_SCENE, ROOT
+from tests.strategies import FUZZ
 from tests.test_properties import assert_valid_mesh
 
 CUBE = ROOT / "tests" / "data" / "obj" / "own" / "cube.obj"
 SCENE = DEFAULT_SCENE
-FUZZ = settings(derandomize=True, database=None, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 TRIANGLE = b"v 0 0 0\nv 1 0 0\nv 0 1 0\n"
 
 

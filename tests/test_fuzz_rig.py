@@ -14,17 +14,17 @@ import re
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lighting import MAX_COLOR, PointLight, RigError
 from lighting.io import rig
 from lighting.io.rig import Rig, load_rig, save_rig
 from tests.builders import ROOT
+from tests.strategies import FUZZ
 from tests.test_fuzz_obj import mutate, mutation
 
 SHIPPED = ROOT / "assets" / "scene_rig.json"
-FUZZ = settings(derandomize=True, database=None, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 #: What a RigError says after "<path>: ": a field ("lights[2].color[1]: ...") or why the file is no rig.
 FIELD = re.compile(r"(rig|version|ambient|lights)(\[\d+\])?(\.(name|position|color|radius|enabled))?(\[\d+\])?: ")
