@@ -344,7 +344,7 @@ def test_the_exact_view_runs_on_an_opengl_2_1_context_with_glsl_1_20_and_draws_t
     view = exact_view(room.mesh, textured=True)
     default = g.frame(lambda: g.exact(view, g.texture))
     out = str(tmp_path / "legacy.npy")
-    code = f"from tests.test_render_exact import legacy_exact_picture; legacy_exact_picture({out!r})"
+    code = f"from tests.test_render_exact_window import legacy_exact_picture; legacy_exact_picture({out!r})"
     subprocess.run([sys.executable, "-c", code], cwd=ROOT, env={**os.environ, **LEGACY_ENV}, check=True, timeout=120)
     with open(out + ".json") as f:
         gl_version, glsl_version = json.load(f)
