@@ -1,4 +1,4 @@
-"""lighting.gouraud_error: the DESIGN.md metric, against cases solved by hand."""
+"""lighting.gouraud_error: the metric of docs/design.md, against cases solved by hand."""
 
 from __future__ import annotations
 

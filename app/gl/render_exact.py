@@ -6,9 +6,9 @@ interpolated normal go through ambient + Σ c·att·ndotl, clamped to [0, 1],
 times the texel (GL_MODULATE). Lights are placed in the frame by the core's own
 `reaching_lights` (which culls, as the engine does, the disabled ones and those
 whose sphere misses the mesh box, and takes far lights as a direction), and each
-light's terms follow `shade.light_factor`: d == 0 gives the light's full color,
-a far light is its direction and the attenuation at the mesh centre; a normal
-that interpolates to zero faces nowhere and gets ambient only.
+light's terms follow the core's formula, `lighting.shading.kernels.attenuated_cosine`:
+d == 0 gives the light's full color, a far light is its direction and the attenuation
+at the mesh centre; a normal that interpolates to zero faces nowhere and gets ambient only.
 
 The geometry comes from an `ArraysRenderer` built with normals (the arrays
 path's client arrays: gl_Vertex, gl_Normal, gl_MultiTexCoord0 and gl_Color, the

@@ -1,4 +1,4 @@
-"""Vertex lighting against exact per-point lighting: the error metric of DESIGN.md.
+"""Vertex lighting against exact per-point lighting: the error metric of docs/design.md.
 
 Each triangle is cut into samples² equal sub-triangles; at each centroid b the
 drawn color g(b) = Σ b_i c_i (c_i the displayed, clamped vertex colors) is
@@ -68,7 +68,7 @@ def centroid_barycentrics(samples: int) -> np.ndarray:
 def gouraud_error(
     mesh: Mesh, lights: Iterable[PointLight], ambient: Sequence[float] = (0.0, 0.0, 0.0), samples: int = SAMPLES
 ) -> ErrorResult:
-    """How far the drawn (vertex-interpolated) colors are from exact lighting, per DESIGN.md.
+    """How far the drawn (vertex-interpolated) colors are from exact lighting (the metric of docs/design.md).
 
     Raises ValueError naming the field for a bad `samples`, `ambient` or light.
     """
