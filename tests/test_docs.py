@@ -72,7 +72,10 @@ def repository_files() -> list[Path]:
             p
             for p in ROOT.rglob("*")
             if p.is_file()
-            and not any(part.startswith(".") or part in skipped or part.endswith(".egg-info") for part in p.parts)
+            and not any(
+                part.startswith(".") or part in skipped or part.endswith(".egg-info")
+                for part in p.relative_to(ROOT).parts
+            )
         ]
     return [ROOT / name for name in listed.decode().split("\0") if name]
 
