@@ -3,15 +3,16 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import glfw
 import numpy as np
 import pytest
 
 from app.model.camera import ORBIT_RADIANS_PER_PIXEL
-from app.model.picking import project
+from app.model.picking import DRAG_REACH_RADII, project
 from app.model.scene import Scene
-from app.ui.controls import KEY_STEP, PICK_PIXELS, RADIUS_FACTOR, Controls
+from app.ui.controls import KEY_STEP, PICK_PIXELS, RADIUS_FACTOR, Controls, PanelState
 from lighting import PointLight
 
 SIZE = (800, 600)
@@ -86,14 +87,19 @@ def test_in_a_nearly_horizontal_view_a_drag_moves_the_light_facing_the_camera(co
     assert ndepth == pytest.approx(depth, rel=1e-9)
 
 
-def test_a_drag_above_the_horizon_leaves_the_light_where_the_floor_plane_last_held_it(controls):
+def test_a_drag_toward_and_above_the_horizon_stops_the_light_at_three_scene_sizes_at_its_height(controls):
     c = controls
     x, y, _ = screen(c, 0)
     press(c, x, y)
     c.cursor_moved(x, y - 20)
     held = c.scene.lights[0].position
-    c.cursor_moved(x, -SIZE[1])  # far above the horizon
-    assert c.scene.lights[0].position == held
+    reach = DRAG_REACH_RADII * c.scene.camera.scene_radius
+    for cursor_y in (y - 200, 0.0, -SIZE[1]):  # toward the horizon, at it, far above it
+        c.cursor_moved(x, cursor_y)
+        moved = np.array(c.scene.lights[0].position)
+        assert np.linalg.norm(moved - c.scene.camera.scene_center) <= reach * (1 + 1e-9)
+        assert moved[1] == pytest.approx(LIGHTS[0].position[1], abs=1e-12)
+    assert np.linalg.norm(moved - c.scene.camera.scene_center) > 0.9 * reach  # at the bound, not left behind
     c.cursor_moved(x, y - 10)  # back in reach
     assert c.scene.lights[0].position != held and c.scene.lights[0].position[1] == LIGHTS[0].position[1]
 
@@ -159,7 +165,7 @@ def test_input_the_panel_uses_does_not_reach_the_scene(controls):
     c = controls
     x, y, _ = screen(c, 1)
     yaw, distance = c.scene.camera.yaw, c.scene.camera.distance
-    c.gui_wants_mouse = c.gui_wants_keyboard = True
+    c.panel = PanelState(wants_mouse=True, wants_keyboard=True)
     press(c, x, y)
     drag_to(c, x + 50, y)
     c.scroll(0, 3)
@@ -173,7 +179,7 @@ def test_a_drag_begun_in_the_scene_continues_over_the_panel_and_ends_on_release(
     c = controls
     x, y, _ = screen(c, 0)
     press(c, x, y)
-    c.gui_wants_mouse = True  # the cursor went over the panel
+    c.panel = PanelState(wants_mouse=True)  # the cursor went over the panel
     drag_to(c, x + 30, y)
     assert screen(c, 0)[0] == pytest.approx(x + 30, abs=1e-6) and c.drag is None
 
@@ -237,7 +243,7 @@ def test_n_adds_a_light_at_the_view_target_and_delete_removes_it(controls):
     assert c.scene.lights == LIGHTS
 
 
-def test_f_frames_r_resets_h_hides_p_and_escape_raise_requests(controls):
+def test_f_frames_r_resets_h_hides_p_and_ctrl_q_raise_requests(controls):
     c = controls
     camera = c.scene.camera
     home = (camera.yaw, camera.pitch, camera.distance)
@@ -253,7 +259,7 @@ def test_f_frames_r_resets_h_hides_p_and_escape_raise_requests(controls):
     c.char(ord("h"))
     assert c.scene.show_panel is False
     c.char(ord("p"))
-    key(c, glfw.KEY_ESCAPE)
+    key(c, glfw.KEY_Q, mods=glfw.MOD_CONTROL)
     assert c.screenshot_requested and c.quit_requested
 
 
@@ -328,7 +334,7 @@ def test_r_after_f_returns_to_the_startup_view_not_to_the_framed_one(controls):
 
 def test_a_press_or_wheel_where_the_panel_is_never_reaches_the_scene_whatever_imgui_saw_last(controls):
     c = controls
-    c.gui_rect = (0.0, 0.0, 300.0, 600.0)
+    c.panel = PanelState(rect=(0.0, 0.0, 300.0, 600.0))
     distance, yaw = c.scene.camera.distance, c.scene.camera.yaw
     c.cursor_moved(150, 300)  # onto the panel: imgui has not seen this position yet
     c.scroll(0, 2)
@@ -340,11 +346,19 @@ def test_a_press_or_wheel_where_the_panel_is_never_reaches_the_scene_whatever_im
     assert c.scene.camera.distance < distance
 
 
-def test_esc_with_a_popup_open_asks_to_close_it_and_quits_only_with_none_open(controls):
+def test_esc_closes_an_open_popup_and_never_quits_ctrl_q_quits_and_q_alone_does_nothing(controls):
     c = controls
-    c.gui_popup_open = True
+    c.panel = replace(c.panel, popup_open=True)
     key(c, glfw.KEY_ESCAPE)
     assert c.close_popups_requested and not c.quit_requested
-    c.gui_popup_open = c.close_popups_requested = False
-    key(c, glfw.KEY_ESCAPE)
+    c.panel = replace(c.panel, popup_open=False)
+    c.close_popups_requested = False
+    for panel in (PanelState(), PanelState(wants_keyboard=True)):  # over the scene, or ending a field's edit
+        c.panel = panel
+        key(c, glfw.KEY_ESCAPE)
+        assert not c.quit_requested and not c.close_popups_requested
+    c.panel = PanelState()
+    key(c, glfw.KEY_Q)
+    assert not c.quit_requested
+    key(c, glfw.KEY_Q, mods=glfw.MOD_CONTROL)
     assert c.quit_requested

@@ -38,4 +38,4 @@ def test_no_key_or_character_is_bound_twice():
     chars = [c for b in KEYS for c in b.chars]
     keys = [k for b in KEYS for k in b.keys]
     assert len(chars) == len(set(chars)) and len(keys) == len(set(keys))
-    assert re.fullmatch(r"[a-z0-9+=\-]+", "".join(chars))
+    assert re.fullmatch(r"[a-z0-9+=\-?]+", "".join(chars))

@@ -13,6 +13,7 @@ import lighting
 from app.model.camera import MAX_PITCH, OrbitCamera
 from app.model.picking import (
     DRAG_REACH_RADII,
+    drag_reach,
     MIN_HORIZONTAL_VIEW_ANGLE,
     MIN_VERTICAL_VIEW_ANGLE,
     UP,
@@ -134,12 +135,14 @@ def test_drag_in_the_view_plane_keeps_the_point_on_its_plane_under_the_cursor(ca
     start = origin + depth_factor * camera.distance * direction
     forward = camera.forward()
     moved = drag_in_plane(camera, start, forward, *cursor, W, H)
-    if moved is None:  # out of reach of the scene
-        ray = ray_from_pixel(camera, *cursor, W, H)[1]
-        exact = origin + ((start - origin) @ forward) / (ray @ forward) * ray
-        assert np.linalg.norm(exact - camera.scene_center) > DRAG_REACH_RADII * camera.scene_radius * (1 - 1e-9)
-        return
     assert (moved - start) @ forward == pytest.approx(0, abs=1e-9 * (1 + np.abs(start).max()))
+    reach = drag_reach(camera, start)
+    assert np.linalg.norm(moved - camera.scene_center) <= reach * (1 + 1e-9)
+    ray = ray_from_pixel(camera, *cursor, W, H)[1]
+    exact = origin + ((start - origin) @ forward) / (ray @ forward) * ray
+    if np.linalg.norm(exact - camera.scene_center) > reach * (1 - 1e-9):  # out of reach: at the bound
+        assert np.linalg.norm(moved - camera.scene_center) == pytest.approx(reach, rel=1e-6)
+        return
     x, y, _ = project(camera, moved, W, H)
     assert x == pytest.approx(cursor[0], abs=1e-6)
     assert y == pytest.approx(cursor[1], abs=1e-6)
@@ -153,13 +156,17 @@ def test_drag_in_the_horizontal_plane_keeps_the_height_and_the_point_under_the_c
     origin, direction = ray_from_pixel(camera, *start_px, W, H)
     start = origin + depth_factor * camera.distance * direction
     moved = drag_in_plane(camera, start, UP, *cursor, W, H)
-    if moved is None:  # the cursor ray misses the plane in front, or meets it out of reach
-        ray = ray_from_pixel(camera, *cursor, W, H)[1]
-        t = (start[1] - origin[1]) / ray[1] if abs(ray[1]) > 1e-6 else -1
-        reach = DRAG_REACH_RADII * camera.scene_radius
-        assert t <= 0 or np.linalg.norm(origin + t * ray - camera.scene_center) > reach * (1 - 1e-9)
+    ray = ray_from_pixel(camera, *cursor, W, H)[1]
+    if moved is None:  # only a ray parallel to the plane has no direction to go
+        assert abs(ray[1]) <= 1e-6
         return
     assert moved[1] == pytest.approx(start[1], abs=1e-9 * (1 + np.abs(start).max()))
+    reach = drag_reach(camera, start)
+    assert np.linalg.norm(moved - camera.scene_center) <= reach * (1 + 1e-9)
+    t = (start[1] - origin[1]) / ray[1]
+    if t <= 0 or np.linalg.norm(origin + t * ray - camera.scene_center) > reach * (1 - 1e-9):  # out of reach
+        assert np.linalg.norm(moved - camera.scene_center) == pytest.approx(reach, rel=1e-6)
+        return
     x, y, _ = project(camera, moved, W, H)
     assert (x, y) == pytest.approx(cursor, abs=1e-5)
 
@@ -174,12 +181,16 @@ def test_a_plain_drag_uses_the_horizontal_plane_unless_the_view_is_nearly_horizo
     np.testing.assert_allclose(drag_plane_normal(steep, steep.eye()), steep.forward())  # at the eye: no sight line
 
 
-def test_drag_in_plane_degenerate_cases_give_none():
+def test_drag_in_plane_degenerate_cases_give_none_or_the_bound():
     camera = default_camera()
     start = camera.eye() - camera.forward()  # behind the eye
-    assert drag_in_plane(camera, start, camera.forward(), 10, 10, W, H) is None
+    behind_eye = drag_in_plane(camera, start, camera.forward(), 10, 10, W, H)  # the ray meets its plane behind
+    assert np.linalg.norm(behind_eye - camera.scene_center) == pytest.approx(drag_reach(camera, start))
     assert drag_in_plane(camera, camera.target, camera.forward(), 10, 10, 0, 0) is None
-    assert drag_in_plane(camera, camera.target, UP, W / 2, 0, W, H) is None  # above the horizon
+    above = drag_in_plane(camera, camera.target, UP, W / 2, 0, W, H)  # above the horizon: the far bound
+    assert above[1] == pytest.approx(camera.target[1])
+    reach = DRAG_REACH_RADII * camera.scene_radius
+    assert np.linalg.norm(above - camera.scene_center) == pytest.approx(reach)
     far_off = drag_in_plane(camera, camera.target, camera.forward(), 1e300, -1e300, W, H)  # ray almost in the plane
     assert far_off is None or np.isfinite(far_off).all()
 
@@ -211,7 +222,7 @@ def test_foot_points_recompute_only_new_positions(floor, monkeypatch):
     feet = FootPoints()
     calls = []
     real = picking.surface_below
-    monkeypatch.setattr(picking, "surface_below", lambda m, p: calls.append(p) or real(m, p))
+    monkeypatch.setattr(picking, "surface_below", lambda m, p: calls.append(tuple(p)) or real(m, p))
     first = feet.below(mesh, [(0.0, 1.0, 0.0), (0.5, 2.0, 0.5)])
     np.testing.assert_allclose(first[1], (0.5, 0.0, 0.5))
     feet.below(mesh, [(0.0, 1.0, 0.0), (0.6, 2.0, 0.5)])
@@ -231,7 +242,7 @@ def test_drag_vertical_follows_the_cursor_along_the_vertical_line(camera, start_
     assume(abs(direction[1]) < math.cos(MIN_VERTICAL_VIEW_ANGLE) - 0.01)
     target = start + lift_factor * camera.distance * np.array([0.0, 1.0, 0.0])
     seen = project(camera, target, W, H)
-    assume(seen is not None)
+    assume(seen is not None and np.linalg.norm(target - camera.scene_center) < drag_reach(camera, start))
     x, y, depth = seen
     assume(depth > 1e-3 * camera.distance)
     moved = drag_vertical(camera, start, (start_uv[0] * W, start_uv[1] * H), x, y, W, H)
@@ -247,6 +258,7 @@ def test_drag_vertical_changes_only_y_and_stays_finite(camera, start_px, cursor)
     assert np.isfinite(moved).all()
     assert (moved[0], moved[2]) == (start[0], start[2])
     assert abs(moved[1] - start[1]) <= camera.max_distance
+    assert np.linalg.norm(moved - camera.scene_center) <= drag_reach(camera, start) * (1 + 1e-9)
 
 
 def test_drag_vertical_from_above_maps_cursor_height_to_light_height():

@@ -13,7 +13,7 @@ import lighting
 from app.model.heatmap import COLD, HOT, STOPS, heat_colors, heat_top
 from app.model.scene import AUTO_IMMEDIATE_MAX_TRIANGLES, Scene
 from app.model.tessellation import CUSTOM_KEPT, Tessellation
-from app.ui.controls import Controls
+from app.ui.controls import Controls, PanelState
 from lighting import PointLight
 from lighting.measuring.tradeoff import default_max_edges, level_label, longest_edge, triangle_budget
 
@@ -120,11 +120,11 @@ def test_t_and_shift_t_step_the_tessellation_and_e_toggles_the_heat_map(floor):
     assert scene.max_edge == scene.tessellation.max_edges[0]
     controls.char(ord("e"))
     assert scene.show_error
-    controls.gui_wants_keyboard = True  # typing in the panel
+    controls.panel = PanelState(wants_keyboard=True)  # typing in the panel
     controls.char(ord("e"))
     controls.char(ord("t"))
     assert scene.show_error and scene.max_edge == scene.tessellation.max_edges[0]
-    controls.gui_wants_keyboard = False
+    controls.panel = PanelState()
     controls.char(ord("E"))
     controls.key(glfw.KEY_E, glfw.PRESS, 0)  # the key event alone does nothing: chars act
     assert not scene.show_error

@@ -56,7 +56,9 @@ def _check_reach(center: np.ndarray, radius: float, distance: float, name: str) 
 class OrbitCamera:
     """A camera orbiting `target` at `distance`, turned by `yaw` and `pitch` (radians).
 
-    Plain data the GUI edits through `orbit`, `pan` and `zoom`; `scene_center` and
+    Plain data the GUI edits through `orbit`, `pan` and `zoom`; `shift` moves the picture
+    sideways (a lens shift: the target drawn at NDC x = shift, e.g. in the middle of the part of
+    the window a panel leaves free) without moving the eye, so orbiting still turns about the target; `scene_center` and
     `scene_radius` describe the scene so near/far planes and the zoom range fit it.
     `reset()` returns to the home state: the state at construction (`framing` included),
     or the last `set_home`; `frame` alone moves the view, not home (R after F returns to
@@ -70,6 +72,7 @@ class OrbitCamera:
     fov_y: float = DEFAULT_FOV_Y
     scene_center: np.ndarray | None = None
     scene_radius: float = 1.0
+    shift: float = 0.0  # where the target is drawn: NDC x (0: the viewport's middle; see `projection_matrix`)
     _home: tuple = field(init=False, repr=False, default=())
 
     def __post_init__(self) -> None:
@@ -78,6 +81,7 @@ class OrbitCamera:
         self.yaw = _angle(self.yaw, "yaw")
         self.pitch = min(MAX_PITCH, max(-MAX_PITCH, _angle(self.pitch, "pitch")))
         self.fov_y = _angle(self.fov_y, "fov_y")
+        self.shift = _angle(self.shift, "shift")
         if not 1.0 <= self.fov_y <= 179.0:
             raise ValueError(f"fov_y: must lie in [1, 179] degrees, got {self.fov_y}")
         center = self.target if self.scene_center is None else self.scene_center
@@ -146,13 +150,24 @@ class OrbitCamera:
     def max_distance(self) -> float:
         return MAX_DISTANCE_FACTOR * self.scene_radius
 
-    def orbit(self, dx_pixels: float, dy_pixels: float) -> None:
+    def orbit(self, dx_pixels: float, dy_pixels: float, pivot: np.ndarray | None = None) -> None:
         """Left drag: dragging right turns the scene right, dragging down shows more of
-        its top. Pitch is clamped to +-89 degrees; yaw wraps to [-pi, pi]."""
+        its top, about the target, or about `pivot` (a world point, which then keeps its place
+        on screen: the target turns round it). Pitch is clamped to +-89 degrees; yaw wraps to [-pi, pi]."""
         if not (math.isfinite(dx_pixels) and math.isfinite(dy_pixels)):
             return
+        before = self._basis()
         self.yaw = math.remainder(self.yaw - dx_pixels * ORBIT_RADIANS_PER_PIXEL, math.tau)
         self.pitch = min(MAX_PITCH, max(-MAX_PITCH, self.pitch + dy_pixels * ORBIT_RADIANS_PER_PIXEL))
+        if pivot is not None:
+            pivot = np.asarray(pivot, dtype=np.float64)
+            target = pivot + self._basis().T @ (before @ (self.target - pivot))
+            if np.isfinite(target).all():
+                self.target = target
+
+    def _basis(self) -> np.ndarray:
+        """Rows: screen right, screen up, towards the eye (the view's rotation)."""
+        return np.stack([self.right(), self.up(), -self.forward()])
 
     def pan(self, dx_pixels: float, dy_pixels: float, viewport_height: float) -> None:
         """Right/middle drag: slide the target in the view plane so that what lies under
@@ -166,14 +181,22 @@ class OrbitCamera:
         if np.isfinite(target).all():
             self.target = target
 
-    def zoom(self, wheel_steps: float) -> None:
+    def zoom(self, wheel_steps: float, toward: np.ndarray | None = None) -> None:
         """Wheel: each step up (positive, as glfw reports it) brings the eye 1.15x closer;
-        the distance stays within [min_distance, max_distance], always > 0."""
+        the distance stays within [min_distance, max_distance], always > 0. With `toward` (a
+        point at the target's depth, the one under the cursor), that point keeps its place on
+        screen: the view closes in on it (as MeshLab and Blender zoom to the mouse)."""
         if not math.isfinite(wheel_steps):
             return
         steps = max(-1e3, min(1e3, wheel_steps))  # exp() of the log stays in range
         distance = self.distance * math.exp(-steps * math.log(ZOOM_FACTOR_PER_STEP))
-        self.distance = min(self.max_distance, max(self.min_distance, distance))
+        distance = min(self.max_distance, max(self.min_distance, distance))
+        if toward is not None:
+            toward = np.asarray(toward, dtype=np.float64)
+            target = toward + (distance / self.distance) * (self.target - toward)
+            if np.isfinite(target).all():
+                self.target = target
+        self.distance = distance
 
     # ----- geometry ---------------------------------------------------------------------
 
@@ -225,13 +248,14 @@ class OrbitCamera:
 
     def projection_matrix(self, width: float, height: float) -> np.ndarray | None:
         """4x4 float64 perspective (gluPerspective) for a viewport of width x height, with
-        `near_far()` clip planes; None for a zero-size (minimised) viewport: draw nothing."""
+        `near_far()` clip planes, shifted by `shift` in NDC x; None for a zero-size (minimised) viewport: draw nothing."""
         if not (width > 0 and height > 0 and math.isfinite(width) and math.isfinite(height)):
             return None
         near, far = self.near_far()
         f = 1.0 / math.tan(math.radians(self.fov_y) / 2)
         m = np.zeros((4, 4))
         m[0, 0] = f * height / width
+        m[0, 2] = -self.shift  # after the divide by w = -z: x_ndc + shift
         m[1, 1] = f
         m[2, 2] = (far + near) / (near - far)
         m[2, 3] = 2.0 * far * near / (near - far)

@@ -30,8 +30,10 @@ MIN_VERTICAL_VIEW_ANGLE = math.radians(10.0)
 #: it is at least this steep; flatter, that plane is seen edge-on (a pixel would move the light
 #: by a large distance near the horizon) and the drag uses the plane facing the camera.
 MIN_HORIZONTAL_VIEW_ANGLE = math.radians(10.0)
-#: A light dragged in a plane stays within this many scene radii of the scene centre.
-DRAG_REACH_RADII = 10.0
+#: A dragged light stays within this many scene radii (half the box's diagonal) of the scene
+#: centre: there its default radius (2 scene radii) still reaches the model, and a drag toward the
+#: horizon, where a pixel spans a large distance, ends at that bound instead of throwing the light away.
+DRAG_REACH_RADII = 3.0
 #: A point counts as in front of the eye beyond this fraction of the camera distance
 #: (closer, its projection is rounding noise).
 IN_FRONT = 1e-9
@@ -56,7 +58,7 @@ def ray_from_pixel(
     if not (_viewport_ok(width, height) and math.isfinite(x) and math.isfinite(y)):
         return None
     tan_half = math.tan(math.radians(camera.fov_y) / 2)
-    sx = (2.0 * (x / width) - 1.0) * tan_half * (width / height)
+    sx = (2.0 * (x / width) - 1.0 - camera.shift) * tan_half * (width / height)
     sy = (1.0 - 2.0 * (y / height)) * tan_half
     m = max(1.0, abs(sx), abs(sy))  # a cursor far outside the window cannot overflow
     if not math.isfinite(m):
@@ -74,7 +76,7 @@ def _project_points(
     depth = rel @ camera.forward()
     tan_half = math.tan(math.radians(camera.fov_y) / 2)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        ndc_x = (rel @ camera.right()) / (depth * tan_half * width / height)
+        ndc_x = (rel @ camera.right()) / (depth * tan_half * width / height) + camera.shift
         ndc_y = (rel @ camera.up()) / (depth * tan_half)
         xy = np.stack([(1.0 + ndc_x) * width / 2, (1.0 - ndc_y) * height / 2], axis=1)
     ok = (depth > IN_FRONT * camera.distance) & np.isfinite(xy).all(axis=1)
@@ -163,24 +165,48 @@ def drag_in_plane(
     camera: OrbitCamera, start_point: np.ndarray, normal: np.ndarray, x: float, y: float, width: float, height: float
 ) -> np.ndarray | None:
     """Where the cursor ray meets the plane through `start_point` with `normal` (see
-    `drag_plane_normal`): the dragged light stays under the cursor in that plane. None when
-    there is no such point in reach: a zero viewport, a ray parallel to the plane or meeting
-    it behind the eye (the cursor above the horizon), or a point more than DRAG_REACH_RADII
-    scene radii from the scene centre (near the horizon a pixel spans a large distance)."""
+    `drag_plane_normal`): the dragged light stays under the cursor in that plane, within
+    `drag_reach` of the scene centre. Beyond it (near or above the horizon, where a pixel spans
+    a large distance) the point is on the edge of that reach in the plane, in the direction of
+    the cursor. None only when there is no direction: a zero viewport or a ray parallel to the plane."""
     start = _point(start_point, "start_point")
     normal = _point(normal, "normal")
     ray = ray_from_pixel(camera, x, y, width, height)
-    if ray is None:
+    length = float(np.linalg.norm(normal))
+    if ray is None or not length > 0:
         return None
+    normal = normal / length
     origin, direction = ray
-    facing = float(direction @ normal) / float(np.linalg.norm(normal))
+    facing = float(direction @ normal)
     if abs(facing) <= PARALLEL_SINE:
         return None
-    t = float((start - origin) @ normal) / float(np.linalg.norm(normal)) / facing
+    t = float((start - origin) @ normal) / facing
     point = origin + t * direction
-    reach = DRAG_REACH_RADII * camera.scene_radius
-    in_reach = np.isfinite(point).all() and np.linalg.norm(point - camera.scene_center) <= reach
-    return point if t > 0 and in_reach else None
+    center = camera.scene_center
+    reach = drag_reach(camera, start)
+    foot = center - float((center - start) @ normal) * normal  # the reach sphere's centre in the plane
+    circle = math.sqrt(max(reach**2 - float((center - foot) @ (center - foot)), 0.0))
+    if t > 0 and np.isfinite(point).all() and np.linalg.norm(point - foot) <= circle:
+        return point
+    along = point - foot if t > 0 and np.isfinite(point).all() else direction - facing * normal
+    size = float(np.linalg.norm(along))
+    if not (size > 0 and math.isfinite(size)):
+        return None
+    return foot + circle * along / size
+
+
+def drag_reach(camera: OrbitCamera, start_point: np.ndarray) -> float:
+    """How far from the scene centre a drag may take a light that started at `start_point`:
+    DRAG_REACH_RADII scene radii, or where it already was when further (a rig may put it there)."""
+    return max(DRAG_REACH_RADII * camera.scene_radius, float(np.linalg.norm(start_point - camera.scene_center)))
+
+
+def _clamp_lift(camera: OrbitCamera, start: np.ndarray, lift: float) -> float:
+    """`lift` kept so that start + lift * UP stays within `drag_reach` of the scene centre."""
+    offset = start - camera.scene_center
+    up = float(offset @ UP)
+    room = math.sqrt(max(up**2 - float(offset @ offset) + drag_reach(camera, start) ** 2, 0.0))
+    return max(-up - room, min(-up + room, lift))
 
 
 def drag_vertical(
@@ -200,7 +226,7 @@ def drag_vertical(
     end-on (within 10 degrees, a top-down view) it is a dot on screen: then each pixel
     the cursor moves up raises the light by one pixel's size at its depth. A ray
     parallel to the line, or one whose closest approach lies behind the eye, leaves
-    the start point; the height change never exceeds `camera.max_distance`.
+    the start point; the light never leaves `drag_reach` of the scene centre.
     """
     start = _point(start_point, "start_point")
     ray = ray_from_pixel(camera, x, y, width, height)
@@ -221,8 +247,7 @@ def drag_vertical(
         if sin2 < PARALLEL_SINE**2 or toward <= 0:
             return start.copy()
         lift = (cos_ray * float(direction @ to_start) - float(to_start @ UP)) / sin2
-    lift = max(-camera.max_distance, min(camera.max_distance, lift))
-    return start + lift * UP
+    return start + _clamp_lift(camera, start, lift) * UP
 
 
 def keyboard_move(camera: OrbitCamera, point: np.ndarray, dx: float, dz: float, step: float) -> np.ndarray:
@@ -266,19 +291,54 @@ def surface_below(mesh: Mesh, point: np.ndarray) -> np.ndarray | None:
     return np.array([point[0], min(world_y, float(point[1])), point[2]], dtype=np.float64)
 
 
+def foot_point(mesh: Mesh, point: np.ndarray) -> np.ndarray:
+    """Where a light's drop line ends: `surface_below`, or off the mesh the level of the mesh's
+    lowest point straight below (so a light dragged beside the model still shows where it stands)."""
+    below = surface_below(mesh, point)
+    if below is not None:
+        return below
+    return np.array([point[0], min(float(mesh.bounds[0][1]), float(point[1])), point[2]], dtype=np.float64)
+
+
+def surface_hit(mesh: Mesh, origin: np.ndarray, direction: np.ndarray) -> np.ndarray | None:
+    """The first point where the ray from `origin` along `direction` meets a triangle of the mesh
+    (either side), or None. Vectorised over the triangles, in the mesh's local frame (any scale)."""
+    frame = mesh.frame
+    o = frame.to_local(_point(origin, "origin"))
+    d = _point(direction, "direction")
+    if not (np.isfinite(o).all() and np.linalg.norm(d) > 0) or mesh.triangle_count == 0:
+        return None
+    local, triangles = frame.local64, mesh.triangles
+    a, b, c = (local[triangles[:, k]] for k in range(3))
+    e1, e2 = b - a, c - a
+    p = np.cross(d, e2)
+    det = np.einsum("ij,ij->i", e1, p)
+    ok = np.abs(det) > 1e-300
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+    s = o - a
+    u = np.einsum("ij,ij->i", s, p) * inv
+    q = np.cross(s, e1)
+    v = (q @ d) * inv
+    t = np.einsum("ij,ij->i", e2, q) * inv
+    hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
+    if not hit.any():
+        return None
+    return frame.origin + (o + float(np.min(t[hit])) * d) * frame.scale
+
+
 class FootPoints:
-    """`surface_below` for each light, kept per mesh and position: a frame recomputes only
+    """`foot_point` for each light, kept per mesh and position: a frame recomputes only
     the lights that moved (a drag moves one), not every light on every frame."""
 
     def __init__(self) -> None:
         self._mesh: Mesh | None = None
-        self._known: dict[tuple[float, ...], np.ndarray | None] = {}
+        self._known: dict[tuple[float, ...], np.ndarray] = {}
 
-    def below(self, mesh: Mesh, positions: list[tuple[float, float, float]]) -> list[np.ndarray | None]:
-        """The foot point of each position on `mesh` (None where nothing lies below)."""
+    def below(self, mesh: Mesh, positions: list[tuple[float, float, float]]) -> list[np.ndarray]:
+        """The foot point of each position on `mesh`."""
         if mesh is not self._mesh:
             self._mesh, self._known = mesh, {}
         keys = [tuple(float(v) for v in position) for position in positions]
-        known = {key: self._known[key] if key in self._known else surface_below(mesh, key) for key in keys}
+        known = {key: self._known[key] if key in self._known else foot_point(mesh, np.array(key)) for key in keys}
         self._known = known  # forget positions no light holds any more: a drag passes through many
         return [known[key] for key in keys]

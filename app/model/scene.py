@@ -21,6 +21,7 @@ import numpy as np
 
 import lighting
 from app.model.camera import OrbitCamera
+from app.model.history import History, LightState
 from app.model.tessellation import Tessellation
 from lighting.io.obj import ObjWarning
 from lighting.io.rig import Rig, RigError, load_rig, save_rig
@@ -178,6 +179,7 @@ class Scene:
         self.set_render_path(render)
         self.selected: int | None = 0 if self.lights else None
         self.show_panel = True
+        self.show_help = False  # F1 / ?: the controls table over the scene
         self.cull_back_faces = True
         self.notice: Notice | None = None
         self.auto_tessellation = False
@@ -186,6 +188,8 @@ class Scene:
         self.screenshot_folder: Path | None = None  # where P saves; None: the current directory
         self.view_mode = VIEW_MODES[0]
         self.split = DEFAULT_SPLIT
+        self.history = History()  # undo / redo of the light and ambient edits
+        self.saved_state = self.light_state()  # the lights as last loaded or saved: `unsaved` compares
 
     # ----- mesh and tessellation --------------------------------------------------------
 
@@ -345,7 +349,10 @@ class Scene:
 
     def update_light(self, index: int, **changes: object) -> None:
         """Replace light `index` with `changes` applied; ValueError (naming the field) if invalid."""
-        self.lights[index] = replace(self.lights[index], **changes)
+        light = replace(self.lights[index], **changes)
+        if light != self.lights[index]:
+            self._before_edit()
+            self.lights[index] = light
 
     def move_light(self, index: int, position: np.ndarray) -> None:
         """Put light `index` at `position`; a non-finite position is ignored."""
@@ -364,12 +371,15 @@ class Scene:
         """A white light at `position` with the radius of the selected light (else the scene size); selects it."""
         radius = self.selected_light.radius if self.selected_light else self.size
         name = f"light {len(self.lights) + 1}"
+        self._before_edit()
         self.lights.append(PointLight(position=tuple(position), color=(1.0, 1.0, 1.0), radius=radius, name=name))
         self.selected = len(self.lights) - 1
         return self.selected
 
     def remove_light(self, index: int) -> None:
         """Remove light `index`; the selection moves to its neighbour (None when no light is left)."""
+        self.lights[index]  # IndexError before anything is recorded
+        self._before_edit()
         del self.lights[index]
         if not self.lights:
             self.selected = None
@@ -377,7 +387,51 @@ class Scene:
             self.selected = min(self.selected - (self.selected > index), len(self.lights) - 1)
 
     def set_ambient(self, color: tuple[float, float, float]) -> None:
-        self.ambient = color_vector(color, "ambient")
+        ambient = color_vector(color, "ambient")
+        if ambient != self.ambient:
+            self._before_edit()
+            self.ambient = ambient
+
+    # ----- undo / redo ------------------------------------------------------------------
+
+    def light_state(self) -> LightState:
+        """The lights and ambient now, as the undo history keeps them."""
+        return LightState(tuple(self.lights), tuple(self.ambient))
+
+    def _before_edit(self) -> None:
+        self.history.before_edit(self.light_state())
+
+    def _put_state(self, state: LightState) -> None:
+        """Lights and ambient back to `state`; the selection kept where a light is left."""
+        self.lights = list(state.lights)
+        self.ambient = state.ambient
+        if not self.lights:
+            self.selected = None
+        elif self.selected is None or self.selected >= len(self.lights):
+            self.selected = len(self.lights) - 1
+
+    def undo(self) -> bool:
+        """Ctrl+Z: the lights and ambient before the last step (a drag is one); False when there is none."""
+        state = self.history.undo(self.light_state())
+        if state is None:
+            self.notify("nothing to undo")
+            return False
+        self._put_state(state)
+        return True
+
+    def redo(self) -> bool:
+        """Ctrl+Shift+Z or Ctrl+Y: the step the last undo took back; False when there is none."""
+        state = self.history.redo(self.light_state())
+        if state is None:
+            self.notify("nothing to redo")
+            return False
+        self._put_state(state)
+        return True
+
+    @property
+    def unsaved(self) -> bool:
+        """Whether the lights or ambient differ from the rig last loaded or saved (quitting keeps them)."""
+        return self.light_state() != self.saved_state
 
     def radius_range(self, radius: float | None = None) -> tuple[float, float]:
         """The radii the panel slider spans: scene size times RADIUS_RANGE, widened to hold `radius`."""
@@ -392,9 +446,12 @@ class Scene:
         return Rig(lights=list(self.lights), ambient=self.ambient)
 
     def apply_rig(self, rig: Rig) -> None:
-        """Replace lights and ambient with the rig's; selects its first light."""
+        """Replace lights and ambient with the rig's (one undoable step); selects its first light."""
+        ambient = color_vector(rig.ambient, "ambient")
+        self._before_edit()
+        self.history.seal()
         self.lights = list(rig.lights)
-        self.ambient = color_vector(rig.ambient, "ambient")
+        self.ambient = ambient
         self.selected = 0 if self.lights else None
 
     def save_rig_file(self, path: Path) -> bool:
@@ -404,6 +461,7 @@ class Scene:
         except (OSError, ValueError) as e:
             self.notify(f"rig not saved: {e}", error=True)
             return False
+        self.saved_state = self.light_state()
         self.notify(f"rig saved to {path}")
         return True
 
@@ -416,6 +474,7 @@ class Scene:
             self.notify(f"rig refused, current lights kept: {e}", error=True)
             return False
         self.apply_rig(rig)
+        self.saved_state = self.light_state()
         self.notify(f"rig loaded from {path}")
         return True
 
@@ -446,6 +505,8 @@ def load_scene(
             problems.append(f"rig refused: {e}; using the default rig")
     if rig is not None:
         scene.apply_rig(rig)
+        scene.history = History()  # the lights the scene opens with are not an edit to undo
+        scene.saved_state = scene.light_state()
     if problems:
         scene.notify("; ".join(problems), error=True)
     return scene

@@ -1,31 +1,47 @@
 """Mouse and keyboard input (glfw events) turned into scene and camera edits.
 
-Mouse: left-drag on empty space orbits, right or middle drag pans, the wheel
-zooms; a left press on a light marker selects it and dragging moves it in the
+Mouse: left-drag on empty space orbits about the view target (the model's centre once framed;
+with Ctrl, about the surface point under the cursor), right or middle drag pans, the wheel
+zooms toward the cursor; a left press on a light marker selects it and dragging moves it in the
 horizontal plane through the light, so it keeps its height (in a nearly horizontal
-view: the plane facing the camera); with Shift, along the vertical.
+view: the plane facing the camera); with Shift, along the vertical; never beyond
+`app.model.picking.drag_reach` of the scene centre. The camera draws the target in the middle
+of the part of the window the panel leaves free (`OrbitCamera.shift`), so the model orbits
+there, clear of the panel.
 Keys: the table `app.model.keys.KEYS` maps them to the commands here (`_command_*`).
 Printable commands come from glfw's char events, so they follow the user's
 keyboard layout; the others (arrows, Tab...) from key events.
 
 Input the panel takes does not reach the scene, the first event included: a
-press or wheel event where the panel is (`gui_rect`, from the last frame: the
+press or wheel event where the panel is (`PanelState.rect`, from the last frame: the
 cursor position is the event's own, not where imgui last saw it), or while the
-panel is using the mouse (`gui_wants_mouse`: an item held, a popup open), or a
-key while a panel field has the keyboard (`gui_wants_keyboard`). A drag begun in
+panel is using the mouse (`wants_mouse`: an item held, a popup open), or a
+key while a panel field has the keyboard (`wants_keyboard`). The viewer hands the panel's
+state over once a frame as one frozen `PanelState` (`new_frame`). A drag begun in
 the scene keeps following the cursor and always ends on release. Esc closes an
-open popup (`close_popups_requested`) and quits only when none is open. No GL here.
+open popup (`close_popups_requested`) and never quits: Ctrl+Q (`quit_requested`) or the
+window's close button do. Ctrl+Z / Ctrl+Shift+Z / Ctrl+Y undo and redo the light edits
+(`Scene.undo`); a gesture (a drag) is one step. No GL here.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import glfw
 import numpy as np
 
 from app.model.keys import KEYS, Binding
-from app.model.picking import UP, drag_in_plane, drag_plane_normal, drag_vertical, keyboard_move, pick_marker
+from app.model.picking import (
+    UP,
+    drag_in_plane,
+    drag_plane_normal,
+    drag_vertical,
+    keyboard_move,
+    pick_marker,
+    ray_from_pixel,
+    surface_hit,
+)
 from app.model.scene import Scene
 from lighting.light import PointLight
 
@@ -45,6 +61,25 @@ _BY_KEY: dict[int, Binding] = {getattr(glfw, f"KEY_{name}"): b for b in KEYS for
 _BY_CHAR: dict[str, Binding] = {char: b for b in KEYS for char in b.chars}
 
 
+@dataclass(frozen=True)
+class PanelState:
+    """What the panel's last frame says about input: where it is (x0, y0, x1, y1 in window
+    coordinates; None: not shown), whether an item of it holds the mouse (a slider dragged) or a
+    field the keyboard, and whether a popup (color picker, level list) is open."""
+
+    rect: tuple[float, float, float, float] | None = None
+    wants_mouse: bool = False
+    wants_keyboard: bool = False
+    popup_open: bool = False
+
+
+@dataclass
+class Orbit:
+    """An orbit drag: about the target (pivot None) or a point of the surface."""
+
+    pivot: np.ndarray | None = field(default=None)
+
+
 @dataclass
 class LightDrag:
     """A light being dragged: where it and the cursor were when the drag (re)started."""
@@ -61,11 +96,10 @@ class LightDrag:
 class Controls:
     """Turns glfw-style events into edits of `scene` and its camera.
 
-    `window_size` (cursor units) and the `gui_wants_*` flags are set by the viewer
-    every frame, `panel_margin` (the width the panel covers on the left) once, and
-    `divider_x` (the split view's divider, window x; None: none drawn) each frame;
-    `screenshot_requested` / `quit_requested` are raised for the viewer to act on
-    (they need the window).
+    The viewer hands over the window size (cursor units) and the panel's `PanelState` once a
+    frame (`new_frame`), and `panel_margin` (the width the panel covers on the left) once;
+    `screenshot_requested`, `quit_requested` and `close_popups_requested` are raised for the
+    viewer to act on (they need the window or imgui).
     """
 
     def __init__(self, scene: Scene) -> None:
@@ -73,17 +107,35 @@ class Controls:
         self.window_size = (0, 0)
         self.cursor = (0.0, 0.0)
         self.shift = False
-        self.gui_wants_mouse = False
-        self.gui_wants_keyboard = False
-        self.gui_popup_open = False
-        self.gui_rect: tuple[float, float, float, float] | None = None  # the panel: x0, y0, x1, y1
+        self.panel = PanelState()
         self.close_popups_requested = False
         self.panel_margin = 0.0
-        self.divider_x: float | None = None
-        self.drag: str | LightDrag | None = None  # "orbit", "pan", "divider" or a LightDrag
+        self.drag: str | Orbit | LightDrag | None = None  # an Orbit, "pan", "divider" or a LightDrag
         self._drag_button: int | None = None
         self.screenshot_requested = False
         self.quit_requested = False
+
+    def new_frame(self, window_size: tuple[int, int], panel: PanelState) -> None:
+        """This frame's window size and the panel's state (from its last build); the camera draws
+        the target in the middle of the part of the window the panel leaves free."""
+        self.window_size = window_size
+        self.panel = panel
+        self._center_view()
+
+    def _center_view(self) -> None:
+        w = self.window_size[0]
+        self.scene.camera.shift = self._free_margin() / w if w > 0 else 0.0
+
+    # the panel's state, as its parts were named before it became one value
+    gui_rect = property(lambda self: self.panel.rect)
+    gui_wants_mouse = property(lambda self: self.panel.wants_mouse)
+    gui_wants_keyboard = property(lambda self: self.panel.wants_keyboard)
+    gui_popup_open = property(lambda self: self.panel.popup_open)
+
+    @property
+    def divider_x(self) -> float | None:
+        """The split view's divider (window x), where one is drawn; None otherwise."""
+        return self.scene.split * self.window_size[0] if self.scene.view_mode == "split" else None
 
     # ----- mouse ------------------------------------------------------------------------
 
@@ -93,6 +145,7 @@ class Controls:
         if action == glfw.RELEASE:
             if button == self._drag_button:
                 self.drag, self._drag_button = None, None
+                self.scene.history.seal()  # the drag was one step
             return
         if action != glfw.PRESS or self.drag is not None or self.gui_has_mouse() or min(self.window_size) <= 0:
             return
@@ -100,8 +153,9 @@ class Controls:
         if button == glfw.MOUSE_BUTTON_LEFT:
             hit = self._marker_under_cursor()
             if hit is None:
-                self.drag = "divider" if self._on_divider() else "orbit"
+                self.drag = "divider" if self._on_divider() else Orbit(self._pivot() if mods & glfw.MOD_CONTROL else None)
             else:
+                self.scene.history.seal()
                 self.scene.select(hit)
                 self.drag = self._anchor(hit)
         elif button in (glfw.MOUSE_BUTTON_RIGHT, glfw.MOUSE_BUTTON_MIDDLE):
@@ -114,8 +168,8 @@ class Controls:
         """Cursor motion (window coordinates): continues the current drag."""
         dx, dy = x - self.cursor[0], y - self.cursor[1]
         self.cursor = (x, y)
-        if self.drag == "orbit":
-            self.scene.camera.orbit(dx, dy)
+        if isinstance(self.drag, Orbit):
+            self.scene.camera.orbit(dx, dy, self.drag.pivot)
         elif self.drag == "pan":
             self.scene.camera.pan(dx, dy, self.window_size[1])
         elif self.drag == "divider":
@@ -127,18 +181,31 @@ class Controls:
         """Whether the cursor is within DIVIDER_GRAB_PIXELS of the split view's divider (when one is drawn)."""
         return self.divider_x is not None and abs(self.cursor[0] - self.divider_x) <= DIVIDER_GRAB_PIXELS
 
+    def _pivot(self) -> np.ndarray | None:
+        """The surface point under the cursor (Ctrl + left drag orbits about it), None off the mesh."""
+        ray = ray_from_pixel(self.scene.camera, *self.cursor, *self.window_size)
+        return None if ray is None else surface_hit(self.scene.mesh, *ray)
+
     def scroll(self, dx: float, dy: float) -> None:
-        """The wheel zooms (dy > 0: closer)."""
-        if not self.gui_has_mouse():
-            self.scene.camera.zoom(dy)
+        """The wheel zooms toward the cursor (dy > 0: closer): the point under it at the target's depth stays put."""
+        if self.gui_has_mouse():
+            return
+        camera = self.scene.camera
+        ray = ray_from_pixel(camera, *self.cursor, *self.window_size)
+        toward = None
+        if ray is not None:
+            origin, direction = ray
+            along = float(direction @ camera.forward())
+            toward = origin + (camera.distance / along) * direction if along > 0 else None
+        camera.zoom(dy, toward)
 
     def gui_has_mouse(self) -> bool:
         """Whether the panel takes a press or wheel event at the cursor."""
-        if self.gui_wants_mouse or self.gui_popup_open:
+        if self.panel.wants_mouse or self.panel.popup_open:
             return True
-        if self.gui_rect is None:
+        if self.panel.rect is None:
             return False
-        x0, y0, x1, y1 = self.gui_rect
+        x0, y0, x1, y1 = self.panel.rect
         return x0 <= self.cursor[0] <= x1 and y0 <= self.cursor[1] <= y1
 
     def _marker_under_cursor(self) -> int | None:
@@ -191,7 +258,7 @@ class Controls:
         margin = self._free_margin()
         camera = self.scene.camera
         camera.frame(*self.scene.mesh.bounds, aspect=(w - margin) / h)
-        camera.pan(margin / 2, 0.0, h)
+        self._center_view()
         if home:
             camera.set_home()
 
@@ -214,23 +281,29 @@ class Controls:
             if isinstance(self.drag, LightDrag):
                 self._move_dragged_light()
             return
-        if key == glfw.KEY_ESCAPE and action == glfw.PRESS and self.gui_popup_open:
-            self.close_popups_requested = True  # Esc closes the popup; the edit in it is kept
-            return
         binding = _BY_KEY.get(key)
-        if action == glfw.RELEASE or self.gui_wants_keyboard or binding is None:
+        if action == glfw.RELEASE or binding is None:
             return
+        if binding.command == "close_popup":  # also while a field has the keyboard: imgui ends its edit
+            if action == glfw.PRESS:
+                self._command_close_popup(key, mods)
+            return
+        if self.panel.wants_keyboard or (binding.ctrl and not mods & glfw.MOD_CONTROL):
+            return
+        if action == glfw.PRESS:
+            self.scene.history.seal()  # each press is a step of its own; its repeats join it
         if action == glfw.REPEAT and not binding.repeat:
             return  # acts once per press
         getattr(self, f"_command_{binding.command}")(key, mods)
 
     def char(self, codepoint: int) -> None:
-        """Printable commands, as typed in the user's layout: 1-9, + - N F R T H E P."""
-        if self.gui_wants_keyboard:
+        """Printable commands, as typed in the user's layout: 1-9, + - N F R T H E P ?."""
+        if self.panel.wants_keyboard:
             return
         typed = chr(codepoint)
         binding = _BY_CHAR.get(typed.lower())
         if binding is not None:
+            self.scene.history.seal()
             getattr(self, f"_command_{binding.command}")(typed)
 
     # ----- the commands of the key table (key commands get the key and mods, char commands what was typed) --
@@ -260,6 +333,30 @@ class Controls:
 
     def _command_quit(self, key: int, mods: int) -> None:
         self.quit_requested = True
+
+    def _command_close_popup(self, key: int, mods: int) -> None:
+        if self.panel.popup_open:
+            self.close_popups_requested = True  # Esc closes the popup; the edit in it is kept
+
+    def _command_undo(self, key: int, mods: int) -> None:
+        if mods & glfw.MOD_SHIFT:
+            self._command_redo(key, mods)
+        else:
+            self._end_light_drag()
+            self.scene.undo()
+
+    def _command_redo(self, key: int, mods: int) -> None:
+        self._end_light_drag()
+        self.scene.redo()
+
+    def _end_light_drag(self) -> None:
+        """An undo during a drag ends the drag (its light is put back elsewhere)."""
+        if isinstance(self.drag, LightDrag):
+            self.drag = self._drag_button = None
+            self.scene.history.seal()
+
+    def _command_help(self, key: int | str, mods: int = 0) -> None:
+        self.scene.show_help = not self.scene.show_help
 
     def _command_select_light(self, typed: str) -> None:
         self.scene.select(int(typed) - 1)
