@@ -13,13 +13,13 @@ import lighting
 from app.model.camera import MAX_PITCH, OrbitCamera
 from app.model.picking import (
     DRAG_REACH_RADII,
-    drag_reach,
     MIN_HORIZONTAL_VIEW_ANGLE,
     MIN_VERTICAL_VIEW_ANGLE,
     UP,
     FootPoints,
     drag_in_plane,
     drag_plane_normal,
+    drag_reach,
     drag_vertical,
     keyboard_move,
     pick_marker,

@@ -217,7 +217,7 @@ def test_keys_go_to_a_field_after_a_click_into_it_and_enter_esc_or_a_click_on_th
     assert scene.show_error
 
 
-def test_esc_closes_an_open_popup_and_quits_only_when_nothing_is_open(open_viewer, room_with_panel, monkeypatch):
+def test_esc_closes_an_open_popup_and_never_quits_ctrl_q_does(open_viewer, room_with_panel, monkeypatch):
     scene = room_with_panel
     items = ItemRects(monkeypatch, "begin_combo", "color_edit3")
     x = XInput(open_viewer(scene, SIZE))
@@ -235,6 +235,11 @@ def test_esc_closes_an_open_popup_and_quits_only_when_nothing_is_open(open_viewe
         x.key("Escape")
         assert not imgui.is_popup_open("", popups) and not x.viewer.should_close, opener
     x.key("Escape")
+    x.key("Escape")
+    assert not x.viewer.should_close
+    x.key("q")
+    assert not x.viewer.should_close
+    x.key("ctrl+q")
     assert x.viewer.should_close
 
 
@@ -506,14 +511,23 @@ def test_every_key_of_the_controls_table_reaches_the_scene_with_the_panel_shown(
     x.run("mousemove", "--window", x.window, SIZE[0] - 200, SIZE[1] - 200)
     x.run("mousedown", 1, frames=1)
     x.move(SIZE[0] - 120, SIZE[1] - 180, frames=1)
-    x.run("mouseup", 1)  # an orbit: F then frames from this direction
-    press("f", lambda: tuple(camera.target))
+    x.run("mouseup", 1)  # an orbit (about the target), and a zoom toward the cursor: F then frames again
+    press("ctrl+z", lambda: len(scene.lights))  # the light Delete removed is back
+    press("ctrl+shift+z", lambda: len(scene.lights))
+    press("ctrl+z", lambda: len(scene.lights))
+    press("ctrl+y", lambda: len(scene.lights))
+    x.run("click", 4)
+    press("f", lambda: (tuple(camera.target), camera.distance))
     press("r", lambda: (tuple(camera.target), camera.distance, camera.yaw))
     assert tuple(camera.target) == tuple(startup[0]) and camera.distance == startup[1]
     press("p", lambda: sorted(tmp_path.glob("scene-*.png")))
     press("h", lambda: scene.show_panel)
     press("h", lambda: scene.show_panel)
+    press("F1", lambda: scene.show_help)
+    press("question", lambda: scene.show_help)
     x.key("Escape")
+    assert not x.viewer.should_close
+    x.key("ctrl+q")
     assert x.viewer.should_close
 
 

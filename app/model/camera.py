@@ -248,7 +248,8 @@ class OrbitCamera:
 
     def projection_matrix(self, width: float, height: float) -> np.ndarray | None:
         """4x4 float64 perspective (gluPerspective) for a viewport of width x height, with
-        `near_far()` clip planes, shifted by `shift` in NDC x; None for a zero-size (minimised) viewport: draw nothing."""
+        `near_far()` clip planes, shifted by `shift` in NDC x; None for a zero-size (minimised)
+        viewport: draw nothing."""
         if not (width > 0 and height > 0 and math.isfinite(width) and math.isfinite(height)):
             return None
         near, far = self.near_far()

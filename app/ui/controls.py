@@ -115,14 +115,27 @@ class Controls:
         self.screenshot_requested = False
         self.quit_requested = False
 
-    def new_frame(self, window_size: tuple[int, int], panel: PanelState) -> None:
-        """This frame's window size and the panel's state (from its last build); the camera draws
-        the target in the middle of the part of the window the panel leaves free."""
+    def new_frame(self, window_size: tuple[int, int]) -> None:
+        """This frame's window size (cursor units)."""
         self.window_size = window_size
+
+    def set_panel(self, panel: PanelState) -> None:
+        """What the panel's latest build says about input (for the events until its next build). A
+        panel item taken or let go (a slider, a color picker, a button) ends the undo step under way,
+        so a slider drag is one step."""
+        if panel.wants_mouse != self.panel.wants_mouse:
+            self.scene.history.seal()
         self.panel = panel
-        self._center_view()
+
+    def take_requests(self) -> tuple[bool, bool]:
+        """(screenshot, close popups): what the keys asked of the viewer since the last call."""
+        asked = (self.screenshot_requested, self.close_popups_requested)
+        self.screenshot_requested = self.close_popups_requested = False
+        return asked
 
     def _center_view(self) -> None:
+        """The camera draws the target in the middle of the part of the window the panel leaves free
+        (as `frame_scene` leaves it: hiding the panel does not move the view)."""
         w = self.window_size[0]
         self.scene.camera.shift = self._free_margin() / w if w > 0 else 0.0
 
@@ -153,7 +166,8 @@ class Controls:
         if button == glfw.MOUSE_BUTTON_LEFT:
             hit = self._marker_under_cursor()
             if hit is None:
-                self.drag = "divider" if self._on_divider() else Orbit(self._pivot() if mods & glfw.MOD_CONTROL else None)
+                pivot = self._pivot() if mods & glfw.MOD_CONTROL else None
+                self.drag = "divider" if self._on_divider() else Orbit(pivot)
             else:
                 self.scene.history.seal()
                 self.scene.select(hit)
@@ -265,6 +279,10 @@ class Controls:
     def _free_margin(self) -> float:
         """The width (window units) the panel covers on the left, at most half the window; 0 when hidden."""
         return min(self.panel_margin, self.window_size[0] / 2) if self.scene.show_panel else 0.0
+
+    def free_left(self) -> float:
+        """Where the part of the window the panel leaves free begins (window x)."""
+        return self._free_margin()
 
     def free_middle(self) -> float:
         """The middle of the part of the window the panel leaves free (where `frame_scene` centres the

@@ -33,26 +33,26 @@ from imgui_bundle.python_backends.glfw_backend import GlfwRenderer
 
 import lighting
 from app.gl.capabilities import Features, current_features
-from app.gl.gl_view import begin_scene, clear_box, draw_mesh
+from app.gl.gl_view import begin_scene, clear_box
 from app.gl.imgui_fixed import FixedFunctionRenderer
 from app.gl.markers import draw_drop_lines, draw_markers, draw_radius
+from app.gl.mesh_draw import Frame, MeshDraw, measuring_paths
 from app.gl.panel_image import Box, PanelImage, clamp_box
-from app.gl.path_probe import PathProbe
-from app.gl.render_exact import ExactView, draw_split, open_exact_view
-from app.gl.render_immediate import STREAMS, ImmediateRenderer
-from app.gl.renderers import RENDERERS, Renderer
+from app.gl.render_immediate import STREAMS
+from app.gl.renderers import Renderer
 from app.gl.screenshot import read_pixels
 from app.gl.texture import Texture, load_texture
 from app.gl.window import close_window, open_window
+from app.model.autosave import keep_unsaved
 from app.model.error_watch import ErrorWatch, Reading
 from app.model.framebuffer import framebuffer_scale, scissor_box
-from app.model.heatmap import DIFFERENCE_TOP, heat_colors, heat_top
 from app.model.panel_refresh import PanelRefresh
 from app.model.picking import FootPoints
 from app.model.png import save_png, timestamped_path
-from app.model.scene import RENDER_PATHS, Scene
+from app.model.scene import Edit, Scene
 from app.model.stats import FrameCounts, FrameStats
-from app.ui.controls import Controls
+from app.ui.controls import Controls, PanelState
+from app.ui.help_overlay import draw_help
 from app.ui.overlay import Overlay
 from app.ui.panel import (
     PANEL_WIDTH,
@@ -78,12 +78,14 @@ IDLE_WAKE_SECONDS = 0.25
 
 @dataclass
 class ViewerOptions:
-    """How the window runs: its size, vsync, the --animate demo, and immediate mode's stream."""
+    """How the window runs: its size, vsync, the --animate demo, immediate mode's stream, and
+    where light edits not saved are kept on quitting (`app.model.autosave`; None: not kept)."""
 
     size: tuple[int, int] = (1280, 720)
     vsync: bool = True
     animate: bool = False
     stream: str = STREAMS[0]  # one of app.gl.render_immediate.STREAMS
+    unsaved_folder: Path | None = None
 
 
 class Viewer:
@@ -105,16 +107,10 @@ class Viewer:
         self._gui: GlfwRenderer | None = None
         self._overlay: Overlay | None = None  # the light numbers and the divider: an imgui context of their own
         self._panel_image: PanelImage | None = None  # the panel's last build, shown on the frames that do not build it
-        self._renderer: Renderer | None = None
-        self._probe: PathProbe | None = None  # auto render path: both paths timed on the first frames
-        self._drawn: tuple | None = None  # what the renderer's colors were last prepared from
-        self._heat: tuple[Reading, np.ndarray] | None = None  # a reading and its heat-map colors
+        self.mesh_draw: MeshDraw | None = None  # the draw stage of the mesh (renderers, path probe, exact view)
         self.texture: Texture | None = None
         self.watch: ErrorWatch | None = None
         self._feet = FootPoints()  # where each light's drop line meets the surface
-        self._exact: ExactView | None = None  # the per-pixel view of the current mesh, built when first shown
-        self._exact_off: str | None = None  # why the per-pixel view cannot run here (None: it can)
-        self._stale = {"vertex", "exact"}  # the draws that have not yet been given the latest vertex colors
         try:
             self.features: Features = current_features()
             glfw.swap_interval(1 if self.options.vsync else 0)
@@ -134,11 +130,11 @@ class Viewer:
                 print(f"vertexlight: warning: {warning}", file=sys.stderr)
                 scene.notify(warning, error=True)
             self._build_engine()
-            self._exact_off = self.features.exact_view_off
+            self.mesh_draw = MeshDraw(scene.mesh, self.texture, self.options.stream, self.features.exact_view_off)
             self.watch = ErrorWatch(scene, on_result=glfw.post_empty_event)  # wakes `run` from its wait
             self.controls = Controls(scene)
             self.controls.panel_margin = PANEL_WIDTH + 10
-            self.controls.window_size = glfw.get_window_size(self.window)
+            self.controls.new_frame(glfw.get_window_size(self.window))
             self.controls.frame_scene(home=True)
             scene.set_split(self.controls.free_middle())
             self.stats = FrameStats()
@@ -223,10 +219,16 @@ class Viewer:
     def should_close(self) -> bool:
         return bool(glfw.window_should_close(self.window)) or self.controls.quit_requested
 
+    @property
+    def _renderer(self) -> Renderer | None:
+        """The renderer the mesh was last drawn with."""
+        return self.mesh_draw.renderer
+
     def run(self, seconds: float | None = None) -> None:
-        """Until the window is closed (or Esc), or for `seconds`: a frame whenever `wants_frame`,
-        then one more whose panel says the viewer is idle, then waiting for events (or the next
-        deadline: the error watcher's settle time, the end of imgui's settling)."""
+        """Until the window is closed (its close button, or Ctrl+Q), or for `seconds`: a frame
+        whenever `wants_frame`, then one more whose panel says the viewer is idle, then waiting for
+        events (or the next deadline: the error watcher's settle time, the end of imgui's settling).
+        On closing, light edits not saved are kept (`ViewerOptions.unsaved_folder`)."""
         end = math.inf if seconds is None else time.monotonic() + seconds
         while not self.should_close and time.monotonic() < end:
             if self.wants_frame():
@@ -236,6 +238,17 @@ class Viewer:
                 self.step()  # the panel says "idle"
             else:
                 glfw.wait_events_timeout(max(0.0, min(self.wait_seconds(), end - time.monotonic())))
+        if self.should_close:
+            self.keep_unsaved()
+
+    def keep_unsaved(self) -> Path | None:
+        """The lights not saved into the user's folder (where the next open restores them); the file
+        written, None when nothing was unsaved or keeping is off. Said on stderr: the window is gone."""
+        folder = self.options.unsaved_folder
+        kept = keep_unsaved(self.scene, folder) if folder is not None else None
+        if kept is not None:
+            print(f"vertexlight: light edits not saved, kept in {kept} (restored on the next open)", file=sys.stderr)
+        return kept
 
     def wants_frame(self) -> bool:
         """Whether the next frame may differ from the last: --animate, a background result or
@@ -246,7 +259,7 @@ class Viewer:
         now = time.monotonic()
         recent = self._frames_since_event < SETTLE_FRAMES or now - self._event_at < SETTLE_SECONDS
         due = self.watch.due_in() == 0.0 or self._refresh.due_in(now) == 0.0
-        return recent or due or self.options.animate or self._measuring_paths()
+        return recent or due or self.options.animate or measuring_paths(self.scene)
 
     def wait_seconds(self) -> float:
         """How long `run` may wait for events: until the error watcher or the panel's refresh is due,
@@ -255,42 +268,43 @@ class Viewer:
         return min(due for due in dues if due is not None)
 
     def step(self, capture: bool = False) -> np.ndarray | None:
-        """One frame; with `capture`, the frame as (H, W, 3) uint8, read before the swap."""
+        """One frame; with `capture`, the frame as (H, W, 3) uint8, read before the swap. Every scene
+        change a stage of the frame decides (the error watcher, --animate, the mesh's draw stage,
+        the panel, the screenshot's outcome) is returned by it and applied here, in the frame's order."""
         start = time.perf_counter()
         glfw.poll_events()
+        scene = self.scene
         if self.options.animate:
-            self._animate()
+            scene.apply(self._animate())
         width, height = self._framebuffer_size = glfw.get_framebuffer_size(self.window)
-        self.controls.window_size = glfw.get_window_size(self.window)
+        self.controls.new_frame(glfw.get_window_size(self.window))
         polled = time.perf_counter()
 
         if self.frame_count:  # the first frame goes out before the error readout starts: they would share the cores
-            self.scene.apply(self.watch.tick())  # in auto mode: the level chosen
+            scene.apply(self.watch.tick())  # in auto mode: the level chosen
         rebuilt = self._sync_mesh()
         changed = self._shade() or rebuilt
         shaded = time.perf_counter()
 
-        if begin_scene(self.scene.camera, self.scene.mesh.frame, width, height):
-            self._draw_mesh(changed)
+        if begin_scene(scene.camera, scene.mesh.frame, width, height):
+            scene.apply(self.mesh_draw.draw(scene, Frame(self._display, changed, self.heat_map(), (width, height))))
             pixel_scale = framebuffer_scale(self.controls.window_size, (width, height))[1]
-            feet = self._feet.below(self.scene.tessellation.authored, [light.position for light in self.scene.lights])
-            draw_drop_lines(self.scene, feet, pixel_scale, self.features.depth_clamp)
-            draw_radius(self.scene, pixel_scale)
-            draw_markers(self.scene, pixel_scale, self.features.depth_clamp)
+            feet = self._feet.below(scene.tessellation.authored, [light.position for light in scene.lights])
+            draw_drop_lines(scene, feet, pixel_scale, self.features.depth_clamp)
+            draw_radius(scene, pixel_scale)
+            draw_markers(scene, pixel_scale, self.features.depth_clamp)
         drawn = time.perf_counter()
 
         self._draw_overlay()
-        asked = self._draw_panel()
-        self.scene.apply(asked.edits)
-        shot = asked.screenshot or self.controls.screenshot_requested
-        self.controls.screenshot_requested = False
-        # the keys a panel field takes do not reach the scene: for the events of the next frame
-        self.controls.gui_wants_keyboard = self._io.want_capture_keyboard
+        screenshot_key, close_popups = self.controls.take_requests()
+        asked = self._draw_panel(close_popups)
+        scene.apply(asked.edits)
         gui = time.perf_counter()
 
+        shot = asked.screenshot or screenshot_key
         pixels = read_pixels(width, height) if capture or shot else None
         if shot:
-            self._save_screenshot(pixels)
+            scene.apply(self._save_screenshot(pixels))
         glfw.swap_buffers(self.window)
         end = time.perf_counter()
         self.frame_count += 1
@@ -320,55 +334,13 @@ class Viewer:
         self._display = np.zeros((self._mesh.vertex_count, 3), dtype=np.float32)  # clamped colors
 
     def _sync_mesh(self) -> bool:
-        """After a change of tessellation level: engine and renderer for the new mesh (same
+        """After a change of tessellation level: engine and draw stage for the new mesh (same
         lights, camera and texture); True if rebuilt."""
         if self.scene.mesh is self._mesh:
             return False
         self._build_engine()
-        if self._renderer is not None:
-            self._renderer.delete()
-            self._renderer = None
-        self._end_probe()
-        self._drop_exact()
+        self.mesh_draw.set_mesh(self.scene.mesh)
         return True
-
-    def _make_renderer(self, path: str) -> Renderer:
-        """The renderer of `path` for the scene's mesh; immediate mode on the options' stream."""
-        textured = self.texture is not None
-        if path == "immediate":
-            return ImmediateRenderer(self.scene.mesh, textured, self.options.stream)
-        return RENDERERS[path](self.scene.mesh, textured)
-
-    def _measuring_paths(self) -> bool:
-        """Whether the automatic render path still needs frames timed on both paths for this mesh
-        (never where the context cannot draw them all: there is nothing to choose)."""
-        scene = self.scene
-        return not scene.render_forced and not scene.render_paths_off and scene.measured_frame_ms is None
-
-    def _draw_probed(self) -> bool:
-        """While `_measuring_paths`: this frame's mesh on the path whose turn it is (identical
-        pixels), and once both are timed, the scene told and the faster renderer kept; False
-        when not measuring (the error heat map and the split view are not timed)."""
-        if not self._measuring_paths() or self.heat_map() is not None or self.scene.view_mode != "vertex":
-            self._end_probe()
-            return False
-        if self._probe is None:
-            if self._renderer is not None:
-                self._renderer.delete()
-                self._renderer = None
-            self._probe = PathProbe(self.scene.mesh, {path: self._make_renderer(path) for path in RENDER_PATHS})
-        self._probe.draw(self._display, self.texture, self.scene.cull_back_faces)
-        if self._probe.done:
-            self.scene.set_frame_ms(self._probe.mesh, self._probe.frame_ms())
-            self._renderer = self._probe.keep(self.scene.render_path)
-            self._drawn = None  # its colors may be a frame old
-            self._probe = None
-        return True
-
-    def _end_probe(self) -> None:
-        if self._probe is not None:
-            self._probe.delete()
-            self._probe = None
 
     def _shade(self) -> bool:
         """Recompute the vertex colors if the lights or ambient changed; True if they did."""
@@ -387,91 +359,22 @@ class Viewer:
         )
         return True
 
-    def _draw_mesh(self, changed: bool) -> None:
-        """The mesh in the scene's view mode: the vertex view, the per-pixel view (exact or
-        difference), or the two split at the divider; sets where Controls finds the divider."""
-        if changed:
-            self._stale = {"vertex", "exact"}
-        mode = self.view_mode()
-        width, height = self._framebuffer_size
-        self.controls.divider_x = self.scene.split * self.controls.window_size[0] if mode == "split" else None
-        if mode == "vertex":
-            self._draw_vertex()
-        elif mode == "split":
-            draw_split(self.scene.split * width, width, height, self._draw_vertex, lambda: self._draw_exact("exact"))
-        else:
-            self._draw_exact(mode)
-
-    def view_mode(self) -> str:
-        """The scene's view mode as drawn: the per-pixel ones need the exact view, built here for
-        the current mesh when first shown; where it cannot run, the scene goes back to vertex
-        lighting and the notice says why."""
-        mode = self.scene.view_mode
-        if mode != "vertex" and self._exact is None and self._exact_off is None:
-            self._exact, self._exact_off = open_exact_view(self.scene.mesh, self.texture is not None)
-            self._stale.add("exact")
-        if mode != "vertex" and self._exact_off is not None:
-            self.scene.set_view_mode("vertex")
-            self.scene.notify(self._exact_off, error=True)
-            return "vertex"
-        return mode
-
-    def _draw_exact(self, mode: str) -> None:
-        """The per-pixel view ("exact" or "difference", see `ExactView.draw`) of the current mesh."""
-        scene = self.scene
-        stale = "exact" in self._stale
-        self._stale.discard("exact")
-        self._exact.draw(
-            mode, scene.lights, scene.ambient, self._display, stale, self.texture, scene.cull_back_faces, DIFFERENCE_TOP
-        )
-
-    def _drop_exact(self) -> None:
-        """Free the per-pixel view (it is built again for the next mesh when shown)."""
-        if self._exact is not None:
-            self._exact.delete()
-            self._exact = None
-
-    def _draw_vertex(self) -> None:
-        """The mesh on the scene's render path: lit and textured, or flat in heat-map colors."""
-        if self._draw_probed():
-            return
-        path = self.scene.render_path
-        if self._renderer is None or self._renderer.name != path:
-            if self._renderer is not None:
-                self._renderer.delete()
-            self._renderer = self._make_renderer(path)
-            self._drawn = None
-        heat = self.heat_map()
-        source = ("heat", heat) if heat is not None else ("lit", self.engine)
-        changed = "vertex" in self._stale or source != self._drawn
-        self._stale.discard("vertex")
-        self._drawn = source
-        cull = self.scene.cull_back_faces
-        if heat is None:
-            draw_mesh(self._renderer, self._display, changed, self.texture, cull)
-        else:
-            draw_mesh(self._renderer, self._heat_colors(heat), changed, None, cull, flat=True)
-
     def heat_map(self) -> Reading | None:
         """The reading the heat map shows (E): the latest of the level drawn, None when the
         heat map is off or no reading of this level exists yet (the lighting is drawn then)."""
         return self.watch.reading if self.scene.show_error else None
 
-    def _heat_colors(self, reading: Reading) -> np.ndarray:
-        """(F, 3) heat-map colors of a reading, from 0 to its largest per-triangle error; kept."""
-        if self._heat is None or self._heat[0] is not reading:
-            per_triangle = reading.error.per_triangle
-            self._heat = (reading, heat_colors(per_triangle, heat_top(per_triangle)))
-        return self._heat[1]
-
     def _draw_overlay(self) -> None:
-        """The light numbers beside their markers and the split view's divider (its own imgui context)."""
+        """The light numbers beside their markers, the split view's divider and the F1 help (its own
+        imgui context)."""
         window_size = self.controls.window_size
 
         def content() -> None:
             if self.controls.divider_x is not None:
                 draw_divider(self.controls.divider_x, window_size[1])
             draw_marker_labels(self.scene, *window_size)
+            if self.scene.show_help:
+                draw_help(self.controls.free_left(), *window_size)
 
         scale = framebuffer_scale(window_size, self._framebuffer_size)
         self._overlay.draw(content, window_size, scale, self._gui.render)
@@ -482,7 +385,7 @@ class Viewer:
         sizes = (self._framebuffer_size, self.controls.window_size)
         return (*sizes, scene.show_panel, self.idle, scene.notice, scene.selected)
 
-    def _draw_panel(self) -> PanelInput:
+    def _draw_panel(self, close_popups: bool) -> PanelInput:
         """The panel: built by imgui when it must be (`PanelRefresh`), else its last image; what the
         user asked for in it (nothing on a frame that shows the image: no input reached it)."""
         now, key = time.monotonic(), self._panel_key()
@@ -493,32 +396,40 @@ class Viewer:
             self._panel_image.draw(self._framebuffer_size)
             self._refresh.reused()
             return PanelInput()
-        asked, box = self._build_panel()
-        engaged = self._io.want_capture_mouse or self._io.want_capture_keyboard or self.controls.gui_wants_mouse
-        reusable = box is not None and not engaged and not self.controls.gui_popup_open
+        asked, box = self._build_panel(close_popups)
+        panel = self.controls.panel
+        engaged = self._io.want_capture_mouse or self._io.want_capture_keyboard or panel.wants_mouse
+        reusable = box is not None and not engaged and not panel.popup_open
         self._refresh.built(now, key, reusable and self._panel_image.capture(box))
         return asked
 
-    def _build_panel(self) -> tuple[PanelInput, Box | None]:
-        """The imgui frame of the panel; what the user asked for in it, and its box (`_panel_box`)."""
+    def _build_panel(self, close_popups: bool) -> tuple[PanelInput, Box | None]:
+        """The imgui frame of the panel; what the user asked for in it, and its box (`_panel_box`);
+        what it says about input goes to `Controls` as one `PanelState`."""
         self._imgui_inputs()
         imgui.new_frame()
-        if self.controls.close_popups_requested:  # Esc with a popup open (the popups are drawn below)
+        if close_popups:  # Esc with a popup open (the popups are drawn below)
             imgui.internal.close_popup_to_level(0, True)
-            self.controls.close_popups_requested = False
-        exact = ExactStatus(self._exact_off, self._exact.notice if self._exact is not None else None)
+        stage = self.mesh_draw
+        exact = ExactStatus(stage.exact_off, stage.exact.notice if stage.exact is not None else None)
         shown = self.scene.show_panel
         asked = (
             draw_panel(self.scene, self.stats, self.watch, exact, self.idle, self.features) if shown else PanelInput()
         )
-        self.controls.gui_wants_mouse = imgui.is_any_item_active()
-        self.controls.gui_popup_open = imgui.is_popup_open("", _ANY_POPUP)
+        rect = None
         if asked.background is not None:  # where the panel is: presses and wheel events there are its
             x, y, width, height = asked.background
-            self.controls.gui_rect = (x, y, x + width, y + height)
-        else:
-            self.controls.gui_rect = None
+            rect = (x, y, x + width, y + height)
         imgui.render()
+        # the keys a panel field takes do not reach the scene: for the events until the next build
+        self.controls.set_panel(
+            PanelState(
+                rect=rect,
+                wants_mouse=imgui.is_any_item_active(),
+                wants_keyboard=self._io.want_capture_keyboard,
+                popup_open=imgui.is_popup_open("", _ANY_POPUP),
+            )
+        )
         box = self._panel_box(asked.background)
         if box is not None:  # the panel window's opaque background, which `draw_panel` leaves undrawn
             color = imgui.get_style().color_(imgui.Col_.window_bg)
@@ -546,8 +457,9 @@ class Viewer:
         box = scissor_box((x, y, x + width, y + height), (0.0, 0.0), scale, self._framebuffer_size[1])
         return None if box is None else clamp_box(box, self._framebuffer_size)
 
-    def _save_screenshot(self, pixels: np.ndarray) -> Path | None:
-        """P or the panel button: the frame as a timestamped PNG in the screenshot folder."""
+    def _save_screenshot(self, pixels: np.ndarray) -> list[Edit]:
+        """P or the panel button: the frame as a timestamped PNG in the screenshot folder; the
+        status line's word on it."""
         path = timestamped_path(
             self.scene.path.stem if self.scene.path else "vertexlight", self.scene.screenshot_folder
         )
@@ -556,21 +468,19 @@ class Viewer:
         except (OSError, ValueError) as e:  # ValueError: an empty frame (a minimised window)
             where = str(path) if path.is_absolute() else f"{path} in the current directory"
             named = "" if str(path) in str(e) else f" ({where})"
-            self.scene.notify(f"screenshot not saved: {e}{named}", error=True)
-            return None
-        self.scene.notify(f"screenshot saved to {path}")
-        return path
+            return [Edit(Scene.notify, (f"screenshot not saved: {e}{named}",), {"error": True})]
+        return [Edit(Scene.notify, (f"screenshot saved to {path}",))]
 
-    def _animate(self) -> None:
+    def _animate(self) -> list[Edit]:
         """--animate: the selected light circles where it started, as if dragged round."""
         index = self.scene.selected
         if index is None:
-            return
+            return []
         if self._animation_center is None:
             self._animation_center = np.array(self.scene.lights[index].position)
         angle = 2 * math.pi * self.frame_count / ANIMATION_FRAMES
         offset = 0.1 * self.scene.size * np.array([math.cos(angle) - 1.0, 0.0, math.sin(angle)])
-        self.scene.move_light(index, self._animation_center + offset)
+        return [Edit(Scene.move_light, (index, self._animation_center + offset))]
 
     # ----- shutdown -------------------------------------------------------------------
 
@@ -581,11 +491,9 @@ class Viewer:
         if self.watch is not None:
             self.watch.close()
             self.watch = None
-        if self._renderer is not None:
-            self._renderer.delete()
-            self._renderer = None
-        self._end_probe()
-        self._drop_exact()
+        if self.mesh_draw is not None:
+            self.mesh_draw.close()
+            self.mesh_draw = None
         if self.texture is not None:
             self.texture.delete()
             self.texture = None
