@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import re
 
+from lighting.geometry.normals import CREASE_DEGREES
 from lighting.io.obj import NORMALS
 from lighting.light import positive_finite
 
@@ -78,6 +79,7 @@ def add_normals_option(parser: argparse.ArgumentParser) -> None:
         "--normals",
         choices=NORMALS,
         default="auto",
-        help="auto: the file's vn and s groups, smooth (split at creases) without them; smooth or flat: "
-        "computed for every face whatever the file says (default auto)",
+        help="auto: the file's vn and s groups, and without them smooth; smooth: computed for every face "
+        f"whatever the file says, averaged across edges but split where faces meet at more than {CREASE_DEGREES:g} "
+        "degrees (a cube stays sharp); flat: one normal per face (default auto)",
     )

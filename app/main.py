@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import argparse
 import sys
+from importlib import metadata
 from pathlib import Path
 
 from app.cli_args import add_normals_option, attach_values, load_failure, positive_int, window_size
+from app.model.autosave import restore_unsaved, user_folder
+from app.model.keys import controls_text
 from app.model.scene import DEFAULT_SCENE, IMMEDIATE_STREAMS, RENDER_PATHS, VIEW_MODES, load_scene
 from lighting import ObjError
 from lighting.io.rig import RigError
@@ -15,13 +18,29 @@ from lighting.io.rig import RigError
 VALUE_OPTIONS = ("--size", "--frames")
 
 
+def version() -> str:
+    """The installed distribution's version (that of pyproject.toml when run from a checkout)."""
+    try:
+        return metadata.version("vertexlight")
+    except metadata.PackageNotFoundError:
+        return "unknown (not installed)"
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="vertexlight",
         description="Interactive per-vertex lighting viewer. `vertexlight report --help` for the error/time report.",
+        epilog="mouse and key controls in the window (F1 or ? shows them there too):\n\n" + controls_text(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    p.add_argument("--version", action="version", version=f"%(prog)s {version()}")
     p.add_argument("scene", nargs="?", type=Path, default=DEFAULT_SCENE, help="OBJ file (default: the bundled scene)")
-    p.add_argument("--render", choices=RENDER_PATHS, help="force a render path (default: chosen from the mesh size)")
+    p.add_argument(
+        "--render",
+        choices=RENDER_PATHS,
+        help="force a render path (default: both timed on the first frames of each level and the faster kept; "
+        "until measured, chosen from the mesh size)",
+    )
     p.add_argument(
         "--size", type=window_size, default=(1280, 720), metavar="WxH", help="window size (default 1280x720)"
     )
@@ -83,8 +102,17 @@ def run(args: argparse.Namespace) -> int:
     if args.view:
         scene.set_view_mode(args.view)
     frames = args.frames or (5 if args.screenshot else None)
+    interactive = frames is None
+    if interactive and args.lights is None:  # the lights left unsaved when this scene was last closed
+        restore_unsaved(scene, user_folder())
     try:
-        options = ViewerOptions(size=args.size, vsync=frames is None, animate=args.animate, stream=args.stream)
+        options = ViewerOptions(
+            size=args.size,
+            vsync=interactive,
+            animate=args.animate,
+            stream=args.stream,
+            unsaved_folder=user_folder() if interactive else None,
+        )
         viewer = Viewer(scene, options)
     except WindowError as e:
         print(f"vertexlight: {e}", file=sys.stderr)

@@ -18,7 +18,10 @@ stamp=".venv/.vertexlight-installed-${extras:-base}"  # one per extras set: run 
 want=$(sha256sum pyproject.toml | cut -d' ' -f1)
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   .venv/bin/python -m pip install --quiet --disable-pip-version-check --upgrade pip
-  .venv/bin/python -m pip install --quiet --disable-pip-version-check -e "$spec"
+  # setuptools' "Editable installation ... folders with the same name as your package" banner
+  # (a BuildBackendWarning from the isolated build) says nothing a user of this script can act on
+  PYTHONWARNINGS="ignore:Editable installation" \
+    .venv/bin/python -m pip install --quiet --disable-pip-version-check -e "$spec"
   # numba compiles the lighting kernels and immediate mode's loop once per machine: now, not at the viewer's first start
   echo "Compiling the lighting kernels (once per install)..." >&2
   .venv/bin/python -m app.warm

@@ -26,3 +26,35 @@ def test_positive_int_and_window_size_refuse_zero():
         positive_int("0")
     with pytest.raises(argparse.ArgumentTypeError):
         window_size("0x480")
+
+
+def test_help_ends_with_every_row_of_the_controls_table_and_version_prints_the_installed_version(capsys):
+    from importlib import metadata
+
+    from app.main import main
+    from app.model.keys import KEYS
+
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    out = capsys.readouterr().out
+    controls = out.split("mouse and key controls in the window", 1)[1]
+    assert all(binding.inputs in controls for binding in KEYS)
+    assert out.rstrip().endswith(KEYS[-1].action.split()[-1])  # the table is the end of the help
+    assert "Ctrl+Z" in controls and "F1" in controls
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0
+    assert capsys.readouterr().out.strip() == f"vertexlight {metadata.version('vertexlight')}"
+
+
+def test_the_help_says_render_is_measured_and_that_smooth_normals_split_at_the_crease_angle(capsys):
+    from app.main import main
+    from lighting.geometry.normals import CREASE_DEGREES
+
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    render = out.split("force a render path", 1)[1].split("--size WxH", 1)[0]
+    assert "timed" in render and "faster" in render
+    smooth = out.split("smooth: computed", 1)[1].split("flat:", 1)[0]
+    assert f"more than {CREASE_DEGREES:g} degrees" in smooth

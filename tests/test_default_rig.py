@@ -126,3 +126,14 @@ def test_a_default_light_stands_outside_a_solid_model():
     scene = first_view(MODELS["cube"]())
     for light in scene.lights:
         assert np.abs(light.position).max() > 1.0, light.name
+
+
+def test_the_first_view_looks_at_the_largest_visible_side_and_keeps_plus_z_when_no_side_is_larger():
+    from app.model.camera import DEFAULT_YAW
+
+    long_along_z = box((-0.5, 0.0, -2.0), (0.5, 1.0, 2.0))  # a cow facing -z: its tail would face the +z view
+    scene = Scene(long_along_z, aspect=SIZE[0] / SIZE[1])
+    assert scene.camera.yaw == pytest.approx(math.pi / 2 + DEFAULT_YAW)
+    assert scene.camera.eye()[0] > 0 and abs(scene.camera.eye()[0]) > abs(scene.camera.eye()[2])  # its flank
+    for name in ("bar", "open room", "cube"):
+        assert Scene(MODELS[name](), aspect=SIZE[0] / SIZE[1]).camera.yaw == pytest.approx(DEFAULT_YAW), name

@@ -100,7 +100,7 @@ def test_a_driver_below_opengl_1_2_is_refused_naming_the_minimum_and_what_it_off
     )
     assert done.returncode == 2, done.stderr
     line = one_line(done.stderr)
-    assert "vertexlight needs OpenGL 1.2 or newer: the driver offers OpenGL 1.1" in line, line
+    assert line.startswith("vertexlight: the viewer needs OpenGL 1.2 or newer: the driver offers OpenGL 1.1"), line
     assert "llvmpipe" in line  # GL_RENDERER
     assert "Traceback" not in done.stderr and not out.exists()
 
@@ -131,7 +131,7 @@ def test_an_impossible_context_version_makes_main_return_2_and_leaves_glfw_clean
     monkeypatch.setattr(window, "NEEDED_VERSION", (9, 9))  # no driver offers it
     assert cli.main(["--frames", "1"]) == 2
     line = one_line(capsys.readouterr().err)
-    assert "vertexlight needs OpenGL 9.9 or newer: the driver offers OpenGL " in line
+    assert line.startswith("vertexlight: the viewer needs OpenGL 9.9 or newer: the driver offers OpenGL "), line
     with pytest.raises(WindowError, match=r"needs OpenGL 9\.9 or newer: the driver offers OpenGL \d+\.\d+"):
         Viewer(Scene(floor()))
     monkeypatch.undo()

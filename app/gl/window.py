@@ -61,10 +61,10 @@ def context_problem() -> str | None:
     needed = f"OpenGL {NEEDED_VERSION[0]}.{NEEDED_VERSION[1]}"
     version = context_version()
     if version is None or version < NEEDED_VERSION:
-        return f"vertexlight needs {needed} or newer: {offered}; {_ADVICE}"
+        return f"the viewer needs {needed} or newer: {offered}; {_ADVICE}"
     missing = missing_entry_points()
     if missing:
-        return f"vertexlight needs {needed} with {', '.join(missing)}: {offered} without them; {_ADVICE}"
+        return f"the viewer needs {needed} with {', '.join(missing)}: {offered} without them; {_ADVICE}"
     return None
 
 

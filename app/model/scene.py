@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 import lighting
-from app.model.camera import OrbitCamera
+from app.model.camera import DEFAULT_YAW, OrbitCamera
 from app.model.history import History, LightState
 from app.model.tessellation import Tessellation
 from lighting.io.obj import ObjWarning
@@ -119,6 +119,35 @@ def default_lights(mesh: lighting.Mesh, camera: OrbitCamera) -> list[PointLight]
     return lights
 
 
+#: The sides a first view may look from, as yaws (the eye at +Z, +X, -X, -Z), in order of preference:
+#: +Z first, the files' convention for a model's front.
+FRONT_SIDES = (0.0, math.pi / 2, -math.pi / 2, math.pi)
+#: Another side is the front only when it shows this much more visible area than the preferred one:
+#: a model about as large from every side keeps the convention.
+FRONT_AREA_MARGIN = 1.1
+
+
+def first_view_yaw(mesh: lighting.Mesh, offset: float = DEFAULT_YAW) -> float:
+    """The yaw of the first view: from the model's front, the horizontal side (+Z, +X, -X, -Z)
+    whose faces turned toward it cover the largest area seen from there (+Z, the convention, unless
+    another is FRONT_AREA_MARGIN larger: a cow is seen from its flank, not its tail), turned by
+    `offset` as every first view is. Vectorised over the triangles, in the mesh's local frame."""
+    local, triangles = mesh.frame.local64, mesh.triangles
+    if len(triangles) == 0:
+        return offset
+    a, b, c = (local[triangles[:, k]] for k in range(3))
+    normals = np.cross(b - a, c - a)  # twice the area along each axis
+    areas = []
+    for yaw in FRONT_SIDES:
+        toward = np.array([math.sin(yaw), 0.0, math.cos(yaw)])
+        areas.append(float(np.maximum(normals @ toward, 0.0).sum()))
+    best = 0
+    for side in range(1, len(FRONT_SIDES)):
+        if areas[side] > FRONT_AREA_MARGIN * areas[best]:
+            best = side
+    return math.remainder(FRONT_SIDES[best] + offset, math.tau)
+
+
 @dataclass(frozen=True)
 class Notice:
     """A message for the panel's status line (and stderr when it is an error)."""
@@ -171,7 +200,7 @@ class Scene:
         self.render_paths_off: dict[str, str] = {}  # path -> why the GL context cannot draw it
         self._frame_ms: dict[lighting.Mesh, dict[str, float]] = {}  # per level mesh: measured per path
         self.replace_mesh(mesh)
-        self.camera = OrbitCamera.framing(*mesh.bounds, aspect=aspect)
+        self.camera = OrbitCamera.framing(*mesh.bounds, aspect=aspect, yaw=first_view_yaw(mesh))
         self.lights = list(default_lights(mesh, self.camera) if lights is None else lights)
         self.ambient = color_vector(ambient, "ambient")
         self.path = path
