@@ -362,3 +362,29 @@ def test_esc_closes_an_open_popup_and_never_quits_ctrl_q_quits_and_q_alone_does_
     assert not c.quit_requested
     key(c, glfw.KEY_Q, mods=glfw.MOD_CONTROL)
     assert c.quit_requested
+
+
+def test_a_resize_keeps_the_framed_model_in_the_middle_of_the_part_the_panel_leaves_free(controls):
+    c = controls
+    c.panel_margin = 300.0
+    c.frame_scene(home=True)
+    lo, hi = c.scene.mesh.bounds
+    for size in ((1200, 600), (500, 400), (800, 600)):
+        c.new_frame(size)
+        x, y, _ = project(c.scene.camera, (lo + hi) / 2, *size)
+        assert (x, y) == pytest.approx(((size[0] + 300) / 2, size[1] / 2))
+
+
+def test_a_slider_held_in_the_panel_is_one_undo_step_however_many_values_it_gave(controls):
+    c, scene = controls, controls.scene
+    c.set_panel(PanelState(wants_mouse=True))  # the radius slider taken
+    for radius in (2.5, 3.0, 3.5, 4.0):
+        scene.update_light(0, radius=radius)
+    c.set_panel(PanelState())  # let go
+    scene.update_light(0, radius=5.0)  # a second gesture
+    c.set_panel(PanelState(wants_mouse=True))
+    c.set_panel(PanelState())
+    key(c, glfw.KEY_Z, mods=glfw.MOD_CONTROL)
+    assert scene.lights[0].radius == 4.0
+    key(c, glfw.KEY_Z, mods=glfw.MOD_CONTROL)
+    assert scene.lights[0] == LIGHTS[0]

@@ -116,7 +116,12 @@ class Controls:
         self.quit_requested = False
 
     def new_frame(self, window_size: tuple[int, int]) -> None:
-        """This frame's window size (cursor units)."""
+        """This frame's window size (cursor units). When the width changes, the target keeps its
+        distance in pixels from the window's middle (the panel keeps its width), so a model centred
+        beside the panel stays there."""
+        old, new = self.window_size[0], window_size[0]
+        if old > 0 and new > 0 and new != old:
+            self.scene.camera.shift *= old / new
         self.window_size = window_size
 
     def set_panel(self, panel: PanelState) -> None:
