@@ -121,7 +121,8 @@ def run(args: argparse.Namespace) -> int:
         if frames is None:
             try:
                 viewer.run()
-            except KeyboardInterrupt:
+            except KeyboardInterrupt:  # Ctrl+C in the terminal: the light edits are kept as on closing
+                viewer.keep_unsaved()
                 return 130
         else:
             for _ in range(frames - 1):

@@ -2,14 +2,16 @@
 
 Each frame (`step`): poll input (glfw callbacks -> `Controls` -> scene edits),
 let the error watcher take in its background results and apply what it decided
-(in auto mode a switch of tessellation level: engine and renderer are then made
+(in auto mode a switch of tessellation level: engine and draw stage are then made
 anew for the new mesh), shade the vertices through `lighting.Lighting` (only
-what changed), clamp the colors for display, draw the mesh on the scene's
-render path (or its error heat map) in the scene's view mode (vertex lighting, the
-exact per-pixel view, the two split by a divider, or their difference) and the light markers,
-the light numbers (`Overlay`), then the imgui panel when it must be built (`PanelRefresh`:
-input aimed at it, imgui engaged, its readouts 1/REFRESH_HZ old), applying the edits it
-returns and keeping its pixels, or else its last image (`PanelImage`), and swap. `run` draws a
+what changed), clamp the colors for display, draw the mesh (`app.gl.mesh_draw.MeshDraw`:
+the scene's render path or its error heat map, in the scene's view mode: vertex lighting, the
+exact per-pixel view, the two split by a divider, or their difference), applying the edits it
+returns, and the light markers, the light numbers and the F1 help (`Overlay`), then the imgui
+panel when it must be built (`PanelRefresh`: input aimed at it, imgui engaged, its readouts
+1/REFRESH_HZ old), applying the edits it returns, handing what it says about input to `Controls`
+(`PanelState`) and keeping its pixels, or else its last image (`PanelImage`), and swap. No stage
+but `Controls` edits the scene itself: the others return `Edit`s that `step` applies. `run` draws a
 frame only when something may have changed (`wants_frame`: input, window events, --animate,
 background results, the render-path measurement, the panel's refresh due, and a few frames
 after each event while imgui settles) and otherwise waits for events. Drivable in-process: the
