@@ -5,12 +5,22 @@ from __future__ import annotations
 import argparse
 import re
 
+from lighting.io.load import EXTENSIONS
 from lighting.io.obj import NORMALS
 from lighting.light import positive_finite
 
 #: A value that argparse would take for an option because it starts with "-" (such as "-5x10"),
 #: where an option never starts with a digit or a dot.
 _NEGATIVE_VALUE = re.compile(r"^-[\d.]")
+
+
+#: The scene argument's help, for every command that opens a mesh file.
+SCENE_HELP = (
+    "mesh file: OBJ (with its MTL texture), PLY, STL, OFF or glTF 2.0 (.gltf, .glb), by extension or "
+    "content (default: the bundled scene)"
+)
+#: What --help ends with: the formats the loader reads (lighting.load_mesh).
+FORMATS_EPILOG = f"Mesh formats read: {', '.join(EXTENSIONS)}."
 
 
 def window_size(text: str) -> tuple[int, int]:
@@ -73,11 +83,11 @@ def attach_values(argv: list[str], options: tuple[str, ...]) -> list[str]:
 
 
 def add_normals_option(parser: argparse.ArgumentParser) -> None:
-    """--normals auto|smooth|flat, for both commands: how `lighting.load_obj` makes the normals."""
+    """--normals auto|smooth|flat, for every command: how `lighting.load_mesh` makes the normals."""
     parser.add_argument(
         "--normals",
         choices=NORMALS,
         default="auto",
-        help="auto: the file's vn and s groups, smooth (split at creases) without them; smooth or flat: "
+        help="auto: the file's normals (OBJ: vn and s groups), smooth (split at creases) without them; smooth or flat: "
         "computed for every face whatever the file says (default auto)",
     )

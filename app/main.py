@@ -6,8 +6,17 @@ import argparse
 import sys
 from pathlib import Path
 
-from app.cli_args import add_normals_option, attach_values, load_failure, positive_int, window_size
+from app.cli_args import (
+    FORMATS_EPILOG,
+    SCENE_HELP,
+    add_normals_option,
+    attach_values,
+    load_failure,
+    positive_int,
+    window_size,
+)
 from app.model.scene import DEFAULT_SCENE, IMMEDIATE_STREAMS, RENDER_PATHS, VIEW_MODES, load_scene
+from app.warm import warm_if_first_run
 from lighting import ObjError
 from lighting.io.rig import RigError
 
@@ -19,8 +28,9 @@ def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="vertexlight",
         description="Interactive per-vertex lighting viewer. `vertexlight report --help` for the error/time report.",
+        epilog=FORMATS_EPILOG,
     )
-    p.add_argument("scene", nargs="?", type=Path, default=DEFAULT_SCENE, help="OBJ file (default: the bundled scene)")
+    p.add_argument("scene", nargs="?", type=Path, default=DEFAULT_SCENE, help=SCENE_HELP)
     p.add_argument("--render", choices=RENDER_PATHS, help="force a render path (default: chosen from the mesh size)")
     p.add_argument(
         "--size", type=window_size, default=(1280, 720), metavar="WxH", help="window size (default 1280x720)"
@@ -69,6 +79,7 @@ def run(args: argparse.Namespace) -> int:
     if problem:
         print(f"vertexlight: cannot write the screenshot {args.screenshot}: {problem}", file=sys.stderr)
         return 2
+    warm_if_first_run()
     width, height = args.size
     try:
         scene = load_scene(args.scene, args.lights, args.render, aspect=width / height, normals=args.normals)

@@ -1,6 +1,8 @@
-"""vertexlight's headless lighting core: meshes, OBJ loading, lights, shading."""
+"""vertexlight's headless lighting core: meshes, loading (OBJ, PLY, STL, OFF, glTF), lights, shading."""
 
 from .geometry.subdivide import subdivide
+from .io.files import MeshError, MeshWarning
+from .io.load import load_mesh
 from .io.obj import ObjError, load_obj
 from .io.rig import RigError
 from .light import MAX_COLOR, PointLight
@@ -13,11 +15,14 @@ __all__ = [
     "MAX_COLOR",
     "Lighting",
     "Mesh",
+    "MeshError",
+    "MeshWarning",
     "ObjError",
     "PointLight",
     "RigError",
     "ShadeStats",
     "gouraud_error",
+    "load_mesh",
     "load_obj",
     "shade",
     "subdivide",

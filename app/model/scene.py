@@ -21,14 +21,15 @@ import numpy as np
 
 import lighting
 from app.model.camera import OrbitCamera
+from app.model.resources import bundled
 from app.model.tessellation import Tessellation
-from lighting.io.obj import ObjWarning
+from lighting.io.files import MeshWarning
 from lighting.io.rig import Rig, RigError, load_rig, save_rig
 from lighting.light import PointLight, color_vector, positive_finite
 from lighting.measuring.tradeoff import level_label
 
 #: The scene `vertexlight` and `vertexlight report` open when given none.
-DEFAULT_SCENE = Path(__file__).resolve().parents[2] / "assets" / "scene.obj"
+DEFAULT_SCENE = bundled("scene.obj")
 #: The first is the reference, drawable on any context; the others fall back to it (`turn_off_render_path`).
 RENDER_PATHS = ("immediate", "arrays")
 #: Immediate mode's streams of per-corner calls (`app.gl.render_immediate`), the default first.
@@ -423,19 +424,19 @@ class Scene:
 def load_scene(
     path: Path, rig_path: Path | None = None, render: str | None = None, aspect: float = 16 / 9, normals: str = "auto"
 ) -> Scene:
-    """SCENE.obj (its normals as `lighting.load_obj(path, normals)` gives them: "auto", "smooth"
-    or "flat") with its lights: from `rig_path` if given, else SCENE_rig.json beside it if
+    """A scene file in any format `lighting.load_mesh` reads (its normals as it gives them: "auto",
+    "smooth" or "flat") with its lights: from `rig_path` if given, else SCENE_rig.json beside it if
     present, else the default rig (`default_lights`). A rig the user named (`rig_path`) that
     cannot be used raises RigError (naming the file and why): they asked for those lights.
     SCENE_rig.json that cannot be read is refused with a notice and the default rig used; so
-    are the OBJ's warnings (ObjWarning). A bad OBJ raises lighting.ObjError or OSError."""
+    are the loader's warnings (MeshWarning). A bad file raises a ValueError (ObjError, MeshError) or OSError."""
     rig = load_rig(rig_path) if rig_path is not None else None
     with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", ObjWarning)
-        mesh = lighting.load_obj(path, normals=normals)
-    problems = [str(w.message) for w in caught if issubclass(w.category, ObjWarning)]
+        warnings.simplefilter("always", MeshWarning)
+        mesh = lighting.load_mesh(path, normals=normals)
+    problems = [str(w.message) for w in caught if issubclass(w.category, MeshWarning)]
     for w in caught:
-        if not issubclass(w.category, ObjWarning):
+        if not issubclass(w.category, MeshWarning):
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     own = default_rig_path(path)
     scene = Scene(mesh, path=path, rig_path=rig_path or own, render=render, aspect=aspect)

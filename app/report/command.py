@@ -10,12 +10,22 @@ from pathlib import Path
 from typing import TextIO
 
 import lighting
-from app.cli_args import add_normals_option, attach_values, load_failure, positive_float, positive_floats, positive_int
+from app.cli_args import (
+    FORMATS_EPILOG,
+    SCENE_HELP,
+    add_normals_option,
+    attach_values,
+    load_failure,
+    positive_float,
+    positive_floats,
+    positive_int,
+)
 from app.model.png import unwritable_reason
 from app.model.scene import DEFAULT_SCENE, DEFAULT_TARGET_ERROR, load_scene
 from app.report.measure import FRAME_SIZE, build_report
 from app.report.plot import write_plot
 from app.report.table import format_table
+from app.warm import warm_if_first_run
 from lighting.io.rig import RigError
 from lighting.measuring.error import SAMPLES
 from lighting.measuring.tradeoff import default_max_edges
@@ -62,8 +72,12 @@ class _Parser(argparse.ArgumentParser):
 
 
 def parser() -> argparse.ArgumentParser:
-    p = _Parser(prog=PROG, description="Vertex-lighting error against run time over a series of tessellations.")
-    p.add_argument("scene", nargs="?", type=Path, default=DEFAULT_SCENE, help="OBJ file (default: the bundled scene)")
+    p = _Parser(
+        prog=PROG,
+        description="Vertex-lighting error against run time over a series of tessellations.",
+        epilog=FORMATS_EPILOG,
+    )
+    p.add_argument("scene", nargs="?", type=Path, default=DEFAULT_SCENE, help=SCENE_HELP)
     p.add_argument("--lights", type=Path, metavar="RIG.json", help="light rig (default: SCENE_rig.json)")
     add_normals_option(p)
     series = p.add_mutually_exclusive_group()
@@ -107,6 +121,7 @@ def main(argv: list[str] | None = None) -> int:
         return _fail(load_failure(args.scene, e))
     if scene.notice is not None:
         print(f"{PROG}: warning: {scene.notice.text}", file=sys.stderr)
+    warm_if_first_run()
     max_edges = args.max_edges if args.max_edges is not None else default_max_edges(scene.mesh, args.levels)
     bar = ProgressBar(sys.stderr)
     try:

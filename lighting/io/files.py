@@ -10,6 +10,14 @@ import stat
 from pathlib import Path
 
 
+class MeshError(ValueError):
+    """A mesh file (any format) that cannot be drawn; the message names the file and what is wrong."""
+
+
+class MeshWarning(UserWarning):
+    """Something in a mesh file (any format) that was left out or repaired; the mesh still loads."""
+
+
 def read_file(path: Path, limit: int, what: str) -> bytes:
     """The bytes of a regular file of at most `limit` bytes, or ValueError saying why not (without the path).
 

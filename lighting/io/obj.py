@@ -71,7 +71,7 @@ import numpy as np
 
 from ..geometry.normals import CREASE_DEGREES, crease_clusters
 from ..mesh import Mesh
-from .files import read_file
+from .files import MeshWarning, read_file
 
 
 class ObjError(ValueError):
@@ -82,7 +82,7 @@ class ObjError(ValueError):
         self.line = line
 
 
-class ObjWarning(UserWarning):
+class ObjWarning(MeshWarning):
     """Something in an OBJ/MTL file that was left out or repaired; the mesh still loads."""
 
 
@@ -166,7 +166,9 @@ def load_obj(path: str | Path, normals: str = "auto") -> Mesh:
         smoothing = None
     else:
         smoothing = state.smoothing(faces.lines)
-    mesh_v, mesh_n, triangles, mesh_uv = _assemble(positions, texcoords, file_normals, faces, cv, ct, cn, smoothing)
+    mesh_v, mesh_n, triangles, mesh_uv = assemble(
+        positions, texcoords, file_normals, faces.counts, cv, ct, cn, smoothing
+    )
     texture = _texture(src, state, faces, has_uvs=mesh_uv is not None, notes=notes)
     for note in notes:
         warnings.warn(note, ObjWarning, stacklevel=2)
@@ -650,24 +652,27 @@ def _repair_normals(src: _Source, normals: np.ndarray, cn: np.ndarray, notes: li
     return cn
 
 
-def _assemble(positions, texcoords, normals, faces: _Faces, cv, ct, cn, smoothing: np.ndarray | None):
-    """Mesh arrays: one vertex per distinct (v, vt, normal source) corner, fan triangles.
+def assemble(positions, texcoords, normals, counts: np.ndarray, cv, ct, cn, smoothing: np.ndarray | None):
+    """Mesh arrays: one vertex per distinct (v, vt, normal source) corner, fan triangles; shared by
+    every loader (lighting.io.polygons).
 
+    Polygons of `counts` corners each; per corner, `cv` its position, `ct` its uv (-1 none, or `ct`
+    None) and `cn` its normal (-1: computed; or `cn` None) in `positions`, `texcoords`, `normals`.
     `smoothing` is each face's group for corners without `vn` (0 flat, 1.. smooth around each
     position), or None for smooth split at the crease angle.
     """
-    corners, n_faces, n_vn = len(cv), faces.count, len(normals)
-    face = np.repeat(np.arange(n_faces), faces.counts)
+    corners, n_faces, n_vn = len(cv), len(counts), len(normals)
+    face = np.repeat(np.arange(n_faces), counts)
     ct = np.full(corners, -1) if ct is None else ct
     cn = np.full(corners, -1) if cn is None else cn
-    tri, tri_face = _fan(faces.counts)
+    tri, tri_face = _fan(counts)
     face_normals = None if (cn >= 0).all() else _face_normals(positions, cv, tri, tri_face, n_faces)
     # a corner's normal comes from its vn, else from its face (group 0, flat) or from the corners
     # of its smooth vertex (group 1..): its (smoothing group, position) or its crease-angle cluster
     if face_normals is None:
         group = np.zeros(corners, np.int64)
     elif smoothing is None:
-        group = 1 + crease_clusters(cv, faces.counts, face_normals, CREASE_DEGREES)
+        group = 1 + crease_clusters(cv, counts, face_normals, CREASE_DEGREES)
     else:
         group = smoothing[face]
         grouped = group > 0
