@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import re
+import sys
 
 from lighting.io.load import EXTENSIONS
 from lighting.io.obj import NORMALS
@@ -61,6 +62,12 @@ def positive_floats(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(
             f"expected finite numbers > 0 separated by commas (such as 2,1,0.5), got {text!r}"
         ) from None
+
+
+def fail(prog: str, message: str) -> int:
+    """Print `PROG: error: MESSAGE` on stderr; the exit status 2, for a command to return."""
+    print(f"{prog}: error: {message}", file=sys.stderr)
+    return 2
 
 
 def load_failure(path: object, error: Exception) -> str:

@@ -1,4 +1,4 @@
-"""The `vertexlight` command: open the viewer on a scene, or run `vertexlight report ...`."""
+"""The `vertexlight` command: open the viewer on a scene, or run `vertexlight report ...` or `vertexlight bake ...`."""
 
 from __future__ import annotations
 
@@ -27,7 +27,8 @@ VALUE_OPTIONS = ("--size", "--frames")
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="vertexlight",
-        description="Interactive per-vertex lighting viewer. `vertexlight report --help` for the error/time report.",
+        description="Interactive per-vertex lighting viewer. `vertexlight report --help` for the error/time report, "
+        "`vertexlight bake --help` to write the lighting into vertex colors.",
         epilog=FORMATS_EPILOG,
     )
     p.add_argument("scene", nargs="?", type=Path, default=DEFAULT_SCENE, help=SCENE_HELP)
@@ -62,6 +63,10 @@ def main(argv: list[str] | None = None) -> int:
         from app.report.command import main as report_main
 
         return report_main(argv[1:])
+    if argv and argv[0] == "bake":
+        from app.bake import main as bake_main
+
+        return bake_main(argv[1:])
     args = parser().parse_args(attach_values(argv, VALUE_OPTIONS))
     return run(args)
 
