@@ -84,11 +84,12 @@ def build_mesh(
         )
     _check_finite(name, positions, element, "position")
     # only what the faces use must be drawable: an unused vertex with nan is left out, not refused
-    used = np.unique(corners)
-    positions_used = positions[used]
-    original = np.searchsorted(used, corners)  # each corner's row among the used ones
-    merged, at = np.unique(positions_used + 0.0, axis=0, return_inverse=True)  # + 0.0: -0.0 is 0.0
-    cv = at.ravel()[original]
+    named = np.zeros(len(positions), bool)
+    named[corners] = True
+    used = np.flatnonzero(named)
+    original = (np.cumsum(named) - 1)[corners]  # each corner's row among the used ones
+    merged, at = _distinct_rows(positions[used])
+    cv = at[original]
 
     ct, texcoords = None, np.zeros((0, 2))
     if corner_uvs is not None:
@@ -120,6 +121,18 @@ def build_mesh(
         return Mesh(mesh_v, mesh_n, tris, uvs=mesh_uv, texture=texture)
     except ValueError as e:  # numbers finite in the file but not in the mesh (a normal overflowing): name the file
         raise MeshError(f"{name}: {e}") from None
+
+
+def _distinct_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(distinct rows, each row's index among them) of a float64 (N, 3) array, equal by value (-0.0 is
+    0.0): one lexsort of the rows' bit patterns, several times faster than np.unique(axis=0)."""
+    bits = np.ascontiguousarray(rows + 0.0).view(np.int64)
+    order = np.lexsort(bits.T[::-1])
+    ordered = bits[order]
+    new = np.r_[True, (ordered[1:] != ordered[:-1]).any(axis=1)]
+    at = np.empty(len(rows), np.int64)
+    at[order] = np.cumsum(new) - 1
+    return rows[order[new]] + 0.0, at
 
 
 def _check_finite(name: str, values: np.ndarray, element: str, what: str, rows: np.ndarray | None = None) -> None:
