@@ -17,8 +17,8 @@ from plyfile import PlyData
 
 import lighting
 from app.bake import main as bake_main
-from app.model.bake import displayed_colors
-from app.model.scene import DEFAULT_SCENE, load_scene
+from app.model.bake import bake_into_folder, displayed_colors
+from app.model.scene import DEFAULT_SCENE, Edit, load_scene
 from lighting.io.export import save_mesh
 
 FORMATS = (".ply", ".obj", ".glb", ".gltf")
@@ -164,3 +164,17 @@ def test_a_baked_gltf_keeps_a_far_mesh_exact_by_holding_its_centre_in_the_node(t
     assert doc["nodes"][0]["translation"][0] == pytest.approx(1e6 + 0.005)
     back = lighting.load_mesh(tmp_path / "far.gltf")
     np.testing.assert_allclose(np.sort(back.positions, axis=0), np.sort(far, axis=0), rtol=0, atol=1e-9)
+
+
+def test_the_panels_bake_edit_writes_a_timestamped_ply_in_the_folder_or_says_why_not(tmp_path: Path) -> None:
+    scene = load_scene(DEFAULT_SCENE)
+    scene.screenshot_folder = tmp_path
+    scene.apply([Edit(bake_into_folder), Edit(bake_into_folder)])
+    written = sorted(tmp_path.glob("scene_lit-*.ply"))
+    assert len(written) == 2  # the second in the same second gets its own name
+    newest = max(written, key=lambda p: p.stat().st_mtime_ns)
+    assert scene.notice.text.startswith(f"lighting baked into {newest} ") and not scene.notice.error
+    assert all(PlyData.read(p)["vertex"].count == scene.mesh.vertex_count for p in written)
+    scene.screenshot_folder = tmp_path / "gone"
+    scene.apply([Edit(bake_into_folder)])
+    assert scene.notice.error and scene.notice.text.startswith("bake not saved:")

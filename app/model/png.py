@@ -41,8 +41,8 @@ def unwritable_reason(path: Path) -> str | None:
     return None
 
 
-def timestamped_path(stem: str, folder: Path | None = None, now: float | None = None) -> Path:
-    """A new file name STEM-YYYYmmdd-HHMMSS.png (-2, -3... if taken) in `folder`, by default the
+def timestamped_path(stem: str, folder: Path | None = None, now: float | None = None, suffix: str = ".png") -> Path:
+    """A new file name STEM-YYYYmmdd-HHMMSS.png (or `suffix`; -2, -3... if taken) in `folder`, by default the
     current directory (where a user looks for what a command wrote; never the checkout's
     assets), as an absolute path so that the message saying where it went is unambiguous."""
     if folder is None:
@@ -52,9 +52,9 @@ def timestamped_path(stem: str, folder: Path | None = None, now: float | None = 
             folder = Path(".")
     folder = Path(folder)
     stamp = time.strftime("%Y%m%d-%H%M%S", time.localtime(now))
-    candidate = folder / f"{stem}-{stamp}.png"
+    candidate = folder / f"{stem}-{stamp}{suffix}"
     n = 2
     while candidate.exists():
-        candidate = folder / f"{stem}-{stamp}-{n}.png"
+        candidate = folder / f"{stem}-{stamp}-{n}{suffix}"
         n += 1
     return candidate

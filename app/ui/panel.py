@@ -20,6 +20,7 @@ import numpy as np
 from imgui_bundle import imgui, imgui_ctx, implot
 
 from app.gl.capabilities import Features
+from app.model.bake import bake_into_folder
 from app.model.error_watch import ErrorWatch
 from app.model.heatmap import DIFFERENCE_TOP, STOPS, heat_top
 from app.model.keys import KEYS
@@ -109,12 +110,17 @@ def draw_panel(
 
 
 def _scene_section(scene: Scene, edits: list[Edit]) -> bool:
-    """The scene's name and size, the screenshot button and folder; True when the button was pressed."""
+    """The scene's name and size, the screenshot and bake buttons and their folder; True when the
+    screenshot button was pressed."""
     mesh = scene.tessellation.authored
     name = scene.path.name if scene.path else "(mesh)"
     texture = Path(mesh.texture).name if mesh.texture else "none"
     imgui.text(f"{name}: {mesh.triangle_count:,} triangles, {mesh.vertex_count:,} vertices; texture: {texture}")
     shot = imgui.button("Screenshot (P)")
+    imgui.same_line()
+    if imgui.button("Bake"):
+        edits.append(Edit(bake_into_folder))
+    imgui.set_item_tooltip("write the mesh as drawn with its displayed colors: STEM_lit-TIME.ply in this folder")
     imgui.same_line()
     imgui.set_next_item_width(-1)
     folder = str(scene.screenshot_folder or "")
