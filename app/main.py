@@ -84,7 +84,6 @@ def run(args: argparse.Namespace) -> int:
     if problem:
         print(f"vertexlight: cannot write the screenshot {args.screenshot}: {problem}", file=sys.stderr)
         return 2
-    warm_if_first_run()
     width, height = args.size
     try:
         scene = load_scene(args.scene, args.lights, args.render, aspect=width / height, normals=args.normals)
@@ -96,6 +95,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     if scene.notice is not None and scene.notice.error:
         print(f"vertexlight: {scene.notice.text}", file=sys.stderr)
+    warm_if_first_run()  # after loading: a file that cannot be opened is said at once
     if args.view:
         scene.set_view_mode(args.view)
     frames = args.frames or (5 if args.screenshot else None)

@@ -185,6 +185,9 @@ class Scene:
         self.target_error = DEFAULT_TARGET_ERROR
         self.show_error = False
         self.screenshot_folder: Path | None = None  # where P saves; None: the current directory
+        self.recent_files: list[Path] = []  # files opened before in this window, the latest first
+        self.open_field = ""  # the panel's Open field: a path being typed
+        self.show_open_field = False  # the Open field and recent files shown (the panel's "Open..." button)
         self.view_mode = VIEW_MODES[0]
         self.split = DEFAULT_SPLIT
 
@@ -293,6 +296,14 @@ class Scene:
     def set_cull_back_faces(self, enabled: bool) -> None:
         """Hide faces seen from behind (see `app.gl.gl_view.cull_back_faces`), or draw them."""
         self.cull_back_faces = bool(enabled)
+
+    def set_open_field(self, text: str) -> None:
+        """The path typed in the panel's Open field."""
+        self.open_field = text
+
+    def toggle_open_field(self) -> None:
+        """Show or hide the panel's Open field and recent files."""
+        self.show_open_field = not self.show_open_field
 
     def set_screenshot_folder(self, folder: Path | None) -> None:
         """Where P saves screenshots (None: the current directory)."""

@@ -28,6 +28,7 @@ from app.model.panel_refresh import REFRESH_HZ
 from app.model.picking import project
 from app.model.scene import RENDER_PATHS, VIEW_MODES, Edit, Scene
 from app.model.stats import FrameStats
+from lighting.io.load import EXTENSIONS
 from lighting.light import MAX_COLOR
 from lighting.measuring.tradeoff import level_label
 
@@ -68,6 +69,7 @@ class PanelInput:
 
     edits: list[Edit] = field(default_factory=list)
     screenshot: bool = False
+    open: Path | None = None  # a model file to open in place of the scene
     background: tuple[float, float, float, float] | None = None
 
 
@@ -97,6 +99,7 @@ def draw_panel(
             status = STATUS_LINES * imgui.get_text_line_height_with_spacing() + imgui.get_style().item_spacing.y
             with imgui_ctx.begin_child("sections", (0, -status)), imgui_ctx.push_text_wrap_pos(0.0):
                 asked.screenshot = _scene_section(scene, edits)  # every line above wraps at the panel's edge
+                asked.open = _open_section(scene, edits)
                 _stats_section(stats, watch, idle)
                 _tessellation_section(scene, watch, edits)
                 _error_view_section(scene, watch, edits)
@@ -122,6 +125,10 @@ def _scene_section(scene: Scene, edits: list[Edit]) -> bool:
         edits.append(Edit(bake_into_folder))
     imgui.set_item_tooltip("write the mesh as drawn with its displayed colors: STEM_lit-TIME.ply in this folder")
     imgui.same_line()
+    if imgui.button("Open..."):
+        edits.append(Edit(Scene.toggle_open_field))
+    imgui.set_item_tooltip("show the field to open another model (or drop its file on the window)")
+    imgui.same_line()
     imgui.set_next_item_width(-1)
     folder = str(scene.screenshot_folder or "")
     changed, text = imgui.input_text_with_hint("##screenshots", "into the current directory", folder)
@@ -129,6 +136,30 @@ def _scene_section(scene: Scene, edits: list[Edit]) -> bool:
         edits.append(Edit(Scene.set_screenshot_folder, (Path(text.strip()) if text.strip() else None,)))
     imgui.set_item_tooltip("the folder screenshots are saved in (empty: the current directory)")
     return shot
+
+
+def _open_section(scene: Scene, edits: list[Edit]) -> Path | None:
+    """The Open field (a path; Enter or the button opens it) and the recent files, when shown; the
+    file to open."""
+    if not scene.show_open_field:
+        return None
+    chosen = scene.open_field.strip() if imgui.button("Open") else ""
+    imgui.set_item_tooltip(f"open the model in the field in place of this one ({', '.join(EXTENSIONS)})")
+    imgui.same_line()
+    imgui.set_next_item_width(-1)
+    entered, text = imgui.input_text_with_hint(
+        "##open", "a model file (or drop one on the window)", scene.open_field, imgui.InputTextFlags_.enter_returns_true
+    )
+    if text != scene.open_field:
+        edits.append(Edit(Scene.set_open_field, (text,)))
+    if entered:
+        chosen = text.strip()
+    if scene.recent_files and imgui.begin_combo("##recent", "recent files"):
+        for recent in scene.recent_files:
+            if imgui.selectable(str(recent), False)[0]:
+                chosen = str(recent)
+        imgui.end_combo()
+    return Path(chosen) if chosen else None
 
 
 def _render_section(scene: Scene, edits: list[Edit], features: Features | None) -> None:

@@ -47,6 +47,7 @@ from app.gl.window import close_window, open_window
 from app.model.error_watch import ErrorWatch, Reading
 from app.model.framebuffer import framebuffer_scale, scissor_box
 from app.model.heatmap import DIFFERENCE_TOP, heat_colors, heat_top
+from app.model.opening import open_scene
 from app.model.panel_refresh import PanelRefresh
 from app.model.picking import FootPoints
 from app.model.png import save_png, timestamped_path
@@ -112,6 +113,7 @@ class Viewer:
         self.texture: Texture | None = None
         self.watch: ErrorWatch | None = None
         self._feet = FootPoints()  # where each light's drop line meets the surface
+        self._dropped: Path | None = None  # a file dropped on the window, opened by the next frame
         self._exact: ExactView | None = None  # the per-pixel view of the current mesh, built when first shown
         self._exact_off: str | None = None  # why the per-pixel view cannot run here (None: it can)
         self._stale = {"vertex", "exact"}  # the draws that have not yet been given the latest vertex colors
@@ -127,20 +129,8 @@ class Viewer:
             self._panel_image = PanelImage()
             self._refresh = PanelRefresh(settle_frames=SETTLE_FRAMES)
             self.panel_built = False  # whether the last frame built the panel (else it showed its last image)
-            if self.features.arrays_off:
-                scene.turn_off_render_path("arrays", self.features.arrays_off)
-            self.texture, warning = load_texture(scene.mesh)
-            if warning:
-                print(f"vertexlight: warning: {warning}", file=sys.stderr)
-                scene.notify(warning, error=True)
-            self._build_engine()
             self._exact_off = self.features.exact_view_off
-            self.watch = ErrorWatch(scene, on_result=glfw.post_empty_event)  # wakes `run` from its wait
-            self.controls = Controls(scene)
-            self.controls.panel_margin = PANEL_WIDTH + 10
-            self.controls.window_size = glfw.get_window_size(self.window)
-            self.controls.frame_scene(home=True)
-            scene.set_split(self.controls.free_middle())
+            self._take_scene(scene)
             self.stats = FrameStats()
             self.frame_count = 0
             self._animation_center: np.ndarray | None = None
@@ -153,6 +143,47 @@ class Viewer:
         except BaseException:
             self.close()
             raise
+
+    def _take_scene(self, scene: Scene) -> None:
+        """Show `scene`: its texture, lighting engine, error watch and input, the camera framing it
+        (at start, and when another file is opened)."""
+        self.scene = scene
+        if self.features.arrays_off:
+            scene.turn_off_render_path("arrays", self.features.arrays_off)
+        if self.texture is not None:
+            self.texture.delete()
+        self.texture, warning = load_texture(scene.mesh)
+        if warning:
+            print(f"vertexlight: warning: {warning}", file=sys.stderr)
+            scene.notify(warning, error=True)
+        self._build_engine()
+        if self.watch is not None:
+            self.watch.close()
+        self.watch = ErrorWatch(scene, on_result=glfw.post_empty_event)  # wakes `run` from its wait
+        self.controls = Controls(scene)
+        self.controls.panel_margin = PANEL_WIDTH + 10
+        self.controls.window_size = glfw.get_window_size(self.window)
+        self.controls.frame_scene(home=True)
+        scene.set_split(self.controls.free_middle())
+
+    def open_file(self, path: Path) -> bool:
+        """Open another model in this window (dropped on it, or the panel's Open field) with its rig
+        beside it or the default rig; one that cannot be opened is a red status line and the
+        current scene stays. Whether it was opened."""
+        width, height = glfw.get_window_size(self.window)
+        scene = open_scene(self.scene, Path(path), aspect=width / height if width and height else 16 / 9)
+        if scene is None:
+            return False
+        if self._renderer is not None:
+            self._renderer.delete()
+            self._renderer = None
+        self._end_probe()
+        self._drop_exact()
+        self._take_scene(scene)
+        self._drawn, self._heat, self._feet = None, None, FootPoints()
+        self._stale = {"vertex", "exact"}
+        glfw.set_window_title(self.window, f"vertexlight - {scene.path.name}")
+        return True
 
     # ----- input: glfw callbacks, also called directly by tests ---------------------------
 
@@ -169,6 +200,13 @@ class Viewer:
         glfw.set_window_focus_callback(w, lambda *_: self.on_panel_event())
         glfw.set_window_iconify_callback(w, lambda *_: self.on_window_event())
         glfw.set_cursor_enter_callback(w, lambda _w, entered: self.on_cursor_enter(bool(entered)))
+        glfw.set_drop_callback(w, lambda _w, paths: self.on_drop(paths))
+
+    def on_drop(self, paths: list[str]) -> None:
+        """Files dropped on the window: the first is opened by the next frame."""
+        self.on_panel_event()
+        if paths:
+            self._dropped = Path(paths[0])
 
     def on_window_event(self) -> None:
         """Something happened that the next frames must show: input or a window event."""
@@ -260,6 +298,9 @@ class Viewer:
         glfw.poll_events()
         if self.options.animate:
             self._animate()
+        if self._dropped is not None:
+            dropped, self._dropped = self._dropped, None
+            self.open_file(dropped)
         width, height = self._framebuffer_size = glfw.get_framebuffer_size(self.window)
         self.controls.window_size = glfw.get_window_size(self.window)
         polled = time.perf_counter()
@@ -282,6 +323,8 @@ class Viewer:
         self._draw_overlay()
         asked = self._draw_panel()
         self.scene.apply(asked.edits)
+        if asked.open is not None:
+            self._dropped = asked.open  # opened at the start of the next frame, as a dropped file
         shot = asked.screenshot or self.controls.screenshot_requested
         self.controls.screenshot_requested = False
         # the keys a panel field takes do not reach the scene: for the events of the next frame
