@@ -143,6 +143,12 @@ def test_gltf_texcoords_are_flipped_to_opengl_and_the_embedded_image_is_given_as
         assert (np.abs(box.uvs[at, 1] - (1 - v)) < 1e-7).any()
 
 
+def test_a_binary_stl_with_bytes_after_its_last_triangle_loads_its_triangles(tmp_path: Path) -> None:
+    data = (CORPUS / "stl" / "sphere_binary_solid_header.stl").read_bytes()
+    padded = lighting.load_mesh(_write(tmp_path, "padded.stl", data + b"\0" * 7))
+    assert padded.triangle_count == 168
+
+
 def test_a_file_is_read_by_its_content_when_its_extension_says_otherwise(tmp_path: Path) -> None:
     ply = _write(tmp_path, "scan.obj", _ascii_ply(SQUARE, [[0, 1, 2, 3]]))
     glb = tmp_path / "model.dat"
@@ -186,7 +192,21 @@ BROKEN = {
         r"s\.stl: 2 vertex lines, not three per facet",
     ),
     "an STL of no facets": ("e.stl", "solid empty\nendsolid empty\n", r"e\.stl: no faces"),
-    "an STL that is neither ASCII nor binary": ("b.stl", b"\x01" * 100, r"b\.stl: not an STL file"),
+    "an STL that is neither ASCII nor binary": (
+        "b.stl",
+        b"\x01" * 100,
+        r"b\.stl: not an STL file: not ASCII .* says 16,843,009 triangles where the file holds 0",
+    ),
+    "a binary STL cut short": (
+        "c.stl",
+        b"\0" * 80 + struct.pack("<I", 2) + bytes(60),
+        r"c\.stl: not an STL file: .* says 2 triangles where the file holds 1",
+    ),
+    "a glTF compressed with Draco": (
+        "d.gltf",
+        '{"asset": {"version": "2.0"}, "extensionsRequired": ["KHR_draco_mesh_compression"]}',
+        r"d\.gltf: its geometry is compressed with KHR_draco_mesh_compression \(Draco\)",
+    ),
     "an STL vertex with inf": (
         "v.stl",
         STL_FACET.format("vertex 0 0 0\nvertex 1 0 inf\nvertex 0 1 0\n"),

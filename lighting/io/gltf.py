@@ -39,6 +39,9 @@ _COMPONENTS = {5120: "i1", 5121: "u1", 5122: "<i2", 5123: "<u2", 5125: "<u4", 51
 _NORMALIZE = {5120: 127.0, 5121: 255.0, 5122: 32767.0, 5123: 65535.0, 5125: None, 5126: None}
 _WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
 _MODES = {4: "triangles", 5: "strip", 6: "fan"}
+#: Required extensions that compress the geometry: without their decoder the accessors hold nothing
+#: (a silently wrong mesh), so such a file is refused, naming the extension.
+_COMPRESSIONS = {"KHR_draco_mesh_compression": "Draco", "EXT_meshopt_compression": "meshoptimizer"}
 #: GLB chunk types: JSON and BIN.
 _CHUNKS = (0x4E4F534A, 0x004E4942)
 _MIME = {"image/png": ".png", "image/jpeg": ".jpg"}
@@ -70,6 +73,12 @@ class _Gltf:
         version = str(self.doc.get("asset", {}).get("version", ""))
         if not version.startswith("2"):
             raise MeshError(f"{path}: glTF version {version or '(none)'}: only glTF 2.0 is read")
+        compressed = sorted(set(self.doc.get("extensionsRequired", [])) & set(_COMPRESSIONS))
+        if compressed:
+            raise MeshError(
+                f"{path}: its geometry is compressed with {', '.join(compressed)} ({_COMPRESSIONS[compressed[0]]}), "
+                "which this loader does not decode"
+            )
         self.buffers: dict[int, bytes] = {}
         self.notes: list[str] = []
 

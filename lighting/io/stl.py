@@ -32,7 +32,16 @@ def load_stl(path: str | Path, normals: str = "auto") -> Mesh:
     path, data = read_mesh_file(path, normals, MAX_STL_BYTES, "an STL file")
     corners = _binary(data)
     if corners is None:
-        corners = _ascii(str(path), data)
+        corners = _ascii(str(path), data) if _looks_ascii(data) else _binary(data, padded=True)
+    if corners is None and len(data) >= 84:
+        count = int(np.frombuffer(data, "<u4", 1, 80)[0])
+        held = (len(data) - 84) // _BINARY.itemsize
+        raise MeshError(
+            f"{path}: not an STL file: not ASCII (starting with 'solid'), and as binary its header says "
+            f"{count:,} triangles where the file holds {held:,} (truncated, or not an STL)"
+        )
+    if corners is None:
+        raise MeshError(f"{path}: not an STL file: not ASCII (starting with 'solid') and under 84 bytes")
     if len(corners) == 0:
         raise MeshError(f"{path}: no faces: nothing to draw (no facet)")
     triangles = len(corners) // 3
@@ -41,12 +50,20 @@ def load_stl(path: str | Path, normals: str = "auto") -> Mesh:
     )
 
 
-def _binary(data: bytes) -> np.ndarray | None:
-    """The (3T, 3) corners of a binary STL, or None when the size says it is not one."""
+def _looks_ascii(data: bytes) -> bool:
+    """An ASCII STL starts with `solid` and names a facet soon after (or is an empty solid)."""
+    head = data[:1024].lower()
+    return head.lstrip()[:5] == b"solid" and (b"facet" in head or b"endsolid" in head)
+
+
+def _binary(data: bytes, padded: bool = False) -> np.ndarray | None:
+    """The (3T, 3) corners of a binary STL, or None when the size says it is not one; `padded`: bytes
+    after the last triangle (some writers leave them) are allowed."""
     if len(data) < 84:
         return None
     count = int(np.frombuffer(data, "<u4", 1, 80)[0])
-    if len(data) != 84 + count * _BINARY.itemsize:
+    size = 84 + count * _BINARY.itemsize
+    if len(data) < size or (len(data) != size and not padded):
         return None
     facets = np.frombuffer(data, _BINARY, count, 84)
     return facets["corners"].reshape(-1, 3).astype(np.float64)
@@ -54,8 +71,6 @@ def _binary(data: bytes) -> np.ndarray | None:
 
 def _ascii(name: str, data: bytes) -> np.ndarray:
     """The (3T, 3) corners of an ASCII STL (`vertex x y z` lines, three per facet)."""
-    if not data.lstrip()[:5].lower() == b"solid":
-        raise MeshError(f"{name}: not an STL file (neither ASCII, starting with 'solid', nor binary of its size)")
     found = _VERTEX.findall(data)
     if len(found) % 3:
         raise MeshError(f"{name}: {len(found)} vertex lines, not three per facet")
