@@ -1,4 +1,4 @@
-"""The `vertexlight` command: open the viewer on a scene, or run `vertexlight report ...`."""
+"""The `vertexlight` command: open the viewer on a scene, or run `vertexlight report ...` or `vertexlight bake ...`."""
 
 from __future__ import annotations
 
@@ -7,10 +7,19 @@ import sys
 from importlib import metadata
 from pathlib import Path
 
-from app.cli_args import add_normals_option, attach_values, load_failure, positive_int, window_size
+from app.cli_args import (
+    FORMATS_EPILOG,
+    SCENE_HELP,
+    add_normals_option,
+    attach_values,
+    load_failure,
+    positive_int,
+    window_size,
+)
 from app.model.autosave import restore_unsaved, user_folder
 from app.model.keys import controls_text
 from app.model.scene import DEFAULT_SCENE, IMMEDIATE_STREAMS, RENDER_PATHS, VIEW_MODES, load_scene
+from app.warm import warm_if_first_run
 from lighting import ObjError
 from lighting.io.rig import RigError
 
@@ -29,12 +38,15 @@ def version() -> str:
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="vertexlight",
-        description="Interactive per-vertex lighting viewer. `vertexlight report --help` for the error/time report.",
-        epilog="mouse and key controls in the window (F1 or ? shows them there too):\n\n" + controls_text(),
+        description="Interactive per-vertex lighting viewer. `vertexlight report --help` for the error/time report, "
+        "`vertexlight bake --help` to write the lighting into vertex colors.",
+        epilog=FORMATS_EPILOG
+        + "\n\nmouse and key controls in the window (F1 or ? shows them there too):\n\n"
+        + controls_text(),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--version", action="version", version=f"%(prog)s {version()}")
-    p.add_argument("scene", nargs="?", type=Path, default=DEFAULT_SCENE, help="OBJ file (default: the bundled scene)")
+    p.add_argument("scene", nargs="?", type=Path, default=DEFAULT_SCENE, help=SCENE_HELP)
     p.add_argument(
         "--render",
         choices=RENDER_PATHS,
@@ -71,6 +83,10 @@ def main(argv: list[str] | None = None) -> int:
         from app.report.command import main as report_main
 
         return report_main(argv[1:])
+    if argv and argv[0] == "bake":
+        from app.bake import main as bake_main
+
+        return bake_main(argv[1:])
     args = parser().parse_args(attach_values(argv, VALUE_OPTIONS))
     return run(args)
 
@@ -99,6 +115,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     if scene.notice is not None and scene.notice.error:
         print(f"vertexlight: {scene.notice.text}", file=sys.stderr)
+    warm_if_first_run()  # after loading: a file that cannot be opened is said at once
     if args.view:
         scene.set_view_mode(args.view)
     frames = args.frames or (5 if args.screenshot else None)

@@ -45,9 +45,10 @@ from app.gl.renderers import Renderer
 from app.gl.screenshot import read_pixels
 from app.gl.texture import Texture, load_texture
 from app.gl.window import close_window, open_window
-from app.model.autosave import keep_unsaved
+from app.model.autosave import keep_unsaved, restore_unsaved
 from app.model.error_watch import ErrorWatch, Reading
 from app.model.framebuffer import framebuffer_scale, scissor_box
+from app.model.opening import open_scene
 from app.model.panel_refresh import PanelRefresh
 from app.model.picking import FootPoints
 from app.model.png import save_png, timestamped_path
@@ -113,6 +114,7 @@ class Viewer:
         self.texture: Texture | None = None
         self.watch: ErrorWatch | None = None
         self._feet = FootPoints()  # where each light's drop line meets the surface
+        self._dropped: Path | None = None  # a file dropped on the window, opened by the next frame
         try:
             self.features: Features = current_features()
             glfw.swap_interval(1 if self.options.vsync else 0)
@@ -125,20 +127,7 @@ class Viewer:
             self._panel_image = PanelImage()
             self._refresh = PanelRefresh(settle_frames=SETTLE_FRAMES)
             self.panel_built = False  # whether the last frame built the panel (else it showed its last image)
-            if self.features.arrays_off:
-                scene.turn_off_render_path("arrays", self.features.arrays_off)
-            self.texture, warning = load_texture(scene.mesh)
-            if warning:
-                print(f"vertexlight: warning: {warning}", file=sys.stderr)
-                scene.notify(warning, error=True)
-            self._build_engine()
-            self.mesh_draw = MeshDraw(scene.mesh, self.texture, self.options.stream, self.features.exact_view_off)
-            self.watch = ErrorWatch(scene, on_result=glfw.post_empty_event)  # wakes `run` from its wait
-            self.controls = Controls(scene)
-            self.controls.panel_margin = PANEL_WIDTH + 10
-            self.controls.new_frame(glfw.get_window_size(self.window))
-            self.controls.frame_scene(home=True)
-            scene.set_split(self.controls.free_middle())
+            self._take_scene(scene)
             self.stats = FrameStats()
             self.frame_count = 0
             self._animation_center: np.ndarray | None = None
@@ -151,6 +140,49 @@ class Viewer:
         except BaseException:
             self.close()
             raise
+
+    def _take_scene(self, scene: Scene) -> None:
+        """Show `scene`: its texture, lighting engine, draw stage, error watch and input, the camera
+        framing it (at start, and when another file is opened)."""
+        self.scene = scene
+        if self.features.arrays_off:
+            scene.turn_off_render_path("arrays", self.features.arrays_off)
+        for old in (self.mesh_draw, self.watch):
+            if old is not None:
+                old.close()
+        if self.texture is not None:
+            self.texture.delete()
+        self.texture, warning = load_texture(scene.mesh)
+        if warning:
+            print(f"vertexlight: warning: {warning}", file=sys.stderr)
+            scene.notify(warning, error=True)
+        self._build_engine()
+        self.mesh_draw = MeshDraw(scene.mesh, self.texture, self.options.stream, self.features.exact_view_off)
+        self.watch = ErrorWatch(scene, on_result=glfw.post_empty_event)  # wakes `run` from its wait
+        self.controls = Controls(scene)
+        self.controls.panel_margin = PANEL_WIDTH + 10
+        self.controls.new_frame(glfw.get_window_size(self.window))
+        self.controls.frame_scene(home=True)
+        scene.set_split(self.controls.free_middle())
+        self._feet = FootPoints()
+
+    def open_file(self, path: Path) -> bool:
+        """Open another model in this window (dropped on it, or the panel's Open field) with its rig
+        beside it or the default rig; the current scene's unsaved lights are kept as on quitting
+        (restored when it is opened again). One that cannot be opened is a red status line and the
+        current scene stays. Whether it was opened."""
+        width, height = glfw.get_window_size(self.window)
+        scene = open_scene(self.scene, Path(path), aspect=width / height if width and height else 16 / 9)
+        if scene is None:
+            return False
+        kept = self.keep_unsaved()
+        if self.options.unsaved_folder is not None:
+            restore_unsaved(scene, self.options.unsaved_folder)
+        if kept is not None and scene.notice is not None and not scene.notice.error:
+            scene.notify(f"{scene.notice.text}; the unsaved lights of {self.scene.path.name} kept in {kept}")
+        self._take_scene(scene)
+        glfw.set_window_title(self.window, f"vertexlight - {scene.path.name}")
+        return True
 
     # ----- input: glfw callbacks, also called directly by tests ---------------------------
 
@@ -167,6 +199,13 @@ class Viewer:
         glfw.set_window_focus_callback(w, lambda *_: self.on_panel_event())
         glfw.set_window_iconify_callback(w, lambda *_: self.on_window_event())
         glfw.set_cursor_enter_callback(w, lambda _w, entered: self.on_cursor_enter(bool(entered)))
+        glfw.set_drop_callback(w, lambda _w, paths: self.on_drop(paths))
+
+    def on_drop(self, paths: list[str]) -> None:
+        """Files dropped on the window: the first is opened by the next frame."""
+        self.on_panel_event()
+        if paths:
+            self._dropped = Path(paths[0])
 
     def on_window_event(self) -> None:
         """Something happened that the next frames must show: input or a window event."""
@@ -275,6 +314,9 @@ class Viewer:
         the panel, the screenshot's outcome) is returned by it and applied here, in the frame's order."""
         start = time.perf_counter()
         glfw.poll_events()
+        if self._dropped is not None:
+            dropped, self._dropped = self._dropped, None
+            self.open_file(dropped)
         scene = self.scene
         if self.options.animate:
             scene.apply(self._animate())
@@ -301,6 +343,8 @@ class Viewer:
         screenshot_key, close_popups = self.controls.take_requests()
         asked = self._draw_panel(close_popups)
         scene.apply(asked.edits)
+        if asked.open is not None:
+            self._dropped = asked.open  # opened at the start of the next frame, as a dropped file
         gui = time.perf_counter()
 
         shot = asked.screenshot or screenshot_key
