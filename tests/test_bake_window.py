@@ -11,7 +11,7 @@ from plyfile import PlyData
 from app.model.bake import displayed_colors
 from app.model.scene import load_scene
 from tests.builders import DEFAULT_SCENE
-from tests.test_viewer_first_minutes import Drawn, XInput
+from tests.test_viewer_first_minutes_window import Drawn, XInput
 from tests.test_viewer_window import SIZE
 
 pytestmark = pytest.mark.window

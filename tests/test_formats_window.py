@@ -86,7 +86,7 @@ def test_a_file_that_cannot_be_opened_is_a_red_status_line_and_the_scene_stays(o
 def test_the_panels_open_field_opens_the_typed_file_and_offers_the_recent_ones(
     open_viewer, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from tests.test_viewer_first_minutes import Drawn, XInput
+    from tests.test_viewer_first_minutes_window import Drawn, XInput
 
     room = _room()
     path = CORPUS / "stl" / "cube_ascii.stl"
