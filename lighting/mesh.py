@@ -170,8 +170,9 @@ class ShadingFrame:
         )
         self.half_extent = _readonly(np.ldexp(hi_s / 2 - lo_s / 2, -shift - self.scale_exponent))
         mantissa, exponent = mesh._area_parts
-        largest = np.frexp(mantissa)[1] + exponent  # each area is under 2**largest
-        self.area_exponent = int(largest[mantissa > 0].max(initial=0))
+        largest = (np.frexp(mantissa)[1] + exponent)[mantissa > 0]  # each area is under 2**largest
+        #: the largest area's own exponent, not at least 0: a mesh of size 1e-170 has areas of 1e-340
+        self.area_exponent = int(largest.max()) if len(largest) else 0
         self.areas = _readonly(np.ldexp(mantissa, exponent - self.area_exponent))
 
     def to_local(self, point: np.ndarray) -> np.ndarray:

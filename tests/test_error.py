@@ -277,3 +277,17 @@ def test_a_unit_triangle_beside_one_at_1e160_has_area_and_the_weights_follow_the
     weights = mesh.frame.areas / mesh.frame.areas.sum()
     np.testing.assert_allclose(weights, [1e-320 / math.sqrt(3), 1], rtol=1e-3, atol=0)  # 1e-320: a subnormal
     np.testing.assert_allclose(err.rms, math.sqrt(weights @ err.per_triangle**2), rtol=1e-12)
+
+
+@pytest.mark.parametrize("scale", [1e-160, 1e-170, 1e-300])
+def test_closed_form_spot_on_a_tiny_square_scaled_with_its_light(scale):
+    """The metric is scale-free: weights are taken in the mesh's frame, where its areas neither underflow
+    (1e-340 world units at 1e-170) nor lose digits as subnormals (1e-320 at 1e-160)."""
+    a, h, r = 1.0, 0.25, 1.0
+    rms, peak = spot_over_square(a, h, r)
+    square = square_facing_z(a)
+    tiny = lighting.Mesh(square.positions * scale, square.normals, square.triangles)
+    light = lighting.PointLight((0, 0, h * scale), (1, 1, 1), r * scale)
+    err = lighting.gouraud_error(tiny, [light], (0, 0, 0), samples=64)
+    assert err.rms == pytest.approx(rms, rel=1e-5)
+    assert peak - 1e-2 < err.max <= peak + 1e-6

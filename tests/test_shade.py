@@ -224,6 +224,27 @@ def test_extreme_coordinates_scale_invariant(scale):
     np.testing.assert_allclose(b, a, atol=1e-5)
 
 
+@pytest.mark.parametrize("scale", [1e-310, 1e-316, 2e-318, 1e-320])
+def test_a_mesh_of_subnormal_size_shades_to_float32_precision_of_its_own_numbers(scale):
+    """A subnormal coordinate holds few digits (about 18 bits at 2e-318), so the scaled scene is not the unit
+    one; lit against the formula on its own numbers (rescaled exactly by a power of two for the reference,
+    whose products would underflow), it is within the float32 bound of every other scale."""
+    m = point_grid(size=2.0)
+    lights = [PointLight((0.3, 0.5, 0.1), (1, 0.5, 0.2), 1.2), PointLight((-0.5, 0.2, 0.4), (0.1, 0.7, 0.9), 0.8)]
+    small = point_mesh(m.positions * scale, m.normals)
+    small_lights = [PointLight(tuple(np.multiply(li.position, scale)), li.color, li.radius * scale) for li in lights]
+    up = -math.frexp(scale)[1]  # exact: every subnormal times 2**up is a normal float
+    exact = reference(
+        point_mesh(np.ldexp(small.positions, up), small.normals),
+        [PointLight(tuple(np.ldexp(li.position, up)), li.color, math.ldexp(li.radius, up)) for li in small_lights],
+        (0, 0, 0),
+    )
+    got = shade(small, small_lights)
+    assert got.max() > 0.3
+    np.testing.assert_allclose(got, exact, atol=3e-7, rtol=0)
+    np.testing.assert_allclose(Lighting(small).update(small_lights), got, atol=1e-7, rtol=0)
+
+
 def test_thousand_lights_equal_the_sum_of_each_alone():
     rng = np.random.default_rng(7)
     m = point_grid(n=20, size=4.0)

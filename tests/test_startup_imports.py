@@ -3,6 +3,7 @@ the window's libraries (glfw, OpenGL, imgui) not for `--help` or `report`."""
 
 from __future__ import annotations
 
+import ast
 import os
 import subprocess
 import sys
@@ -50,33 +51,70 @@ def test_help_and_the_report_command_load_neither_the_window_libraries_nor_numba
     assert done.stdout.strip().splitlines()[-1] == "[]"
 
 
-CACHE_PROBE = """
-import sys
-import lighting.shading.cache_load
-if sys.argv[1] == "numba's own":
-    lighting.shading.cache_load.install = lambda: False
-from lighting.shading.warm import first_edits, first_error, first_frame
-import lighting
-mesh, lights = first_frame()
-first_edits(mesh, lights)
-first_error(mesh, lights)
-registries = ("numba.np.linalg", "numba.typed.typeddict", "numba.np.random.generator_core")
-print(any(name in sys.modules for name in registries), "numba.np.arrayobj" in sys.modules)
-sys.stdout.write(lighting.shade(mesh, lights).tobytes().hex())
-"""
+def dependency_patches(source: str) -> list[str]:
+    """The assignments in `source` into a dependency's internals: a target rooted at a name imported from
+    outside the project that reaches a private name (`numba.core.environment._rebuild_env`) or goes
+    through more than one attribute (`caching.Cache.load_overload`: into a class). Public settings a
+    dependency documents (`glfw.ERROR_REPORTING = ...`, `os.environ[...] = ...`) pass."""
+    tree = ast.parse(source)
+    foreign = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            foreign |= {(a.asname or a.name).split(".")[0] for a in node.names if a.name.split(".")[0] not in OURS}
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module.split(".")[0] not in OURS:
+            foreign |= {a.asname or a.name for a in node.names}
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Assign):
+            targets = node.targets
+        elif isinstance(node, (ast.AugAssign, ast.AnnAssign)):
+            targets = [node.target]
+        elif isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "setattr":
+            targets = [ast.Attribute(node.args[0], getattr(node.args[1], "value", "?"))] if len(node.args) > 1 else []
+        else:
+            continue
+        for target in targets:
+            chain, root = [], target
+            while isinstance(root, (ast.Attribute, ast.Subscript)):
+                if isinstance(root, ast.Attribute):
+                    chain.append(str(root.attr))
+                root = root.value
+            inside = len(chain) > 1 or any(name.startswith("_") for name in chain)
+            if isinstance(root, ast.Name) and root.id in foreign and inside:
+                found.append(ast.unparse(target))
+    return found
 
 
-def test_cached_kernels_load_without_numbas_compiler_registries_or_array_module_and_give_the_same_colors():
-    runs = {
-        loading: subprocess.run(
-            [sys.executable, "-c", CACHE_PROBE, loading], capture_output=True, text=True, cwd=ROOT, check=True
-        ).stdout.split("\n")
-        for loading in ("lighter", "numba's own")
+#: Top-level packages of the project itself.
+OURS = {"lighting", "app", "tests", "bench"}
+
+
+def test_no_module_of_the_project_assigns_into_a_dependencys_internals():
+    sources = sorted((ROOT / "lighting").rglob("*.py")) + sorted((ROOT / "app").rglob("*.py"))
+    assert len(sources) > 30
+    assert {str(path.relative_to(ROOT)): dependency_patches(path.read_text()) for path in sources} == {
+        str(path.relative_to(ROOT)): [] for path in sources
     }
-    # neither the registries nor the module of numba's array code were imported: the lighter loading ran
-    assert runs["lighter"][0] == "False False"
-    assert runs["numba's own"][0] == "True True"
-    assert runs["lighter"][1] == runs["numba's own"][1]  # bit-identical colors
+
+
+def test_the_dependency_patch_check_finds_a_replaced_method_a_private_function_and_a_private_table():
+    patch = """
+import sys
+from numba.core import caching, environment
+import numba.core.environment as env
+caching.Cache.load_overload = lambda *a: None
+environment._rebuild_env = print
+env.Environment._memo["x"] = 1
+setattr(caching.Cache, "load_overload", None)
+sys.modules["x"] = None
+"""
+    assert dependency_patches(patch) == [
+        "caching.Cache.load_overload",
+        "environment._rebuild_env",
+        "env.Environment._memo['x']",
+        "caching.Cache.load_overload",
+    ]
+    assert dependency_patches("import glfw\nimport os\nglfw.ERROR_REPORTING = 'log'\nos.environ['A'] = '1'\n") == []
 
 
 GLFW_PROBE = """

@@ -31,10 +31,6 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 from numba import njit
 
-from . import cache_load
-
-cache_load.install()
-
 #: Frame units (mesh half-sizes): a point this close to a light is evaluated in float64.
 #: float32 differences carry an absolute error of about 2**-24 here, so beyond NEAR the
 #: cosine is within 2**-16 of its exact value; within it only a few vertices per light.
