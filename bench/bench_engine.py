@@ -21,7 +21,8 @@ import numpy as np
 from machine import PeakMemory, machine_name, median_ms
 
 from lighting import Lighting, Mesh, PointLight, shade
-from lighting.shading.engine import vertex_grid
+from lighting.geometry.tiles import mesh_tiles
+from lighting.shading.grid import vertex_grid
 
 
 def height_field(side: int) -> Mesh:
@@ -121,7 +122,7 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
         twin = Mesh(mesh.positions, mesh.normals, mesh.triangles)
         twin.frame  # noqa: B018 - the frame and the tiles belong to the mesh, not to the engine
         start = time.perf_counter()
-        twin.tiles  # noqa: B018
+        mesh_tiles(twin)
         tiles_ms.append(1e3 * (time.perf_counter() - start))
         with PeakMemory() as memory:
             start, cpu = time.perf_counter(), time.process_time()
@@ -129,7 +130,7 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
             fresh_engine.update(lights)
             fresh.append(1e3 * (time.perf_counter() - start))
             fresh_cpu.append(1e3 * (time.process_time() - cpu))
-        fresh_index.append(1e3 * fresh_engine.grid.build_seconds)
+        fresh_index.append(1e3 * fresh_engine.engine.grid.build_seconds)
         fresh_peak.append(memory.extra)
         del twin, fresh_engine
     first = float(np.median(firsts))
@@ -152,7 +153,7 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
         f" of it the index {float(np.median(fresh_index)):.1f} ms; peak +{max(fresh_peak):.0f} MiB;"
         f" not counted: the mesh's frame and its tiles ({float(np.median(tiles_ms)):.1f} ms)",
     )
-    floor = median_ms(lambda: np.copyto(engine._out, plain_colors), 9)
+    floor = median_ms(lambda: np.copyto(engine.engine._out, plain_colors), 9)
     fresh_floor = median_ms(lambda: np.copyto(np.empty_like(plain_colors), plain_colors), 9)
     row(
         table,

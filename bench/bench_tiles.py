@@ -18,7 +18,7 @@ import numpy as np
 from machine import machine_name, median_seconds
 
 from lighting import Lighting, Mesh, PointLight, gouraud_error, shade, subdivide
-from lighting.geometry.tiles import MeshTiles
+from lighting.geometry.tiles import MeshTiles, mesh_tiles
 from lighting.mesh import ShadingFrame
 
 HALF = 1e6  # the grid spans [-HALF, HALF]²
@@ -82,7 +82,7 @@ def main() -> None:
     steps = {name: 0 for name in built}
 
     def tiles_and_frames(name: str) -> None:
-        for tile in MeshTiles(built[name]):  # found anew (Mesh.tiles keeps them per mesh)
+        for tile in MeshTiles(built[name]):  # found anew (mesh_tiles keeps them per mesh)
             tile.frame  # noqa: B018 (built on first read; the one tile's is the mesh's, built already)
 
     def move(name: str) -> None:
@@ -107,7 +107,7 @@ def main() -> None:
         for case, (fn, repeat) in cases.items():
             for name in built:
                 runs[case, name].append(median_seconds(lambda f=fn, n=name: f(n), repeat, warmup=True))
-    counts = {name: len(mesh.tiles) for name, mesh in built.items()}
+    counts = {name: len(mesh_tiles(mesh)) for name, mesh in built.items()}
     print(f"{built['one tile'].vertex_count} and {built['grid + 1e-3 sphere'].vertex_count} vertices; tiles: {counts}")
     print(f"{'ms (median of ' + str(args.rounds) + ' rounds)':32} | {'one tile':>10} | {'grid + sphere':>14} | ratio")
     for case in cases:

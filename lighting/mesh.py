@@ -2,29 +2,23 @@
 
 from __future__ import annotations
 
-import math
-from functools import cached_property
+from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TypeVar
 
 import numpy as np
 
-from .shading.compiled import kernels
+from .frame import ShadingFrame, readonly
 
-if TYPE_CHECKING:
-    from .geometry.tiles import MeshTiles
-
-
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a.setflags(write=False)
-    return a
+T = TypeVar("T")
 
 
 class Mesh:
     """Triangle mesh with per-vertex positions, unit normals and optional uvs.
 
     Arrays are copied, validated and frozen (read-only): a mesh never changes,
-    so derived data (bounds, areas, the float32 shading frame, its tiles) is computed once.
+    so derived data (bounds, areas, the float32 shading frame; its tiles and vertex grid, by the
+    modules that make them) is computed once, by `derived`.
     Raises ValueError naming the field for wrong shapes, non-finite values,
     zero-length normals or out-of-range triangle indices.
     """
@@ -62,11 +56,12 @@ class Mesh:
                 raise ValueError(f"uvs: expected shape ({len(positions)}, 2), got {uvs.shape}")
             if not np.isfinite(uvs).all():
                 raise ValueError("uvs: every coordinate must be finite")
-        self.positions = _readonly(positions)
-        self.normals = _readonly(normals)
-        self.triangles = _readonly(triangles)
-        self.uvs = None if uvs is None else _readonly(uvs)
+        self.positions = readonly(positions)
+        self.normals = readonly(normals)
+        self.triangles = readonly(triangles)
+        self.uvs = None if uvs is None else readonly(uvs)
         self.texture = None if texture is None else str(texture)
+        self._derived: dict[Callable, object] = {}
 
     def __repr__(self) -> str:
         return f"Mesh({self.vertex_count} vertices, {self.triangle_count} triangles, texture={self.texture!r})"
@@ -79,112 +74,74 @@ class Mesh:
     def triangle_count(self) -> int:
         return len(self.triangles)
 
-    @cached_property
+    def derived(self, make: Callable[[Mesh], T]) -> T:
+        """make(self), computed on first need and kept with the mesh: the one cache of derived data (bounds,
+        areas, the shading frame here; tiles, the vertex grid in the modules that make them), right
+        because a mesh never changes, and freed with it. Two threads may both compute a value; one is kept."""
+        try:
+            return self._derived[make]  # type: ignore[return-value]
+        except KeyError:
+            return self._derived.setdefault(make, make(self))  # type: ignore[return-value]
+
+    @property
     def bounds(self) -> np.ndarray:
         """(2, 3) float64: the axis-aligned box [min, max] of the positions."""
-        return _readonly(np.stack([self.positions.min(axis=0), self.positions.max(axis=0)]))
+        return self.derived(_bounds)
 
-    @cached_property
+    @property
     def triangle_areas(self) -> np.ndarray:
         """(F,) float64 triangle areas in world units (inf only where float64 itself overflows)."""
-        mantissa, exponent = self._area_parts
-        with np.errstate(over="ignore"):
-            return _readonly(np.ldexp(mantissa, exponent))
+        return self.derived(_triangle_areas)
 
-    @cached_property
-    def _area_parts(self) -> tuple[np.ndarray, np.ndarray]:
-        """Each triangle's area as mantissa * 2**exponent, from its own float64 edges.
+    @property
+    def area_parts(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each triangle's area as mantissa * 2**exponent (see `_area_parts`): finite at any scale."""
+        return self.derived(_area_parts)
 
-        Not from frame offsets: beside a triangle at 1e160, a unit triangle's
-        offsets from the frame's origin have lost its shape. The edges are
-        scaled exactly by a power of two of their largest component, so the
-        cross product neither overflows nor underflows at any scale.
-        """
-        corners = self.positions[self.triangles]  # (F, 3 corners, 3)
-        #: corners are halved (exactly) until under 2**1021, so that an edge never overflows
-        shift = np.maximum(np.frexp(np.abs(corners).max(axis=(1, 2), initial=0.0))[1] - 1021, 0)
-        corners = np.ldexp(corners, -shift[:, None, None])
-        edges = corners[:, 1:] - corners[:, :1]  # (F, 2, 3)
-        exponent = np.frexp(np.abs(edges).max(axis=(1, 2), initial=0.0))[1]
-        edges = np.ldexp(edges, -exponent[:, None, None])
-        return safe_norm(np.cross(edges[:, 0], edges[:, 1])), 2 * (exponent + shift) - 1
-
-    @cached_property
+    @property
     def frame(self) -> ShadingFrame:
-        return ShadingFrame(self)
-
-    @cached_property
-    def tiles(self) -> MeshTiles:
-        """The parts shaded each in a frame of its own: one, the mesh itself, for ordinary meshes (see `tiles`)."""
-        from .geometry.tiles import MeshTiles  # imported here: tiles builds meshes of this module's Mesh
-
-        return MeshTiles(self)
+        """The float32 shading frame of the positions (see `ShadingFrame`)."""
+        return self.derived(ShadingFrame)
 
     def vertex_subset(self, vertices: np.ndarray) -> Mesh:
         """The mesh of these vertices alone (ids into this mesh), without triangles, uvs or texture:
         a shading tile. Its values are this mesh's, not validated or normalised again (normalising
         a unit normal again can move its last bit)."""
         part = Mesh.__new__(Mesh)
-        part.positions = _readonly(self.positions[vertices])
-        part.normals = _readonly(self.normals[vertices])
-        part.triangles = _readonly(np.zeros((0, 3), dtype=np.int64))
+        part.positions = readonly(self.positions[vertices])
+        part.normals = readonly(self.normals[vertices])
+        part.triangles = readonly(np.zeros((0, 3), dtype=np.int64))
         part.uvs, part.texture = None, None
+        part._derived = {}
         return part
 
 
-class ShadingFrame:
-    """Positions as small float32 offsets from a float64 origin, in units of `scale`.
+def _bounds(mesh: Mesh) -> np.ndarray:
+    return readonly(np.stack([mesh.positions.min(axis=0), mesh.positions.max(axis=0)]))
 
-    float32 cannot hold a feature of 0.01 at 1e6 (its step there is 0.06), nor
-    square a coordinate of 1e20; offsets from the box centre, divided by a power
-    of two close to the box size, stay within [-1, 1] and keep full precision
-    (within [-2, 2] for half sizes above 2**1023, whose next power of two is
-    not a float). Arrays are structure-of-arrays (x, y, z separate) for
-    contiguous ufuncs. `areas` are the triangle areas over 2**area_exponent, the
-    power of two that puts the largest in [0.5, 1): the ratios of world areas at
-    full precision for every triangle down to 2**-1022 of the largest, at any scale
-    and spread (scale**2 units would not: a unit triangle beside a stray vertex at
-    1e160 would weigh a subnormal).
+
+def _triangle_areas(mesh: Mesh) -> np.ndarray:
+    mantissa, exponent = mesh.area_parts
+    with np.errstate(over="ignore"):
+        return readonly(np.ldexp(mantissa, exponent))
+
+
+def _area_parts(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
+    """Each triangle's area as mantissa * 2**exponent, from its own float64 edges.
+
+    Not from frame offsets: beside a triangle at 1e160, a unit triangle's
+    offsets from the frame's origin have lost its shape. The edges are
+    scaled exactly by a power of two of their largest component, so the
+    cross product neither overflows nor underflows at any scale.
     """
-
-    def __init__(self, mesh: Mesh) -> None:
-        lo, hi = mesh.bounds
-        #: the box rescaled exactly by a power of two to coordinates under 1, so that halving is exact
-        #: (it is not for subnormals) and no difference overflows
-        shift = -math.frexp(float(np.max(np.abs(mesh.bounds))))[1]
-        lo_s, hi_s = np.ldexp(lo, shift), np.ldexp(hi, shift)
-        self.origin = np.ldexp(lo_s / 2 + hi_s / 2, -shift)
-        extent = float(np.max(hi_s / 2 - lo_s / 2))
-        #: scale = 2**ceil(log2(extent)) by frexp (extent = f * 2**e, 0.5 <= f < 1), within the powers of two
-        #: a float holds, 2**-1074 to 2**1023
-        fraction, exponent = math.frexp(extent)
-        self.scale_exponent = min(max(exponent - (fraction == 0.5) - shift, -1074), 1023) if extent > 0 else 0
-        self.scale = math.ldexp(1.0, self.scale_exponent)
-        with np.errstate(over="ignore"):  # the origin in these units, for `to_local` (inf when absurdly far)
-            self.origin_local = _readonly(np.ldexp(self.origin, -self.scale_exponent))
-        local64 = self.to_local(mesh.positions)
-        self.local64 = _readonly(local64)
-        self.x, self.y, self.z = (_readonly(np.ascontiguousarray(local64[:, k], dtype=np.float32)) for k in range(3))
-        self.nx, self.ny, self.nz = (
-            _readonly(np.ascontiguousarray(mesh.normals[:, k], dtype=np.float32)) for k in range(3)
-        )
-        self.half_extent = _readonly(np.ldexp(hi_s / 2 - lo_s / 2, -shift - self.scale_exponent))
-        mantissa, exponent = mesh._area_parts
-        largest = (np.frexp(mantissa)[1] + exponent)[mantissa > 0]  # each area is under 2**largest
-        #: the largest area's own exponent, not at least 0: a mesh of size 1e-170 has areas of 1e-340
-        self.area_exponent = int(largest.max()) if len(largest) else 0
-        self.areas = _readonly(np.ldexp(mantissa, exponent - self.area_exponent))
-
-    def to_local(self, point: np.ndarray) -> np.ndarray:
-        """World points (..., 3) in this frame's units (float64), by the one formula used for
-        vertices and lights alike (`kernels.to_local`), so a light placed exactly on a vertex
-        lands on it bit for bit; inf where a point lies absurdly far away."""
-        points = np.asarray(point, dtype=np.float64)
-        local = np.empty(points.shape)
-        rows = points.reshape(-1, 3).view()
-        rows.flags.writeable = False  # one compiled version, read-only like the mesh's positions
-        kernels.to_local(rows, -self.scale_exponent, self.origin_local, local.reshape(-1, 3))
-        return local
+    corners = mesh.positions[mesh.triangles]  # (F, 3 corners, 3)
+    #: corners are halved (exactly) until under 2**1021, so that an edge never overflows
+    shift = np.maximum(np.frexp(np.abs(corners).max(axis=(1, 2), initial=0.0))[1] - 1021, 0)
+    corners = np.ldexp(corners, -shift[:, None, None])
+    edges = corners[:, 1:] - corners[:, :1]  # (F, 2, 3)
+    exponent = np.frexp(np.abs(edges).max(axis=(1, 2), initial=0.0))[1]
+    edges = np.ldexp(edges, -exponent[:, None, None])
+    return safe_norm(np.cross(edges[:, 0], edges[:, 1])), 2 * (exponent + shift) - 1
 
 
 def _scaled_rows(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

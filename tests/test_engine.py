@@ -11,7 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lighting import MAX_COLOR, Lighting, Mesh, PointLight, shade
-from lighting.shading.engine import VertexGrid
+from lighting.shading.engine import FrameEngine
+from lighting.shading.grid import VertexGrid
 from tests.strategies import extreme_lights, extreme_vertices
 
 
@@ -212,15 +213,15 @@ def test_lights_left_behind_by_most_of_their_batch_get_arrays_of_their_own():
     lights = [PointLight((x, y, 0.2), (1.0, 0.5, 0.2), 0.35) for x in (-0.6, -0.2, 0.2, 0.6) for y in (-0.5, 0.5)]
     engine = Lighting(mesh)
     engine.update(lights)
-    batch = engine._entries[0].footprint.batch
-    assert batch is not None and all(e.footprint.batch is batch for e in engine._entries)  # views of one batch
+    batch = engine.engine._entries[0].footprint.batch
+    assert batch is not None and all(e.footprint.batch is batch for e in engine.engine._entries)  # views of one batch
     for i in range(5):  # most of the batch moves away, one light at a time
         lights[i] = dataclasses.replace(lights[i], position=(lights[i].position[0], 0.0, 0.2))
         colors = engine.update(lights)
     assert_same_colors(colors, shade(mesh, lights))
-    left = [e.footprint for e in engine._entries[5:]]
+    left = [e.footprint for e in engine.engine._entries[5:]]
     assert all(fp.batch is None and fp.vertices.base is None for fp in left)  # copied: the batch is freed
-    assert engine.stats.cache_bytes == sum(e.footprint.nbytes for e in engine._entries)
+    assert engine.stats.cache_bytes == sum(e.footprint.nbytes for e in engine.engine._entries)
 
 
 def test_ambient_change_alone_needs_no_light_recomputation():
@@ -266,8 +267,8 @@ def test_small_lights_visit_few_vertices_and_big_ones_use_the_whole_mesh():
 
 def test_the_grid_is_built_once_per_mesh():
     mesh = wavy_grid()
-    assert Lighting(mesh).grid is Lighting(mesh).grid
-    assert Lighting(wavy_grid()).grid is not Lighting(mesh).grid
+    assert Lighting(mesh).engine.grid is Lighting(mesh).engine.grid
+    assert Lighting(wavy_grid()).engine.grid is not Lighting(mesh).engine.grid
 
 
 @pytest.mark.parametrize("kind", ["grid", "cloud", "line"])
@@ -325,7 +326,7 @@ def test_ten_thousand_moves_do_not_drift(rebase_every):
 
 
 def test_a_drag_frame_in_one_call_equals_the_general_path_to_the_bit():
-    """The one-call path of a drag (`Lighting._moved`) against the general one (the same engine with it
+    """The one-call path of a drag (`FrameEngine._moved`) against the general one (the same engine with it
     turned off), through random moves (off the mesh, far away, back onto it, exactly onto a vertex),
     resizes (near zero, holding the mesh), recolors (up to MAX_COLOR), toggles and re-sums: the same
     colors, float64 layer, rounding bound, edit count, stats and rewritten rows, bit for bit."""
@@ -336,7 +337,7 @@ def test_a_drag_frame_in_one_call_equals_the_general_path_to_the_bit():
         for _ in range(12)
     ]
     lights = [*small, PointLight((0.0, 0.0, 1.0), (0.3, 0.3, 0.3), 5.0)]  # and one covering the mesh
-    fast, general = Lighting(mesh, rebase_every=101), Lighting(mesh, rebase_every=101)
+    fast, general = FrameEngine(mesh, rebase_every=101), FrameEngine(mesh, rebase_every=101)
     general._moved = lambda *args: None
     taken = 0
     moved = fast._moved
@@ -417,14 +418,14 @@ def test_the_warm_up_drags_a_light_the_one_call_way(monkeypatch):
     from lighting.shading import warm
 
     taken = []
-    moved = Lighting._moved
+    moved = FrameEngine._moved
 
     def counted(self, *args):
         entries = moved(self, *args)
         taken.append(entries is not None)
         return entries
 
-    monkeypatch.setattr(Lighting, "_moved", counted)
+    monkeypatch.setattr(FrameEngine, "_moved", counted)
     warm.first_edits(*warm.first_frame())
     assert True in taken
 

@@ -53,3 +53,62 @@ def test_a_layer_of_app_imports_no_layer_after_it(layer):
             found += [f"{path.name}: {n}" for n in names if n.startswith(LATER_LAYERS[layer])]
     assert len(list((ROOT / "app" / layer).glob("*.py"))) >= 3
     assert found == []
+
+
+#: The core's layers, lowest first: a module may import its own layer's modules and those below.
+CORE_LAYERS = ("model", "geometry", "io", "shading", "measuring")
+#: Reaching up, on purpose: the warm-up runs every kernel the viewer uses, the error readout's too.
+CORE_TOOLS = {"lighting.shading.warm"}
+
+
+def _core_layer(module: str) -> str:
+    """The layer of a module of lighting/: its subpackage, or the data model for lighting.mesh and the like."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 2 and parts[1] in CORE_LAYERS else "model"
+
+
+def _core_imports(path, module: str) -> list[str]:
+    """The lighting modules a source file imports (relative imports resolved)."""
+    import ast
+
+    package = module.split(".")[:-1]
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            found += [a.name for a in node.names if a.name.startswith("lighting.")]
+        elif isinstance(node, ast.ImportFrom):
+            base = package[: len(package) - node.level + 1]
+            target = node.module if node.level == 0 else ".".join([*base, *filter(None, [node.module])])
+            if target.startswith("lighting."):
+                found += [target]
+    return found
+
+
+def test_each_layer_of_the_core_imports_only_its_own_and_the_layers_below():
+    from tests.builders import ROOT
+
+    rank = {layer: i for i, layer in enumerate(CORE_LAYERS)}
+    upward = []
+    sources = [p for p in sorted((ROOT / "lighting").rglob("*.py")) if p.name != "__init__.py"]
+    for path in sources:
+        module = ".".join(path.relative_to(ROOT).with_suffix("").parts)
+        if module in CORE_TOOLS:
+            continue
+        for target in _core_imports(path, module):
+            if rank[_core_layer(target)] > rank[_core_layer(module)]:
+                upward.append(f"{module} imports {target}")
+    assert len(sources) >= 15
+    assert {_core_layer(".".join(p.relative_to(ROOT).with_suffix("").parts)) for p in sources} == set(CORE_LAYERS)
+    assert upward == []
+
+
+def test_the_core_layer_check_sees_a_relative_import_from_the_data_model_into_shading(tmp_path):
+    source = tmp_path / "mesh.py"
+    source.write_text("from .shading.compiled import kernels\nfrom ..light import PointLight\nimport lighting.io.obj\n")
+    assert _core_imports(source, "lighting.geometry.tiles") == [
+        "lighting.geometry.shading.compiled",
+        "lighting.light",
+        "lighting.io.obj",
+    ]
+    assert _core_imports(source, "lighting.mesh") == ["lighting.shading.compiled", "lighting.io.obj"]
+    assert _core_layer("lighting.shading.compiled") == "shading" and _core_layer("lighting.mesh") == "model"

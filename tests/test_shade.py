@@ -10,6 +10,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from lighting import Lighting, Mesh, PointLight, shade
+from lighting.shading.shade import F32_MAX, ShadeStats, place_lights, reaching_lights
 from tests.builders import point_grid, point_mesh, square_facing_y
 from tests.strategies import extreme_lights, extreme_vertices
 
@@ -287,3 +288,18 @@ def test_a_light_just_behind_a_corner_vertex_leaves_it_dark_and_just_in_front_li
     for light, want in ((behind, 0.0), (in_front, 1.0)):  # the engine shares the kernel
         np.testing.assert_allclose(Lighting(mesh).update([light])[1], [want] * 3, rtol=1e-6)
     np.testing.assert_allclose(shade(mesh, [in_front])[1], reference_vertex((1, 1, 1), (1, 0, 0), [in_front], (0,) * 3))
+
+
+def test_placed_lights_name_the_numbers_the_kernels_read_near_clamped_and_far():
+    m = point_grid()
+    frame = m.frame
+    near = PointLight((0.1, 0.5, 0.0), (1, 0.5, 0.25), 2.0)
+    tiny = PointLight(tuple(m.positions[10]), (1, 2, 3), 1e-300)  # scale / radius beyond float32: clamped
+    far = PointLight((0.0, 1e30, 0.0), (0.2, 0.3, 0.4), 2e30)
+    placed = place_lights(frame, reaching_lights(frame, [near, tiny, far], *m.bounds, ShadeStats()))
+    assert placed.far.tolist() == [False, False, True]
+    np.testing.assert_array_equal(placed.positions[:2], frame.to_local(np.array([near.position, tiny.position])))
+    assert placed.inverse_radii.tolist()[:2] == [frame.scale / 2.0, F32_MAX]
+    np.testing.assert_allclose(placed.far_directions[2], [0, 1, 0], atol=1e-15)
+    assert placed.far_attenuations[2] == pytest.approx(0.5, rel=1e-12)
+    np.testing.assert_array_equal(placed.colors, [near.color, tiny.color, far.color])

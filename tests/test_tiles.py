@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lighting import Lighting, Mesh, PointLight, gouraud_error, load_obj, shade, subdivide
-from lighting.geometry.tiles import MAX_TILES, RESOLUTION_BITS, partition
+from lighting.geometry.tiles import MAX_TILES, RESOLUTION_BITS, mesh_tiles, partition
 from lighting.shading.compiled import kernels
 from lighting.shading.shade import ShadeStats, light_table, reaching_lights, shade_into
 from tests.builders import DEFAULT_SCENE, icosahedron, point_mesh, triangle_grid
@@ -94,7 +94,7 @@ def test_the_error_of_a_small_feature_in_a_huge_mesh_is_the_error_of_the_feature
 
 def test_the_feature_gets_a_tile_of_its_own_whose_box_is_its_own():
     alone, huge = feature_and_huge_mesh()
-    tiles = huge.tiles
+    tiles = mesh_tiles(huge)
     feature = [tile for tile in tiles if 0 in tile.vertices]
     assert len(feature) == 1 and sorted(feature[0].vertices.tolist()) == list(range(alone.vertex_count))
     np.testing.assert_array_equal(feature[0].mesh.bounds, alone.bounds + OFFSET)
@@ -109,7 +109,7 @@ def test_the_feature_gets_a_tile_of_its_own_whose_box_is_its_own():
 )
 def test_ordinary_meshes_are_one_tile_the_mesh_itself(mesh):
     mesh = mesh()
-    tiles = mesh.tiles
+    tiles = mesh_tiles(mesh)
     assert len(tiles) == 1 and tiles[0].mesh is mesh and tiles[0].frame is mesh.frame
 
 
@@ -171,7 +171,7 @@ def spread_of_1e300() -> Mesh:
 )
 def test_pathological_meshes_split_into_a_bounded_partition_and_shade_finite(mesh):
     mesh = mesh()
-    tiles = mesh.tiles
+    tiles = mesh_tiles(mesh)
     assert 1 <= len(tiles) <= MAX_TILES
     assert sorted(np.concatenate([tile.vertices for tile in tiles]).tolist()) == list(range(mesh.vertex_count))
     lo, hi = mesh.bounds
@@ -184,16 +184,16 @@ def test_pathological_meshes_split_into_a_bounded_partition_and_shade_finite(mes
 
 
 def test_the_chain_splits_only_while_tiles_are_left_and_the_20k_triangles_stop_at_the_tile_bound():
-    chain = chain_of_ever_smaller_triangles(1000).tiles
+    chain = mesh_tiles(chain_of_ever_smaller_triangles(1000))
     # a triangle with a corner at 2**-k: its box spans 2**-k.. and its own edges are 2**-k-1, so each
     # split peels one triangle until the budget or the subnormal floor stops it
     assert 60 <= len(chain) <= MAX_TILES
-    assert len(scattered_tiny_triangles(20_000, 1e6, 1e-9).tiles) == MAX_TILES
+    assert len(mesh_tiles(scattered_tiny_triangles(20_000, 1e6, 1e-9))) == MAX_TILES
 
 
 def test_every_tile_resolves_its_shortest_edge_when_the_bound_is_not_reached():
     _, huge = feature_and_huge_mesh()
-    for tile in huge.tiles:
+    for tile in mesh_tiles(huge):
         lo, hi = tile.mesh.bounds
         edges = np.linalg.norm(huge.positions[huge.triangles] - np.roll(huge.positions[huge.triangles], 1, 1), axis=2)
         mine = np.isin(huge.triangles, tile.vertices)
@@ -265,7 +265,7 @@ def test_a_tiled_engine_counts_each_light_once_and_only_those_reaching_no_tile_a
 def test_loose_vertices_impose_nothing_so_a_cloud_of_points_is_one_tile():
     rng = np.random.default_rng(1)
     cloud = point_mesh(rng.uniform(-1e6, 1e6, (1000, 3)) * np.array([1, 1e-12, 1]), rng.normal(size=(1000, 3)))
-    assert len(cloud.tiles) == 1
+    assert len(mesh_tiles(cloud)) == 1
 
 
 @st.composite
@@ -280,7 +280,7 @@ def extreme_meshes(draw) -> Mesh:
 @settings(max_examples=150, deadline=None)
 @given(mesh=extreme_meshes(), lights=extreme_lights)
 def test_extreme_meshes_split_into_a_partition_and_tiled_shading_engine_and_error_agree_and_stay_finite(mesh, lights):
-    tiles = mesh.tiles
+    tiles = mesh_tiles(mesh)
     assert 1 <= len(tiles) <= MAX_TILES
     assert sorted(tiles.order.tolist()) == list(range(mesh.vertex_count))
     colors = shade(mesh, lights)
@@ -297,7 +297,7 @@ def test_a_dropped_mesh_is_freed_with_its_tiles(kind):
     mesh = Mesh(source.positions, source.normals, source.triangles)
     _, far = lights_at(0.1)
     shade(mesh, far), Lighting(mesh).update(far), gouraud_error(mesh, far, samples=2)
-    assert len(mesh.tiles) == (1 if kind == "one tile" else 3)
+    assert len(mesh_tiles(mesh)) == (1 if kind == "one tile" else 3)
     gone = weakref.ref(mesh)
     del mesh
     gc.collect()

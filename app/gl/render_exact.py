@@ -46,8 +46,7 @@ from app.gl.render_arrays import ArraysRenderer
 from app.gl.texture import Texture
 from app.model.heatmap import STOPS
 from lighting.light import PointLight, color_vector
-from lighting.shading.compiled import kernels
-from lighting.shading.shade import ShadeStats, light_table, reaching_lights
+from lighting.shading.shade import ShadeStats, place_lights, reaching_lights
 
 #: OpenGL and GLSL the shader needs: GLSL 1.20 (OpenGL 2.1) for const arrays; 2.1 legacy
 #: contexts (macOS, old drivers) have it.
@@ -337,11 +336,12 @@ class ExactView:
     ) -> None:
         """One draw of the mesh with these lights (pairs of PointLight and its LocalLight) and mode;
         the vertex `colors` are sent only where the mode reads them and they changed."""
-        rows = light_table(self.mesh.frame, chunk)  # as the kernels read them: the inverse radius clamped
+        placed = place_lights(self.mesh.frame, chunk)  # as the kernels read them: the inverse radius clamped
+        inverse_radii = placed.inverse_radii
         for k, (light, local) in enumerate(chunk):
             if local.far_direction is None:
                 self._positions[k, :3], self._positions[k, 3] = local.position, 1.0
-                self._colors[k, 3] = rows[k, kernels.INV_R]
+                self._colors[k, 3] = inverse_radii[k]
             else:
                 self._positions[k, :3], self._positions[k, 3] = local.far_direction, 0.0
                 self._colors[k, 3] = local.far_attenuation

@@ -22,12 +22,12 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import cached_property
 
 import numpy as np
 
+from ..frame import ShadingFrame
 from ..light import PointLight
-from ..mesh import Mesh, ShadingFrame, safe_norm
+from ..mesh import Mesh, safe_norm
 
 #: A part's box may span 2**16 of its shortest edge: the 100k-vertex grid (316 edges across), the
 #: bundled scene and scanned models stay one tile, even those with a few sliver edges (ogre: box 29,000
@@ -110,9 +110,15 @@ class Tile:
         return self.mesh.frame
 
 
+def mesh_tiles(mesh: Mesh) -> MeshTiles:
+    """The parts of a mesh shaded each in a frame of its own (see the module docstring), found once per
+    mesh (`Mesh.derived`): one, the mesh itself, for ordinary meshes."""
+    return mesh.derived(MeshTiles)
+
+
 class MeshTiles(Sequence[Tile]):
-    """A mesh's tiles (`Mesh.tiles`, found once per mesh): one (the mesh itself) for ordinary meshes,
-    else its parts by the rule above.
+    """A mesh's tiles (`mesh_tiles`): one (the mesh itself) for ordinary meshes, else its parts by the
+    rule above.
 
     `order` lists the vertices tile by tile (tile t's are `order[starts[t]:starts[t + 1]]`), so a
     (V, 3) array filled tile by tile reaches mesh order in one scatter.
@@ -135,6 +141,12 @@ class MeshTiles(Sequence[Tile]):
         self.tiles = [Tile(ids, mesh if len(groups) == 1 else mesh.vertex_subset(ids)) for ids in groups]
         self.order = np.concatenate(groups)
         self.starts = np.cumsum([0] + [len(ids) for ids in groups])
+        self.boxes = np.stack([tile.mesh.bounds for tile in self.tiles])  # (T, 2, 3) float64: each tile's box
+
+    @property
+    def single(self) -> bool:
+        """Whether the mesh is one tile, the mesh itself: its colors need no scatter."""
+        return len(self.tiles) == 1
 
     def __len__(self) -> int:
         return len(self.tiles)
@@ -142,28 +154,10 @@ class MeshTiles(Sequence[Tile]):
     def __getitem__(self, index):  # type: ignore[override]
         return self.tiles[index]
 
-    @cached_property
-    def triangle_groups(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, Mesh]]:
-        """The mesh's triangles of positive area (in `Mesh.frame.areas > 0` order) split by the tile rule
-        (each triangle's box and its own shortest edge): per group, its rows in that order, its corners
-        (vertex ids), its triangles renumbered into its corners, and the mesh of its corners (without
-        triangles) whose frame resolves them."""
-        mesh = self.mesh
-        triangles = mesh.triangles[mesh.frame.areas > 0]
-        edges = _edge_lengths(mesh.positions, triangles)
-        corners = mesh.positions[triangles]
-        lo, hi = corners.min(axis=1), corners.max(axis=1)
-        finest = np.where(edges > 0, edges, np.inf).min(axis=1)
-        groups = []
-        for rows in partition(_halved(lo) + _halved(hi), lo, hi, finest):
-            vertices, local = np.unique(triangles[rows], return_inverse=True)
-            groups.append((rows, vertices, local.reshape(-1, 3), mesh.vertex_subset(vertices)))
-        return groups
-
-    @cached_property
-    def boxes(self) -> np.ndarray:
-        """(T, 2, 3) float64: each tile's box [min, max]."""
-        return np.stack([tile.mesh.bounds for tile in self.tiles])
+    @property
+    def triangle_groups(self) -> list[TriangleGroup]:
+        """The mesh's triangles of positive area split by the tile rule (`triangle_groups`), found once."""
+        return self.mesh.derived(triangle_groups)
 
     def reached(self, lights: Sequence[PointLight]) -> np.ndarray:
         """(L, T) bool: which tiles' boxes each light's sphere may reach, in one vectorised test.
@@ -178,6 +172,37 @@ class MeshTiles(Sequence[Tile]):
         gap = safe_norm(q - np.clip(q, lo, hi))  # (L, T) half distances
         radius = np.array([light.radius for light in lights])[:, None] / 2
         return (gap == 0) | (gap * (1 - 1e-9) < radius)
+
+
+@dataclass(frozen=True, eq=False)
+class TriangleGroup:
+    """Triangles of a mesh evaluated in one frame: `rows`, their rows among the mesh's triangles of
+    positive area (in `frame.areas > 0` order); `corners`, their vertices (ids into the mesh), None when
+    they are the mesh's own; `triangles`, renumbered into `corners`; `mesh`, the mesh of the corners
+    (without triangles, or the mesh itself), whose frame resolves them."""
+
+    rows: np.ndarray
+    corners: np.ndarray | None
+    triangles: np.ndarray
+    mesh: Mesh
+
+
+def triangle_groups(mesh: Mesh) -> list[TriangleGroup]:
+    """The mesh's triangles of positive area in groups by the tile rule (each triangle's box and its own
+    shortest edge); one group, the mesh itself, when the mesh is one tile."""
+    positive = mesh.frame.areas > 0
+    triangles = mesh.triangles[positive]
+    if mesh_tiles(mesh).single:
+        return [TriangleGroup(np.arange(len(triangles)), None, triangles, mesh)]
+    edges = _edge_lengths(mesh.positions, triangles)
+    corners = mesh.positions[triangles]
+    lo, hi = corners.min(axis=1), corners.max(axis=1)
+    finest = np.where(edges > 0, edges, np.inf).min(axis=1)
+    groups = []
+    for rows in partition(_halved(lo) + _halved(hi), lo, hi, finest):
+        vertices, local = np.unique(triangles[rows], return_inverse=True)
+        groups.append(TriangleGroup(rows, vertices, local.reshape(-1, 3), mesh.vertex_subset(vertices)))
+    return groups
 
 
 def scatter_rows(out: np.ndarray, rows: np.ndarray, values: np.ndarray) -> None:

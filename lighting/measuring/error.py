@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..geometry.tiles import triangle_groups
 from ..light import PointLight, color_vector
 from ..mesh import Mesh
 from ..shading.compiled import kernels
@@ -82,15 +83,11 @@ def gouraud_error(
     bary = centroid_barycentrics(steps)
     mean_square = np.empty(len(positive))
     largest = np.empty(len(positive), dtype=np.float32)
-    triangles = mesh.triangles[positive]
-    tiles = mesh.tiles
-    if len(tiles) == 1:
-        _sampled_errors(mesh, triangles, displayed, lights, ambient, bary, mean_square, largest)
-    else:  # each group of triangles in the frame of its own corners (see `tiles`)
-        for rows, corners, local, part in tiles.triangle_groups:
-            squares, worst = np.empty(len(rows)), np.empty(len(rows), dtype=np.float32)
-            _sampled_errors(part, local, displayed[corners], lights, ambient, bary, squares, worst)
-            mean_square[rows], largest[rows] = squares, worst
+    for group in triangle_groups(mesh):  # each group of triangles in the frame of its own corners (see `tiles`)
+        colors = displayed if group.corners is None else displayed[group.corners]  # None: the mesh's own
+        squares, worst = np.empty(len(group.rows)), np.empty(len(group.rows), dtype=np.float32)
+        _sampled_errors(group.mesh, group.triangles, colors, lights, ambient, bary, squares, worst)
+        mean_square[group.rows], largest[group.rows] = squares, worst
     lit = mean_square >= 0
     per_triangle = np.zeros(mesh.triangle_count)
     per_triangle[positive[lit]] = np.sqrt(mean_square[lit])

@@ -38,25 +38,24 @@ A sparse edit rewrites only the output rows it touched.
 
 from __future__ import annotations
 
-import math
 import time
-import weakref
 from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from itertools import compress, count, islice
 from operator import is_not
+from typing import NamedTuple
 
 import numpy as np
 
+from ..geometry.tiles import mesh_tiles
 from ..light import PointLight, color_vector
-from ..mesh import Mesh, ShadingFrame
+from ..mesh import Mesh
 from .compiled import kernels
+from .grid import VertexGrid, vertex_grid
 from .shade import F32_MAX, FAR, PARALLEL_PAIRS, near, near_table, reaches_box, shade_into
 from .tiled_engine import TiledEngines
 
-#: Target number of vertices per occupied grid cell.
-PER_CELL = 16
 #: A light whose candidates exceed this fraction of the mesh is evaluated on the
 #: full arrays and joins the base layer: gathering and scattering a vertex costs
 #: several times the kernel's pass over it.
@@ -75,152 +74,6 @@ _REACH_SLACK = 1e-30
 #: New lights (to cull and evaluate) from which the engine splits them over the cores: a small
 #: light's work (thousands of vertices) is about what waking the second thread costs.
 _PARALLEL_LIGHTS = 16
-
-
-class VertexGrid:
-    """The mesh's vertices bucketed in a uniform grid of its shading frame.
-
-    Vertices are sorted by cell id (z, y, x), and their coordinates and normals
-    gathered once in that order (`sorted`, (6, V) float32), so the vertices of a
-    run of cells along x are one contiguous slice. `offsets[c]:offsets[c + 1]`
-    is cell c's range. The cell size is chosen for about `per_cell` vertices per
-    occupied cell, whatever the mesh's dimension (volume, surface, line). Built by
-    compiled loops on every core (`kernels.cell_counts`, `grid_fill`, `gather`): a few passes over the vertices.
-    """
-
-    def __init__(self, frame: ShadingFrame, per_cell: int = PER_CELL) -> None:
-        start = time.perf_counter()
-        coords = (frame.x, frame.y, frame.z)
-        self.lo = np.array([float(c.min()) for c in coords])
-        self.hi = np.array([float(c.max()) for c in coords])
-        ids, pieces, total = self._cells(coords, self.hi - self.lo, per_cell)
-        self.order, self.offsets = self._sorted(ids, pieces, total)
-        count = len(self.order)
-        self.sorted = np.empty((6, count), dtype=np.float32)
-        sources = (*coords, frame.nx, frame.ny, frame.nz)
-
-        def gather(start: int, stop: int) -> None:
-            for row, source in enumerate(sources):
-                kernels.gather(source, self.order, self.sorted, row, start, stop)
-
-        kernels.rows(gather, count, 6 * count, PARALLEL_PAIRS)
-        self.build_seconds = time.perf_counter() - start
-
-    def _cells(
-        self, coords: tuple[np.ndarray, ...], span: np.ndarray, per_cell: int
-    ) -> tuple[np.ndarray, dict, np.ndarray]:
-        """The cell size (`cell`, `dims`, `occupied`) for about `per_cell` points per occupied cell, the
-        points' cell ids, the cell counts of each piece of the points (by first point) as the cores
-        counted them (`kernels.cell_counts`), and their sum, for `_sorted`.
-
-        First guess: the edge whose grid over the box has the target count of cells, exact for a box
-        filled evenly (a volume, or a surface as thin as a cell). Occupied cells grow like cell**-D
-        for points of dimension D (3 for a volume, 2 for a surface, 1 for a curve): each further try
-        corrects with D measured from the last two, at most 4 (one pass over the points each, on
-        every core). The cell table is capped at 4 cells per point.
-        """
-        count = len(coords[0])
-        ids = np.empty(count, dtype=np.int32)  # cells <= 4 per point + 64
-        if not span.max() > 0:  # every point in one cell
-            self.cell, self.dims, self.occupied = 1.0, np.ones(3, dtype=np.int64), 1
-            pieces = self._counted(coords, self.cell, self.dims, ids)
-            return ids, pieces, sum(pieces.values())
-        target = max(1.0, count / per_cell)
-        max_cells = 4.0 * count + 64.0
-        cell = _cell_guess(span.tolist(), target)
-        previous_cell, previous_occupied = cell, 0
-        for attempt in range(4):
-            while True:
-                dims = np.floor(span / cell).astype(np.int64) + 1
-                if float(dims[0]) * float(dims[1]) * float(dims[2]) <= max_cells:
-                    break
-                cell *= 1.25
-            pieces = self._counted(coords, cell, dims, ids)
-            total = sum(pieces.values())
-            occupied = int(np.count_nonzero(total))
-            if attempt == 3 or target / 1.5 <= occupied <= target * 1.5:
-                break
-            dimension = 2.0
-            if attempt > 0 and previous_cell != cell and previous_occupied != occupied:
-                dimension = min(3.0, max(1.0, math.log(occupied / previous_occupied) / math.log(previous_cell / cell)))
-            previous_cell, previous_occupied = cell, occupied
-            cell *= (occupied / target) ** (1.0 / dimension)
-        self.cell, self.dims, self.occupied = cell, dims, occupied
-        return ids, pieces, total
-
-    def _counted(self, coords: tuple[np.ndarray, ...], cell: float, dims: np.ndarray, ids: np.ndarray) -> dict:
-        """The points' cell ids written into `ids`, and each core's piece's cell counts (by first point)."""
-        pieces: dict[int, np.ndarray] = {}
-        cells = int(dims[0] * dims[1] * dims[2])
-
-        def count(start: int, stop: int) -> None:
-            counts = pieces[start] = np.zeros(cells, dtype=np.int32)
-            kernels.cell_counts(*coords, self.lo, cell, dims, ids, counts, start, stop)
-
-        kernels.rows(count, len(ids), len(ids), PARALLEL_PAIRS)
-        return pieces
-
-    @staticmethod
-    def _sorted(ids: np.ndarray, pieces: dict[int, np.ndarray], total: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(order, offsets): the stable order of the points by cell id, and each cell's start (cells + 1
-        offsets). A counting sort, each piece of the points placed by the core that counted it, from
-        where the pieces before it end in each cell: the order of one serial pass."""
-        offsets = np.zeros(len(total) + 1, dtype=np.int64)
-        np.cumsum(total, out=offsets[1:])
-        fills, fill = {}, offsets[:-1].copy()
-        for start in sorted(pieces):
-            fills[start] = fill
-            fill = fill + pieces[start]
-        order = np.empty(len(ids), dtype=np.int32)
-
-        def place(start: int, stop: int) -> None:  # the counting pass's pieces: same count and threshold
-            kernels.grid_fill(ids, fills[start], order, start, stop)
-
-        kernels.rows(place, len(ids), len(ids), PARALLEL_PAIRS)
-        return order, offsets
-
-    @property
-    def nbytes(self) -> int:
-        return self.order.nbytes + self.sorted.nbytes + self.offsets.nbytes
-
-    def runs(self, center: Sequence[float], radius: float) -> tuple[np.ndarray, np.ndarray]:
-        """Start and end positions (in sorted order) of the runs of cells a sphere overlaps (`kernels.grid_runs`)."""
-        starts, ends, _ = kernels.grid_runs(
-            self.lo,
-            self.hi,
-            self.cell,
-            self.dims,
-            self.offsets,
-            np.array([center], dtype=np.float64),
-            np.array([radius], dtype=np.float64),
-        )
-        return starts, ends
-
-
-def _cell_guess(span: list[float], target: float) -> float:
-    """The cell edge whose grid over a box of sides `span` (each axis at least one cell) has `target`
-    cells: a bisection in the logarithm (the box's widest side must be > 0). Plain floats: once per
-    grid, where loading a compiled version would cost the first frame milliseconds."""
-    widest = max(span)
-    low, high = widest / (target + 1.0), widest * 2.0  # box cells: over the target at low, 1 at high
-    for _ in range(60):
-        middle = math.sqrt(low * high)
-        if (span[0] / middle + 1.0) * (span[1] / middle + 1.0) * (span[2] / middle + 1.0) > target:
-            low = middle
-        else:
-            high = middle
-    return high
-
-
-_GRIDS: weakref.WeakKeyDictionary[Mesh, VertexGrid] = weakref.WeakKeyDictionary()
-
-
-def vertex_grid(mesh: Mesh) -> VertexGrid:
-    """The grid of a mesh, built once and shared by every engine on it (a mesh never changes)."""
-    grid = _GRIDS.get(mesh)
-    if grid is None:
-        grid = _GRIDS[mesh] = VertexGrid(mesh.frame)
-    return grid
 
 
 class _Batch:
@@ -336,6 +189,21 @@ class EngineStats:
         return self.disabled + self.out_of_reach
 
 
+class Placing(NamedTuple):
+    """How the drag kernel places a light in a frame and culls it (`kernels.moved`'s arguments after
+    the light's own): the frame's exponent and origin (`ShadingFrame.to_local`), the far path's bound,
+    the inverse radius's scale and clamp (`near_rows`), and the culling sphere's box and widening (`spheres`)."""
+
+    exponent: int
+    origin: np.ndarray
+    far: float
+    scale: float
+    largest: float
+    half_extent: np.ndarray
+    margin: float
+    slack: float
+
+
 class Lighting:
     """Vertex colors of one mesh under changing lights, recomputed only where they changed.
 
@@ -346,16 +214,50 @@ class Lighting:
     `changed` whether the colors differ from the previous update's, and
     `written_rows` which rows were rewritten when changed: an index array (may
     repeat) after a small-light edit, None when every row was.
+
+    A thin front: the mesh's engine is one `FrameEngine` when one shading frame resolves it, else
+    `TiledEngines`, one per tile (see `tiles`).
     """
 
     def __init__(self, mesh: Mesh, rebase_every: int = 1 << 16) -> None:
         self.mesh = mesh
+        tiles = mesh_tiles(mesh)
+        self.engine: FrameEngine | TiledEngines = (
+            FrameEngine(mesh, rebase_every)
+            if tiles.single
+            else TiledEngines(tiles, [FrameEngine(tile.mesh, rebase_every) for tile in tiles])
+        )
+
+    def update(self, lights: Sequence[PointLight], ambient: Sequence[float] = (0.0, 0.0, 0.0)) -> np.ndarray:
+        """The vertex colors for these lights and ambient: the reused read-only (V, 3) float32 array."""
+        return self.engine.update(lights, ambient)
+
+    @property
+    def stats(self) -> EngineStats:
+        return self.engine.stats
+
+    @property
+    def changed(self) -> bool:
+        return self.engine.changed
+
+    @property
+    def written_rows(self) -> np.ndarray | None:
+        return self.engine.written_rows
+
+
+class FrameEngine:
+    """`Lighting`'s engine for a mesh that one shading frame resolves: its output, layers, footprints and
+    grid (see the module docstring); the same interface as `Lighting`."""
+
+    def __init__(self, mesh: Mesh, rebase_every: int = 1 << 16) -> None:
+        self.mesh = mesh
         self.rebase_every = rebase_every
-        tiles = mesh.tiles
-        #: a mesh of several tiles: one engine per tile, each in its own frame, composed
-        self._tiled = TiledEngines(tiles, [Lighting(t.mesh, rebase_every) for t in tiles]) if len(tiles) > 1 else None
-        n = mesh.vertex_count if self._tiled is None else 0  # tiled: the tiles' engines hold the buffers
-        self._frame = mesh.frame
+        n = mesh.vertex_count
+        frame = self._frame = mesh.frame
+        self._placing = Placing(
+            -frame.scale_exponent, frame.origin_local, FAR, frame.scale, F32_MAX, frame.half_extent,
+            _REACH_MARGIN, _REACH_SLACK,
+        )  # fmt: skip
         self._grid: VertexGrid | None = None
         # (V, 3): a vertex's three channels share a cache line when edited at random. Not touched
         # here: a first update writes the output and the rows small lights reach, nothing more.
@@ -387,11 +289,6 @@ class Lighting:
 
     def update(self, lights: Sequence[PointLight], ambient: Sequence[float] = (0.0, 0.0, 0.0)) -> np.ndarray:
         """The vertex colors for these lights and ambient: the reused read-only (V, 3) float32 array."""
-        if self._tiled is not None:  # several tiles: their engines do the work
-            tiled = self._tiled
-            colors = tiled.update(lights, ambient)
-            self.stats, self.changed, self._written = tiled.stats, tiled.changed, tiled.written_rows
-            return colors
         start = time.perf_counter()
         if type(ambient) is tuple and ambient == self._ambient:
             ambient = self._ambient  # equal to the one validated last time: no need to validate again
@@ -482,11 +379,8 @@ class Lighting:
         error = self._edited_error([color, old_color], magnitude)
         if _too_coarse(error, magnitude):
             return None
-        frame, grid = self._frame, self.grid
         kind, vertices, factors, first, visited = kernels.moved(
-            light.position, -frame.scale_exponent, frame.origin_local, FAR, light.radius, color,
-            frame.scale, F32_MAX, frame.half_extent, _REACH_MARGIN, _REACH_SLACK,
-            grid.sorted, grid.order, frame.local64, grid.lo, grid.hi, grid.cell, grid.dims, grid.offsets,
+            light.position, light.radius, color, *self._placing, *self.grid.arrays,
             DENSE_FRACTION * len(self._out),
             self._out, self._base_layer(), self._local_layer(), error, footprint.vertices, footprint.factors, old_color,
         )  # fmt: skip
@@ -625,14 +519,13 @@ class Lighting:
         self, table: np.ndarray, centers: np.ndarray, reaches: np.ndarray, stats: EngineStats
     ) -> list[Footprint]:
         """Footprints of near lights (light-table rows) from their cell runs: one kernel call per core."""
-        grid, frame = self.grid, self._frame
+        grid = self.grid.arrays
         pieces: dict[int, tuple] = {}
 
         def evaluate(start: int, stop: int) -> None:
             pieces[start] = kernels.footprints(
-                grid.sorted, grid.order, frame.local64, grid.lo, grid.hi, grid.cell, grid.dims, grid.offsets,
-                table[start:stop], centers[start:stop], reaches[start:stop], DENSE_FRACTION * len(self._out),
-            )  # fmt: skip
+                *grid, table[start:stop], centers[start:stop], reaches[start:stop], DENSE_FRACTION * len(self._out)
+            )
 
         kernels.rows(evaluate, len(table), len(table), _PARALLEL_LIGHTS, align=1)
         footprints = []

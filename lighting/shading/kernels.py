@@ -53,17 +53,8 @@ _jit = {"cache": True, "nogil": True, "error_model": "numpy"}
 @njit(inline="always", **_jit)
 def _frame_units(value, exponent, origin):
     """A world coordinate in a frame's units: value * 2**exponent (exact, a power of two) - origin, float64;
-    inf where a point lies absurdly far away."""
+    inf where a point lies absurdly far away. `ShadingFrame.to_local` is the same two operations in numpy."""
     return math.ldexp(value, exponent) - origin
-
-
-@njit(**_jit)
-def to_local(points, exponent, origin, out):
-    """out (N, 3) = world points (N, 3) in a frame's units (`_frame_units`, origin (3,) in those units):
-    the one formula for vertices and lights alike, so a light placed exactly on a vertex lands on it."""
-    for i in range(points.shape[0]):
-        for k in range(3):
-            out[i, k] = _frame_units(points[i, k], exponent, origin[k])
 
 
 @njit(inline="always", **_jit)
@@ -562,12 +553,16 @@ def _none_found(kind):
 
 @njit(**_jit)
 def moved(
-    position, exponent, origin, far, radius, color, scale, largest, half_extent, margin, slack,
+    position, radius, color,
+    exponent, origin, far, scale, largest, half_extent, margin, slack,
     sorted_points, order, p64, lo, hi, cell, dims, offsets, dense_limit,
     out, base, local, bound, old_vertices, old_factors, old_color,
 ):  # fmt: skip
-    """A drag's frame in one call, for one light moved to world `position` (3,): its frame position
-    (`to_local`); when near (`_is_near`), its light-table row (`near_rows`), culling sphere (`spheres`)
+    """A drag's frame in one call, for one light moved to world `position` (3,), of `radius` and `color`;
+    the placing in the frame (`engine.Placing`), the grid (`grid.GridArrays`) and the culling limit, then the
+    engine's layers and the light's old footprint and color (negative), each group in its record's order.
+    Its frame position
+    (`ShadingFrame.to_local`); when near (`_is_near`), its light-table row (`near_rows`), culling sphere (`spheres`)
     and `footprints`; when it lights a point and is not dense (kind 1), the local layer's edit in the
     engine's order (+= color times its factors, then += old_color, negative, times the old footprint's)
     and the output rows of both rewritten as `write_rows` does, with the layer's new rounding bound.

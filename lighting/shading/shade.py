@@ -25,9 +25,10 @@ from itertools import accumulate
 
 import numpy as np
 
-from ..geometry.tiles import scatter_rows
+from ..frame import ShadingFrame
+from ..geometry.tiles import mesh_tiles, scatter_rows
 from ..light import PointLight, color_vector
-from ..mesh import Mesh, ShadingFrame, safe_norm
+from ..mesh import Mesh, safe_norm
 from .compiled import kernels
 
 #: Lights farther than this many frame units (mesh half-sizes) from the centre
@@ -112,6 +113,33 @@ def light_table(frame: ShadingFrame, lights: Sequence[tuple[PointLight, LocalLig
     return table
 
 
+@dataclass(frozen=True, eq=False)
+class PlacedLights:
+    """Lights placed in a frame, as the kernels read them, by name: for a renderer that evaluates the
+    formula itself (the GL exact view) and must read the very numbers the kernels do, the inverse radius
+    clamped to float32 included. Rows are the lights, in order; far lights (the mesh a point from
+    there) carry a direction and one attenuation instead of a position and an inverse radius (zeros)."""
+
+    table: np.ndarray  # (L, kernels.ROW) float64, `light_table`'s rows
+    far: np.ndarray  # (L,) bool: on the far path
+    positions: np.ndarray  # (L, 3) frame positions
+    inverse_radii: np.ndarray  # (L,) frame scale / radius, clamped to the float32 range
+    far_directions: np.ndarray  # (L, 3) unit directions from the mesh centre
+    far_attenuations: np.ndarray  # (L,) attenuation at the mesh centre
+    colors: np.ndarray  # (L, 3)
+
+
+def place_lights(frame: ShadingFrame, lights: Sequence[tuple[PointLight, LocalLight]]) -> PlacedLights:
+    """The lights (with their `LocalLight`, as `reaching_lights` gives them) placed in the frame, by name:
+    views of their `light_table`."""
+    table = light_table(frame, lights)
+    q, far, c = kernels.Q64, kernels.FAR_DIR, kernels.COLOR
+    return PlacedLights(
+        table, table[:, kernels.FAR] != 0, table[:, q : q + 3], table[:, kernels.INV_R], table[:, far : far + 3],
+        table[:, kernels.FAR_ATT], table[:, c : c + 3],
+    )  # fmt: skip
+
+
 @dataclass
 class ShadeStats:
     """What one shading pass did and what it left out."""
@@ -153,27 +181,25 @@ def shade_into(mesh: Mesh, lights: Iterable[PointLight], ambient: Sequence[float
     where one frame cannot resolve the whole mesh (see `tiles`)."""
     stats = ShadeStats()
     ambient = np.array(color_vector(ambient, "ambient"))
-    tiles = mesh.tiles
-    if len(tiles) == 1:
-        frame = mesh.frame
-        table = light_table(frame, reaching_lights(frame, lights, *mesh.bounds, stats))
-        stats.evaluations = _shade_parts([(frame, table)], ambient, out)
-        return stats
+    tiles = mesh_tiles(mesh)
     lights = list(lights)
     enabled = [light for light in lights if light.enabled]
     stats.lights, stats.disabled = len(lights), len(lights) - len(enabled)
-    candidates = tiles.reached(enabled)  # (L, T): the vectorised box test, then the exact one on its few hits
+    # several tiles: the vectorised box test first, then the exact one on its few hits
+    candidates = None if tiles.single else tiles.reached(enabled)  # (L, T)
     reached = np.zeros(len(enabled), dtype=bool)
     parts = []
     for t, tile in enumerate(tiles):
-        frame = tile.frame
-        kept = [i for i in np.flatnonzero(candidates[:, t]) if reaches_box(enabled[i], *tile.mesh.bounds)]
+        frame, (lo, hi) = tile.frame, tile.mesh.bounds.tolist()  # plain floats for `reaches_box`
+        near_box = range(len(enabled)) if candidates is None else np.flatnonzero(candidates[:, t]).tolist()
+        kept = [i for i in near_box if reaches_box(enabled[i], lo, hi)]
         reached[kept] = True
         tile_lights = [enabled[i] for i in kept]
         parts.append((frame, light_table(frame, list(zip(tile_lights, localize(frame, tile_lights), strict=True)))))
-    by_tile = np.empty_like(out)  # tile after tile, in `tiles.order`
+    by_tile = out if tiles.single else np.empty_like(out)  # tile after tile, in `tiles.order`
     stats.evaluations = _shade_parts(parts, ambient, by_tile)
-    scatter_rows(out, tiles.order, by_tile)
+    if not tiles.single:
+        scatter_rows(out, tiles.order, by_tile)
     stats.out_of_reach = len(enabled) - int(np.count_nonzero(reached))
     return stats
 

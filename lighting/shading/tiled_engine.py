@@ -38,7 +38,7 @@ class TiledEngines:
         self._enabled: list[PointLight] | None = None
         self._reach = np.zeros((0, len(self.engines)), dtype=bool)
         self._ambient: tuple[float, float, float] | None = None
-        self.stats = None
+        self.stats = self.engines[0].stats  # the tiles' engines' kind of stats, empty until an update
         self.changed = False
         self.written_rows: np.ndarray | None = None
 
