@@ -6,9 +6,12 @@ Prints one table (median milliseconds per update, speed-ups, cache memory):
   index build, first full update of a fresh engine, vs all-pairs shade, and the floor
   any first update meets: one pass writing the (V, 3) output;
 - drag: the same 256 lights, one moving per frame (the middle one of the list);
-- the contribution cache and index memory of the many-lights case.
+- the contribution cache and index memory of the many-lights case;
+- many lights in motion (`bench_moving`): 256 lights of ~0.5 % with all or 64 of them moving every
+  frame, 4,096 lights of ~0.05 % all moving, on the 500k grid, the engine kept across frames, each
+  beside all-pairs `shade` of the same lights measured in turn with it (the same machine minute).
 
-Run: .venv/bin/python bench/bench_engine.py [--quick]
+Run: .venv/bin/python bench/bench_engine.py [--quick | --moving]
 """
 
 from __future__ import annotations
@@ -221,9 +224,46 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
     row(table, f"{label}: nothing changed", f"{still_ms:.3f} ms")
 
 
+def bench_moving(table, side: int, count: int, reach: float, moving: list[int], frames: int) -> None:
+    """The engine kept across frames while `m` of `count` small lights move every frame (the first m of
+    the list, each a small step), against all-pairs `shade` of the same lights, measured in turn."""
+    mesh = height_field(side)
+    lights = small_lights(count, reach)
+    label = f"{mesh.vertex_count // 1000}k vertices, {count} lights of ~{100 * reach:g}%"
+    engine = Lighting(mesh)
+    engine.update(lights)
+    steps = iter(range(1, 10**9))
+    for m in moving:
+        frame_lights = []  # the frames' light lists, made beforehand: the timing is the update's alone
+        for _ in range(frames + 1):
+            dx = 1e-4 * (next(steps) % 200)  # back and forth over 0.02, so the lights stay on the grid
+            lights[:m] = [
+                dataclasses.replace(li, position=(li.position[0] + dx, *li.position[1:])) for li in lights[:m]
+            ]
+            frame_lights.append(list(lights))
+        engine.update(frame_lights[0])
+        plain, every = [], []
+        with PeakMemory() as memory:
+            for frame in frame_lights[1:]:  # in turn, so both see the same machine load
+                every.append(median_ms(lambda: engine.update(frame), 1))  # noqa: B023 - called right here
+                plain.append(median_ms(lambda: shade(mesh, frame), 1))  # noqa: B023
+        plain_ms, every_ms = float(np.median(plain)), float(np.median(every))
+        worst = float(abs(engine.update(lights) - shade(mesh, lights)).max())
+        s = engine.stats
+        row(table, f"{label}: shade (all pairs), in turn", f"{plain_ms:.1f} ms")
+        row(
+            table,
+            f"{label}: engine, {m} of {count} moving",
+            f"{every_ms:.2f} ms",
+            f"x{plain_ms / every_ms:.1f} vs shade; cache {s.cache_bytes / 2**20:.1f} MiB, index"
+            f" {s.index_bytes / 2**20:.1f} MiB; peak +{memory.extra:.0f} MiB (both); max |diff| {worst:.1e}",
+        )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="smaller meshes and fewer repeats")
+    parser.add_argument("--moving", action="store_true", help="only the many lights in motion")
     args = parser.parse_args()
     table: list[tuple[str, str, str]] = []
     print(f"machine: {machine_name()}")
@@ -231,11 +271,17 @@ def main() -> None:
     if args.quick:
         bench_full(table, 316, 5)
         bench_many(table, 316, 64, 0.005, 50)
+        bench_moving(table, 316, 256, 0.005, [256, 64], 5)
+    elif args.moving:
+        bench_moving(table, 707, 256, 0.005, [256, 64], 9)
+        bench_moving(table, 707, 4096, 0.0005, [4096], 5)
     else:
         bench_full(table, 316, 15)
         bench_full(table, 1000, 9)
         bench_many(table, 707, 256, 0.005, 300)
         bench_many(table, 1000, 256, 0.005, 300)
+        bench_moving(table, 707, 256, 0.005, [256, 64], 9)
+        bench_moving(table, 707, 4096, 0.0005, [4096], 5)
 
 
 if __name__ == "__main__":

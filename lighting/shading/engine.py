@@ -71,6 +71,9 @@ _EPS64 = float(np.finfo(np.float64).eps)
 #: float32 rounding of the kernel's distance, so no vertex with att > 0 is missed.
 _REACH_MARGIN = 1e-5
 _REACH_SLACK = 1e-30
+#: Deltas (lights edited together) from which the local layer's edit and the rows' rewrite are each one
+#: compiled call over the deltas joined, not one per delta: a call costs microseconds, a join a copy.
+_JOINED_DELTAS = 8
 #: New lights (to cull and evaluate) from which the engine splits them over the cores: a small
 #: light's work (thousands of vertices) is about what waking the second thread costs.
 _PARALLEL_LIGHTS = 16
@@ -344,7 +347,7 @@ class FrameEngine:
             self._written = None
             stats.vertices_written = len(self._out)
         elif touched is not None:
-            for rows in touched:
+            for rows in touched if len(touched) < _JOINED_DELTAS else [np.concatenate(touched)]:
                 self._write_rows(rows)
             stats.vertices_written = sum(map(len, touched))
         return entries
@@ -606,14 +609,27 @@ class FrameEngine:
 
     def _scatter(self, deltas: list[Delta]) -> None:
         """local += color * factors for each delta, float64, in order; many on both cores, each
-        core the deltas' vertices in its range of rows (so in the same order: bit-identical)."""
+        core the deltas' vertices in its range of rows (so in the same order: bit-identical). Many
+        deltas (lights moved together) are joined into one compiled call per core, not one each."""
         local = self._local_layer()
+        work = sum(len(fp.factors) for fp, _ in deltas)
+        if len(deltas) >= _JOINED_DELTAS:
+            vertices = np.concatenate([fp.vertices for fp, _ in deltas])
+            factors = np.concatenate([fp.factors for fp, _ in deltas])
+            first = np.zeros(len(deltas) + 1, dtype=np.int64)
+            np.cumsum([len(fp.factors) for fp, _ in deltas], out=first[1:])
+            colors = np.array([dc for _, dc in deltas], dtype=np.float64)
 
-        def rows(low: int, high: int) -> None:
-            for footprint, color in deltas:
-                kernels.accumulate(local, footprint.vertices, footprint.factors, color, low, high)
+            def rows(low: int, high: int) -> None:
+                kernels.accumulate_all(local, vertices, factors, first, colors, low, high)
 
-        kernels.rows(rows, len(local), sum(len(fp.factors) for fp, _ in deltas), PARALLEL_PAIRS)
+        else:
+
+            def rows(low: int, high: int) -> None:
+                for footprint, color in deltas:
+                    kernels.accumulate(local, footprint.vertices, footprint.factors, color, low, high)
+
+        kernels.rows(rows, len(local), work, PARALLEL_PAIRS)
         self._local_zero = self._local_zero and not deltas
 
     def _local_layer(self) -> np.ndarray:

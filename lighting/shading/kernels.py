@@ -370,6 +370,18 @@ def accumulate(layer, vertices, factors, color, low, high):
             _add_row(layer, v, factors[j], color)
 
 
+@njit(**_jit)
+def accumulate_all(layer, vertices, factors, first, colors, low, high):
+    """`accumulate` for many footprints in one call: footprint d is vertices[first[d]:first[d + 1]] and
+    the same rows of `factors`, times colors[d] (D, 3), in order (so bit-identical to one call each)."""
+    for d in range(len(colors)):
+        color = colors[d]
+        for j in range(first[d], first[d + 1]):
+            v = vertices[j]
+            if low <= v < high:
+                _add_row(layer, v, factors[j], color)
+
+
 @njit(inline="always", **_jit)
 def _add_row(layer, v, factor, color):
     """layer[v] += float64(factor) * color, channel by channel (float64)."""

@@ -33,12 +33,14 @@ def first_frame() -> tuple[Mesh, list[PointLight]]:
 
 def first_edits(mesh: Mesh, lights: list[PointLight]) -> None:
     """What the first edits of the lights run: a reordering, the small light moved (its rows rewritten),
-    then dragged (a drag's one-call path)."""
+    then dragged (a drag's one-call path), then a few small lights moved together (one joined edit)."""
     engine = Lighting(mesh)
     engine.update(lights)
     engine.update(lights[::-1])
     engine.update([lights[0], dataclasses.replace(lights[1], position=(0.3, 0.2, 0.05))])
     engine.update([lights[0], dataclasses.replace(lights[1], position=(0.3, 0.25, 0.05))])
+    for step in (0.0, 0.01):
+        engine.update([dataclasses.replace(lights[1], position=(0.1 + 0.04 * k + step, 0.2, 0.05)) for k in range(12)])
 
 
 def first_error(mesh: Mesh, lights: list[PointLight]) -> None:
