@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from lighting import MAX_COLOR, Lighting, Mesh, PointLight, shade
 from lighting.shading.engine import FrameEngine
 from lighting.shading.grid import VertexGrid
+from tests.builders import triangle_grid
 from tests.strategies import extreme_lights, extreme_vertices
 
 
@@ -585,3 +586,54 @@ def test_adding_and_removing_blinding_lights_leaves_no_negative_color_and_exact_
     dark = want == 0
     assert dark.any() and np.array_equal(colors[dark], want[dark])
     assert_same_colors(colors, want)
+
+
+@pytest.mark.parametrize(("rebase_every", "rebased"), [(7, True), (1 << 16, False)])
+def test_many_lights_moved_together_equal_the_general_path_and_shade(rebase_every, rebased):
+    """Twelve of twenty small lights moved at once (`FrameEngine._moved_together`), frame after frame, one
+    of them off the mesh and back, one of the others grown to cover the mesh, one sent far away, one a
+    recolor among the moves (not a move: the general path), against the same engine without that path,
+    bit for bit, and against shade to float32 rounding; the local layer re-summed every frame (due), or
+    edited in place."""
+    mesh = triangle_grid(100, 0.02)  # [0, 2]^2 in the plane z = 0
+    rng = np.random.default_rng(3)
+    lights = [
+        PointLight((*rng.uniform(0.2, 1.8, 2), 0.05), tuple(rng.uniform(0, 2, 3)), rng.uniform(0.08, 0.12))
+        for _ in range(20)
+    ]
+    fast, general = FrameEngine(mesh, rebase_every), FrameEngine(mesh, rebase_every)
+    general._moved_together = lambda *args: None
+    taken, resums = 0, []
+    together = fast._moved_together
+
+    def counted(*args):
+        nonlocal taken
+        matched = together(*args)
+        taken += matched is not None
+        return matched
+
+    fast._moved_together = counted
+    ambient = (0.05, 0.05, 0.05)
+    for step in range(40):
+        shift = (0.03 * (-1) ** step, 0.02 * (-1) ** (step // 2), 0.0)  # back and forth: they stay on the mesh
+        lights = [dataclasses.replace(li, position=tuple(np.add(li.position, shift))) for li in lights[:12]] + lights[
+            12:
+        ]
+        if step == 10:
+            lights[15] = dataclasses.replace(lights[15], position=(1.0, 1.0, 0.2), radius=5.0)  # covering the mesh
+        if step == 20:
+            lights[16] = dataclasses.replace(lights[16], position=(1e12, 0.0, 0.0))  # far: the mesh a point
+        if step in (25, 35):  # one of the moving lights off the mesh (lighting nothing), then back
+            lights[5] = dataclasses.replace(lights[5], position=(10.0, 10.0, 0.05) if step == 25 else (1.0, 1.0, 0.05))
+        if step == 30:
+            lights[0] = dataclasses.replace(lights[0], color=(0.5, 0.0, 2.0))  # a recolor among the moves
+        a, b = fast.update(lights, ambient), general.update(lights, ambient)
+        assert np.array_equal(a, b), step
+        assert (fast.stats.rebased, fast.stats.vertices_written) == (
+            general.stats.rebased,
+            general.stats.vertices_written,
+        )
+        resums.append(fast.stats.rebased)
+        np.testing.assert_allclose(a, shade(mesh, lights, ambient), atol=2e-6, rtol=0)
+    assert taken == 38  # all but the first frame (nothing to move yet) and the recolor
+    assert (sum(resums[1:]) > 30) == rebased

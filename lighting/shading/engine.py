@@ -305,7 +305,10 @@ class FrameEngine:
         if len(unmatched) == 1 and len(lights) == len(previous) and ambient == self._ambient:
             entries = self._moved(lights, unmatched[0], ambient, stats)
         if entries is None:
-            entries = self._edit(lights, unmatched, ambient, stats)
+            matched = None
+            if len(unmatched) >= _JOINED_DELTAS and len(lights) == len(previous):
+                matched = self._moved_together(lights, unmatched, stats)
+            entries = self._edit(lights, unmatched, ambient, stats, matched)
         totals = self._totals
         stats.disabled, stats.out_of_reach, stats.cache_bytes = totals.disabled, totals.unreached, totals.cache_bytes
         stats.index_bytes = 0 if self._grid is None else self._grid.nbytes
@@ -321,10 +324,11 @@ class FrameEngine:
         unmatched: list[int],
         ambient: tuple[float, float, float],
         stats: EngineStats,
+        matched: tuple[list[_Entry], bool, list[Delta]] | None = None,
     ) -> list[_Entry]:
-        """The general update: the lights matched (`_match`), the layers summed or edited, the output
-        rows rewritten; the new entries."""
-        entries, base_changed, deltas = self._match(lights, unmatched, stats)
+        """The general update: the lights matched (`_match`, unless `matched` gives its result), the
+        layers summed or edited, the output rows rewritten; the new entries."""
+        entries, base_changed, deltas = matched or self._match(lights, unmatched, stats)
         base_changed = base_changed or ambient != self._ambient
         self.changed = base_changed or bool(deltas)
         if base_changed:
@@ -481,6 +485,44 @@ class FrameEngine:
                     else:
                         deltas.append((e.footprint, e.color(sign)))
         return entries, base_changed, _merge(deltas)  # type: ignore[arg-type]
+
+    def _moved_together(
+        self, lights: Sequence[PointLight], unmatched: list[int], stats: EngineStats
+    ) -> tuple[list[_Entry], bool, list[Delta]] | None:
+        """`_match` for many small lights moved or resized together, nothing else changed, or None when
+        the frame is not that: each changed light replaces the entry at its index, without `_match`'s
+        search for lights of equal value or geometry elsewhere in the list (a light moved onto another's
+        old place gets its footprint computed, not reused). The new footprints are computed together
+        (`_footprints`); the deltas are `_match`'s, in its order: the new footprints, then the old ones."""
+        old = self._entries
+        for i in unmatched:
+            light, entry = lights[i], old[i]
+            if not (
+                type(light) is PointLight
+                and light.enabled
+                and entry.light.enabled  # so its footprint was computed: sparse, or lighting nothing
+                and not entry.footprint.dense
+                and light.color == entry.light.color
+            ):
+                return None
+        entries = old.copy()
+        totals = self._totals
+        added: list[Delta] = []
+        removed: list[Delta] = []
+        base_changed = False
+        for i, footprint in zip(unmatched, self._footprints([lights[i] for i in unmatched], stats), strict=True):
+            previous = old[i]
+            entry = entries[i] = _Entry(lights[i], footprint)
+            totals.add(previous, -1)
+            totals.add(entry, 1)
+            if entry.applied:
+                if footprint.dense:
+                    base_changed = True
+                elif any(entry.light.color):
+                    added.append((footprint, entry.color()))
+            if previous.applied and any(previous.light.color):
+                removed.append((previous.footprint, previous.color(-1.0)))
+        return entries, base_changed, added + removed
 
     def _footprints(self, lights: list[PointLight], stats: EngineStats) -> list[Footprint | None]:
         """Footprints of new lights (None when disabled): far lights, whose mesh is a point, are dense or
