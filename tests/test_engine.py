@@ -603,16 +603,8 @@ def test_many_lights_moved_together_equal_the_general_path_and_shade(rebase_ever
     ]
     fast, general = FrameEngine(mesh, rebase_every), FrameEngine(mesh, rebase_every)
     general._moved_together = lambda *args: None
-    taken, resums = 0, []
-    together = fast._moved_together
-
-    def counted(*args):
-        nonlocal taken
-        matched = together(*args)
-        taken += matched is not None
-        return matched
-
-    fast._moved_together = counted
+    taken, resums, together = [], [], fast._moved_together
+    fast._moved_together = lambda *args: taken.append(together(*args)) or taken[-1]  # what the path returned
     ambient = (0.05, 0.05, 0.05)
     for step in range(40):
         shift = (0.03 * (-1) ** step, 0.02 * (-1) ** (step // 2), 0.0)  # back and forth: they stay on the mesh
@@ -635,5 +627,7 @@ def test_many_lights_moved_together_equal_the_general_path_and_shade(rebase_ever
         )
         resums.append(fast.stats.rebased)
         np.testing.assert_allclose(a, shade(mesh, lights, ambient), atol=2e-6, rtol=0)
-    assert taken == 38  # all but the first frame (nothing to move yet) and the recolor
+    assert (
+        sum(matched is not None for matched in taken) == 38
+    )  # all but the first frame (nothing to move yet) and the recolor
     assert (sum(resums[1:]) > 30) == rebased
