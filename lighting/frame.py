@@ -71,4 +71,5 @@ class ShadingFrame:
         Both operations are exact or correctly rounded, so numpy's and the kernel's results are the same bits."""
         points = np.asarray(point, dtype=np.float64)
         with np.errstate(over="ignore", under="ignore", invalid="ignore"):
-            return np.ldexp(points, -self.scale_exponent) - self.origin_local
+            local = np.ldexp(points, -self.scale_exponent)
+            return np.subtract(local, self.origin_local, out=local)  # in place: one array for a mesh's millions

@@ -98,7 +98,7 @@ class Footprint:
     the base layer, which `shade`'s own kernel sums afresh, so it keeps no factors.
     Otherwise the vertices with a nonzero factor and their factors: views into the
     `batch` of the lights computed in one update, or arrays of their own once most
-    of that batch is no longer used (`Lighting._compact`). Empty: lights nothing.
+    of that batch is no longer used (`FrameEngine._compact`). Empty: lights nothing.
     """
 
     vertices: np.ndarray | None  # int32 mesh vertex ids, or None for a dense light

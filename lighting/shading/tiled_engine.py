@@ -18,7 +18,7 @@ _COUNTS = ("lights", "disabled", "out_of_reach")
 
 
 class TiledEngines:
-    """One `Lighting` per tile, on the tile's own mesh and frame; `update` gives each tile the enabled
+    """One `FrameEngine` per tile, on the tile's own mesh and frame; `update` gives each tile the enabled
     lights that may reach its box (one vectorised test), leaves alone the tiles whose lights and
     ambient are as last time, and scatters what the others rewrote into one reused (V, 3) float32
     array (read-only view), as `Lighting.update` does.
