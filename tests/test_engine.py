@@ -11,7 +11,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lighting import MAX_COLOR, Lighting, Mesh, PointLight, shade
-from lighting.shading.engine import VertexGrid
+from lighting.shading.engine import FrameEngine
+from lighting.shading.grid import VertexGrid
+from tests.builders import triangle_grid
 from tests.strategies import extreme_lights, extreme_vertices
 
 
@@ -212,15 +214,15 @@ def test_lights_left_behind_by_most_of_their_batch_get_arrays_of_their_own():
     lights = [PointLight((x, y, 0.2), (1.0, 0.5, 0.2), 0.35) for x in (-0.6, -0.2, 0.2, 0.6) for y in (-0.5, 0.5)]
     engine = Lighting(mesh)
     engine.update(lights)
-    batch = engine._entries[0].footprint.batch
-    assert batch is not None and all(e.footprint.batch is batch for e in engine._entries)  # views of one batch
+    batch = engine.engine._entries[0].footprint.batch
+    assert batch is not None and all(e.footprint.batch is batch for e in engine.engine._entries)  # views of one batch
     for i in range(5):  # most of the batch moves away, one light at a time
         lights[i] = dataclasses.replace(lights[i], position=(lights[i].position[0], 0.0, 0.2))
         colors = engine.update(lights)
     assert_same_colors(colors, shade(mesh, lights))
-    left = [e.footprint for e in engine._entries[5:]]
+    left = [e.footprint for e in engine.engine._entries[5:]]
     assert all(fp.batch is None and fp.vertices.base is None for fp in left)  # copied: the batch is freed
-    assert engine.stats.cache_bytes == sum(e.footprint.nbytes for e in engine._entries)
+    assert engine.stats.cache_bytes == sum(e.footprint.nbytes for e in engine.engine._entries)
 
 
 def test_ambient_change_alone_needs_no_light_recomputation():
@@ -266,8 +268,8 @@ def test_small_lights_visit_few_vertices_and_big_ones_use_the_whole_mesh():
 
 def test_the_grid_is_built_once_per_mesh():
     mesh = wavy_grid()
-    assert Lighting(mesh).grid is Lighting(mesh).grid
-    assert Lighting(wavy_grid()).grid is not Lighting(mesh).grid
+    assert Lighting(mesh).engine.grid is Lighting(mesh).engine.grid
+    assert Lighting(wavy_grid()).engine.grid is not Lighting(mesh).engine.grid
 
 
 @pytest.mark.parametrize("kind", ["grid", "cloud", "line"])
@@ -325,7 +327,7 @@ def test_ten_thousand_moves_do_not_drift(rebase_every):
 
 
 def test_a_drag_frame_in_one_call_equals_the_general_path_to_the_bit():
-    """The one-call path of a drag (`Lighting._moved`) against the general one (the same engine with it
+    """The one-call path of a drag (`FrameEngine._moved`) against the general one (the same engine with it
     turned off), through random moves (off the mesh, far away, back onto it, exactly onto a vertex),
     resizes (near zero, holding the mesh), recolors (up to MAX_COLOR), toggles and re-sums: the same
     colors, float64 layer, rounding bound, edit count, stats and rewritten rows, bit for bit."""
@@ -336,7 +338,7 @@ def test_a_drag_frame_in_one_call_equals_the_general_path_to_the_bit():
         for _ in range(12)
     ]
     lights = [*small, PointLight((0.0, 0.0, 1.0), (0.3, 0.3, 0.3), 5.0)]  # and one covering the mesh
-    fast, general = Lighting(mesh, rebase_every=101), Lighting(mesh, rebase_every=101)
+    fast, general = FrameEngine(mesh, rebase_every=101), FrameEngine(mesh, rebase_every=101)
     general._moved = lambda *args: None
     taken = 0
     moved = fast._moved
@@ -417,14 +419,14 @@ def test_the_warm_up_drags_a_light_the_one_call_way(monkeypatch):
     from lighting.shading import warm
 
     taken = []
-    moved = Lighting._moved
+    moved = FrameEngine._moved
 
     def counted(self, *args):
         entries = moved(self, *args)
         taken.append(entries is not None)
         return entries
 
-    monkeypatch.setattr(Lighting, "_moved", counted)
+    monkeypatch.setattr(FrameEngine, "_moved", counted)
     warm.first_edits(*warm.first_frame())
     assert True in taken
 
@@ -584,3 +586,48 @@ def test_adding_and_removing_blinding_lights_leaves_no_negative_color_and_exact_
     dark = want == 0
     assert dark.any() and np.array_equal(colors[dark], want[dark])
     assert_same_colors(colors, want)
+
+
+@pytest.mark.parametrize(("rebase_every", "rebased"), [(7, True), (1 << 16, False)])
+def test_many_lights_moved_together_equal_the_general_path_and_shade(rebase_every, rebased):
+    """Twelve of twenty small lights moved at once (`FrameEngine._moved_together`), frame after frame, one
+    of them off the mesh and back, one of the others grown to cover the mesh, one sent far away, one a
+    recolor among the moves (not a move: the general path), against the same engine without that path,
+    bit for bit, and against shade to float32 rounding; the local layer re-summed every frame (due), or
+    edited in place."""
+    mesh = triangle_grid(100, 0.02)  # [0, 2]^2 in the plane z = 0
+    rng = np.random.default_rng(3)
+    lights = [
+        PointLight((*rng.uniform(0.2, 1.8, 2), 0.05), tuple(rng.uniform(0, 2, 3)), rng.uniform(0.08, 0.12))
+        for _ in range(20)
+    ]
+    fast, general = FrameEngine(mesh, rebase_every), FrameEngine(mesh, rebase_every)
+    general._moved_together = lambda *args: None
+    taken, resums, together = [], [], fast._moved_together
+    fast._moved_together = lambda *args: taken.append(together(*args)) or taken[-1]  # what the path returned
+    ambient = (0.05, 0.05, 0.05)
+    for step in range(40):
+        shift = (0.03 * (-1) ** step, 0.02 * (-1) ** (step // 2), 0.0)  # back and forth: they stay on the mesh
+        lights = [dataclasses.replace(li, position=tuple(np.add(li.position, shift))) for li in lights[:12]] + lights[
+            12:
+        ]
+        if step == 10:
+            lights[15] = dataclasses.replace(lights[15], position=(1.0, 1.0, 0.2), radius=5.0)  # covering the mesh
+        if step == 20:
+            lights[16] = dataclasses.replace(lights[16], position=(1e12, 0.0, 0.0))  # far: the mesh a point
+        if step in (25, 35):  # one of the moving lights off the mesh (lighting nothing), then back
+            lights[5] = dataclasses.replace(lights[5], position=(10.0, 10.0, 0.05) if step == 25 else (1.0, 1.0, 0.05))
+        if step == 30:
+            lights[0] = dataclasses.replace(lights[0], color=(0.5, 0.0, 2.0))  # a recolor among the moves
+        a, b = fast.update(lights, ambient), general.update(lights, ambient)
+        assert np.array_equal(a, b), step
+        assert (fast.stats.rebased, fast.stats.vertices_written) == (
+            general.stats.rebased,
+            general.stats.vertices_written,
+        )
+        resums.append(fast.stats.rebased)
+        np.testing.assert_allclose(a, shade(mesh, lights, ambient), atol=2e-6, rtol=0)
+    assert (
+        sum(matched is not None for matched in taken) == 38
+    )  # all but the first frame (nothing to move yet) and the recolor
+    assert (sum(resums[1:]) > 30) == rebased

@@ -10,6 +10,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from lighting import Lighting, Mesh, PointLight, shade
+from lighting.shading.shade import F32_MAX, ShadeStats, place_lights, reaching_lights
 from tests.builders import point_grid, point_mesh, square_facing_y
 from tests.strategies import extreme_lights, extreme_vertices
 
@@ -224,6 +225,27 @@ def test_extreme_coordinates_scale_invariant(scale):
     np.testing.assert_allclose(b, a, atol=1e-5)
 
 
+@pytest.mark.parametrize("scale", [1e-310, 1e-316, 2e-318, 1e-320])
+def test_a_mesh_of_subnormal_size_shades_to_float32_precision_of_its_own_numbers(scale):
+    """A subnormal coordinate holds few digits (about 18 bits at 2e-318), so the scaled scene is not the unit
+    one; lit against the formula on its own numbers (rescaled exactly by a power of two for the reference,
+    whose products would underflow), it is within the float32 bound of every other scale."""
+    m = point_grid(size=2.0)
+    lights = [PointLight((0.3, 0.5, 0.1), (1, 0.5, 0.2), 1.2), PointLight((-0.5, 0.2, 0.4), (0.1, 0.7, 0.9), 0.8)]
+    small = point_mesh(m.positions * scale, m.normals)
+    small_lights = [PointLight(tuple(np.multiply(li.position, scale)), li.color, li.radius * scale) for li in lights]
+    up = -math.frexp(scale)[1]  # exact: every subnormal times 2**up is a normal float
+    exact = reference(
+        point_mesh(np.ldexp(small.positions, up), small.normals),
+        [PointLight(tuple(np.ldexp(li.position, up)), li.color, math.ldexp(li.radius, up)) for li in small_lights],
+        (0, 0, 0),
+    )
+    got = shade(small, small_lights)
+    assert got.max() > 0.3
+    np.testing.assert_allclose(got, exact, atol=3e-7, rtol=0)
+    np.testing.assert_allclose(Lighting(small).update(small_lights), got, atol=1e-7, rtol=0)
+
+
 def test_thousand_lights_equal_the_sum_of_each_alone():
     rng = np.random.default_rng(7)
     m = point_grid(n=20, size=4.0)
@@ -266,3 +288,18 @@ def test_a_light_just_behind_a_corner_vertex_leaves_it_dark_and_just_in_front_li
     for light, want in ((behind, 0.0), (in_front, 1.0)):  # the engine shares the kernel
         np.testing.assert_allclose(Lighting(mesh).update([light])[1], [want] * 3, rtol=1e-6)
     np.testing.assert_allclose(shade(mesh, [in_front])[1], reference_vertex((1, 1, 1), (1, 0, 0), [in_front], (0,) * 3))
+
+
+def test_placed_lights_name_the_numbers_the_kernels_read_near_clamped_and_far():
+    m = point_grid()
+    frame = m.frame
+    near = PointLight((0.1, 0.5, 0.0), (1, 0.5, 0.25), 2.0)
+    tiny = PointLight(tuple(m.positions[10]), (1, 2, 3), 1e-300)  # scale / radius beyond float32: clamped
+    far = PointLight((0.0, 1e30, 0.0), (0.2, 0.3, 0.4), 2e30)
+    placed = place_lights(frame, reaching_lights(frame, [near, tiny, far], *m.bounds, ShadeStats()))
+    assert placed.far.tolist() == [False, False, True]
+    np.testing.assert_array_equal(placed.positions[:2], frame.to_local(np.array([near.position, tiny.position])))
+    assert placed.inverse_radii.tolist()[:2] == [frame.scale / 2.0, F32_MAX]
+    np.testing.assert_allclose(placed.far_directions[2], [0, 1, 0], atol=1e-15)
+    assert placed.far_attenuations[2] == pytest.approx(0.5, rel=1e-12)
+    np.testing.assert_array_equal(placed.colors, [near.color, tiny.color, far.color])

@@ -18,7 +18,7 @@ _COUNTS = ("lights", "disabled", "out_of_reach")
 
 
 class TiledEngines:
-    """One `Lighting` per tile, on the tile's own mesh and frame; `update` gives each tile the enabled
+    """One `FrameEngine` per tile, on the tile's own mesh and frame; `update` gives each tile the enabled
     lights that may reach its box (one vectorised test), leaves alone the tiles whose lights and
     ambient are as last time, and scatters what the others rewrote into one reused (V, 3) float32
     array (read-only view), as `Lighting.update` does.
@@ -38,7 +38,7 @@ class TiledEngines:
         self._enabled: list[PointLight] | None = None
         self._reach = np.zeros((0, len(self.engines)), dtype=bool)
         self._ambient: tuple[float, float, float] | None = None
-        self.stats = None
+        self.stats = self.engines[0].stats  # the tiles' engines' kind of stats, empty until an update
         self.changed = False
         self.written_rows: np.ndarray | None = None
 
