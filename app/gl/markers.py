@@ -62,23 +62,84 @@ def draw_radius(scene: Scene, pixel_scale: float = 1.0) -> None:
 
 #: Foot point of a drop line, window pixels across.
 FOOT_PIXELS = 6.0
+#: Up to this many lights each has its drop line; beyond, only the selected light: thousands of
+#: lines hide the floor they stand on, and four layers of wide lines and round points per light
+#: cost llvmpipe more than the scene (4,096 lights: ~35 ms a frame, `bench/bench_many_lights.py`).
+DROP_LINE_LIGHTS = 64
+
+
+class LightArrays:
+    """The lights as arrays for the marker and drop-line draws: world positions (N, 3) float64,
+    display colors (N, 3) float32, enabled (N,) bool; only the rows of lights replaced since the
+    last call are made again (lights are immutable: an edit is a new object), so 4,096 resting
+    lights cost a comparison of references a frame, not 4,096 conversions."""
+
+    def __init__(self) -> None:
+        self._lights: list = []
+        self.positions = np.zeros((0, 3))
+        self.colors = np.zeros((0, 3), dtype=np.float32)
+        self.enabled = np.zeros(0, dtype=bool)
+
+    def update(self, lights: list) -> LightArrays:
+        """Bring the arrays up to `lights` (a scene's list of PointLight); returns self."""
+        if len(lights) != len(self._lights):
+            self._lights = list(lights)
+            self.positions = np.array([light.position for light in lights], dtype=np.float64).reshape(-1, 3)
+            self.colors = display_colors(np.array([light.color for light in lights]).reshape(-1, 3))
+            self.enabled = np.array([light.enabled for light in lights], dtype=bool)
+            return self
+        changed = [k for k, (new, old) in enumerate(zip(lights, self._lights, strict=True)) if new is not old]
+        if changed:
+            fresh = [lights[k] for k in changed]
+            self.positions[changed] = [light.position for light in fresh]
+            self.colors[changed] = display_colors(np.array([light.color for light in fresh]))
+            self.enabled[changed] = [light.enabled for light in fresh]
+            self._lights = list(lights)
+        return self
+
+
+def display_colors(colors: np.ndarray) -> np.ndarray:
+    """`display_color` of every row of (N, 3) `colors`, as float32."""
+    peak = colors.max(axis=1, keepdims=True) if len(colors) else np.ones((0, 1))
+    return np.where(peak > 1, colors / np.where(peak > 1, peak, 1.0), colors).astype(np.float32)
+
+
+#: The arrays of the lights last drawn: kept across frames (see LightArrays).
+_ARRAYS = LightArrays()
+
+
+def drop_line_lights(scene: Scene) -> list[int]:
+    """The lights that get a drop line: all of them up to DROP_LINE_LIGHTS, else the selected one."""
+    if len(scene.lights) <= DROP_LINE_LIGHTS:
+        return list(range(len(scene.lights)))
+    return [] if scene.selected is None else [scene.selected]
 
 
 def draw_drop_lines(
-    scene: Scene, feet: list[np.ndarray | None], pixel_scale: float = 1.0, depth_clamp: bool = True
+    scene: Scene,
+    indices: list[int],
+    feet: list[np.ndarray | None],
+    pixel_scale: float = 1.0,
+    depth_clamp: bool = True,
 ) -> None:
-    """A line from each light down to its foot on the surface (`feet`, world points or None,
-    one per light), in the light's display color over a dark outline, and a dot at the foot;
-    over the geometry, like the markers, in one draw call per layer (`depth_clamp` as there)."""
-    pairs = [(light, foot) for light, foot in zip(scene.lights, feet, strict=True) if foot is not None]
+    """A line from each light of `indices` (`drop_line_lights`) down to its foot on the surface
+    (`feet`, world points or None, one per index), in the light's display color over a dark
+    outline, and a dot at the foot; over the geometry, like the markers, in one draw call per
+    layer (`depth_clamp` as there)."""
+    pairs = [(k, foot) for k, foot in zip(indices, feet, strict=True) if foot is not None]
     if not pairs:
         return
+    arrays = _ARRAYS.update(scene.lights)
+    rows = [k for k, _ in pairs]
     frame = scene.mesh.frame
-    ends = frame.to_local(np.array([[light.position, foot] for light, foot in pairs]).reshape(-1, 3))
+    world = np.empty((len(pairs), 2, 3))
+    world[:, 0] = arrays.positions[rows]
+    world[:, 1] = [foot for _, foot in pairs]
+    ends = frame.to_local(world.reshape(-1, 3))
     if not (np.abs(ends) < 1e30).all():
         return
     ends = np.ascontiguousarray(ends, dtype=np.float32)
-    colors = np.repeat(np.array([display_color(light.color) for light, _ in pairs], dtype=np.float32), 2, axis=0)
+    colors = np.repeat(arrays.colors[rows], 2, axis=0)
     outline = np.tile(np.float32(_OUTLINE), (len(ends), 1))
     GL.glDisable(GL.GL_DEPTH_TEST)
     if depth_clamp:
@@ -129,13 +190,11 @@ def draw_markers(scene: Scene, pixel_scale: float = 1.0, depth_clamp: bool = Tru
     outside them has no marker."""
     if not scene.lights:
         return
-    frame = scene.mesh.frame
-    world = np.array([light.position for light in scene.lights])
-    local = frame.to_local(world)
+    arrays = _ARRAYS.update(scene.lights)
+    local = scene.mesh.frame.to_local(arrays.positions)
     shown = (np.abs(local) < 1e30).all(axis=1)  # float32 can hold them (never NaN or inf)
     local = np.ascontiguousarray(local, dtype=np.float32)
-    colors = np.array([display_color(light.color) for light in scene.lights], dtype=np.float32)
-    enabled = np.array([light.enabled for light in scene.lights])
+    colors, enabled = arrays.colors, arrays.enabled
     selected = np.zeros(len(scene.lights), dtype=bool)
     if scene.selected is not None:
         selected[scene.selected] = True

@@ -12,6 +12,7 @@ saved file, a refused rig or value) without moving any widget.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,6 +21,7 @@ import numpy as np
 from imgui_bundle import imgui, imgui_ctx, implot
 
 from app.gl.capabilities import Features
+from app.gl.markers import display_color
 from app.model.error_watch import ErrorWatch
 from app.model.heatmap import DIFFERENCE_TOP, STOPS, heat_top
 from app.model.keys import KEYS
@@ -31,6 +33,19 @@ from lighting.light import MAX_COLOR
 from lighting.measuring.tradeoff import level_label
 
 PANEL_WIDTH = 380
+#: Space between the panel and the window's top, left and bottom edges (window pixels).
+PANEL_MARGIN = 10
+#: Shortest panel: its title bar and a few lines, in a window smaller than that.
+MIN_PANEL_HEIGHT = 100.0
+#: The panel stands where it is put and follows the window's height: a drag of its title bar or
+#: edge would move it over the scene, and a size kept from a smaller window leaves items below
+#: the fold (or empty space under them); its background is cleared by the viewer (`draw_panel`).
+_WINDOW_FLAGS = (
+    imgui.WindowFlags_.no_background
+    | imgui.WindowFlags_.no_move
+    | imgui.WindowFlags_.no_resize
+    | imgui.WindowFlags_.no_collapse
+)
 #: The panel window's title, its imgui name.
 PANEL_TITLE = "vertexlight"
 #: Height of the status line, in text lines: a message longer than that is cut (its tooltip has it all).
@@ -85,12 +100,11 @@ def draw_panel(
     The window is drawn without its background: blending that rectangle over the scene (a
     third of a 1280x720 frame) was the largest part of the panel's rasterising under
     llvmpipe; the caller clears `background` to the opaque window color instead."""
-    height = imgui.get_io().display_size.y
-    imgui.set_next_window_pos((10, 10), imgui.Cond_.first_use_ever)
-    imgui.set_next_window_size((PANEL_WIDTH, max(100.0, height - 20)), imgui.Cond_.first_use_ever)
+    imgui.set_next_window_pos((PANEL_MARGIN, PANEL_MARGIN), imgui.Cond_.always)
+    imgui.set_next_window_size(panel_size(imgui.get_io().display_size.y), imgui.Cond_.always)
     asked = PanelInput()
     edits = asked.edits
-    with imgui_ctx.begin(PANEL_TITLE, None, imgui.WindowFlags_.no_background) as window:
+    with imgui_ctx.begin(PANEL_TITLE, None, _WINDOW_FLAGS) as window:
         asked.background = (*imgui.get_window_pos(), *imgui.get_window_size())
         if window.expanded:
             status = STATUS_LINES * imgui.get_text_line_height_with_spacing() + imgui.get_style().item_spacing.y
@@ -106,6 +120,12 @@ def draw_panel(
                 _help_section()
             _status_line(scene, status)
     return asked
+
+
+def panel_size(window_height: float) -> tuple[float, float]:
+    """The panel's size in a window `window_height` tall: PANEL_WIDTH wide, the window's height
+    less the margins above and below (at least MIN_PANEL_HEIGHT)."""
+    return PANEL_WIDTH, max(MIN_PANEL_HEIGHT, window_height - 2 * PANEL_MARGIN)
 
 
 def _scene_section(scene: Scene, edits: list[Edit]) -> bool:
@@ -146,36 +166,85 @@ def _render_section(scene: Scene, edits: list[Edit], features: Features | None) 
         edits.append(Edit(Scene.set_cull_back_faces, (cull,)))
 
 
+#: Rows of the light list in view at once; more lights scroll inside it (only the rows in view are
+#: built: 4,096 lights cost the panel what 8 do).
+LIGHT_ROWS = 8
+
+
 def _lights_section(scene: Scene, edits: list[Edit]) -> None:
+    """The ambient color, the list of lights (on / off, click to select, as keys 1-9 and Tab do)
+    and the selected light's editors below it: one light's widgets whatever their number."""
     imgui.separator_text("Lighting")
     changed, ambient = imgui.color_edit3("ambient", list(scene.ambient), _COLOR_FLAGS)
     if changed:
         edits.append(Edit(Scene.set_ambient, (_color(ambient),)))
-    remove = None
-    for index in range(len(scene.lights)):
-        with imgui_ctx.push_id(str(index)):
+    _light_list(scene, edits)
+    index = scene.selected
+    if index is not None:
+        with imgui_ctx.push_id(f"light {index}"):
             if _light_widgets(scene, index, edits):
-                remove = index
-    if remove is not None:
-        edits.append(Edit(Scene.remove_light, (remove,)))
+                edits.append(Edit(Scene.remove_light, (index,)))
+    else:
+        imgui.text_disabled("no light selected: click one in the list or on its marker")
     if imgui.button("Add light (N)"):
         edits.append(Edit(Scene.add_light, (scene.camera.target,)))
 
 
-def _light_widgets(scene: Scene, index: int, edits: list[Edit]) -> bool:
-    """The editors of light `index`, asked for as one edit (a refused value is reported, the
-    light kept); True when its remove button was pressed."""
-    light, changes = scene.lights[index], {}
+def light_title(scene: Scene, index: int) -> str:
+    """A light's line in the list: its number (its key up to 9) and name, "(off)" when off."""
+    light = scene.lights[index]
+    return f"{index + 1}: {light.name or 'light'}" + ("" if light.enabled else " (off)")
+
+
+def _light_list(scene: Scene, edits: list[Edit]) -> None:
+    """One row per light in a region LIGHT_ROWS rows tall at most, only the rows in view built
+    (imgui's list clipper); the region scrolls to the selected light when it changes."""
+    count = len(scene.lights)
+    if not count:
+        imgui.text_disabled("no lights: Add light (N)")
+        return
+    row = imgui.get_frame_height_with_spacing()
+    height = min(count, LIGHT_ROWS) * row + imgui.get_style().window_padding.y
+    with imgui_ctx.begin_child("lights", (0, height), imgui.ChildFlags_.borders):
+        selected = scene.selected
+        if selected is not None and imgui.get_state_storage().get_int(imgui.get_id("shown"), -1) != selected:
+            imgui.get_state_storage().set_int(imgui.get_id("shown"), selected)
+            top = imgui.get_scroll_y()
+            at = selected * row
+            if not top <= at <= top + height - 2 * row:  # out of view: scrolled to it
+                imgui.set_scroll_y(max(0.0, at - (min(count, LIGHT_ROWS) // 2) * row))
+        clipper = imgui.ListClipper()
+        clipper.begin(count, row)
+        while clipper.step():
+            for index in range(clipper.display_start, clipper.display_end):
+                with imgui_ctx.push_id(str(index)):
+                    _light_row(scene, index, edits)
+        clipper.end()
+
+
+def _light_row(scene: Scene, index: int, edits: list[Edit]) -> None:
+    """A light's row: on / off, its color, its title (a click selects it)."""
+    light = scene.lights[index]
     changed, enabled = imgui.checkbox("##enabled", light.enabled)
     if changed:
-        changes["enabled"] = enabled
-    imgui.set_item_tooltip("on / off (Space)")
+        edits.append(Edit(Scene.update_light, (index,), {"enabled": enabled}, refused=f"light {index + 1}"))
+    imgui.set_item_tooltip("on / off (Space for the selected light)")
     imgui.same_line()
-    title = f"{index + 1}: {light.name or 'light'}" + ("" if light.enabled else " (off)")
-    width = imgui.get_content_region_avail().x - 70
-    if imgui.selectable(title, index == scene.selected, 0, (width, 0))[0]:
+    imgui.color_button("##swatch", imgui.ImVec4(*display_color(light.color), 1.0), imgui.ColorEditFlags_.no_tooltip)
+    imgui.same_line()
+    # the row's width: a selectable's box reaches half the item spacing past each side of its size
+    width = imgui.get_content_region_avail().x - imgui.get_style().item_spacing.x
+    if imgui.selectable(light_title(scene, index), index == scene.selected, 0, (width, 0))[0]:
         edits.append(Edit(Scene.select, (index,)))
-    imgui.same_line()
+
+
+def _light_widgets(scene: Scene, index: int, edits: list[Edit]) -> bool:
+    """The editors of light `index` (the selected one), asked for as one edit (a refused value is
+    reported, the light kept); True when its remove button was pressed."""
+    light, changes = scene.lights[index], {}
+    right = imgui.get_cursor_pos_x() + imgui.get_content_region_avail().x  # the line's end
+    imgui.text(light_title(scene, index))
+    imgui.same_line(right - imgui.calc_text_size("remove").x - 2 * imgui.get_style().frame_padding.x)
     removed = imgui.small_button("remove")
     imgui.indent()
     changed, color = imgui.color_edit3("color", list(light.color), _COLOR_FLAGS)
@@ -191,7 +260,6 @@ def _light_widgets(scene: Scene, index: int, edits: list[Edit]) -> bool:
         changes["position"] = tuple(typed_value(v) for v in position)
     imgui.unindent()
     if changes:
-        edits.append(Edit(Scene.select, (index,)))
         edits.append(Edit(Scene.update_light, (index,), changes, refused=f"light {index + 1}"))
     return removed
 
@@ -219,19 +287,25 @@ def _rig_section(scene: Scene, edits: list[Edit]) -> None:
 
 
 def _stats_section(stats: FrameStats, watch: ErrorWatch, idle: bool) -> None:
+    """The frame's readouts, each on a line of its own that never wraps, the numbers in fixed
+    columns: whatever their digits, "idle" coming or going, the error going stale, no line
+    grows or appears, so nothing below moves under the mouse."""
     imgui.separator_text(f"Frame (readouts refresh at {REFRESH_HZ} Hz)")
     m, c = stats.medians(), stats.counts
-    if stats.count:
-        idle_note = "; idle" if idle else ""  # a suffix, not a line: the layout does not move
-        imgui.text(f"{stats.fps():.1f} fps, frame {m['frame'] * 1e3:.2f} ms (median of drawn frames){idle_note}")
-        if idle:
+    with imgui_ctx.push_text_wrap_pos(-1.0):  # one line each, whatever it holds
+        right = imgui.get_cursor_pos_x() + imgui.get_content_region_avail().x  # the line's end
+        if stats.count:
+            imgui.text(f"{stats.fps():.1f} fps, frame {readout_ms(m['frame'])} ms (median of drawn frames)")
+        else:
+            imgui.text("fps -: no frame timed yet (the first frame)")
+        if idle:  # in a column of its own at the line's end: the line is never longer for it
+            imgui.same_line(right - imgui.calc_text_size(_IDLE).x)
+            imgui.text_disabled(_IDLE)
             imgui.set_item_tooltip("idle: nothing changes, no frame drawn until something does")
-    else:
-        imgui.text("fps -: no frame timed yet (the first frame)")
-    _error_readout(watch)
-    ms = {name: f"{value * 1e3:.3g}" if stats.count else "-" for name, value in m.items()}
-    imgui.text(f"ms: shade {ms['shading']}, draw {ms['drawing']}, panel {ms['panel']}, swap {ms['swap']}")
-    imgui.text(f"lights {c.lights}, skipped {c.lights_skipped}; vertices lit {c.vertices_lit:,}")
+        _phase_table(stats)
+        imgui.text(f"lights {c.lights:,}, skipped {c.lights_skipped:,}")
+        imgui.text(f"vertices lit {c.vertices_lit:,} (last lighting update)")
+        _error_readout(watch)
     times = stats.frame_times() * 1e3
     if len(times) and implot.begin_plot("##frame times", (-1, 44), implot.Flags_.no_legend | implot.Flags_.no_menus):
         top, clipped = stats.plot_top()
@@ -243,20 +317,74 @@ def _stats_section(stats: FrameStats, watch: ErrorWatch, idle: bool) -> None:
         implot.end_plot()
 
 
+#: The word that says the viewer waits for events, at the end of the Frame section's first line.
+_IDLE = "idle"
+#: The widest number `readout_ms` writes: every column of the phase table holds it.
+_WIDEST_MS = "000000"  # five characters and a space between columns
+
+
+def readout_ms(seconds: float) -> str:
+    """Seconds as milliseconds in at most five characters: three decimals below 1 ms (0.331),
+    three significant digits below a second (2.85, 16.6, 206), whole milliseconds above (1234,
+    99999 at most): the readouts' columns are sized for that."""
+    ms = seconds * 1e3
+    if not math.isfinite(ms) or ms < 0:
+        return "-"
+    if ms >= 99999.5:
+        return "99999"
+    if ms >= 999.5:
+        return f"{ms:.0f}"
+    return f"{ms:.3f}" if ms < 1 else f"{ms:#.3g}".rstrip(".")
+
+
+def _phase_table(stats: FrameStats) -> None:
+    """The median milliseconds of each phase of the frame, under their names, in columns of fixed
+    width (wide enough for any value `readout_ms` writes)."""
+    m = stats.medians()
+    names = ("shade", "draw", "panel", "swap")
+    width = max(imgui.calc_text_size(text).x for text in (*names, _WIDEST_MS))
+    flags = imgui.TableFlags_.sizing_fixed_fit | imgui.TableFlags_.no_host_extend_x
+    with imgui_ctx.begin_table("phases", 1 + len(names), flags) as table:
+        if not table:
+            return
+        imgui.table_setup_column("ms", imgui.TableColumnFlags_.width_fixed, imgui.calc_text_size("ms: ").x)
+        for name in names:
+            imgui.table_setup_column(name, imgui.TableColumnFlags_.width_fixed, width)
+        imgui.table_next_row()
+        for text in ("", *names):
+            imgui.table_next_column()
+            imgui.text_disabled(text)
+        imgui.table_next_row()
+        imgui.table_next_column()
+        imgui.text("ms:")
+        for phase in ("shading", "drawing", "panel", "swap"):
+            imgui.table_next_column()
+            imgui.text(readout_ms(m[phase]) if stats.count else "-")
+    imgui.set_item_tooltip(
+        "median milliseconds of each part of the frame: shading the vertices, drawing the scene, the "
+        "panel, and the rest (swap, waiting for the rasteriser)"
+    )
+
+
 def _error_readout(watch: ErrorWatch) -> None:
-    """The error of the level drawn against exact lighting, and how current it is."""
+    """The error of the level drawn against exact lighting, and how current it is: two lines
+    always, the second saying whether the first is current (stale, computing, waiting)."""
     reading = watch.reading
     if reading is None:
-        waiting = "computing..." if watch.computing or not watch.settling else "when the lights rest"
-        imgui.text(f"error rms -, max -  ({waiting})")
+        imgui.text("error rms -, max -")
     elif watch.stale:
-        imgui.text_colored(_STALE, f"error rms {reading.level.rms:.4f}, max {reading.level.max:.3f}  (stale)")
+        imgui.text_colored(_STALE, f"error rms {reading.level.rms:.4f}, max {reading.level.max:.3f} (stale)")
     else:
         imgui.text(f"error rms {reading.level.rms:.4f}, max {reading.level.max:.3f}")
     s = watch.samples
     imgui.set_item_tooltip(f"against exact lighting at {s * s} points per triangle (samples={s}), in the background")
     if watch.stale:
-        imgui.text_disabled("  lights moved: recomputed when they rest")
+        note = "  lights moved: recomputed when they rest"
+    elif reading is None:
+        note = "  computing..." if watch.computing or not watch.settling else "  computed when the lights rest"
+    else:
+        note = "  of the level drawn, against exact lighting"
+    imgui.text_disabled(note)
 
 
 def _tessellation_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) -> None:

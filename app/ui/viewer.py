@@ -35,7 +35,7 @@ import lighting
 from app.gl.capabilities import Features, current_features
 from app.gl.gl_view import begin_scene, clear_box, draw_mesh
 from app.gl.imgui_fixed import FixedFunctionRenderer
-from app.gl.markers import draw_drop_lines, draw_markers, draw_radius
+from app.gl.markers import draw_drop_lines, draw_markers, draw_radius, drop_line_lights
 from app.gl.panel_image import Box, PanelImage, clamp_box
 from app.gl.path_probe import PathProbe
 from app.gl.render_exact import ExactView, draw_split, open_exact_view
@@ -273,8 +273,9 @@ class Viewer:
         if begin_scene(self.scene.camera, self.scene.mesh.frame, width, height):
             self._draw_mesh(changed)
             pixel_scale = framebuffer_scale(self.controls.window_size, (width, height))[1]
-            feet = self._feet.below(self.scene.tessellation.authored, [light.position for light in self.scene.lights])
-            draw_drop_lines(self.scene, feet, pixel_scale, self.features.depth_clamp)
+            dropped = drop_line_lights(self.scene)
+            feet = self._feet.below(self.scene.tessellation.authored, [self.scene.lights[k].position for k in dropped])
+            draw_drop_lines(self.scene, dropped, feet, pixel_scale, self.features.depth_clamp)
             draw_radius(self.scene, pixel_scale)
             draw_markers(self.scene, pixel_scale, self.features.depth_clamp)
         drawn = time.perf_counter()
