@@ -104,7 +104,12 @@ def draw_panel(
     imgui.set_next_window_size(panel_size(imgui.get_io().display_size.y), imgui.Cond_.always)
     asked = PanelInput()
     edits = asked.edits
-    with imgui_ctx.begin(PANEL_TITLE, None, _WINDOW_FLAGS) as window:
+    popup = imgui.get_style().color_(imgui.Col_.popup_bg)
+    opaque = imgui.ImVec4(popup.x, popup.y, popup.z, 1.0)  # a popup (level list, color picker) hides what is under it
+    with (
+        imgui_ctx.push_style_color(imgui.Col_.popup_bg, opaque),
+        imgui_ctx.begin(PANEL_TITLE, None, _WINDOW_FLAGS) as window,
+    ):
         asked.background = (*imgui.get_window_pos(), *imgui.get_window_size())
         if window.expanded:
             status = STATUS_LINES * imgui.get_text_line_height_with_spacing() + imgui.get_style().item_spacing.y
@@ -203,8 +208,8 @@ def _light_list(scene: Scene, edits: list[Edit]) -> None:
     if not count:
         imgui.text_disabled("no lights: Add light (N)")
         return
-    row = imgui.get_frame_height_with_spacing()
-    height = min(count, LIGHT_ROWS) * row + imgui.get_style().window_padding.y
+    style, row = imgui.get_style(), imgui.get_frame_height_with_spacing()
+    height = min(count, LIGHT_ROWS) * row - style.item_spacing.y + 2 * style.window_padding.y  # no scrollbar for 8
     with imgui_ctx.begin_child("lights", (0, height), imgui.ChildFlags_.borders):
         selected = scene.selected
         if selected is not None and imgui.get_state_storage().get_int(imgui.get_id("shown"), -1) != selected:
