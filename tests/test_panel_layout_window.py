@@ -35,9 +35,7 @@ def frame_times(seconds: float) -> FrameStats:
     return stats
 
 
-def test_no_widget_moves_while_the_mouse_moves_over_the_panel_and_the_readouts_change(
-    open_viewer, room, monkeypatch
-):
+def test_no_widget_moves_while_the_mouse_moves_over_the_panel_and_the_readouts_change(open_viewer, room, monkeypatch):
     drawn = Drawn(monkeypatch)
     x = XInput(open_viewer(room, SIZE))
     viewer = x.viewer
@@ -51,7 +49,7 @@ def test_no_widget_moves_while_the_mouse_moves_over_the_panel_and_the_readouts_c
     for k, (seconds, idle) in enumerate(cases):
         viewer.stats = frame_times(seconds)
         viewer.idle = idle
-        room.move_light(0, light + (0.05 * (k + 1), 0.0, 0.0))  # the error readout goes stale
+        room.move_light(0, light + np.array([0.05 * (k + 1), 0.0, 0.0]))  # the error readout goes stale
         x.move(40 + 50 * k, 120 + 90 * k, frames=2)
         assert drawn.layout() == first, (seconds, idle)
     for _ in range(400):  # the lights rest: the error is computed, its readout current again
@@ -64,7 +62,7 @@ def test_no_widget_moves_while_the_mouse_moves_over_the_panel_and_the_readouts_c
 
 
 def panel_height(viewer) -> float:
-    x0, y0, x1, y1 = viewer.controls.gui_rect
+    _, y0, _, y1 = viewer.controls.gui_rect
     return y1 - y0
 
 
@@ -108,7 +106,7 @@ def test_every_item_can_be_scrolled_into_view_at_1280x720_with_8_lights_and_a_gl
     x.click(*drawn.center("collapsing_header", "Controls"))
     scroll_to_the_end(x)
     status = min(rect[1] for label, rect in drawn.find("messages: saved files"))
-    x0, y0, x1, y1 = x.viewer.controls.gui_rect
+    _, y0, _, y1 = x.viewer.controls.gui_rect
     assert y1 <= 720
     for key in (("button", "Save rig"), ("button", "Load rig"), ("collapsing_header", "Controls")):
         top, bottom = drawn.items[key][1], drawn.items[key][3]
@@ -141,7 +139,7 @@ def test_the_level_list_popup_hides_the_widgets_under_it(open_viewer, room, monk
     entries = [rect for label, rect in items.rects.items() if label.startswith("max edge")]
     assert entries
     # the popup's rows, right of their text: nothing but the popup's own background, opaque
-    for x0, y0, x1, y1 in entries:
+    for _, y0, x1, y1 in entries:
         px, py = round(x1 - 4), round((y0 + y1) / 2)
         assert np.abs(image[py, px].astype(float) - background).max() <= 1, (px, py, image[py, px], background)
 

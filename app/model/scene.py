@@ -124,18 +124,22 @@ class Notice:
 
     text: str
     error: bool = False
+    about: str | None = None  # the panel field it refuses (`Edit.refused`): a later success there clears it
 
 
 @dataclass(frozen=True)
 class Edit:
     """A change a frame stage decided on: `method` (a Scene method) called with `args` and `kwargs`
-    when the viewer applies it. With `refused` set, a ValueError from it (a value the scene refuses)
-    becomes an error notice starting with `refused` instead of propagating."""
+    when the viewer applies it. With `refused` set (the field as the panel shows it), a ValueError
+    from it (a value the scene refuses) becomes an error notice starting with `refused` instead of
+    propagating, `code_name` (the code's name of the value, which its messages start with) replaced by
+    it; such a notice is cleared by the next edit of the same `refused` that succeeds."""
 
     method: Callable[..., object]
     args: tuple = ()
     kwargs: Mapping[str, object] = field(default_factory=dict)
     refused: str | None = None
+    code_name: str | None = None
 
 
 class Scene:
@@ -259,16 +263,29 @@ class Scene:
     def apply(self, edits: Iterable[Edit]) -> None:
         """Make the edits a frame stage returned, in order (see `Edit`)."""
         for edit in edits:
+            before = self.notice
             try:
                 edit.method(self, *edit.args, **edit.kwargs)
             except ValueError as e:
                 if edit.refused is None:
                     raise
-                self.notify(f"{edit.refused}: {e}", error=True)
+                reason = str(e)
+                if edit.code_name and reason.startswith(f"{edit.code_name}: "):
+                    reason = reason[len(edit.code_name) + 2 :]
+                self.notify(f"{edit.refused}: {reason}", error=True, about=edit.refused)
+                continue
+            if edit.refused is None:
+                continue
+            if self.notice is not before and self.notice is not None:  # what the edit said (a refusal it kept)
+                named = edit.code_name
+                text = self.notice.text.replace(f"{named}: ", f"{edit.refused}: ") if named else None
+                self.notice = replace(self.notice, text=text or self.notice.text, about=edit.refused)
+            elif before is not None and before.error and before.about == edit.refused:
+                self.notice = None  # the value refused before is now accepted
 
-    def notify(self, text: str, error: bool = False) -> None:
-        """Show `text` in the panel's status line."""
-        self.notice = Notice(text, error)
+    def notify(self, text: str, error: bool = False, about: str | None = None) -> None:
+        """Show `text` in the panel's status line (`about`: the panel field it is about, see `Edit`)."""
+        self.notice = Notice(text, error, about)
 
     def set_render_path(self, path: str | None) -> None:
         """Force a render path, or with None go back to the automatic choice. A path the GL

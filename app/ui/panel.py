@@ -403,7 +403,7 @@ def _tessellation_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) ->
     _field_width("target (Enter)")
     changed, text = imgui.input_text("target (Enter)", f"{scene.target_error:g}", _ENTER)
     if changed:
-        _typed(edits, "target rms", text, Scene.set_target_error)
+        _typed(edits, "target", text, Scene.set_target_error, "target_error")
     imgui.set_item_tooltip("the rms error auto mode must stay below: type a number and press Enter")
     _field_width("level (T)")
     preview = level_label(scene.max_edge) + (" (auto)" if scene.auto_tessellation else "")
@@ -418,7 +418,7 @@ def _tessellation_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) ->
     shown = scene.max_edge if scene.max_edge is not None else tessellation.longest_edge
     changed, text = imgui.input_text("max edge (Enter)", f"{shown:.4g}", _ENTER)
     if changed:
-        _typed(edits, "max edge", text, Scene.set_tessellation)
+        _typed(edits, "max edge", text, Scene.set_tessellation, "max_edge")
     imgui.set_item_tooltip("type any edge length (world units) and press Enter: subdivide until no edge is longer")
     mesh = scene.mesh
     imgui.text(f"drawing {mesh.triangle_count:,} triangles, {mesh.vertex_count:,} vertices")
@@ -542,17 +542,17 @@ def typed_value(value: float) -> float:
     return float(str(np.float32(value)))
 
 
-def _typed(edits: list[Edit], what: str, text: str, method: Callable[..., object]) -> None:
-    """A typed number for `method` (a Scene method); text that is not a number, or a value the
-    scene refuses (ValueError), is said in the status line."""
+def _typed(edits: list[Edit], what: str, text: str, method: Callable[..., object], code_name: str) -> None:
+    """A typed number for `method` (a Scene method) into the field the panel calls `what` (the code
+    calls it `code_name`); text that is not a number, or a value the scene refuses (ValueError), is said
+    in the status line under the panel's name, until a value typed there is accepted."""
     try:
         value = float(text.strip())
     except ValueError:
-        edits.append(
-            Edit(Scene.notify, (f"{what}: {text.strip()!r} is not a number; nothing changed",), {"error": True})
-        )
+        said = f"{what}: {text.strip()!r} is not a number; nothing changed"
+        edits.append(Edit(Scene.notify, (said,), {"error": True, "about": what}))
         return
-    edits.append(Edit(method, (value,), refused=what))
+    edits.append(Edit(method, (value,), refused=what, code_name=code_name))
 
 
 def _status_line(scene: Scene, height: float) -> None:

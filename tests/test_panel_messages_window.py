@@ -1,0 +1,60 @@
+"""The status line's refusals as a user meets them (issue 22): named as the panel names the field,
+and gone once the value typed there is accepted; typed through the X server (xdotool)."""
+
+from __future__ import annotations
+
+from app.model.scene import Edit, Scene, load_scene
+from tests.builders import DEFAULT_SCENE
+from tests.test_viewer_first_minutes import SCENE_SPOT, ItemRects, XInput
+from tests.test_viewer_window import SIZE
+
+
+def type_into(x: XInput, items: ItemRects, label: str, text: str) -> None:
+    x.click(*items.start(label))
+    x.key("ctrl+a")
+    x.run("type", "--", text)
+    x.key("Return")
+    x.move(*SCENE_SPOT)
+
+
+def test_a_refused_target_is_named_as_the_panel_shows_it_and_cleared_when_a_good_value_is_typed(
+    open_viewer, monkeypatch
+):
+    scene = load_scene(DEFAULT_SCENE, aspect=SIZE[0] / SIZE[1])
+    items = ItemRects(monkeypatch, "input_text", "checkbox")
+    x = XInput(open_viewer(scene, SIZE))
+    type_into(x, items, "target (Enter)", "0")
+    assert scene.notice.error and scene.notice.text == "target: must be finite and > 0, got 0.0", scene.notice
+    type_into(x, items, "target (Enter)", "0.05")
+    x.click(*items.center("auto: rms below"))
+    assert scene.target_error == 0.05 and scene.auto_tessellation
+    assert scene.notice is None or not scene.notice.error, scene.notice
+
+
+def test_a_refused_max_edge_says_max_edge_and_a_later_accepted_one_clears_it(open_viewer, monkeypatch):
+    scene = load_scene(DEFAULT_SCENE, aspect=SIZE[0] / SIZE[1])
+    items = ItemRects(monkeypatch, "input_text")
+    x = XInput(open_viewer(scene, SIZE))
+    type_into(x, items, "max edge (Enter)", "-2")
+    assert scene.notice.error and "max edge: must be finite and > 0, got -2.0" in scene.notice.text, scene.notice
+    assert "max_edge" not in scene.notice.text
+    type_into(x, items, "max edge (Enter)", "4")
+    assert scene.max_edge == 4.0 and scene.notice is None, scene.notice
+
+
+def test_a_success_clears_only_the_refusal_about_its_own_field(floor):
+    scene = Scene(floor(4))
+    target = Edit(Scene.set_target_error, (0.0,), refused="target", code_name="target_error")
+    scene.apply([target])
+    assert scene.notice.text == "target: must be finite and > 0, got 0.0" and scene.notice.about == "target"
+    scene.apply([Edit(Scene.update_light, (0,), {"radius": 2.0}, refused="light 1")])  # another field
+    assert scene.notice is not None and scene.notice.about == "target"
+    scene.apply([Edit(Scene.set_target_error, (0.05,), refused="target", code_name="target_error")])
+    assert scene.notice is None and scene.target_error == 0.05
+
+
+def test_a_message_that_is_not_a_refusal_stays_after_an_accepted_value(floor):
+    scene = Scene(floor(4))
+    scene.notify("rig saved to r.json")
+    scene.apply([Edit(Scene.set_target_error, (0.05,), refused="target", code_name="target_error")])
+    assert scene.notice.text == "rig saved to r.json"
