@@ -81,6 +81,20 @@ def test_hand_written_rig_with_integers_and_a_bom_loads(tmp_path: Path) -> None:
     assert rig.ambient == (0.15, 0.15, 0.15)
 
 
+def test_a_rig_a_person_writes_without_version_name_or_enabled_loads_with_the_defaults(tmp_path: Path) -> None:
+    path = tmp_path / "mine.json"
+    light = {"position": [0, 1, 2], "color": [1, 0.5, 0], "radius": 3}
+    lights = [GOOD_LIGHT, light, {**light, "enabled": False}]
+    path.write_text(json.dumps({"ambient": [0.1, 0.1, 0.1], "lights": lights}))
+    rig = load_rig(path)
+    assert _names(rig) == ["red", "light 2", "light 3"]  # a missing name: "light N", N its place from 1
+    assert [light.enabled for light in rig.lights] == [True, True, False]
+    assert rig.lights[1] == PointLight(position=(0, 1, 2), color=(1, 0.5, 0), radius=3.0, name="light 2")
+    save_rig(path, rig)  # saved with every key
+    saved = json.loads(path.read_text())
+    assert saved["version"] == 1 and all(set(item) == set(GOOD_LIGHT) for item in saved["lights"])
+
+
 MALFORMED = {
     # name: (file text, expected message after "<path>: ")
     "negative radius": (_rig_json(radius=-1), "lights[1].radius: must be finite and > 0, got -1.0"),
@@ -89,8 +103,6 @@ MALFORMED = {
     "radius as boolean": (_rig_json(radius=True), "lights[1].radius: expected a number, got a boolean"),
     "radius too large": (_rig_json(radius=10**400), "lights[1].radius: number too large"),
     "missing radius": (_rig_json(radius=None), "lights[1]: missing key 'radius'"),
-    "missing name": (_rig_json(name=None), "lights[1]: missing key 'name'"),
-    "missing enabled": (_rig_json(enabled=None), "lights[1]: missing key 'enabled'"),
     "unknown key": (_rig_json(radus=2), "lights[1]: unknown key 'radus'"),
     "color null component": (_rig_json(color=[1, None, 0]), "lights[1].color[1]: expected a number, got null"),
     "color two components": (_rig_json(color=[1, 0]), "lights[1].color: expected 3 numbers, got 2"),
@@ -102,7 +114,8 @@ MALFORMED = {
     "light not object": ({"version": 1, "ambient": [0, 0, 0], "lights": [[1, 2]]}, "lights[0]: expected a JSON"),
     "lights not array": ({"version": 1, "ambient": [0, 0, 0], "lights": {}}, "lights: expected an array of lights"),
     "missing lights": ({"version": 1, "ambient": [0, 0, 0]}, "rig: missing key 'lights'"),
-    "missing version": ({"ambient": [0, 0, 0], "lights": []}, "rig: missing key 'version'"),
+    "missing ambient": ({"version": 1, "lights": []}, "rig: missing key 'ambient'"),
+    "missing position": (_rig_json(position=None), "lights[1]: missing key 'position'"),
     "future version": ({"version": 2, "ambient": [0, 0, 0], "lights": []}, "version: this program reads version 1"),
     "version as boolean": ({"version": True, "ambient": [0, 0, 0], "lights": []}, "version: this program reads"),
     "version as float": ({"version": 1.5, "ambient": [0, 0, 0], "lights": []}, "version: this program reads"),

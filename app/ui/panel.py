@@ -27,7 +27,7 @@ from app.model.heatmap import DIFFERENCE_TOP, STOPS, heat_top
 from app.model.keys import KEYS
 from app.model.panel_refresh import REFRESH_HZ
 from app.model.picking import project
-from app.model.scene import RENDER_PATHS, VIEW_MODES, Edit, Scene
+from app.model.scene import DEFAULT_SCENE, RENDER_PATHS, VIEW_MODES, Edit, Scene
 from app.model.stats import FrameStats
 from lighting.light import MAX_COLOR
 from lighting.measuring.tradeoff import level_label
@@ -62,8 +62,17 @@ _DIVIDER = imgui.IM_COL32(235, 235, 235, 230)
 
 
 def _color(values: list[float]) -> tuple[float, float, float]:
-    """A color from a widget: clipped into the range lights accept."""
-    return tuple(float(v) for v in np.clip(values, 0.0, MAX_COLOR))  # type: ignore[return-value]
+    """A color from a widget: clipped into the range lights accept, each component as the person
+    meant it (`typed_value`: 0.15, not 0.15000000596046448, in the rig saved)."""
+    return tuple(typed_value(v) for v in np.clip(values, 0.0, MAX_COLOR))  # type: ignore[return-value]
+
+
+def rig_save_path(path: Path) -> Path:
+    """Where Save rig writes the rig named `path`: there, except for a file of the checkout's bundled
+    scene (`assets/`), which is never overwritten: the current directory instead, as screenshots go."""
+    if path.resolve().parent == DEFAULT_SCENE.parent:
+        return Path.cwd() / path.name
+    return path
 
 
 @dataclass(frozen=True)
@@ -286,7 +295,10 @@ def _rig_section(scene: Scene, edits: list[Edit]) -> None:
     if (save or load) and rig_path is None:
         edits.append(Edit(Scene.notify, ("rig: enter a file name first",), {"error": True}))
     elif save:
-        edits.append(Edit(Scene.save_rig_file, (rig_path,)))
+        target = rig_save_path(rig_path)
+        if target != rig_path:  # the field shows where it went: Load rig reads it back
+            edits.append(Edit(Scene.set_rig_path, (target,)))
+        edits.append(Edit(Scene.save_rig_file, (target,)))
     elif load:
         edits.append(Edit(Scene.load_rig_file, (rig_path,)))
 

@@ -1,9 +1,13 @@
 """Light rigs as JSON files: a set of point lights plus the scene ambient.
 
-Format (version 1), every key required, unknown keys refused::
+Format (version 1), unknown keys refused::
 
     {"version": 1, "ambient": [r, g, b],
      "lights": [{"name": "red", "position": [x, y, z], "color": [r, g, b], "radius": r, "enabled": true}, ...]}
+
+"ambient", "lights" and each light's "position", "color" and "radius" are required; a rig a
+person writes may leave out the rest, which take their defaults: "version" 1, "enabled" true,
+"name" "light N" (N its place in the list, from 1). Saved rigs carry every key.
 
 Loading checks the JSON types here and the values with the validators of
 `lighting.light`, so a rig file accepts exactly what `PointLight` accepts.
@@ -17,6 +21,7 @@ from __future__ import annotations
 
 import json
 import reprlib
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,6 +36,9 @@ MAX_RIG_BYTES = 16 * 2**20
 _INT_DIGITS = 600
 _RIG_KEYS = ("version", "ambient", "lights")
 _LIGHT_KEYS = ("name", "position", "color", "radius", "enabled")
+#: The keys a file may leave out, with their defaults (a light's name comes from its index).
+_RIG_DEFAULTS = {"version": VERSION}
+_LIGHT_DEFAULTS = {"enabled": True}
 _JSON_TYPES = {
     type(None): "null",
     bool: "a boolean",
@@ -115,23 +123,24 @@ def _unique_keys(pairs: list[tuple[str, object]]) -> dict[str, object]:
 
 
 def _rig_from_json(data: object) -> Rig:
-    data = _object(data, "rig", _RIG_KEYS)
-    version = data["version"]
+    data = _object(data, "rig", _RIG_KEYS, _RIG_DEFAULTS)
+    version = data.get("version", VERSION)
     if type(version) is not int or version != VERSION:
         raise ValueError(f"version: this program reads version {VERSION}, got {_cut_repr(version)}")
     ambient = color_vector(_json_numbers(data["ambient"], "ambient"), "ambient")
     lights = data["lights"]
     if not isinstance(lights, list):
         raise ValueError(f"lights: expected an array of lights, got {_json_type(lights)}")
-    return Rig(tuple(_light_from_json(item, f"lights[{i}]") for i, item in enumerate(lights)), ambient)
+    return Rig(tuple(_light_from_json(item, i) for i, item in enumerate(lights)), ambient)
 
 
-def _light_from_json(data: object, field: str) -> PointLight:
-    data = _object(data, field, _LIGHT_KEYS)
-    name = data["name"]
+def _light_from_json(data: object, index: int) -> PointLight:
+    field = f"lights[{index}]"
+    data = _object(data, field, _LIGHT_KEYS, {**_LIGHT_DEFAULTS, "name": None})
+    name = data.get("name", f"light {index + 1}")
     if not isinstance(name, str):
         raise ValueError(f"{field}.name: expected a string, got {_json_type(name)}")
-    enabled = data["enabled"]
+    enabled = data.get("enabled", _LIGHT_DEFAULTS["enabled"])
     if not isinstance(enabled, bool):
         raise ValueError(f"{field}.enabled: expected true or false, got {_cut_repr(enabled)}")
     position = _json_numbers(data["position"], f"{field}.position")
@@ -143,12 +152,12 @@ def _light_from_json(data: object, field: str) -> PointLight:
         raise ValueError(f"{field}.{e}") from None
 
 
-def _object(data: object, field: str, keys: tuple[str, ...]) -> dict[str, object]:
-    """`data` as a JSON object with exactly `keys`."""
+def _object(data: object, field: str, keys: tuple[str, ...], optional: Mapping[str, object]) -> dict[str, object]:
+    """`data` as a JSON object with `keys` and no other, those of `optional` allowed to be missing."""
     if not isinstance(data, dict):
         raise ValueError(f"{field}: expected a JSON object, got {_json_type(data)}")
     for key in keys:
-        if key not in data:
+        if key not in data and key not in optional:
             raise ValueError(f"{field}: missing key {key!r}")
     unknown = [key for key in data if key not in keys]
     if unknown:
