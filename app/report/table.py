@@ -89,7 +89,7 @@ def _verdict(report: Report) -> str:
         lowest_text = f"lowest: {lowest.label}, rms {lowest.rms:.4g}"
         return f"no level has an rms error under {report.target:g} ({lowest_text}): {advice}"
     if chosen is report.rows[0]:
-        return f"the mesh as authored is under rms {report.target:g} (rms {authored.rms:.4g}): nothing to tessellate"
+        return nothing_to_tessellate(report)
     what = "per frame (shade + draw)" if cost.basis == "shade + frame" else "of shading per update (no GL frame times)"
     # more triangles on the same path cannot cost less: a negative difference is timing noise
     noise = cost.extra_ms < 0 and (cost.basis == "shade" or chosen.render_path == report.rows[0].render_path)
@@ -98,4 +98,17 @@ def _verdict(report: Report) -> str:
         f"coarsest under rms {report.target:g}: {chosen.level.label} (rms {chosen.level.rms:.4g}), "
         f"{chosen.level.triangles:,} triangles: {cost.triangles_ratio:.3g}x the authored {authored.triangles:,}, "
         + extra
+    )
+
+
+def nothing_to_tessellate(report: Report) -> str:
+    """Why no level is finer than the authored mesh: it already meets the target for these lights,
+    with the authored row's own figures (what the scan costs as it is)."""
+    authored, run_ms = report.rows[0].level, report.run_ms(report.rows[0])
+    lights = f"{report.lights} light" + ("" if report.lights == 1 else "s")
+    cost = f", {run_ms:.3f} ms per update" if run_ms is not None else ""
+    return (
+        f"nothing to tessellate: the mesh as authored is already under rms {report.target:g} for these {lights} "
+        f"({authored.triangles:,} triangles, {authored.vertices:,} vertices, rms {authored.rms:.4g}, "
+        f"max {authored.max:.4g}{cost}); finer levels would only cost more (a lower --target asks for them)"
     )
