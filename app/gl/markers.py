@@ -16,6 +16,7 @@ import math
 import numpy as np
 from OpenGL import GL
 
+from app.model.picking import project_points
 from app.model.scene import Scene
 
 #: Drawn disc radius (window pixels); `app.ui.controls.PICK_PIXELS` is the click tolerance.
@@ -181,41 +182,141 @@ def _points(local: np.ndarray, colors: np.ndarray, size: float) -> None:
     GL.glDisableClientState(GL.GL_VERTEX_ARRAY)
 
 
+#: Side of each of the two sprites of the marker atlas (texels, a power of two for OpenGL 1.x):
+#: markers are 17-34 framebuffer pixels across, drawn from it with linear filtering.
+SPRITE_TEXELS = 64
+
+
+def _sprite_atlas(rim: float) -> np.ndarray:
+    """Two discs side by side, RGBA (SPRITE_TEXELS, 2 * SPRITE_TEXELS, 4) uint8, edges
+    antialiased: left a plain white disc (tinted by the vertex color: the selected ring, the
+    disabled light's grey centre), right a white disc in a black rim `rim` of its radius thick (the
+    marker: its fill tinted by the light's color, the rim staying black)."""
+    n = SPRITE_TEXELS
+    centre = (np.arange(n) + 0.5 - n / 2) / (n / 2)  # texel centres, -1..1 across
+    distance = np.hypot(centre[None, :], centre[:, None])
+    texel = 2.0 / n
+    alpha = np.clip((1.0 - distance) / texel + 0.5, 0.0, 1.0)
+    white = np.clip((1.0 - rim - distance) / texel + 0.5, 0.0, 1.0)
+    atlas = np.empty((n, 2 * n, 4), dtype=np.uint8)
+    atlas[:, :n, :3] = 255
+    atlas[:, n:, :3] = np.round(255 * white)[..., None]
+    atlas[..., 3] = np.round(255 * np.concatenate([alpha, alpha], axis=1))
+    return atlas
+
+
+def _quads(centres: np.ndarray, size: float, left: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Corners (4N, 2) and texture coordinates (4N, 2) of squares `size` pixels across at
+    `centres` (N, 2), textured with the atlas's left or right sprite."""
+    corners = np.array([(-1, -1), (1, -1), (1, 1), (-1, 1)], dtype=np.float64) * (size / 2)
+    where = (centres[:, None, :] + corners[None]).reshape(-1, 2)
+    u0 = 0.0 if left else 0.5
+    uv = np.array([(u0, 0.0), (u0 + 0.5, 0.0), (u0 + 0.5, 1.0), (u0, 1.0)])
+    return where, np.tile(uv, (len(centres), 1))
+
+
+def on_top(xy: np.ndarray, shown: np.ndarray, cell: float) -> np.ndarray:
+    """Of the `shown` markers at `xy` (N, 2 pixels), the ones left to draw where they pile up: in
+    each square of the screen `cell` pixels across (a marker's size), only the last drawn, the
+    one on top of the others there. A thousand markers a frame cost llvmpipe ~7 us each whatever
+    their size; a marker-sized square shows at most one of them whole anyway."""
+    index = np.flatnonzero(shown)
+    if len(index) < 2:
+        return shown
+    cells = np.floor(xy[index] / cell).astype(np.int64)
+    keys = cells[:, 0] * (1 << 32) + cells[:, 1]
+    _, last = np.unique(keys[::-1], return_index=True)  # first of the reversed: the last drawn
+    kept = np.zeros_like(shown)
+    kept[index[len(index) - 1 - last]] = True
+    return kept
+
+
 def draw_markers(scene: Scene, pixel_scale: float = 1.0, depth_clamp: bool = True) -> None:
-    """A disc per light where it projects, in one draw call per layer (thousands of lights
-    stay cheap): filled with its color, grey inside when disabled, ringed when selected.
-    `pixel_scale` is framebuffer pixels per window pixel (HiDPI). Drawn in the mesh's
-    local frame, over the geometry; with `depth_clamp` (OpenGL 3.2 or ARB_depth_clamp, see
-    `app.gl.capabilities`) not clipped by the near and far planes, without it a light
-    outside them has no marker."""
+    """A disc per light where it projects, all in one draw call (textured squares over the
+    scene: thousands of lights stay cheap; where they pile up on the screen, those on top, see
+    `on_top`): filled with its color in a dark rim, grey inside when disabled, ringed when
+    selected. `pixel_scale` is framebuffer pixels per window pixel (HiDPI). Placed by the
+    projection picking uses (`app.model.picking.project_points`), so a marker is drawn for every
+    light that can be clicked (beyond the near plane: also beyond the far plane, whatever the
+    context; `depth_clamp` is not needed)."""
     if not scene.lights:
         return
     arrays = _ARRAYS.update(scene.lights)
-    local = scene.mesh.frame.to_local(arrays.positions)
-    shown = (np.abs(local) < 1e30).all(axis=1)  # float32 can hold them (never NaN or inf)
-    local = np.ascontiguousarray(local, dtype=np.float32)
-    colors, enabled = arrays.colors, arrays.enabled
+    _, _, width, height = (int(v) for v in GL.glGetIntegerv(GL.GL_VIEWPORT))
+    if width <= 0 or height <= 0:
+        return
+    camera = scene.camera
+    xy, depth, ok = project_points(camera, arrays.positions, width, height)
+    d = 2.0 * MARKER_PIXELS * pixel_scale
+    outer = d + 3.0 * pixel_scale
+    on_screen = (xy > -outer).all(axis=1) & (xy[:, 0] < width + outer) & (xy[:, 1] < height + outer)
+    shown = ok & (depth >= camera.near_far()[0]) & on_screen
     selected = np.zeros(len(scene.lights), dtype=bool)
     if scene.selected is not None:
         selected[scene.selected] = True
+    shown = on_top(xy, shown, d) | (shown & selected)
+    layers = (  # (lights, size, atlas side, colors): drawn in this order, each over the last
+        (shown & selected, d + 8.0 * pixel_scale, True, np.float32(_SELECTED)),
+        (shown, outer, False, arrays.colors),
+        (shown & ~arrays.enabled, 0.55 * d, True, np.float32(_DISABLED_FILL)),
+    )
+    corners, uvs, colors = [], [], []
+    for mask, size, left, color in layers:
+        where, uv = _quads(xy[mask], size, left)
+        corners.append(where)
+        uvs.append(uv)
+        fill = color[mask] if color.ndim == 2 else np.broadcast_to(color, (int(mask.sum()), 3))
+        colors.append(np.repeat(fill, 4, axis=0))
+    corners = np.ascontiguousarray(np.concatenate(corners), dtype=np.float32)
+    if not len(corners):
+        return
+    uvs = np.ascontiguousarray(np.concatenate(uvs), dtype=np.float32)
+    colors = np.ascontiguousarray(np.concatenate(colors), dtype=np.float32)
+    _draw_sprites(corners, uvs, colors, _sprite_atlas(1.5 / (outer / 2)), width, height)
+
+
+def _draw_sprites(
+    corners: np.ndarray, uvs: np.ndarray, colors: np.ndarray, atlas: np.ndarray, width: int, height: int
+) -> None:
+    """Textured squares (`corners` in framebuffer pixels from the top left, `uvs` into `atlas`,
+    modulated by `colors`) over the scene in one draw call. The atlas is a texture for this draw
+    only (made and deleted here, a few microseconds: no texture outlives the frame's context)."""
+    texture = GL.glGenTextures(1)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, texture)
+    GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MIN_FILTER, GL.GL_LINEAR)
+    GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MAG_FILTER, GL.GL_LINEAR)
+    GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_S, GL.GL_CLAMP_TO_EDGE)
+    GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_T, GL.GL_CLAMP_TO_EDGE)
+    GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 4)
+    rows, columns = atlas.shape[:2]
+    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA, columns, rows, 0, GL.GL_RGBA, GL.GL_UNSIGNED_BYTE, atlas)
+    GL.glTexEnvi(GL.GL_TEXTURE_ENV, GL.GL_TEXTURE_ENV_MODE, GL.GL_MODULATE)
+    GL.glEnable(GL.GL_TEXTURE_2D)
     GL.glDisable(GL.GL_DEPTH_TEST)
-    if depth_clamp:
-        GL.glEnable(GL.GL_DEPTH_CLAMP)
-    GL.glEnable(GL.GL_POINT_SMOOTH)
     GL.glEnable(GL.GL_BLEND)
     GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
-    d = 2.0 * MARKER_PIXELS * pixel_scale
-    layers = (
-        (shown & selected, _SELECTED, d + 8.0 * pixel_scale),
-        (shown, _OUTLINE, d + 3.0 * pixel_scale),
-        (shown, None, d),
-        (shown & ~enabled, _DISABLED_FILL, 0.55 * d),
-    )
-    for mask, color, size in layers:
-        fill = colors[mask] if color is None else np.tile(np.float32(color), (int(mask.sum()), 1))
-        _points(local[mask], np.ascontiguousarray(fill), size)
+    GL.glMatrixMode(GL.GL_PROJECTION)
+    GL.glPushMatrix()
+    GL.glLoadIdentity()
+    GL.glOrtho(0.0, width, height, 0.0, -1.0, 1.0)
+    GL.glMatrixMode(GL.GL_MODELVIEW)
+    GL.glPushMatrix()
+    GL.glLoadIdentity()
+    GL.glEnableClientState(GL.GL_VERTEX_ARRAY)
+    GL.glEnableClientState(GL.GL_TEXTURE_COORD_ARRAY)
+    GL.glEnableClientState(GL.GL_COLOR_ARRAY)
+    GL.glVertexPointer(2, GL.GL_FLOAT, 0, corners)
+    GL.glTexCoordPointer(2, GL.GL_FLOAT, 0, uvs)
+    GL.glColorPointer(3, GL.GL_FLOAT, 0, colors)
+    GL.glDrawArrays(GL.GL_QUADS, 0, len(corners))
+    GL.glDisableClientState(GL.GL_COLOR_ARRAY)
+    GL.glDisableClientState(GL.GL_TEXTURE_COORD_ARRAY)
+    GL.glDisableClientState(GL.GL_VERTEX_ARRAY)
+    GL.glPopMatrix()
+    GL.glMatrixMode(GL.GL_PROJECTION)
+    GL.glPopMatrix()
+    GL.glMatrixMode(GL.GL_MODELVIEW)
     GL.glDisable(GL.GL_BLEND)
-    GL.glDisable(GL.GL_POINT_SMOOTH)
-    if depth_clamp:
-        GL.glDisable(GL.GL_DEPTH_CLAMP)
-    GL.glPointSize(1.0)
+    GL.glDisable(GL.GL_TEXTURE_2D)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
+    GL.glDeleteTextures([texture])

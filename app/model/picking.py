@@ -65,7 +65,7 @@ def ray_from_pixel(
     return camera.eye(), direction / np.linalg.norm(direction)
 
 
-def _project_points(
+def project_points(
     camera: OrbitCamera, points: np.ndarray, width: float, height: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Pixel positions (N, 2), eye depths (N,) and a mask of the points in front of the
@@ -88,7 +88,7 @@ def project(camera: OrbitCamera, point: np.ndarray, width: float, height: float)
     the eye or the viewport has zero size. Points off screen still get coordinates."""
     if not _viewport_ok(width, height):
         return None
-    xy, depth, ok = _project_points(camera, _point(point, "point"), width, height)
+    xy, depth, ok = project_points(camera, _point(point, "point"), width, height)
     if not ok[0]:
         return None
     return float(xy[0, 0]), float(xy[0, 1]), float(depth[0])
@@ -138,7 +138,7 @@ def pick_marker(
     centers = np.asarray(centers, dtype=np.float64).reshape(-1, 3)
     if len(centers) == 0:
         return None
-    xy, depth, ok = _project_points(camera, centers, width, height)
+    xy, depth, ok = project_points(camera, centers, width, height)
     off = np.hypot(xy[:, 0] - x, xy[:, 1] - y)
     candidate = ok & (depth >= camera.near_far()[0]) & (off <= pixel_radius)
     if not candidate.any():
