@@ -32,9 +32,10 @@ OPENGL_1_4 = {
     "MESA_EXTENSION_OVERRIDE": "-GL_ARB_vertex_buffer_object -GL_ARB_framebuffer_object -GL_ARB_depth_clamp "
     "-GL_NV_depth_clamp",
 }
-#: imgui's panel window starts 10 window pixels from the left: its right edge, and its scrollbar's width.
+#: imgui's panel window starts 10 window pixels from the left: its right edge, and how far left of it
+#: the sections' scrollbar reaches (its 14 pixels inside the window's padding of 8).
 PANEL_RIGHT = 10 + PANEL_WIDTH
-SCROLLBAR = 14
+SCROLLBAR = 14 + 8
 #: From the first line saying what is off (the View section's) up to the greyed buttons above it: two rows.
 OFF_BUTTON_ROWS = 60
 #: The panel's color for what the context lacks (`app.ui.panel._ERROR`, 1.0 0.45 0.4).
