@@ -183,3 +183,42 @@ def test_with_4096_lights_the_panel_builds_the_rows_in_view_and_a_click_or_tab_s
     x.move(PANEL_WIDTH / 2, 300)
     x.click(*items.center("remove"))
     assert len(room.lights) == 4095
+
+
+def await_reading(viewer) -> None:
+    for _ in range(600):
+        if viewer.watch.reading is not None and not viewer.watch.computing and not viewer.watch.stale:
+            return
+        viewer.step()
+    raise AssertionError("no error reading")
+
+
+def test_no_widget_moves_as_the_error_arrives_goes_stale_and_the_difference_views_notice_comes_and_goes(
+    open_viewer, room, monkeypatch
+):
+    while len(room.lights) < 40:  # more lights reach the room than one pass of the exact view holds
+        room.add_light(room.camera.target)
+    room.select(0)
+    room.show_error, room.view_mode = True, "difference"
+    drawn = Drawn(monkeypatch)
+    x = XInput(open_viewer(room, SIZE))
+    viewer = x.viewer
+    await_reading(viewer)
+    x.move(PANEL_WIDTH / 2, 250)
+    first = drawn.layout()
+    assert viewer._exact.notice is not None
+    x.move(*SCENE_SPOT)
+    x.run("key", "t", frames=0)  # a finer level: its error not known yet, the error view waits for it
+    states = set()
+    for k in range(60):  # the cursor over the panel every frame: each frame builds it
+        viewer.on_cursor(PANEL_WIDTH / 2, 250 + k % 2)
+        viewer.step()
+        states.add(viewer.watch.reading is None)
+        assert drawn.layout() == first, k
+    assert states == {True, False}  # it waited, then the error came
+    for index in range(10, 40):  # lights off: the difference view draws them all, its notice goes
+        room.update_light(index, enabled=False)
+    room.move_light(0, np.array(room.lights[0].position) + np.array([0.1, 0.0, 0.0]))  # the error goes stale
+    x.move(PANEL_WIDTH / 2, 310)
+    assert viewer._exact.notice is None and viewer.watch.stale
+    assert drawn.layout() == first

@@ -453,6 +453,8 @@ def _auto_choice(watch: ErrorWatch) -> None:
             imgui.text(f"auto chose {chosen.label}: {why}")
             if watch.auto_stale:
                 imgui.text_colored(_STALE, "stale: lights moved, evaluated again when they rest")
+            else:  # the line kept: the widgets below stay where they are while lights move
+                imgui.text_disabled("current: evaluated since the lights last moved")
             if auto.refused:
                 imgui.text_disabled(f"finer levels not tried: {auto.refused}")
     flags = imgui.TableFlags_.borders_inner_h | imgui.TableFlags_.sizing_fixed_fit
@@ -490,11 +492,14 @@ def _error_view_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) -> N
     if not scene.show_error:
         return
     reading = watch.reading
-    if reading is None:
-        imgui.text_disabled("waiting for the error of this level: drawing the lighting")
+    if reading is None:  # as tall as the legend and its lines below: nothing moves when the error comes
+        imgui.dummy((imgui.get_content_region_avail().x, _LEGEND_HEIGHT))
+        imgui.text_disabled("waiting for the error of this level:")
+        imgui.text_disabled("drawing the lighting meanwhile")
         return
     _legend(heat_top(reading.error.per_triangle))
-    imgui.text_disabled("per-triangle rms error, flat, untextured" + (" (stale)" if watch.stale else ""))
+    with imgui_ctx.push_text_wrap_pos(-1.0):  # one line, "(stale)" or not
+        imgui.text_disabled("per-triangle rms error, flat, untextured" + (" (stale)" if watch.stale else ""))
 
 
 def _view_section(scene: Scene, exact: ExactStatus, edits: list[Edit]) -> None:
@@ -518,8 +523,16 @@ def _view_section(scene: Scene, exact: ExactStatus, edits: list[Edit]) -> None:
         if scene.view_mode == "difference" and exact.off is None:
             _legend(DIFFERENCE_TOP, "+")
             imgui.text_disabled("per pixel, max over r, g, b of |vertex - exact|, textured")
-            if exact.notice is not None:
-                imgui.text_colored(_STALE, exact.notice)
+            with imgui_ctx.push_text_wrap_pos(-1.0):  # one line whatever it says: its coming and going moves nothing
+                if exact.notice is not None:
+                    imgui.text_colored(_STALE, "some lights left out of the exact side")
+                    imgui.set_item_tooltip(exact.notice)
+                else:
+                    imgui.text_disabled("every light that reaches the mesh is drawn")
+
+
+#: Height of the heat map's color ramp (window pixels).
+_LEGEND_HEIGHT = 14.0
 
 
 def _legend(top: float, beyond: str = "") -> None:
@@ -527,7 +540,7 @@ def _legend(top: float, beyond: str = "") -> None:
     larger values are HOT too)."""
     draw = imgui.get_window_draw_list()
     x, y = imgui.get_cursor_screen_pos()
-    width, height = imgui.get_content_region_avail().x, 14.0
+    width, height = imgui.get_content_region_avail().x, _LEGEND_HEIGHT
     colors = [imgui.IM_COL32(*(round(255 * c) for c in stop), 255) for stop in STOPS.tolist()]
     segment = width / (len(STOPS) - 1)
     for k in range(len(STOPS) - 1):
