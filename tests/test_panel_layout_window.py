@@ -15,7 +15,7 @@ from app.model.stats import FrameStats
 from app.ui.panel import LIGHT_ROWS, PANEL_MARGIN, PANEL_WIDTH
 from lighting import PointLight
 from tests.builders import DEFAULT_SCENE
-from tests.test_viewer_first_minutes import SCENE_SPOT, Drawn, ItemRects, XInput
+from tests.test_viewer_first_minutes_window import SCENE_SPOT, Drawn, ItemRects, XInput
 from tests.test_viewer_window import SIZE
 
 pytestmark = pytest.mark.window
@@ -100,10 +100,8 @@ def test_every_item_can_be_scrolled_into_view_at_1280x720_with_8_lights_and_a_gl
     room.turn_off_render_path("arrays", "arrays: off, OpenGL 1.4 without GL_ARB_vertex_buffer_object " * 2)
     drawn = Drawn(monkeypatch)
     x = XInput(open_viewer(room, (1280, 760)))
-    x.viewer._exact_off = "per-pixel view: off, it needs OpenGL 2.0 with GLSL 1.20; this context is 1.4 " * 2
+    x.viewer.mesh_draw.exact_off = "per-pixel view: off, it needs OpenGL 2.0 with GLSL 1.20; this context is 1.4 " * 2
     resize(x, 1280, 720)  # as a window manager fits the window to the screen after it opened
-    scroll_to_the_end(x)
-    x.click(*drawn.center("collapsing_header", "Controls"))
     scroll_to_the_end(x)
     status = min(rect[1] for label, rect in drawn.find("messages: saved files"))
     _, y0, _, y1 = x.viewer.controls.gui_rect
@@ -111,8 +109,10 @@ def test_every_item_can_be_scrolled_into_view_at_1280x720_with_8_lights_and_a_gl
     for key in (("button", "Save rig"), ("button", "Load rig"), ("collapsing_header", "Controls")):
         top, bottom = drawn.items[key][1], drawn.items[key][3]
         assert y0 < top and bottom <= status, (key, drawn.items[key], status)
-    last_help = max(rect[3] for label, rect in drawn.texts().items() if label.startswith("Esc: "))
-    assert last_help <= status
+    x.click(*drawn.center("collapsing_header", "Controls"))
+    scroll_to_the_end(x)
+    last = max(rect[3] for label, rect in drawn.texts().items() if label.startswith(("Esc: ", "Ctrl+Q")))
+    assert y0 < last <= status
 
 
 def test_dragging_the_panels_title_bar_leaves_the_panel_where_it_is(open_viewer, room):
@@ -206,7 +206,7 @@ def test_no_widget_moves_as_the_error_arrives_goes_stale_and_the_difference_view
     await_reading(viewer)
     x.move(PANEL_WIDTH / 2, 250)
     first = drawn.layout()
-    assert viewer._exact.notice is not None
+    assert viewer.mesh_draw.exact.notice is not None
     x.move(*SCENE_SPOT)
     x.run("key", "t", frames=0)  # a finer level: its error not known yet, the error view waits for it
     states = set()
@@ -220,5 +220,5 @@ def test_no_widget_moves_as_the_error_arrives_goes_stale_and_the_difference_view
         room.update_light(index, enabled=False)
     room.move_light(0, np.array(room.lights[0].position) + np.array([0.1, 0.0, 0.0]))  # the error goes stale
     x.move(PANEL_WIDTH / 2, 310)
-    assert viewer._exact.notice is None and viewer.watch.stale
+    assert viewer.mesh_draw.exact.notice is None and viewer.watch.stale
     assert drawn.layout() == first

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from app.model.scene import Edit, Scene, load_scene
 from tests.builders import DEFAULT_SCENE
-from tests.test_viewer_first_minutes import SCENE_SPOT, ItemRects, XInput
+from tests.test_viewer_first_minutes_window import SCENE_SPOT, ItemRects, XInput
 from tests.test_viewer_window import SIZE
 
 

@@ -7,7 +7,7 @@ import json
 
 from app.model.scene import DEFAULT_SCENE, default_rig_path, load_scene
 from tests.test_panel_layout_window import scroll_to_the_end
-from tests.test_viewer_first_minutes import SCENE_SPOT, Drawn, ItemRects, XInput
+from tests.test_viewer_first_minutes_window import SCENE_SPOT, Drawn, ItemRects, XInput
 from tests.test_viewer_window import SIZE
 
 

@@ -20,7 +20,8 @@ from pathlib import Path
 import numpy as np
 
 import lighting
-from app.model.camera import OrbitCamera
+from app.model.camera import DEFAULT_YAW, OrbitCamera
+from app.model.history import History, LightState
 from app.model.tessellation import Tessellation
 from lighting.io.obj import ObjWarning
 from lighting.io.rig import Rig, RigError, load_rig, save_rig
@@ -118,6 +119,35 @@ def default_lights(mesh: lighting.Mesh, camera: OrbitCamera) -> list[PointLight]
     return lights
 
 
+#: The sides a first view may look from, as yaws (the eye at +Z, +X, -X, -Z), in order of preference:
+#: +Z first, the files' convention for a model's front.
+FRONT_SIDES = (0.0, math.pi / 2, -math.pi / 2, math.pi)
+#: Another side is the front only when it shows this much more visible area than the preferred one:
+#: a model about as large from every side keeps the convention.
+FRONT_AREA_MARGIN = 1.1
+
+
+def first_view_yaw(mesh: lighting.Mesh, offset: float = DEFAULT_YAW) -> float:
+    """The yaw of the first view: from the model's front, the horizontal side (+Z, +X, -X, -Z)
+    whose faces turned toward it cover the largest area seen from there (+Z, the convention, unless
+    another is FRONT_AREA_MARGIN larger: a cow is seen from its flank, not its tail), turned by
+    `offset` as every first view is. Vectorised over the triangles, in the mesh's local frame."""
+    local, triangles = mesh.frame.local64, mesh.triangles
+    if len(triangles) == 0:
+        return offset
+    a, b, c = (local[triangles[:, k]] for k in range(3))
+    normals = np.cross(b - a, c - a)  # twice the area along each axis
+    areas = []
+    for yaw in FRONT_SIDES:
+        toward = np.array([math.sin(yaw), 0.0, math.cos(yaw)])
+        areas.append(float(np.maximum(normals @ toward, 0.0).sum()))
+    best = 0
+    for side in range(1, len(FRONT_SIDES)):
+        if areas[side] > FRONT_AREA_MARGIN * areas[best]:
+            best = side
+    return math.remainder(FRONT_SIDES[best] + offset, math.tau)
+
+
 @dataclass(frozen=True)
 class Notice:
     """A message for the panel's status line (and stderr when it is an error)."""
@@ -174,7 +204,7 @@ class Scene:
         self.render_paths_off: dict[str, str] = {}  # path -> why the GL context cannot draw it
         self._frame_ms: dict[lighting.Mesh, dict[str, float]] = {}  # per level mesh: measured per path
         self.replace_mesh(mesh)
-        self.camera = OrbitCamera.framing(*mesh.bounds, aspect=aspect)
+        self.camera = OrbitCamera.framing(*mesh.bounds, aspect=aspect, yaw=first_view_yaw(mesh))
         self.lights = list(default_lights(mesh, self.camera) if lights is None else lights)
         self.ambient = color_vector(ambient, "ambient")
         self.path = path
@@ -182,6 +212,7 @@ class Scene:
         self.set_render_path(render)
         self.selected: int | None = 0 if self.lights else None
         self.show_panel = True
+        self.show_help = False  # F1 / ?: the controls table over the scene
         self.cull_back_faces = True
         self.notice: Notice | None = None
         self.auto_tessellation = False
@@ -190,6 +221,8 @@ class Scene:
         self.screenshot_folder: Path | None = None  # where P saves; None: the current directory
         self.view_mode = VIEW_MODES[0]
         self.split = DEFAULT_SPLIT
+        self.history = History()  # undo / redo of the light and ambient edits
+        self.saved_state = self.light_state()  # the lights as last loaded or saved: `unsaved` compares
 
     # ----- mesh and tessellation --------------------------------------------------------
 
@@ -362,7 +395,10 @@ class Scene:
 
     def update_light(self, index: int, **changes: object) -> None:
         """Replace light `index` with `changes` applied; ValueError (naming the field) if invalid."""
-        self.lights[index] = replace(self.lights[index], **changes)
+        light = replace(self.lights[index], **changes)
+        if light != self.lights[index]:
+            self._before_edit()
+            self.lights[index] = light
 
     def move_light(self, index: int, position: np.ndarray) -> None:
         """Put light `index` at `position`; a non-finite position is ignored."""
@@ -381,12 +417,15 @@ class Scene:
         """A white light at `position` with the radius of the selected light (else the scene size); selects it."""
         radius = self.selected_light.radius if self.selected_light else self.size
         name = f"light {len(self.lights) + 1}"
+        self._before_edit()
         self.lights.append(PointLight(position=tuple(position), color=(1.0, 1.0, 1.0), radius=radius, name=name))
         self.selected = len(self.lights) - 1
         return self.selected
 
     def remove_light(self, index: int) -> None:
         """Remove light `index`; the selection moves to its neighbour (None when no light is left)."""
+        self.lights[index]  # IndexError before anything is recorded
+        self._before_edit()
         del self.lights[index]
         if not self.lights:
             self.selected = None
@@ -394,7 +433,51 @@ class Scene:
             self.selected = min(self.selected - (self.selected > index), len(self.lights) - 1)
 
     def set_ambient(self, color: tuple[float, float, float]) -> None:
-        self.ambient = color_vector(color, "ambient")
+        ambient = color_vector(color, "ambient")
+        if ambient != self.ambient:
+            self._before_edit()
+            self.ambient = ambient
+
+    # ----- undo / redo ------------------------------------------------------------------
+
+    def light_state(self) -> LightState:
+        """The lights and ambient now, as the undo history keeps them."""
+        return LightState(tuple(self.lights), tuple(self.ambient))
+
+    def _before_edit(self) -> None:
+        self.history.before_edit(self.light_state())
+
+    def _put_state(self, state: LightState) -> None:
+        """Lights and ambient back to `state`; the selection kept where a light is left."""
+        self.lights = list(state.lights)
+        self.ambient = state.ambient
+        if not self.lights:
+            self.selected = None
+        elif self.selected is None or self.selected >= len(self.lights):
+            self.selected = len(self.lights) - 1
+
+    def undo(self) -> bool:
+        """Ctrl+Z: the lights and ambient before the last step (a drag is one); False when there is none."""
+        state = self.history.undo(self.light_state())
+        if state is None:
+            self.notify("nothing to undo")
+            return False
+        self._put_state(state)
+        return True
+
+    def redo(self) -> bool:
+        """Ctrl+Shift+Z or Ctrl+Y: the step the last undo took back; False when there is none."""
+        state = self.history.redo(self.light_state())
+        if state is None:
+            self.notify("nothing to redo")
+            return False
+        self._put_state(state)
+        return True
+
+    @property
+    def unsaved(self) -> bool:
+        """Whether the lights or ambient differ from the rig last loaded or saved (quitting keeps them)."""
+        return self.light_state() != self.saved_state
 
     def radius_range(self, radius: float | None = None) -> tuple[float, float]:
         """The radii the panel slider spans: scene size times RADIUS_RANGE, widened to hold `radius`."""
@@ -409,9 +492,12 @@ class Scene:
         return Rig(lights=list(self.lights), ambient=self.ambient)
 
     def apply_rig(self, rig: Rig) -> None:
-        """Replace lights and ambient with the rig's; selects its first light."""
+        """Replace lights and ambient with the rig's (one undoable step); selects its first light."""
+        ambient = color_vector(rig.ambient, "ambient")
+        self._before_edit()
+        self.history.seal()
         self.lights = list(rig.lights)
-        self.ambient = color_vector(rig.ambient, "ambient")
+        self.ambient = ambient
         self.selected = 0 if self.lights else None
 
     def save_rig_file(self, path: Path) -> bool:
@@ -421,6 +507,7 @@ class Scene:
         except (OSError, ValueError) as e:
             self.notify(f"rig not saved: {e}", error=True)
             return False
+        self.saved_state = self.light_state()
         self.notify(f"rig saved to {path}")
         return True
 
@@ -433,6 +520,7 @@ class Scene:
             self.notify(f"rig refused, current lights kept: {e}", error=True)
             return False
         self.apply_rig(rig)
+        self.saved_state = self.light_state()
         self.notify(f"rig loaded from {path}")
         return True
 
@@ -463,6 +551,8 @@ def load_scene(
             problems.append(f"rig refused: {e}; using the default rig")
     if rig is not None:
         scene.apply_rig(rig)
+        scene.history = History()  # the lights the scene opens with are not an edit to undo
+        scene.saved_state = scene.light_state()
     if problems:
         scene.notify("; ".join(problems), error=True)
     return scene
