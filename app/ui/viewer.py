@@ -37,7 +37,7 @@ import lighting
 from app.gl.capabilities import Features, current_features
 from app.gl.gl_view import begin_scene, clear_box
 from app.gl.imgui_fixed import FixedFunctionRenderer
-from app.gl.markers import draw_drop_lines, draw_markers, draw_radius
+from app.gl.markers import draw_drop_lines, draw_markers, draw_radius, drop_line_lights
 from app.gl.mesh_draw import Frame, MeshDraw, measuring_paths
 from app.gl.panel_image import Box, PanelImage, clamp_box
 from app.gl.render_immediate import STREAMS
@@ -333,8 +333,9 @@ class Viewer:
         if begin_scene(scene.camera, scene.mesh.frame, width, height):
             scene.apply(self.mesh_draw.draw(scene, Frame(self._display, changed, self.heat_map(), (width, height))))
             pixel_scale = framebuffer_scale(self.controls.window_size, (width, height))[1]
-            feet = self._feet.below(scene.tessellation.authored, [light.position for light in scene.lights])
-            draw_drop_lines(scene, feet, pixel_scale, self.features.depth_clamp)
+            dropped = drop_line_lights(scene)
+            feet = self._feet.below(scene.tessellation.authored, [scene.lights[k].position for k in dropped])
+            draw_drop_lines(scene, dropped, feet, pixel_scale, self.features.depth_clamp)
             draw_radius(scene, pixel_scale)
             draw_markers(scene, pixel_scale, self.features.depth_clamp)
         drawn = time.perf_counter()
