@@ -1,5 +1,6 @@
 """vertexlight's headless lighting core: meshes, OBJ loading, lights, shading."""
 
+from .geometry.adaptive import AdaptiveTessellation
 from .geometry.subdivide import subdivide
 from .io.obj import ObjError, load_obj
 from .io.rig import RigError
@@ -11,6 +12,7 @@ from .shading.shade import ShadeStats, shade
 
 __all__ = [
     "MAX_COLOR",
+    "AdaptiveTessellation",
     "Lighting",
     "Mesh",
     "ObjError",

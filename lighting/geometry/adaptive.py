@@ -1,0 +1,439 @@
+"""Adaptive tessellation: the authored mesh refined only where the lights' pools need it.
+
+A forest of bisection trees, one per authored triangle (newest-vertex bisection). Each triangle
+keeps its corners newest vertex first, (v0, v1, v2): it splits at the midpoint m of its
+refinement edge v1-v2 into (m, v0, v1) and (m, v2, v0), each with the edge opposite m as its own
+refinement edge, winding kept. An authored triangle's refinement edge is its longest (ties broken
+by the welded vertex ids, the same from both sides), the marking under which the forced splits
+below always end (Mitchell 1991).
+
+Conforming: a triangle splits together with every triangle that shares its refinement edge
+(found by welded position, so a normal or uv seam splits both sides at the same float64 midpoint);
+a neighbour whose own refinement edge differs is split first, which turns the shared edge into
+its child's refinement edge. No new vertex ever hangs. The authored mesh's own borders and
+T-junctions stay as they are: an edge no other triangle shares splits alone.
+
+Coarsening: the triangles split at one midpoint (two, or one on a border) merge back into their
+parents when all their children are leaves and every parent's estimated error is under
+`MERGE_FRACTION` of the target: between that and the target nothing changes (hysteresis), so a
+light at rest gives a still mesh. Trees and midpoints are kept once made: splitting again revives
+the same children and vertices, so memory grows with the area ever refined, not with time.
+
+Incremental: an update revisits only the leaves whose boxes meet the spheres of the lights that
+changed (old and new places) or were added or removed, and the parents of those; all of them when
+the ambient changes. Refinement goes in rounds, the worst estimate first, within the triangle
+budget of the report (`triangle_budget`): a split that would overshoot it is undone and the
+update says the target was not reached (`AdaptiveStats.reached`).
+
+New vertices: positions at float64 midpoints, normals interpolated and normalised, uvs linear,
+as `subdivide` makes them: the surface, its silhouette and its texture are the authored ones.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..light import PointLight, color_vector, positive_finite
+from ..measuring.error import SAMPLES, _light_list
+from ..measuring.estimate import SLACK, corner_mesh, triangle_errors
+from ..measuring.tradeoff import triangle_budget
+from ..mesh import Mesh, safe_norm
+from .subdivide import _MIN_STEPS, _mid_normals
+
+#: Siblings merge when their parents' estimate is under this fraction of the target: a resting
+#: light leaves every triangle between it and the target, where neither a split nor a merge happens.
+MERGE_FRACTION = 0.5
+#: Bisections below an authored triangle at most: 2**-30 of its edge, far below any pool worth drawing
+#: (a radius of 1e-6 of the face needs about 40), and a bound on any stiff case.
+MAX_DEPTH = 64
+
+
+@dataclass(frozen=True)
+class AdaptiveStats:
+    """What the last `update` did and whether it met the target."""
+
+    triangles: int
+    vertices: int
+    splits: int  # triangles split (forced ones included)
+    merges: int  # triangles merged back into their parents
+    revisited: int  # triangles whose estimate was computed again
+    worst: float  # the largest estimate over the result's triangles
+    reached: bool  # every triangle's estimate is within max_error
+    milliseconds: float  # the update's wall time, refinement and the result mesh included
+
+
+class _Rows:
+    """A growable (n, width) array: appends amortised by doubling."""
+
+    def __init__(self, rows: np.ndarray) -> None:
+        self.data = np.array(rows)
+        self.n = len(rows)
+
+    def append(self, rows: np.ndarray) -> int:
+        """Append rows; the index of the first."""
+        first = self.n
+        if first + len(rows) > len(self.data):
+            grown = np.empty((max(2 * len(self.data), first + len(rows)), *self.data.shape[1:]), self.data.dtype)
+            grown[:first] = self.data[:first]
+            self.data = grown
+        self.data[first : first + len(rows)] = rows
+        self.n = first + len(rows)
+        return first
+
+    @property
+    def view(self) -> np.ndarray:
+        return self.data[: self.n]
+
+
+class AdaptiveTessellation:
+    """The authored mesh refined where the lights need it, coarsened where they left (see the module).
+
+    `update(lights, ambient)` returns the mesh for those lights: the authored mesh itself when no
+    triangle needs refining; `stats` says what the update did and whether the target was met.
+    Guarantee (budget permitting): `gouraud_error(result, lights, ambient, samples).max <= max_error`.
+    """
+
+    def __init__(self, mesh: Mesh, max_error: float = 0.04, budget: int | None = None, samples: int = SAMPLES) -> None:
+        self.authored = mesh
+        self.max_error = positive_finite(max_error, "max_error")
+        self.budget = triangle_budget(mesh.triangle_count) if budget is None else int(positive_finite(budget, "budget"))
+        self.samples = samples
+        #: split above this: the estimate's own margin below the target (see `estimate.SLACK`)
+        self._split_at = self.max_error - min(SLACK, self.max_error / 4)
+        vertex_count = mesh.vertex_count
+        _, welded = np.unique(mesh.positions, axis=0, return_inverse=True)
+        self._positions = _Rows(mesh.positions)
+        self._normals = _Rows(mesh.normals)
+        self._uvs = None if mesh.uvs is None else _Rows(mesh.uvs)
+        self._welded = _Rows(welded.ravel())  # per vertex: its welded (by position) id
+        self._welded_count = int(welded.max(initial=-1)) + 1
+        self._midpoint: dict[tuple[int, int], int] = {}  # vertex pair -> midpoint vertex
+        self._welded_midpoint: dict[tuple[int, int], int] = {}  # welded pair -> welded midpoint
+        roots = _roots(mesh, welded.ravel())
+        count = mesh.triangle_count
+        self._corners = _Rows(roots)  # per node: its corners, newest vertex first
+        self._parent = _Rows(np.full(count, -1, dtype=np.int64))
+        self._child = _Rows(np.full(count, -1, dtype=np.int64))  # first child (the second follows), -1: none yet
+        self._depth = _Rows(np.zeros(count, dtype=np.int64))
+        self._leaf = _Rows(np.ones(count, dtype=bool))
+        self._error = _Rows(np.zeros(count))
+        self._leaves = count
+        self._edges: dict[tuple[int, int], list[int]] = {}  # welded edge -> leaves on it
+        for t, corners in enumerate(self._welded.view[roots].tolist()):
+            for edge in _edges_of(corners):
+                self._edges.setdefault(edge, []).append(t)
+        self._groups: dict[int, list[int]] = {}  # welded midpoint -> the triangles split there together
+        self._vertex_count_authored = vertex_count
+        self._lights: list[PointLight] | None = None
+        self._ambient: tuple[float, float, float] | None = None
+        self._over: set[int] = set()  # leaves over the target left unsplit (budget or resolution)
+        self._result: Mesh = mesh
+        self.vertex_ids = np.arange(vertex_count)  # per vertex of the result: its id in the tessellation
+        self.stats = AdaptiveStats(count, vertex_count, 0, 0, 0, 0.0, True, 0.0)
+
+    # ----- the update -----
+
+    def update(self, lights: Iterable[PointLight], ambient: Sequence[float] = (0.0, 0.0, 0.0)) -> Mesh:
+        """The mesh refined for these lights (see the class). Raises ValueError naming the field."""
+        start = time.perf_counter()
+        lights = [light for light in _light_list(lights) if light.enabled]
+        ambient = color_vector(ambient, "ambient")
+        if self._lights is None or ambient != self._ambient:
+            dirty = np.flatnonzero(self._leaf.view)
+        else:
+            changed = _changed(self._lights, lights)
+            if not changed:
+                self.stats = AdaptiveStats(**{**self.stats.__dict__, "splits": 0, "merges": 0, "revisited": 0,
+                                              "milliseconds": (time.perf_counter() - start) * 1e3})  # fmt: skip
+                return self._result
+            dirty = self._leaves_near(changed)
+        self._lights, self._ambient = lights, ambient
+        self._evaluate(dirty)
+        revisited = len(dirty)
+        merges, evaluated = self._coarsen(dirty)
+        revisited += evaluated
+        candidates = set(dirty.tolist()) | self._over
+        splits, evaluated = self._refine(candidates)
+        revisited += evaluated
+        self._result = self._assemble()
+        leaves = np.flatnonzero(self._leaf.view)
+        worst = float(self._error.view[leaves].max(initial=0.0))
+        self.stats = AdaptiveStats(
+            self._result.triangle_count,
+            self._result.vertex_count,
+            splits,
+            merges,
+            revisited,
+            worst,
+            not self._over,
+            (time.perf_counter() - start) * 1e3,
+        )
+        return self._result
+
+    @property
+    def mesh(self) -> Mesh:
+        """The last update's result (the authored mesh before any)."""
+        return self._result
+
+    # ----- estimates -----
+
+    def _evaluate(self, nodes: np.ndarray) -> None:
+        """Compute the estimate of these nodes again (batched: one call for all)."""
+        if len(nodes):
+            self._error.data[nodes] = triangle_errors(
+                self._positions.view, self._normals.view, self._corners.data[nodes], self._lights, self._ambient,
+                self.samples,
+            )  # fmt: skip
+
+    def _leaves_near(self, lights: list[PointLight]) -> np.ndarray:
+        """The leaves whose boxes meet any of these lights' spheres."""
+        leaves = np.flatnonzero(self._leaf.view)
+        corners = self._positions.data[self._corners.data[leaves]]  # (k, 3, 3)
+        lo, hi = corners.min(axis=1) / 2, corners.max(axis=1) / 2  # halves: no overflow at any scale
+        near = np.zeros(len(leaves), dtype=bool)
+        for light in lights:
+            q = np.asarray(light.position) / 2
+            gap = safe_norm(q - np.clip(q, lo, hi))
+            near |= (gap == 0) | (gap * (1 - 1e-9) < light.radius / 2)
+        return leaves[near]
+
+    # ----- coarsening -----
+
+    def _coarsen(self, dirty: np.ndarray) -> tuple[int, int]:
+        """Merge the groups around the dirty leaves whose parents are comfortably under the target,
+        again up the trees while merges happen; (triangles merged, estimates computed)."""
+        merged = evaluated = 0
+        keys = self._group_keys(dirty)
+        while keys:
+            groups = [(key, self._groups[key]) for key in sorted(keys) if self._mergeable(key)]
+            if not groups:
+                break
+            parents = np.array([p for _, members in groups for p in members], dtype=np.int64)
+            self._evaluate(parents)
+            evaluated += len(parents)
+            limit = MERGE_FRACTION * self.max_error
+            done = []
+            for key, members in groups:
+                if all(self._error.data[p] <= limit for p in members):
+                    self._merge(key, members)
+                    done.extend(members)
+                    merged += 2 * len(members)
+            keys = self._group_keys(np.array(done, dtype=np.int64))
+        return merged, evaluated
+
+    def _group_keys(self, nodes: np.ndarray) -> set[int]:
+        """The groups (welded midpoints) whose split made these nodes: a child's newest vertex."""
+        nodes = nodes[self._parent.data[nodes] >= 0]
+        return set(self._welded.data[self._corners.data[nodes, 0]].tolist())
+
+    def _mergeable(self, key: int) -> bool:
+        members = self._groups.get(key)
+        if members is None:
+            return False
+        leaf, child = self._leaf.data, self._child.data
+        return all(leaf[child[p]] and leaf[child[p] + 1] for p in members)
+
+    def _merge(self, key: int, members: list[int]) -> None:
+        for p in members:
+            first = int(self._child.data[p])
+            for c in (first, first + 1):
+                self._leaf.data[c] = False
+                self._over.discard(c)
+                for edge in _edges_of(self._welded.data[self._corners.data[c]].tolist()):
+                    self._edges[edge].remove(c)
+            self._leaf.data[p] = True
+            for edge in _edges_of(self._welded.data[self._corners.data[p]].tolist()):
+                self._edges[edge].append(p)
+        self._leaves -= len(members)
+        del self._groups[key]
+
+    # ----- refinement -----
+
+    def _refine(self, candidates: set[int]) -> tuple[int, int]:
+        """Split, round after round and the worst estimate first, every leaf over the target,
+        within the budget; (triangles split, estimates computed)."""
+        self._over = set()
+        split = evaluated = 0
+        out_of_budget = False
+        while candidates:
+            leaf, error = self._leaf.data, self._error.data
+            over = [c for c in candidates if leaf[c] and error[c] > self._split_at]
+            over.sort(key=lambda c: (-error[c], c))
+            made: list[int] = []
+            for t in over:
+                if not leaf[t]:
+                    continue  # split meanwhile, by a neighbour's conformity
+                if out_of_budget or not self._splittable(t):
+                    self._over.add(t)
+                    continue
+                groups = self._bisect(t)
+                if groups is None:  # over the budget: undone
+                    out_of_budget = True
+                    self._over.add(t)
+                    continue
+                for members in groups:
+                    split += len(members)
+                    for p in members:
+                        first = int(self._child.data[p])
+                        made += [first, first + 1]
+                leaf = self._leaf.data  # the arrays may have grown
+                error = self._error.data
+            made_array = np.array([c for c in made if self._leaf.data[c]], dtype=np.int64)
+            self._evaluate(made_array)
+            evaluated += len(made_array)
+            candidates = set(made_array.tolist())
+        return split, evaluated
+
+    def _splittable(self, t: int) -> bool:
+        """Whether t may split: not too deep, and its refinement edge many float64 steps long."""
+        if self._depth.data[t] >= MAX_DEPTH:
+            return False
+        _, v1, v2 = self._corners.data[t]
+        a, b = self._positions.data[v1], self._positions.data[v2]
+        step = np.spacing(np.maximum(np.abs(a), np.abs(b))).max()
+        return bool(safe_norm(b / 2 - a / 2) * 2 > _MIN_STEPS * step)
+
+    def _bisect(self, t: int) -> list[list[int]] | None:
+        """Split t and whatever conformity forces first; the groups split, in order. None (and nothing
+        changed) when that would put the mesh over the budget."""
+        done: list[tuple[int, list[int]]] = []
+        stack = [t]
+        while stack:
+            n = stack[-1]
+            if not self._leaf.data[n]:
+                stack.pop()
+                continue
+            edge = self._refinement_edge(n)
+            sharing = self._edges[edge]
+            blocker = next((s for s in sharing if self._refinement_edge(s) != edge), None)
+            if blocker is not None:
+                if len(stack) > 4 * MAX_DEPTH * 64:
+                    raise RuntimeError("adaptive tessellation: a conformity chain did not end")  # never, by the marking
+                stack.append(blocker)
+                continue
+            members = list(sharing)
+            if self._leaves + len(members) > self.budget:
+                for key, group in reversed(done):
+                    self._merge(key, group)
+                return None
+            done.append((self._split_group(edge, members), members))
+            stack.pop()
+        return [members for _, members in done]
+
+    def _refinement_edge(self, n: int) -> tuple[int, int]:
+        w = self._welded.data
+        _, v1, v2 = self._corners.data[n]
+        a, b = int(w[v1]), int(w[v2])
+        return (a, b) if a < b else (b, a)
+
+    def _split_group(self, edge: tuple[int, int], members: list[int]) -> int:
+        """Split every triangle of `members` (all on `edge`, their refinement edge) at its midpoint;
+        the group's key (the welded midpoint)."""
+        key = self._welded_midpoint.get(edge)
+        if key is None:
+            key = self._welded_count
+            self._welded_count += 1
+            self._welded_midpoint[edge] = key
+        for p in members:
+            v0, v1, v2 = (int(v) for v in self._corners.data[p])
+            m = self._vertex_between(v1, v2, key)
+            first = int(self._child.data[p])
+            if first < 0:
+                first = self._corners.append(np.array([[m, v0, v1], [m, v2, v0]], dtype=np.int64))
+                self._parent.append(np.array([p, p]))
+                self._child.append(np.array([-1, -1]))
+                self._depth.append(np.full(2, self._depth.data[p] + 1))
+                self._leaf.append(np.zeros(2, dtype=bool))
+                self._error.append(np.zeros(2))
+                self._child.data[p] = first
+            self._leaf.data[p] = False
+            for edge_p in _edges_of(self._welded.data[self._corners.data[p]].tolist()):
+                self._edges[edge_p].remove(p)
+            for c in (first, first + 1):
+                self._leaf.data[c] = True
+                for edge_c in _edges_of(self._welded.data[self._corners.data[c]].tolist()):
+                    self._edges.setdefault(edge_c, []).append(c)
+        self._leaves += len(members)
+        self._groups[key] = list(members)
+        return key
+
+    def _vertex_between(self, a: int, b: int, welded: int) -> int:
+        """The midpoint vertex of vertices a and b (made once, kept)."""
+        pair = (a, b) if a < b else (b, a)
+        m = self._midpoint.get(pair)
+        if m is None:
+            lo, hi = self._positions.data[[pair[0]]], self._positions.data[[pair[1]]]
+            m = self._positions.append(lo / 2 + hi / 2)
+            self._normals.append(_mid_normals(self._normals.data[[pair[0]]], self._normals.data[[pair[1]]]))
+            if self._uvs is not None:
+                self._uvs.append(self._uvs.data[[pair[0]]] / 2 + self._uvs.data[[pair[1]]] / 2)
+            self._welded.append(np.array([welded]))
+            self._midpoint[pair] = m
+        return m
+
+    # ----- the result -----
+
+    def _assemble(self) -> Mesh:
+        """The leaves as a mesh: the authored vertices first (all, as authored), then the midpoints in
+        use; the triangles in node order, so the authored mesh itself where nothing is refined."""
+        leaves = np.flatnonzero(self._leaf.view)
+        authored = self.authored
+        if len(leaves) == authored.triangle_count and leaves[-1] < authored.triangle_count:
+            self.vertex_ids = np.arange(authored.vertex_count)
+            return authored
+        corners = self._corners.data[leaves]
+        roots = leaves < authored.triangle_count
+        corners[roots] = authored.triangles[leaves[roots]]  # the authored winding and corner order
+        first = self._vertex_count_authored
+        used = np.zeros(self._positions.n, dtype=bool)
+        used[:first] = True
+        used[corners.ravel()] = True
+        ids = np.flatnonzero(used)
+        remap = np.empty(self._positions.n, dtype=np.int64)
+        remap[ids] = np.arange(len(ids))
+        self.vertex_ids = ids
+        uvs = None if self._uvs is None else self._uvs.data[ids]
+        result = corner_mesh(self._positions.data[ids], self._normals.data[ids], remap[corners])
+        if uvs is not None:
+            uvs.setflags(write=False)
+        result.uvs, result.texture = uvs, authored.texture
+        return result
+
+
+def _roots(mesh: Mesh, welded: np.ndarray) -> np.ndarray:
+    """The authored triangles rotated (winding kept) so that the corner opposite the longest edge comes
+    first; ties by the welded ids of the edge, so both triangles on an edge rank it alike."""
+    t = mesh.triangles
+    ends = t[:, [1, 2, 0]]  # edge k runs from corner k to corner k + 1
+    half = np.stack([safe_norm(mesh.positions[ends[:, k]] / 2 - mesh.positions[t[:, k]] / 2) for k in range(3)], 1)
+    lo, hi = np.minimum(welded[t], welded[ends]), np.maximum(welded[t], welded[ends])
+    rows = np.arange(len(t))
+    best = np.zeros(len(t), dtype=np.int64)
+    for k in (1, 2):
+        h, a, b = half[rows, best], lo[rows, best], hi[rows, best]
+        better = (half[:, k] > h) | ((half[:, k] == h) & ((lo[:, k] > a) | ((lo[:, k] == a) & (hi[:, k] > b))))
+        best[better] = k
+    turn = (best[:, None] + 2 + np.arange(3)) % 3  # the corner opposite edge k is corner k + 2
+    return np.take_along_axis(t, turn, axis=1)
+
+
+def _edges_of(corners: list[int]) -> tuple[tuple[int, int], ...]:
+    """A triangle's three edges as sorted welded pairs."""
+    a, b, c = corners
+    return (a, b) if a < b else (b, a), (b, c) if b < c else (c, b), (c, a) if c < a else (a, c)
+
+
+def _changed(old: list[PointLight], new: list[PointLight]) -> list[PointLight]:
+    """The lights in one list and not the other (as multisets): a moved light in both places."""
+    remaining = list(new)
+    gone = []
+    for light in old:
+        if light in remaining:
+            remaining.remove(light)
+        else:
+            gone.append(light)
+    return gone + remaining

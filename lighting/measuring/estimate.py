@@ -1,0 +1,142 @@
+"""The adaptive tessellation's per-triangle error: the metric's own samples, plus what they can miss.
+
+For each triangle the estimate is the larger of
+- the metric's value: the largest e over the same samples² centroids the error module samples
+  (`gouraud_error`'s kernel, on a mesh of the triangles' corners), so a triangle under the
+  estimate is under the metric, up to the float32 rounding of a different frame (`SLACK`);
+- a pool bound: a light whose sphere reaches the triangle but whose pool there (the disk where the
+  sphere cuts the triangle's plane) is narrower than `POOL_SPAN` sample spacings can fall between
+  the samples (a small torch over a big face: all three corners and most samples see only ambient).
+  Its peak on the triangle, color x (1 - d/r) at the triangle's closest point d, is the error it
+  may cause, so the triangle is split until the samples resolve the pool.
+Vertex contrast alone never decides: it is blind to a pool wholly inside a triangle.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..light import PointLight
+from ..mesh import Mesh
+from ..shading.shade import shade
+from .error import SAMPLES, _sampled_errors, centroid_barycentrics
+
+#: A pool narrower (in radius) than this many sample spacings may hide between the samples:
+#: two spacings put at least a few centroids inside a pool's disk whatever its position.
+POOL_SPAN = 2.0
+#: Absolute margin on the metric's value: the estimate is taken in a frame of its own triangles'
+#: corners, whose float32 offsets round differently from the result mesh's (about 1e-6 on a color).
+SLACK = 2.0**-12
+
+
+def corner_mesh(positions: np.ndarray, normals: np.ndarray, triangles: np.ndarray) -> Mesh:
+    """A mesh of these rows as they are (not validated or normalised again, like `Mesh.vertex_subset`):
+    the estimate's and the tessellation's arrays are already checked unit normals on authored triangles."""
+    part = Mesh.__new__(Mesh)
+    for name, array in (("positions", positions), ("normals", normals), ("triangles", triangles)):
+        array = np.ascontiguousarray(array)
+        array.setflags(write=False)
+        setattr(part, name, array)
+    part.uvs, part.texture = None, None
+    return part
+
+
+def triangle_errors(
+    positions: np.ndarray,
+    normals: np.ndarray,
+    triangles: np.ndarray,
+    lights: Sequence[PointLight],
+    ambient: Sequence[float],
+    samples: int = SAMPLES,
+) -> np.ndarray:
+    """(k,) float64: each triangle's estimate (see the module), corners ids into positions / normals."""
+    out = np.zeros(len(triangles))
+    lights = [light for light in lights if light.enabled]
+    if not lights or not len(triangles):
+        return out
+    ids, local = np.unique(triangles, return_inverse=True)
+    part = corner_mesh(positions[ids], normals[ids], local.reshape(-1, 3))
+    displayed = np.clip(shade(part, lights, ambient), 0, 1)
+    bary = _barycentrics(samples)
+    positive = np.flatnonzero(part.frame.areas > 0)
+    largest = np.zeros(len(positive), dtype=np.float32)
+    squares = np.empty(len(positive))
+    if len(part.tiles) == 1:
+        _sampled_errors(part, part.triangles[positive], displayed, lights, ambient, bary, squares, largest)
+    else:  # each group of triangles in the frame of its own corners, as the metric does
+        for rows, corners, group, sub in part.tiles.triangle_groups:
+            worst = np.zeros(len(rows), dtype=np.float32)
+            _sampled_errors(sub, group, displayed[corners], lights, ambient, bary, np.empty(len(rows)), worst)
+            largest[rows] = worst
+    out[positive] = largest
+    np.maximum(out, _pool_bounds(part, lights, samples), out=out)
+    return out
+
+
+_BARYCENTRICS: dict[int, np.ndarray] = {}
+
+
+def _barycentrics(samples: int) -> np.ndarray:
+    if samples not in _BARYCENTRICS:
+        _BARYCENTRICS[samples] = centroid_barycentrics(samples)
+    return _BARYCENTRICS[samples]
+
+
+def _pool_bounds(part: Mesh, lights: Sequence[PointLight], samples: int) -> np.ndarray:
+    """(k,) the largest peak, over the lights, of a pool too narrow for the samples on each triangle (0: none)."""
+    frame = part.frame
+    corners = frame.local64[part.triangles]  # (k, 3, 3) frame units: no overflow at any scale
+    a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
+    normal = _cross(b - a, c - a)
+    twice_area = np.sqrt(np.sum(normal * normal, axis=1))
+    flat = twice_area > 0
+    unit = np.divide(normal, twice_area[:, None], out=np.zeros_like(normal), where=flat[:, None])
+    longest = np.sqrt(np.max(np.sum((corners - corners[:, [1, 2, 0]]) ** 2, axis=2), axis=1))
+    spacing = longest / samples
+    bound = np.zeros(len(corners))
+    for light in lights:
+        q = frame.to_local(np.asarray(light.position, dtype=np.float64))
+        r = light.radius / frame.scale
+        if not np.isfinite(q).all() or not np.isfinite(r):
+            continue  # out of the frame's range: far lights light a triangle evenly
+        d = _distances(q, a, b, c, unit, flat)
+        h = np.abs(np.sum((q - a) * unit, axis=1))
+        pool = np.sqrt(np.maximum(r * r - h * h, 0.0))
+        narrow = flat & (d < r) & (pool < POOL_SPAN * spacing)
+        peak = np.minimum(max(light.color) * (1.0 - d / r), 1.0)
+        np.maximum(bound, np.where(narrow, peak, 0.0), out=bound)
+    return bound
+
+
+def _distances(
+    q: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray, unit: np.ndarray, flat: np.ndarray
+) -> np.ndarray:
+    """(k,) distance from point q (3,) to each triangle (a, b, c rows): to the plane where q projects
+    inside, else to the nearest edge."""
+    to_edges = np.minimum(np.minimum(_segment(q, a, b), _segment(q, b, c)), _segment(q, c, a))
+    h = np.sum((q - a) * unit, axis=1)
+    p = q - h[:, None] * unit  # q projected onto each plane
+    inside = flat.copy()
+    for u, v in ((a, b), (b, c), (c, a)):
+        inside &= np.sum(_cross(v - u, p - u) * unit, axis=1) >= 0
+    return np.where(inside, np.abs(h), to_edges)
+
+
+def _segment(q: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """(k,) distance from q to each segment u-v."""
+    e = v - u
+    length2 = np.sum(e * e, axis=1)
+    t = np.divide(np.sum((q - u) * e, axis=1), length2, out=np.zeros(len(e)), where=length2 > 0)
+    closest = u + np.clip(t, 0.0, 1.0)[:, None] * e
+    return np.sqrt(np.sum((q - closest) ** 2, axis=1))
+
+
+def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Row-wise cross products of (k, 3) arrays (np.cross costs several times more on small batches)."""
+    out = np.empty_like(u)
+    out[:, 0] = u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1]
+    out[:, 1] = u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2]
+    out[:, 2] = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    return out
