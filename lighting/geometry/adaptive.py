@@ -31,6 +31,7 @@ as `subdivide` makes them: the surface, its silhouette and its texture are the a
 
 from __future__ import annotations
 
+import heapq
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -47,6 +48,9 @@ from .subdivide import _MIN_STEPS, _mid_normals
 #: Siblings merge when their parents' estimate is under this fraction of the target: a resting
 #: light leaves every triangle between it and the target, where neither a split nor a merge happens.
 MERGE_FRACTION = 0.5
+#: Refinement splits, before estimating their children, every leaf within this factor of the worst
+#: estimate left: the worst go first (what a binding budget keeps) in a few batched estimates.
+BAND = 0.5
 #: Bisections below an authored triangle at most: 2**-30 of its edge, far below any pool worth drawing
 #: (a radius of 1e-6 of the face needs about 40), and a bound on any stiff case.
 MAX_DEPTH = 64
@@ -254,18 +258,23 @@ class AdaptiveTessellation:
     # ----- refinement -----
 
     def _refine(self, candidates: set[int]) -> tuple[int, int]:
-        """Split, round after round and the worst estimate first, every leaf over the target,
-        within the budget; (triangles split, estimates computed)."""
+        """Split every leaf over the target, the worst estimates first, within the budget; in bands
+        (the leaves within `BAND` of the worst left, then their children estimated in one batch);
+        (triangles split, estimates computed)."""
         self._over = set()
         split = evaluated = 0
         out_of_budget = False
-        while candidates:
-            leaf, error = self._leaf.data, self._error.data
-            over = [c for c in candidates if leaf[c] and error[c] > self._split_at]
-            over.sort(key=lambda c: (-error[c], c))
+        error = self._error.data
+        heap = [(-float(error[c]), c) for c in candidates if self._leaf.data[c] and error[c] > self._split_at]
+        heapq.heapify(heap)
+        while heap:
+            worst = -heap[0][0]
+            band = []
+            while heap and -heap[0][0] >= BAND * worst:
+                band.append(heapq.heappop(heap)[1])
             made: list[int] = []
-            for t in over:
-                if not leaf[t]:
+            for t in band:
+                if not self._leaf.data[t]:
                     continue  # split meanwhile, by a neighbour's conformity
                 if out_of_budget or not self._splittable(t):
                     self._over.add(t)
@@ -280,12 +289,13 @@ class AdaptiveTessellation:
                     for p in members:
                         first = int(self._child.data[p])
                         made += [first, first + 1]
-                leaf = self._leaf.data  # the arrays may have grown
-                error = self._error.data
             made_array = np.array([c for c in made if self._leaf.data[c]], dtype=np.int64)
             self._evaluate(made_array)
             evaluated += len(made_array)
-            candidates = set(made_array.tolist())
+            error = self._error.data
+            for c in made_array.tolist():
+                if error[c] > self._split_at:
+                    heapq.heappush(heap, (-float(error[c]), c))
         return split, evaluated
 
     def _splittable(self, t: int) -> bool:
