@@ -111,6 +111,7 @@ class AdaptiveTessellation:
         vertex_count = mesh.vertex_count
         _, welded = np.unique(mesh.positions, axis=0, return_inverse=True)
         self._positions = _Rows(mesh.positions)
+        self._local = _Rows(mesh.frame.local64)  # the authored frame's units: boxes against spheres
         self._normals = _Rows(mesh.normals)
         self._uvs = None if mesh.uvs is None else _Rows(mesh.uvs)
         self._welded = _Rows(welded.ravel())  # per vertex: its welded (by position) id
@@ -126,6 +127,8 @@ class AdaptiveTessellation:
         self._leaf = _Rows(np.ones(count, dtype=bool))
         self._error = _Rows(np.zeros(count))
         self._leaves = count
+        self._lo, self._hi = _Rows(np.empty((0, 3))), _Rows(np.empty((0, 3)))  # per node: its box (local units)
+        self._boxed = 0  # the nodes with a box
         self._edges: dict[tuple[int, int], list[int]] = {}  # welded edge -> leaves on it
         for t, corners in enumerate(self._welded.view[roots].tolist()):
             for edge in _edges_of(corners):
@@ -156,9 +159,11 @@ class AdaptiveTessellation:
                 return self._result
             dirty = self._leaves_near(changed)
         self._lights, self._ambient = lights, ambient
-        self._evaluate(dirty)
-        revisited = len(dirty)
-        merges, evaluated = self._coarsen(dirty)
+        parents = self._parent.data[dirty]
+        parents = np.unique(parents[parents >= 0])
+        self._evaluate(np.concatenate([dirty, parents]))  # the parents: for the merges, in the same batch
+        revisited = len(dirty) + len(parents)
+        merges, evaluated = self._coarsen(dirty, fresh=True)
         revisited += evaluated
         candidates = set(dirty.tolist()) | self._over
         splits, evaluated = self._refine(candidates)
@@ -194,22 +199,31 @@ class AdaptiveTessellation:
             )  # fmt: skip
 
     def _leaves_near(self, lights: list[PointLight]) -> np.ndarray:
-        """The leaves whose boxes meet any of these lights' spheres."""
+        """The leaves whose boxes meet any of these lights' spheres (in the authored frame's units,
+        where every coordinate is at most 1: no overflow; a hair generous, as the estimate culls exactly)."""
         leaves = np.flatnonzero(self._leaf.view)
-        corners = self._positions.data[self._corners.data[leaves]]  # (k, 3, 3)
-        lo, hi = corners.min(axis=1) / 2, corners.max(axis=1) / 2  # halves: no overflow at any scale
+        if self._boxed < self._corners.n:  # the boxes of the nodes made since, once each
+            corners = self._local.data[self._corners.data[self._boxed : self._corners.n]]
+            self._lo.append(corners.min(axis=1))
+            self._hi.append(corners.max(axis=1))
+            self._boxed = self._corners.n
+        lo, hi = self._lo.data[leaves], self._hi.data[leaves]
+        frame = self.authored.frame
         near = np.zeros(len(leaves), dtype=bool)
         for light in lights:
-            q = np.asarray(light.position) / 2
-            gap = safe_norm(q - np.clip(q, lo, hi))
-            near |= (gap == 0) | (gap * (1 - 1e-9) < light.radius / 2)
+            q = frame.to_local(np.asarray(light.position, dtype=np.float64))
+            with np.errstate(over="ignore", invalid="ignore"):
+                r = light.radius / frame.scale * (1 + 1e-9)
+                gap = q - np.clip(q, lo, hi)
+                near |= np.einsum("ij,ij->i", gap, gap) < r * r
         return leaves[near]
 
     # ----- coarsening -----
 
-    def _coarsen(self, dirty: np.ndarray) -> tuple[int, int]:
+    def _coarsen(self, dirty: np.ndarray, fresh: bool) -> tuple[int, int]:
         """Merge the groups around the dirty leaves whose parents are comfortably under the target,
-        again up the trees while merges happen; (triangles merged, estimates computed)."""
+        again up the trees while merges happen; (triangles merged, estimates computed). `fresh`: the
+        dirty leaves' own parents are estimated already."""
         merged = evaluated = 0
         keys = self._group_keys(dirty)
         while keys:
@@ -217,6 +231,9 @@ class AdaptiveTessellation:
             if not groups:
                 break
             parents = np.array([p for _, members in groups for p in members], dtype=np.int64)
+            if fresh:  # the dirty leaves' parents are estimated; their groups' other members may not be
+                parents = parents[~np.isin(parents, self._parent.data[dirty])]
+                fresh = False
             self._evaluate(parents)
             evaluated += len(parents)
             limit = MERGE_FRACTION * self.max_error
@@ -378,6 +395,7 @@ class AdaptiveTessellation:
         if m is None:
             lo, hi = self._positions.data[[pair[0]]], self._positions.data[[pair[1]]]
             m = self._positions.append(lo / 2 + hi / 2)
+            self._local.append(self.authored.frame.to_local(self._positions.data[[m]]))
             self._normals.append(_mid_normals(self._normals.data[[pair[0]]], self._normals.data[[pair[1]]]))
             if self._uvs is not None:
                 self._uvs.append(self._uvs.data[[pair[0]]] / 2 + self._uvs.data[[pair[1]]] / 2)

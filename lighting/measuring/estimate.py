@@ -85,28 +85,34 @@ def _barycentrics(samples: int) -> np.ndarray:
 
 
 def _pool_bounds(part: Mesh, lights: Sequence[PointLight], samples: int) -> np.ndarray:
-    """(k,) the largest peak, over the lights, of a pool too narrow for the samples on each triangle (0: none)."""
+    """(k,) the largest peak, over the lights, of a pool too narrow for the samples on each triangle (0: none);
+    each light against the triangles whose boxes its sphere reaches."""
     frame = part.frame
     corners = frame.local64[part.triangles]  # (k, 3, 3) frame units: no overflow at any scale
-    a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
-    normal = _cross(b - a, c - a)
-    twice_area = np.sqrt(np.sum(normal * normal, axis=1))
-    flat = twice_area > 0
-    unit = np.divide(normal, twice_area[:, None], out=np.zeros_like(normal), where=flat[:, None])
-    longest = np.sqrt(np.max(np.sum((corners - corners[:, [1, 2, 0]]) ** 2, axis=2), axis=1))
-    spacing = longest / samples
+    lo, hi = corners.min(axis=1), corners.max(axis=1)
     bound = np.zeros(len(corners))
     for light in lights:
         q = frame.to_local(np.asarray(light.position, dtype=np.float64))
         r = light.radius / frame.scale
         if not np.isfinite(q).all() or not np.isfinite(r):
             continue  # out of the frame's range: far lights light a triangle evenly
+        gap = q - np.clip(q, lo, hi)
+        hit = np.flatnonzero(np.einsum("ij,ij->i", gap, gap) < r * r)
+        if not len(hit):
+            continue
+        a, b, c = corners[hit, 0], corners[hit, 1], corners[hit, 2]
+        normal = _cross(b - a, c - a)
+        twice_area = np.sqrt(np.einsum("ij,ij->i", normal, normal))
+        flat = twice_area > 0
+        unit = np.divide(normal, twice_area[:, None], out=np.zeros_like(normal), where=flat[:, None])
+        edges = corners[hit] - corners[hit][:, [1, 2, 0]]
+        spacing = np.sqrt(np.max(np.sum(edges * edges, axis=2), axis=1)) / samples
         d = _distances(q, a, b, c, unit, flat)
-        h = np.abs(np.sum((q - a) * unit, axis=1))
+        h = np.abs(np.einsum("ij,ij->i", q - a, unit))
         pool = np.sqrt(np.maximum(r * r - h * h, 0.0))
         narrow = flat & (d < r) & (pool < POOL_SPAN * spacing)
         peak = np.minimum(max(light.color) * (1.0 - d / r), 1.0)
-        np.maximum(bound, np.where(narrow, peak, 0.0), out=bound)
+        np.maximum.at(bound, hit, np.where(narrow, peak, 0.0))
     return bound
 
 
@@ -116,21 +122,21 @@ def _distances(
     """(k,) distance from point q (3,) to each triangle (a, b, c rows): to the plane where q projects
     inside, else to the nearest edge."""
     to_edges = np.minimum(np.minimum(_segment(q, a, b), _segment(q, b, c)), _segment(q, c, a))
-    h = np.sum((q - a) * unit, axis=1)
+    h = np.einsum("ij,ij->i", q - a, unit)
     p = q - h[:, None] * unit  # q projected onto each plane
     inside = flat.copy()
     for u, v in ((a, b), (b, c), (c, a)):
-        inside &= np.sum(_cross(v - u, p - u) * unit, axis=1) >= 0
+        inside &= np.einsum("ij,ij->i", _cross(v - u, p - u), unit) >= 0
     return np.where(inside, np.abs(h), to_edges)
 
 
 def _segment(q: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """(k,) distance from q to each segment u-v."""
     e = v - u
-    length2 = np.sum(e * e, axis=1)
-    t = np.divide(np.sum((q - u) * e, axis=1), length2, out=np.zeros(len(e)), where=length2 > 0)
-    closest = u + np.clip(t, 0.0, 1.0)[:, None] * e
-    return np.sqrt(np.sum((q - closest) ** 2, axis=1))
+    length2 = np.einsum("ij,ij->i", e, e)
+    t = np.divide(np.einsum("ij,ij->i", q - u, e), length2, out=np.zeros(len(e)), where=length2 > 0)
+    gap = q - (u + np.clip(t, 0.0, 1.0)[:, None] * e)
+    return np.sqrt(np.einsum("ij,ij->i", gap, gap))
 
 
 def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:

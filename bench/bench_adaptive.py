@@ -1,0 +1,184 @@
+"""The adaptive tessellation against the coarsest uniform level at equal max error (not a test).
+
+Four scenes: a floor of 8 big triangles (10 x 10) under three torches of radius 0.7-1.0; the Cornell
+box (tinyobjloader's, 36 triangles) under three lights of radius 80-100; the bundled room under four
+lights of radius 1.0; a scanned rabbit (trimesh's, 1,252 triangles) under three lights of radius 0.3.
+
+Per scene: the coarsest level of `subdivide` (max edge halving from half the longest edge) whose max
+error (`gouraud_error`, samples=16) is under the target, and the adaptive mesh for the same target:
+triangles, max error, build time (the first update) and its peak memory; then update times (p50 /
+p95) after small moves (one light by 2 % of its radius, in turn) and while one light is dragged
+across the scene (100 steps), with the largest mesh of the drag. The yardstick, measured in the same
+run: `shade` of the uniform level, the per-update cost that level would add to every frame.
+
+    .venv/bin/python bench/bench_adaptive.py [--target 0.04] [--moves 60] [--scenes floor,cornell,room,rabbit]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from machine import PeakMemory, machine_name, median_seconds
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+import lighting  # noqa: E402
+from lighting import AdaptiveTessellation, Mesh, PointLight, gouraud_error, shade, subdivide  # noqa: E402
+from lighting.measuring.tradeoff import longest_edge, triangle_budget  # noqa: E402
+
+AMBIENT = (0.1, 0.1, 0.1)
+
+
+def floor() -> tuple[Mesh, list[PointLight]]:
+    s = np.linspace(-5.0, 5.0, 3)
+    x, z = np.meshgrid(s, s, indexing="ij")
+    positions = np.stack([x.ravel(), np.zeros(x.size), z.ravel()], axis=1)
+    i, j = (a.ravel() for a in np.meshgrid(np.arange(2), np.arange(2), indexing="ij"))
+    a, b, c, d = i * 3 + j, (i + 1) * 3 + j, (i + 1) * 3 + j + 1, i * 3 + j + 1
+    triangles = np.concatenate([np.stack([a, d, c], 1), np.stack([a, c, b], 1)])
+    mesh = Mesh(positions, np.tile([0.0, 1.0, 0.0], (9, 1)), triangles)
+    lights = [
+        PointLight((1.3, 0.4, -2.1), (1.0, 0.8, 0.6), 1.0),
+        PointLight((-2.2, 0.3, 2.4), (0.5, 0.6, 1.0), 0.7),
+        PointLight((3.1, 0.5, 3.3), (0.9, 0.9, 0.9), 0.9),
+    ]
+    return mesh, lights
+
+
+def cornell() -> tuple[Mesh, list[PointLight]]:
+    mesh = lighting.load_obj(ROOT / "tests/data/obj/tinyobjloader/cornell_box.obj")
+    lights = [
+        PointLight((150.0, 40.0, 200.0), (1.0, 0.9, 0.8), 90.0),
+        PointLight((400.0, 300.0, 520.0), (0.8, 0.8, 1.0), 100.0),
+        PointLight((278.0, 500.0, 280.0), (1.0, 1.0, 1.0), 80.0),
+    ]
+    return mesh, lights
+
+
+def room() -> tuple[Mesh, list[PointLight]]:
+    mesh = lighting.load_obj(ROOT / "assets/scene.obj")
+    lights = [
+        PointLight((-2.0, 0.4, 1.5), (1.0, 0.8, 0.6), 1.0),
+        PointLight((2.5, 0.5, -1.0), (0.6, 0.7, 1.0), 1.0),
+        PointLight((-4.6, 1.5, -2.0), (1.0, 1.0, 1.0), 1.0),
+        PointLight((0.5, 3.6, 0.5), (1.0, 0.9, 0.7), 1.0),
+    ]
+    return mesh, lights
+
+
+def rabbit() -> tuple[Mesh, list[PointLight]]:
+    mesh = lighting.load_obj(ROOT / "tests/data/obj/trimesh/rabbit.obj")
+    picks = [100, 350, 600]  # vertices on its back, flank and head
+    lights = [PointLight(tuple(mesh.positions[k] + 0.1 * mesh.normals[k]), (1.0, 0.9, 0.8), 0.3) for k in picks]
+    return mesh, lights
+
+
+SCENES = {"floor": floor, "cornell": cornell, "room": room, "rabbit": rabbit}
+
+
+def coarsest_uniform(mesh: Mesh, lights, target: float) -> tuple[Mesh | None, float | None, str]:
+    """The coarsest level of halving max edges whose max error is under target; (mesh, max edge, note)."""
+    budget = triangle_budget(mesh.triangle_count)
+    edge = longest_edge(mesh)
+    if gouraud_error(mesh, lights, AMBIENT).max <= target:
+        return mesh, None, "as authored"
+    for _ in range(30):
+        edge /= 2
+        try:
+            fine = subdivide(mesh, edge, budget)
+        except ValueError:
+            return None, edge, f"over the budget of {budget:,} triangles"
+        if gouraud_error(fine, lights, AMBIENT).max <= target:
+            return fine, edge, f"max edge {edge:.4g}"
+    return None, edge, "not reached"
+
+
+def percentiles(ms: list[float]) -> str:
+    return f"{statistics.median(ms):.2f} / {np.percentile(ms, 95):.2f}"
+
+
+def run(name: str, target: float, moves: int) -> dict:
+    mesh, lights = SCENES[name]()
+    uniform, _, note = coarsest_uniform(mesh, lights, target)
+    with PeakMemory() as memory:
+        start = time.perf_counter()
+        tess = AdaptiveTessellation(mesh, max_error=target)
+        result = tess.update(lights, AMBIENT)
+        build = time.perf_counter() - start
+    error = gouraud_error(result, lights, AMBIENT).max
+    rng = np.random.default_rng(0)
+    small, current = [], list(lights)
+    for k in range(moves):
+        which = k % len(current)
+        step = rng.normal(size=3)
+        step *= 0.02 * current[which].radius / np.linalg.norm(step)
+        current[which] = dataclasses.replace(current[which], position=tuple(np.array(current[which].position) + step))
+        tess.update(current, AMBIENT)
+        small.append(tess.stats.milliseconds)
+    largest_small = tess.stats.triangles
+    lo, hi = mesh.bounds
+    base = np.array(lights[0].position)
+    drag, largest = [], 0
+    for t in np.linspace(0.0, 1.0, 100):
+        where = base.copy()
+        where[[0, 2]] = lo[[0, 2]] + t * (hi[[0, 2]] - lo[[0, 2]])  # across the scene at the light's height
+        tess.update([dataclasses.replace(lights[0], position=tuple(where)), *lights[1:]], AMBIENT)
+        drag.append(tess.stats.milliseconds)
+        largest = max(largest, tess.stats.triangles)
+    yardstick = None if uniform is None else median_seconds(lambda: shade(uniform, lights, AMBIENT), 15) * 1e3
+    row = {
+        "scene": name,
+        "authored": mesh.triangle_count,
+        "uniform": None if uniform is None else uniform.triangle_count,
+        "uniform_level": note,
+        "adaptive": result.triangle_count,
+        "adaptive_max": error,
+        "reached": tess.stats.reached,
+        "build_ms": build * 1e3,
+        "memory_mib": memory.extra,
+        "small": percentiles(small),
+        "small_triangles": largest_small,
+        "drag": percentiles(drag),
+        "drag_largest": largest,
+        "uniform_shade_ms": yardstick,
+    }
+    return row
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--target", type=float, default=0.04)
+    p.add_argument("--moves", type=int, default=60)
+    p.add_argument("--scenes", default=",".join(SCENES))
+    args = p.parse_args()
+    print(f"machine: {machine_name()}; target max error {args.target:g}; samples 16 (the metric's)")
+    print("2 cores shared with other work: times vary between runs\n")
+    header = (
+        "| scene | authored | uniform (level) | adaptive | fewer | adaptive max | build ms | memory MiB "
+        "| small move p50 / p95 ms | drag p50 / p95 ms (largest mesh) | yardstick: shade of uniform ms |"
+    )
+    print(header)
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for name in args.scenes.split(","):
+        r = run(name, args.target, args.moves)
+        uniform = "-" if r["uniform"] is None else f"{r['uniform']:,}"
+        ratio = "-" if r["uniform"] is None else f"x{r['uniform'] / r['adaptive']:.0f}"
+        yard = "-" if r["uniform_shade_ms"] is None else f"{r['uniform_shade_ms']:.2f}"
+        print(
+            f"| {name} | {r['authored']:,} | {uniform} ({r['uniform_level']}) | {r['adaptive']:,}"
+            f"{'' if r['reached'] else ' (target not reached)'} | {ratio} | {r['adaptive_max']:.4f} "
+            f"| {r['build_ms']:.0f} | {r['memory_mib']:.1f} | {r['small']} | {r['drag']} ({r['drag_largest']:,}) "
+            f"| {yard} |",
+            flush=True,
+        )
+
+
+if __name__ == "__main__":
+    main()
