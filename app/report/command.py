@@ -13,7 +13,7 @@ import lighting
 from app.cli_args import add_normals_option, attach_values, load_failure, positive_float, positive_floats, positive_int
 from app.model.png import unwritable_reason
 from app.model.scene import DEFAULT_SCENE, DEFAULT_TARGET_ERROR, load_scene
-from app.report.measure import FRAME_SIZE, build_report
+from app.report.measure import DEFAULT_MAX_ERROR, FRAME_SIZE, build_report
 from app.report.plot import write_plot
 from app.report.table import format_table
 from lighting.io.rig import RigError
@@ -23,7 +23,7 @@ from lighting.measuring.tradeoff import default_max_edges
 PROG = "vertexlight report"
 DEFAULT_LEVELS = 6
 #: Options whose value may look like an option (a negative number): see `attach_values`.
-VALUE_OPTIONS = ("--max-edges", "--target", "--levels", "--samples")
+VALUE_OPTIONS = ("--max-edges", "--target", "--levels", "--samples", "--max-error")
 
 
 class ProgressBar:
@@ -84,6 +84,15 @@ def parser() -> argparse.ArgumentParser:
         default=DEFAULT_TARGET_ERROR,
         help=f"rms error to reach (default {DEFAULT_TARGET_ERROR})",
     )
+    adaptive = p.add_mutually_exclusive_group()
+    adaptive.add_argument(
+        "--max-error",
+        type=positive_float,
+        default=DEFAULT_MAX_ERROR,
+        metavar="E",
+        help=f"the adaptive row's max error (default {DEFAULT_MAX_ERROR})",
+    )
+    adaptive.add_argument("--no-adaptive", action="store_true", help="no adaptive row")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.add_argument("--plot", type=Path, metavar="OUT.png", help="write the log-log plot of error against run time")
     p.add_argument("--no-gl", action="store_true", help="no frame times (shading and error only)")
@@ -111,7 +120,10 @@ def main(argv: list[str] | None = None) -> int:
     bar = ProgressBar(sys.stderr)
     try:
         try:
-            report = build_report(scene, str(args.scene), max_edges, args.samples, args.target, not args.no_gl, bar)
+            max_error = None if args.no_adaptive else args.max_error
+            report = build_report(
+                scene, str(args.scene), max_edges, args.samples, args.target, not args.no_gl, bar, max_error
+            )
         finally:
             bar.clear()
     except ValueError as e:

@@ -17,6 +17,9 @@ says so.
 
 from __future__ import annotations
 
+import dataclasses
+import statistics
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -30,8 +33,59 @@ from lighting.measuring.tradeoff import Level, coarsest_under, measure
 
 #: Framebuffer the frames are timed at.
 FRAME_SIZE = (1280, 720)
+#: The adaptive row's max error: small pools show at 0.04 (a tenth of a torch's brightness lost at most).
+DEFAULT_MAX_ERROR = 0.04
+#: The adaptive row's update time: after a nudge of one light by this fraction of its radius (a drag's step).
+NUDGE = 0.02
 
 Progress = Callable[[int, int, str], None]
+
+
+@dataclass(frozen=True)
+class AdaptiveLevel(Level):
+    """The adaptive mesh as a row: `shade_ms` is its update after a small move, the refinement and the
+    shading of the new mesh together; `reached` whether every triangle met `max_error`."""
+
+    max_error: float = DEFAULT_MAX_ERROR
+    reached: bool = True
+
+    @property
+    def label(self) -> str:
+        return f"adaptive, max error {self.max_error:g}"
+
+
+def measure_adaptive(
+    mesh: lighting.Mesh,
+    lights: Sequence[lighting.PointLight],
+    ambient: Sequence[float],
+    max_error: float = DEFAULT_MAX_ERROR,
+    samples: int = SAMPLES,
+    repeat: int = 15,
+) -> tuple[AdaptiveLevel, lighting.Mesh]:
+    """The adaptive mesh for these lights, its error and its update time (median over `repeat` nudges of
+    one light after another by NUDGE of its radius, back and forth: refinement plus `shade`), and the mesh."""
+    tess = lighting.AdaptiveTessellation(mesh, max_error=max_error)
+    fine = tess.update(lights, ambient)
+    error = lighting.gouraud_error(fine, lights, ambient, samples)
+    reached = tess.stats.reached
+    movable = [k for k, light in enumerate(lights) if light.enabled]
+    times = []
+    for round_ in range(max(1, repeat)):
+        moved = list(lights)
+        if movable:
+            k = movable[round_ % len(movable)]
+            sign = 1.0 if (round_ // len(movable)) % 2 == 0 else -1.0
+            x, y, z = lights[k].position
+            moved[k] = dataclasses.replace(lights[k], position=(x + sign * NUDGE * lights[k].radius, y, z))
+        start = time.perf_counter()
+        lighting.shade(tess.update(moved, ambient), moved, ambient)
+        times.append(time.perf_counter() - start)
+    tess.update(lights, ambient)
+    level = AdaptiveLevel(
+        None, fine.triangle_count, fine.vertex_count, error.rms, error.max, statistics.median(times) * 1e3,
+        max_error, reached,
+    )  # fmt: skip
+    return level, fine
 
 
 @dataclass(frozen=True)
@@ -92,6 +146,12 @@ class Report:
     timing: FrameTiming
     stopped: tuple[str, ...] = ()  # levels left out: over the triangle budget, or past the target
     over_budget: bool = False  # some finer levels were not built: over the triangle budget
+    adaptive: Row | None = None  # the adaptive mesh's row, beside the uniform levels (None: not measured)
+
+    @property
+    def all_rows(self) -> list[Row]:
+        """The uniform levels, then the adaptive row if measured."""
+        return [*self.rows, *([self.adaptive] if self.adaptive is not None else [])]
 
     @property
     def timed(self) -> bool:
@@ -111,8 +171,9 @@ class Report:
 
     @property
     def fastest(self) -> Row | None:
-        """The level under the target with the least run time (`run_ms`; None: no level is under)."""
-        under = [row for row in self.rows if row.level.rms < self.target and self.run_ms(row) is not None]
+        """The row under the target with the least run time among all rows, the adaptive one included
+        (`run_ms`; None: no row is under)."""
+        under = [row for row in self.all_rows if row.level.rms < self.target and self.run_ms(row) is not None]
         return min(under, key=self.run_ms, default=None)
 
     def run_ms(self, row: Row) -> float | None:
@@ -157,7 +218,12 @@ class Report:
             },
             "fastest": None
             if fastest is None
-            else {"index": self.rows.index(fastest), "label": fastest.level.label, "run_ms": self.run_ms(fastest)},
+            else {
+                "index": None if fastest is self.adaptive else self.rows.index(fastest),
+                "label": fastest.level.label,
+                "run_ms": self.run_ms(fastest),
+            },
+            "adaptive": None if self.adaptive is None else self.adaptive.as_dict(),
         }
 
 
@@ -169,9 +235,10 @@ def build_report(
     target: float = DEFAULT_TARGET_ERROR,
     gl: bool = True,
     progress: Progress | None = None,
+    max_error: float | None = DEFAULT_MAX_ERROR,
 ) -> Report:
     """Measure the levels (bounded: see `lighting.measuring.tradeoff.measure`; ValueError naming the field
-    for bad input), then time their frames.
+    for bad input) and the adaptive mesh for `max_error` (None: no adaptive row), then time their frames.
 
     progress(done, total, label) goes through two phases: error and shading, then frame times."""
     coarsest_under([], target)  # refuse a bad target before the long part
@@ -186,12 +253,20 @@ def build_report(
         target=target,
     )
     levels = series.levels
-    times, timing = _frame_times(scene, levels, tell) if gl else (None, FrameTiming(None, "--no-gl given"))
+    meshes = [
+        scene.mesh if level.max_edge is None else lighting.subdivide(scene.mesh, level.max_edge) for level in levels
+    ]
+    if max_error is not None:
+        tell(len(levels), len(levels) + 1, f"error and shading: adaptive, max error {max_error:g}")
+        adaptive, fine = measure_adaptive(scene.mesh, scene.lights, scene.ambient, max_error, samples)
+        levels, meshes = [*levels, adaptive], [*meshes, fine]
+    times, timing = _frame_times(scene, levels, meshes, tell) if gl else (None, FrameTiming(None, "--no-gl given"))
     cells = times or [({}, {})] * len(levels)
     rows = [
         Row(level, choose_render_path(level.triangles, frame_ms or None), frame_ms, not_timed)
         for level, (frame_ms, not_timed) in zip(levels, cells, strict=True)
     ]
+    adaptive_row = rows.pop() if max_error is not None else None
     return Report(
         scene_name,
         len(scene.lights),
@@ -202,16 +277,17 @@ def build_report(
         timing,
         series.notes,
         bool(series.over_budget),
+        adaptive_row,
     )
 
 
 FrameTimes = tuple[dict[str, float | None], dict[str, str]]  # ms per render path, why a path is not timed
 
 
-def _frame_times(scene: Scene, levels: list[Level], progress: Progress) -> tuple[list[FrameTimes] | None, FrameTiming]:
-    """Per level, the frame times of each render path (None: no GL), and how they were taken.
-
-    Each level's mesh is subdivided again (deterministic: the very mesh `measure` used)."""
+def _frame_times(
+    scene: Scene, levels: list[Level], meshes: list[lighting.Mesh], progress: Progress
+) -> tuple[list[FrameTimes] | None, FrameTiming]:
+    """Per level (its mesh beside it), the frame times of each render path (None: no GL), and how they were taken."""
     try:
         from OpenGL.error import Error as GLError
 
@@ -221,8 +297,7 @@ def _frame_times(scene: Scene, levels: list[Level], progress: Progress) -> tuple
         return None, FrameTiming(None, f"cannot load OpenGL ({e})")
     results: list[FrameTimes] = [(dict.fromkeys(RENDER_PATHS), {}) for _ in levels]
     draws, cells = [], []
-    for i, level in enumerate(levels):
-        mesh = scene.mesh if level.max_edge is None else lighting.subdivide(scene.mesh, level.max_edge)
+    for i, (level, mesh) in enumerate(zip(levels, meshes, strict=True)):
         colors = np.clip(lighting.shade(mesh, scene.lights, scene.ambient), 0.0, 1.0)
         for path in RENDER_PATHS:
             reason = skip_reason(path, mesh.triangle_count)

@@ -21,7 +21,7 @@ def write_plot(report: Report, out: Path) -> None:
     figure = Figure(figsize=(8, 5.5), dpi=100)
     canvas = FigureCanvasAgg(figure)
     axes = figure.add_subplot()
-    points = [(report.run_ms(row), row) for row in report.rows]
+    points = [(report.run_ms(row), row) for row in report.all_rows]
     shown = [(x, row) for x, row in points if x is not None and x > 0 and row.level.rms > 0]
     hidden = len(points) - len(shown)
     timed, size = report.timed, report.timing.size
@@ -29,11 +29,16 @@ def write_plot(report: Report, out: Path) -> None:
         axes.set_xscale("log")
         axes.set_yscale("log")
         axes.margins(0.08)
-        axes.plot([x for x, _ in shown], [row.level.rms for _, row in shown], color="0.6", zorder=1)
+        uniform = [(x, row) for x, row in shown if row is not report.adaptive]
+        axes.plot([x for x, _ in uniform], [row.level.rms for _, row in uniform], color="0.6", zorder=1)
         groups = [(f"drawn {name}", [p for p in shown if p[1].render_path == name]) for name in RENDER_PATHS]
         for (label, group), marker in zip(groups if timed else [("levels", shown)], "os", strict=False):
             if group:
                 axes.scatter([x for x, _ in group], [r.level.rms for _, r in group], marker=marker, label=label)
+        if any(row is report.adaptive for _, row in shown):
+            x = report.run_ms(report.adaptive)
+            rms = report.adaptive.level.rms
+            axes.scatter([x], [rms], marker="*", s=140, color="tab:purple", label=report.adaptive.level.label, zorder=4)
         for name, style in zip(RENDER_PATHS, (":", "--"), strict=True):  # each path at every level, for comparison
             series = [(r.level.shade_ms + r.frame_ms[name], r.level.rms) for _, r in shown if r.frame_ms.get(name)]
             if timed and series:

@@ -29,7 +29,7 @@ def format_table(report: Report) -> str:
         header += [f"{path} ms" for path in RENDER_PATHS] + ["path", "total ms"]
     table = [header]
     chosen, fastest, notes = report.chosen, report.fastest, report.notes
-    for row in report.rows:
+    for row in report.all_rows:
         level = row.level
         cells = [level.label, f"{level.triangles:,}", f"{level.vertices:,}", f"{level.rms:.4g}", f"{level.max:.4g}"]
         cells.append(_ms(level.shade_ms))
