@@ -7,11 +7,13 @@ from .io.rig import RigError
 from .light import MAX_COLOR, PointLight
 from .measuring.error import gouraud_error
 from .mesh import Mesh
+from .shading.adaptive_lighting import AdaptiveLighting
 from .shading.engine import Lighting
 from .shading.shade import ShadeStats, shade
 
 __all__ = [
     "MAX_COLOR",
+    "AdaptiveLighting",
     "AdaptiveTessellation",
     "Lighting",
     "Mesh",

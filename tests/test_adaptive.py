@@ -101,7 +101,8 @@ def _scene(draw) -> tuple[lighting.Mesh, list[PointLight]]:
     for _ in range(draw(st.integers(1, 3))):
         k = draw(st.integers(0, mesh.vertex_count - 1))
         offset = np.array(draw(st.tuples(*[st.floats(-0.3 * size, 0.3 * size)] * 3)))
-        position = mesh.positions[k] + offset + mesh.normals[k] * draw(st.floats(0.0, 0.2 * size))
+        # above the plane: a light in it lights only a vertex exactly under it (the spike of d = 0, tested apart)
+        position = mesh.positions[k] + offset + mesh.normals[k] * draw(st.floats(1e-3 * size, 0.2 * size))
         radius = draw(st.floats(0.02, 0.5)) * size
         color = draw(st.tuples(*[st.floats(0.0, 2.0)] * 3))
         lights.append(PointLight(tuple(position), color, radius))

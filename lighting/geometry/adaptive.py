@@ -152,7 +152,7 @@ class AdaptiveTessellation:
         if self._lights is None or ambient != self._ambient:
             dirty = np.flatnonzero(self._leaf.view)
         else:
-            changed = _changed(self._lights, lights)
+            changed = changed_lights(self._lights, lights)
             if not changed:
                 self.stats = AdaptiveStats(**{**self.stats.__dict__, "splits": 0, "merges": 0, "revisited": 0,
                                               "milliseconds": (time.perf_counter() - start) * 1e3})  # fmt: skip
@@ -182,6 +182,13 @@ class AdaptiveTessellation:
             (time.perf_counter() - start) * 1e3,
         )
         return self._result
+
+    @property
+    def vertex_positions(self) -> np.ndarray:
+        """(N, 3) float64 positions of every vertex the tessellation ever made, by id (`vertex_ids`), read-only."""
+        view = self._positions.view.view()
+        view.flags.writeable = False
+        return view
 
     @property
     def mesh(self) -> Mesh:
@@ -455,7 +462,7 @@ def _edges_of(corners: list[int]) -> tuple[tuple[int, int], ...]:
     return (a, b) if a < b else (b, a), (b, c) if b < c else (c, b), (c, a) if c < a else (a, c)
 
 
-def _changed(old: list[PointLight], new: list[PointLight]) -> list[PointLight]:
+def changed_lights(old: list[PointLight], new: list[PointLight]) -> list[PointLight]:
     """The lights in one list and not the other (as multisets): a moved light in both places."""
     remaining = list(new)
     gone = []
