@@ -1,8 +1,9 @@
 """The adaptive tessellation against the coarsest uniform level at equal max error (not a test).
 
-Four scenes: a floor of 8 big triangles (10 x 10) under three torches of radius 0.7-1.0; the Cornell
+Five scenes: a floor of 8 big triangles (10 x 10) under three torches of radius 0.7-1.0; the Cornell
 box (tinyobjloader's, 36 triangles) under three lights of radius 80-100; the bundled room under four
-lights of radius 1.0; a scanned rabbit (trimesh's, 1,252 triangles) under three lights of radius 0.3.
+lights of radius 1.0; a scanned rabbit (trimesh's, 1,252 triangles) under three lights of radius 0.3;
+a hall (a 40 x 40 floor) under 160 torches, at max error 0.02, for a large adaptive mesh.
 
 Per scene: the coarsest level of `subdivide` (max edge halving from half the longest edge) whose max
 error (`gouraud_error`, samples=16) is under the target, and the adaptive mesh for the same target:
@@ -11,7 +12,7 @@ p95) after small moves (one light by 2 % of its radius, in turn) and while one l
 across the scene (100 steps), with the largest mesh of the drag. The yardstick, measured in the same
 run: `shade` of the uniform level, the per-update cost that level would add to every frame.
 
-    .venv/bin/python bench/bench_adaptive.py [--target 0.04] [--moves 60] [--scenes floor,cornell,room,rabbit]
+    .venv/bin/python bench/bench_adaptive.py [--target 0.04] [--moves 60] [--scenes floor,cornell,room,rabbit,hall]
 """
 
 from __future__ import annotations
@@ -80,7 +81,23 @@ def rabbit() -> tuple[Mesh, list[PointLight]]:
     return mesh, lights
 
 
-SCENES = {"floor": floor, "cornell": cornell, "room": room, "rabbit": rabbit}
+def hall() -> tuple[Mesh, list[PointLight]]:
+    """A 40 x 40 floor of 32 triangles under 160 torches of radius 1.0: tens of thousands of refined
+    triangles (at max error 0.02), for the update time of a large adaptive mesh."""
+    s = np.linspace(-20.0, 20.0, 5)
+    x, z = np.meshgrid(s, s, indexing="ij")
+    positions = np.stack([x.ravel(), np.zeros(x.size), z.ravel()], axis=1)
+    i, j = (a.ravel() for a in np.meshgrid(np.arange(4), np.arange(4), indexing="ij"))
+    a, b, c, d = i * 5 + j, (i + 1) * 5 + j, (i + 1) * 5 + j + 1, i * 5 + j + 1
+    triangles = np.concatenate([np.stack([a, d, c], 1), np.stack([a, c, b], 1)])
+    mesh = Mesh(positions, np.tile([0.0, 1.0, 0.0], (25, 1)), triangles)
+    spots = np.random.default_rng(1).uniform(-19.0, 19.0, (160, 2))
+    return mesh, [PointLight((float(x), 0.4, float(z)), (1.0, 0.9, 0.8), 1.0) for x, z in spots]
+
+
+SCENES = {"floor": floor, "cornell": cornell, "room": room, "rabbit": rabbit, "hall": hall}
+#: Scenes measured at their own max error (the hall: its many pools at 0.02 give a mesh of tens of thousands).
+OWN_TARGET = {"hall": 0.02}
 
 
 def coarsest_uniform(mesh: Mesh, lights, target: float) -> tuple[Mesh | None, float | None, str]:
@@ -106,6 +123,7 @@ def percentiles(ms: list[float]) -> str:
 
 def run(name: str, target: float, moves: int) -> dict:
     mesh, lights = SCENES[name]()
+    target = OWN_TARGET.get(name, target)
     uniform, _, note = coarsest_uniform(mesh, lights, target)
     with PeakMemory() as memory:
         start = time.perf_counter()
@@ -134,7 +152,7 @@ def run(name: str, target: float, moves: int) -> dict:
         largest = max(largest, tess.stats.triangles)
     yardstick = None if uniform is None else median_seconds(lambda: shade(uniform, lights, AMBIENT), 15) * 1e3
     row = {
-        "scene": name,
+        "scene": name if name not in OWN_TARGET else f"{name} (max error {target:g})",
         "authored": mesh.triangle_count,
         "uniform": None if uniform is None else uniform.triangle_count,
         "uniform_level": note,
@@ -172,7 +190,7 @@ def main() -> None:
         ratio = "-" if r["uniform"] is None else f"x{r['uniform'] / r['adaptive']:.0f}"
         yard = "-" if r["uniform_shade_ms"] is None else f"{r['uniform_shade_ms']:.2f}"
         print(
-            f"| {name} | {r['authored']:,} | {uniform} ({r['uniform_level']}) | {r['adaptive']:,}"
+            f"| {r['scene']} | {r['authored']:,} | {uniform} ({r['uniform_level']}) | {r['adaptive']:,}"
             f"{'' if r['reached'] else ' (target not reached)'} | {ratio} | {r['adaptive_max']:.4f} "
             f"| {r['build_ms']:.0f} | {r['memory_mib']:.1f} | {r['small']} | {r['drag']} ({r['drag_largest']:,}) "
             f"| {yard} |",

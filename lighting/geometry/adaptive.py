@@ -208,22 +208,21 @@ class AdaptiveTessellation:
     def _leaves_near(self, lights: list[PointLight]) -> np.ndarray:
         """The leaves whose boxes meet any of these lights' spheres (in the authored frame's units,
         where every coordinate is at most 1: no overflow; a hair generous, as the estimate culls exactly)."""
-        leaves = np.flatnonzero(self._leaf.view)
         if self._boxed < self._corners.n:  # the boxes of the nodes made since, once each
             corners = self._local.data[self._corners.data[self._boxed : self._corners.n]]
             self._lo.append(corners.min(axis=1))
             self._hi.append(corners.max(axis=1))
             self._boxed = self._corners.n
-        lo, hi = self._lo.data[leaves], self._hi.data[leaves]
+        lo, hi = self._lo.view, self._hi.view  # every node's: no gather of the leaves' rows
         frame = self.authored.frame
-        near = np.zeros(len(leaves), dtype=bool)
+        near = np.zeros(len(lo), dtype=bool)
         for light in lights:
             q = frame.to_local(np.asarray(light.position, dtype=np.float64))
             with np.errstate(over="ignore", invalid="ignore"):
                 r = light.radius / frame.scale * (1 + 1e-9)
                 gap = q - np.clip(q, lo, hi)
                 near |= np.einsum("ij,ij->i", gap, gap) < r * r
-        return leaves[near]
+        return np.flatnonzero(near & self._leaf.view)
 
     # ----- coarsening -----
 

@@ -58,6 +58,9 @@ def triangle_errors(
         return out
     ids, local = np.unique(triangles, return_inverse=True)
     part = corner_mesh(positions[ids], normals[ids], local.reshape(-1, 3))
+    lights = _reaching(lights, *part.bounds)
+    if not lights:
+        return out
     displayed = np.clip(shade(part, lights, ambient), 0, 1)
     bary = _barycentrics(samples)
     positive = np.flatnonzero(part.frame.areas > 0)
@@ -73,6 +76,19 @@ def triangle_errors(
     out[positive] = largest
     np.maximum(out, _pool_bounds(part, lights, samples), out=out)
     return out
+
+
+def _reaching(lights: list[PointLight], lo: np.ndarray, hi: np.ndarray) -> list[PointLight]:
+    """The lights whose spheres may reach the box [lo, hi] (one vectorised test, a hair generous: `shade`
+    and the metric's kernel cull exactly), so that a batch near one torch of many pays for a few lights."""
+    if len(lights) <= 4:
+        return lights
+    q = np.array([light.position for light in lights]) / 2  # halves: no overflow at any scale
+    radius = np.array([light.radius for light in lights]) / 2 * (1 + 1e-9)
+    gap = q - np.clip(q, lo / 2, hi / 2)
+    with np.errstate(over="ignore"):
+        keep = np.einsum("ij,ij->i", gap, gap) <= radius * radius
+    return [light for light, kept in zip(lights, keep.tolist(), strict=True) if kept]
 
 
 _BARYCENTRICS: dict[int, np.ndarray] = {}
