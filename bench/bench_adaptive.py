@@ -37,20 +37,24 @@ from lighting.measuring.tradeoff import longest_edge, triangle_budget  # noqa: E
 AMBIENT = (0.1, 0.1, 0.1)
 
 
-def floor() -> tuple[Mesh, list[PointLight]]:
-    s = np.linspace(-5.0, 5.0, 3)
+def grid_floor(cells: int, size: float) -> Mesh:
+    """A flat floor (y = 0, normal up) of cells x cells squares, two big triangles each."""
+    s = np.linspace(-size / 2, size / 2, cells + 1)
     x, z = np.meshgrid(s, s, indexing="ij")
     positions = np.stack([x.ravel(), np.zeros(x.size), z.ravel()], axis=1)
-    i, j = (a.ravel() for a in np.meshgrid(np.arange(2), np.arange(2), indexing="ij"))
-    a, b, c, d = i * 3 + j, (i + 1) * 3 + j, (i + 1) * 3 + j + 1, i * 3 + j + 1
-    triangles = np.concatenate([np.stack([a, d, c], 1), np.stack([a, c, b], 1)])
-    mesh = Mesh(positions, np.tile([0.0, 1.0, 0.0], (9, 1)), triangles)
+    i, j = (a.ravel() for a in np.meshgrid(np.arange(cells), np.arange(cells), indexing="ij"))
+    a, b = i * (cells + 1) + j, (i + 1) * (cells + 1) + j
+    triangles = np.concatenate([np.stack([a, a + 1, b + 1], 1), np.stack([a, b + 1, b], 1)])
+    return Mesh(positions, np.tile([0.0, 1.0, 0.0], (len(positions), 1)), triangles)
+
+
+def floor() -> tuple[Mesh, list[PointLight]]:
     lights = [
         PointLight((1.3, 0.4, -2.1), (1.0, 0.8, 0.6), 1.0),
         PointLight((-2.2, 0.3, 2.4), (0.5, 0.6, 1.0), 0.7),
         PointLight((3.1, 0.5, 3.3), (0.9, 0.9, 0.9), 0.9),
     ]
-    return mesh, lights
+    return grid_floor(2, 10.0), lights
 
 
 def cornell() -> tuple[Mesh, list[PointLight]]:
@@ -84,13 +88,7 @@ def rabbit() -> tuple[Mesh, list[PointLight]]:
 def hall() -> tuple[Mesh, list[PointLight]]:
     """A 40 x 40 floor of 32 triangles under 160 torches of radius 1.0: tens of thousands of refined
     triangles (at max error 0.02), for the update time of a large adaptive mesh."""
-    s = np.linspace(-20.0, 20.0, 5)
-    x, z = np.meshgrid(s, s, indexing="ij")
-    positions = np.stack([x.ravel(), np.zeros(x.size), z.ravel()], axis=1)
-    i, j = (a.ravel() for a in np.meshgrid(np.arange(4), np.arange(4), indexing="ij"))
-    a, b, c, d = i * 5 + j, (i + 1) * 5 + j, (i + 1) * 5 + j + 1, i * 5 + j + 1
-    triangles = np.concatenate([np.stack([a, d, c], 1), np.stack([a, c, b], 1)])
-    mesh = Mesh(positions, np.tile([0.0, 1.0, 0.0], (25, 1)), triangles)
+    mesh = grid_floor(4, 40.0)
     spots = np.random.default_rng(1).uniform(-19.0, 19.0, (160, 2))
     return mesh, [PointLight((float(x), 0.4, float(z)), (1.0, 0.9, 0.8), 1.0) for x, z in spots]
 
