@@ -7,10 +7,10 @@ worker thread:
 - a fixed tessellation: the error of the level shown;
 - auto mode: the offered levels, coarsest first, until one meets the target
   (triangle counts only grow along the series, so none after it can be
-  coarser); `lighting.measuring.tradeoff.coarsest_under` then picks among those
-  evaluated, and `tick` returns the switch to it as an `Edit` for the viewer to
-  apply. The levels' readings come back too, so the error of the level
-  switched to shows at once.
+  coarser); the one with the fewest triangles under the target (its rms or its max,
+  the scene's `target_kind`) is picked among those evaluated, and `tick` returns
+  the switch to it as an `Edit` for the viewer to apply. The levels' readings
+  come back too, so the error of the level switched to shows at once.
 `tick` never waits for the worker: it hands jobs over and takes finished
 results from a queue; `on_result` (called from the worker thread as each result
 is queued: the viewer posts a glfw empty event) and `due_in` tell a viewer that
@@ -40,7 +40,7 @@ from app.model.scene import Edit, Scene
 from app.model.tessellation import Tessellation
 from lighting.light import PointLight
 from lighting.measuring.error import SAMPLES, ErrorResult
-from lighting.measuring.tradeoff import Level, coarsest_under, measure_level
+from lighting.measuring.tradeoff import Level, measure_level
 
 #: Sample steps per triangle edge in the live readout: the report's (256 points per triangle), so
 #: the panel shows the report's number for the level and lights shown; with the compiled error
@@ -96,10 +96,11 @@ class AutoChoice:
     levels: tuple[Level, ...]  # coarsest first
     chosen: Level
     refused: str | None  # why finer levels were not evaluated (too many triangles), if so
+    kind: str = "rms"  # which error the target bounds: "rms" or "max"
 
     @property
     def met(self) -> bool:
-        return self.chosen.rms < self.target
+        return getattr(self.chosen, self.kind) < self.target
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,7 +108,7 @@ class _Job:
     key: tuple
     state: LightingState
     shown: tuple[float | None, lighting.Mesh] | None  # a fixed level: its limit and mesh
-    auto: tuple[Tessellation, float] | None  # auto mode: the levels and the target
+    auto: tuple[Tessellation, float, str] | None  # auto mode: the levels, the target and its kind
     known: dict  # Mesh -> Reading already computed for this state
 
 
@@ -254,6 +255,7 @@ class ErrorWatch:
             and auto is not None
             and auto.state == self._state
             and auto.target == scene.target_error
+            and auto.kind == scene.target_kind
             and auto.tessellation is scene.tessellation
         )
 
@@ -266,8 +268,9 @@ class ErrorWatch:
                 if scene.max_edge != self.auto.chosen.max_edge and not switching:  # auto back on: choice known
                     return [Edit(Scene.show_level, (self.auto.chosen.max_edge,))]
                 return []
-            key = (state, "auto", scene.tessellation, scene.target_error)
-            job = _Job(key, state, None, (scene.tessellation, scene.target_error), dict(self._readings))
+            question = (scene.tessellation, scene.target_error, scene.target_kind)
+            key = (state, "auto", *question)
+            job = _Job(key, state, None, question, dict(self._readings))
         else:
             if scene.mesh in self._readings:
                 return []
@@ -322,7 +325,7 @@ class ErrorWatch:
         if job.shown is not None:
             self._put(self._measure(job.state, *job.shown))
             return
-        tessellation, target = job.auto
+        tessellation, target, kind = job.auto
         levels: list[Level] = []
         refused = None
         for max_edge in tessellation.candidates:
@@ -338,10 +341,12 @@ class ErrorWatch:
                 reading = self._measure(job.state, max_edge, mesh)
                 self._put(reading)
             levels.append(reading.level)
-            if reading.level.rms < target:
+            if getattr(reading.level, kind) < target:
                 break
-        chosen = coarsest_under(levels, target) or min(levels, key=lambda level: level.rms)
-        self._put(AutoChoice(job.state, tessellation, target, tuple(levels), chosen, refused))
+        under = [level for level in levels if getattr(level, kind) < target]
+        error = lambda level: getattr(level, kind)  # noqa: E731
+        chosen = min(under, key=lambda level: level.triangles) if under else min(levels, key=error)
+        self._put(AutoChoice(job.state, tessellation, target, tuple(levels), chosen, refused, kind))
 
     def _measure(self, state: LightingState, max_edge: float | None, mesh: lighting.Mesh) -> Reading:
         start = time.perf_counter()

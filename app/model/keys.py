@@ -60,6 +60,15 @@ KEYS = (
     Binding("N", "new white light at the view target", "add_light", chars="n"),
     Binding("Delete / Backspace", "remove the selected light", "remove_light", keys=("DELETE", "BACKSPACE")),
     Binding("T / Shift+T", "finer / coarser tessellation level (leaves auto mode)", "step_tessellation", chars="t"),
+    Binding(
+        "A",
+        "adaptive tessellation on / off: refined only where the lights' pools need it (leaves auto mode)",
+        "toggle_adaptive",
+        chars="a",
+    ),
+    Binding(
+        "W", "wireframe on / off: the triangles' edges over the mesh, in every view", "toggle_wireframe", chars="w"
+    ),
     Binding("E", "error heat map on / off: each triangle colored by its error", "error_view", chars="e"),
     Binding(
         "V / Shift+V",

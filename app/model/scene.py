@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -50,6 +50,19 @@ DEFAULT_SPLIT = 0.5
 #: The rms error a level must stay below: auto tessellation's starting target (editable) and the
 #: report's default --target.
 DEFAULT_TARGET_ERROR = 0.02
+#: What auto mode's target bounds: the rms over the mesh, or the max (a missing pool: the rms of a big
+#: scene hides it, rms 0.006 while the max is 0.33).
+TARGET_KINDS = ("rms", "max")
+#: The adaptive mesh's max error, in the viewer's adaptive mode and the report's adaptive row: small
+#: pools show at 0.04 (at most a 25th of a full-white light lost anywhere).
+DEFAULT_MAX_ERROR = 0.04
+
+
+def one_of(value: str, choices: Sequence[str], name: str) -> str:
+    """`value` if it is one of `choices`, else ValueError naming the field."""
+    if value not in choices:
+        raise ValueError(f"{name}: expected one of {', '.join(choices)}, got {value!r}")
+    return value
 
 
 def choose_render_path(triangle_count: int, measured_ms: Mapping[str, float | None] | None = None) -> str:
@@ -148,8 +161,10 @@ class Scene:
 
     `mesh` is the level of `tessellation` being drawn (`max_edge`, None: as
     authored); with `auto_tessellation` the error watcher picks it, the coarsest
-    level whose rms error is below `target_error`. `replace_mesh` loads a new
-    authored mesh. `show_error` draws the error heat map instead of the lighting.
+    level whose error (rms or max: `target_kind`) is below `target_error`. With `adaptive` the mesh
+    is the adaptive tessellation for `max_error`, refined each frame where the lights need it
+    (`refresh_adaptive`). `replace_mesh` loads a new authored mesh. `show_error` draws the error
+    heat map instead of the lighting; `wireframe` draws the triangles' edges over any view.
 
     `view_mode` is one of VIEW_MODES; `split` is where the split view's divider
     stands, as a fraction of the window's width (so a resize keeps it in place).
@@ -167,6 +182,9 @@ class Scene:
         aspect: float = 16 / 9,
     ) -> None:
         self.render_forced = False
+        self.adaptive = False
+        self.max_error = DEFAULT_MAX_ERROR
+        self.wireframe = False
         self.render_paths_off: dict[str, str] = {}  # path -> why the GL context cannot draw it
         self._frame_ms: dict[lighting.Mesh, dict[str, float]] = {}  # per level mesh: measured per path
         self.replace_mesh(mesh)
@@ -182,6 +200,7 @@ class Scene:
         self.notice: Notice | None = None
         self.auto_tessellation = False
         self.target_error = DEFAULT_TARGET_ERROR
+        self.target_kind = TARGET_KINDS[0]
         self.show_error = False
         self.screenshot_folder: Path | None = None  # where P saves; None: the current directory
         self.view_mode = VIEW_MODES[0]
@@ -198,6 +217,7 @@ class Scene:
         """A new authored mesh, drawn as authored (its levels are built anew when asked for)."""
         self.tessellation = Tessellation(mesh)
         self.size = scene_size(mesh)
+        self.adaptive = False
         self._show(None, mesh)
 
     def _show(self, max_edge: float | None, mesh: lighting.Mesh) -> None:
@@ -238,20 +258,65 @@ class Scene:
         return True
 
     def set_tessellation(self, max_edge: float | None) -> bool:
-        """The user's choice of level: leaves auto mode and shows it (see `show_level`)."""
+        """The user's choice of level: leaves auto and adaptive mode and shows it (see `show_level`)."""
         self.auto_tessellation = False
+        self.adaptive = False
         return self.show_level(max_edge)
 
     def set_auto_tessellation(self, enabled: bool) -> None:
-        """Auto mode on or off; off keeps the level auto chose last."""
+        """Auto mode on or off (on leaves adaptive mode, showing the authored mesh until auto chooses);
+        off keeps the level auto chose last."""
         self.auto_tessellation = bool(enabled)
+        if self.auto_tessellation and self.adaptive:
+            self.adaptive = False
+            self._show(None, self.tessellation.authored)
+
+    def set_adaptive(self, enabled: bool) -> None:
+        """Adaptive mode (A) on: leaves auto mode, the mesh refined where the lights need it; off: as authored."""
+        self.adaptive = bool(enabled)
+        if self.adaptive:
+            self.auto_tessellation = False
+            self.refresh_adaptive()
+        else:
+            self._show(None, self.tessellation.authored)
+
+    def toggle_adaptive(self) -> None:
+        self.set_adaptive(not self.adaptive)
+
+    def set_max_error(self, max_error: float) -> None:
+        """The adaptive mesh's max error: finite and > 0, else ValueError naming it."""
+        self.max_error = positive_finite(max_error, "max_error")
+        self.refresh_adaptive()
+
+    def refresh_adaptive(self) -> bool:
+        """In adaptive mode, the mesh for the current lights (only what changed is refined: nothing
+        when they did not); True when the mesh changed. The render path's measurement carries over
+        from one adaptive mesh to the next (a drag would otherwise measure every frame)."""
+        if not self.adaptive:
+            return False
+        mesh = self.tessellation.update_adaptive(self.max_error, self.lights, self.ambient)
+        if mesh is self._mesh:
+            return False
+        measured = self._frame_ms.pop(self._mesh, None) if self.max_edge is None else None
+        if measured is not None and mesh is not self.tessellation.authored:
+            self._frame_ms[mesh] = measured
+        self._show(None, mesh)
+        return True
+
+    def toggle_wireframe(self) -> None:
+        """The triangles' edges drawn over the mesh (W), in every view."""
+        self.wireframe = not self.wireframe
+
+    def set_target_kind(self, kind: str) -> None:
+        """Which error auto mode's target bounds: "rms" or "max" (ValueError naming target_kind otherwise)."""
+        self.target_kind = one_of(kind, TARGET_KINDS, "target_kind")
 
     def step_tessellation(self, step: int) -> bool:
         """T / Shift+T: the next finer (step 1) or coarser (-1) offered level; leaves auto mode."""
         return self.set_tessellation(self.tessellation.finer(self.max_edge, step))
 
     def set_target_error(self, target: float) -> None:
-        """The rms error auto mode must stay below: finite and > 0, else ValueError naming it."""
+        """The error (`target_kind`) auto mode must stay below: finite and > 0, else ValueError naming it."""
         self.target_error = positive_finite(target, "target_error")
 
     # ----- messages, render path, error view --------------------------------------------
@@ -307,9 +372,7 @@ class Scene:
 
     def set_view_mode(self, mode: str) -> None:
         """Draw as `mode` (one of VIEW_MODES); ValueError naming the field for another."""
-        if mode not in VIEW_MODES:
-            raise ValueError(f"view_mode: expected one of {', '.join(VIEW_MODES)}, got {mode!r}")
-        self.view_mode = mode
+        self.view_mode = one_of(mode, VIEW_MODES, "view_mode")
 
     def cycle_view_mode(self, step: int = 1) -> None:
         """V / Shift+V: the next (step 1) or previous (-1) view mode, wrapping around."""

@@ -8,15 +8,21 @@ first request, within the report's triangle budget (`lighting.measuring.tradeoff
 20x the authored mesh, at least 200k, at most 2M), from the main thread (a choice in the panel) or from the error
 watcher's background thread (auto mode), so the cache is guarded by a lock; the
 subdivision itself runs outside it, so a frame never waits for the other thread.
+
+Besides the levels, the adaptive mesh (`adaptive`): `lighting.AdaptiveTessellation` of the authored
+mesh for one max error, kept while that max error is, and updated from the main thread each frame
+in adaptive mode (`update_adaptive`): refined where the lights' pools need it, only what changed.
 """
 
 from __future__ import annotations
 
 import math
 import threading
+from collections.abc import Iterable, Sequence
 
 import lighting
-from lighting.light import positive_finite
+from lighting.geometry.adaptive import AdaptiveStats
+from lighting.light import PointLight, positive_finite
 from lighting.measuring.tradeoff import default_max_edges, longest_edge, triangle_budget
 
 #: Levels offered: half the longest edge, then halving this many times minus one.
@@ -42,6 +48,26 @@ class Tessellation:
         self._built: dict[float | None, lighting.Mesh] = {None: authored}
         self._custom: list[float] = []  # the user's own limits kept, least recently used first
         self._lock = threading.Lock()
+        self._adaptive: lighting.AdaptiveTessellation | None = None  # for the last max error asked
+
+    def adaptive(self, max_error: float) -> lighting.AdaptiveTessellation:
+        """The adaptive tessellation for `max_error` (ValueError naming it unless finite and > 0), kept
+        while the max error stays the same, within the levels' triangle budget."""
+        max_error = positive_finite(max_error, "max_error")
+        if self._adaptive is None or self._adaptive.max_error != max_error:
+            self._adaptive = lighting.AdaptiveTessellation(self.authored, max_error, self.max_triangles)
+        return self._adaptive
+
+    def update_adaptive(
+        self, max_error: float, lights: Iterable[PointLight], ambient: Sequence[float]
+    ) -> lighting.Mesh:
+        """The adaptive mesh for `max_error` and these lights (see `lighting.AdaptiveTessellation.update`)."""
+        return self.adaptive(max_error).update(lights, ambient)
+
+    @property
+    def adaptive_stats(self) -> AdaptiveStats | None:
+        """What the adaptive tessellation's last update did (None before adaptive mode was used)."""
+        return None if self._adaptive is None else self._adaptive.stats
 
     @property
     def candidates(self) -> tuple[float | None, ...]:

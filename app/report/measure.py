@@ -26,15 +26,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 import lighting
-from app.model.scene import DEFAULT_TARGET_ERROR, RENDER_PATHS, Scene, choose_render_path
+from app.model.scene import DEFAULT_MAX_ERROR, DEFAULT_TARGET_ERROR, RENDER_PATHS, Scene, choose_render_path
 from lighting.measuring.error import SAMPLES
 from lighting.measuring.machine import machine_name
 from lighting.measuring.tradeoff import Level, coarsest_under, measure
 
 #: Framebuffer the frames are timed at.
 FRAME_SIZE = (1280, 720)
-#: The adaptive row's max error: small pools show at 0.04 (a tenth of a torch's brightness lost at most).
-DEFAULT_MAX_ERROR = 0.04
 #: The adaptive row's update time: after a nudge of one light by this fraction of its radius (a drag's step).
 NUDGE = 0.02
 

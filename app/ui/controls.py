@@ -280,6 +280,12 @@ class Controls:
     def _command_step_tessellation(self, typed: str) -> None:
         self.scene.step_tessellation(-1 if typed == "T" else 1)
 
+    def _command_toggle_adaptive(self, typed: str) -> None:
+        self.scene.toggle_adaptive()
+
+    def _command_toggle_wireframe(self, typed: str) -> None:
+        self.scene.toggle_wireframe()
+
     def _command_error_view(self, typed: str) -> None:
         self.scene.toggle_error_view()
 

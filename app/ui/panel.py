@@ -25,7 +25,7 @@ from app.model.heatmap import DIFFERENCE_TOP, STOPS, heat_top
 from app.model.keys import KEYS
 from app.model.panel_refresh import REFRESH_HZ
 from app.model.picking import project
-from app.model.scene import RENDER_PATHS, VIEW_MODES, Edit, Scene
+from app.model.scene import RENDER_PATHS, TARGET_KINDS, VIEW_MODES, Edit, Scene
 from app.model.stats import FrameStats
 from lighting.light import MAX_COLOR
 from lighting.measuring.tradeoff import level_label
@@ -262,18 +262,27 @@ def _error_readout(watch: ErrorWatch) -> None:
 def _tessellation_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) -> None:
     imgui.separator_text("Tessellation")
     tessellation = scene.tessellation
-    changed, auto = imgui.checkbox("auto: rms below", scene.auto_tessellation)
+    _adaptive_rows(scene, edits)
+    kind = scene.target_kind
+    changed, auto = imgui.checkbox(f"auto: {kind} below", scene.auto_tessellation)
     if changed:
         edits.append(Edit(Scene.set_auto_tessellation, (auto,)))
-    imgui.set_item_tooltip("the coarsest level whose rms error is below the target, chosen each time the lights rest")
+    imgui.set_item_tooltip(f"the coarsest level whose {kind} error is below the target, chosen when the lights rest")
     imgui.same_line()
     _field_width("target (Enter)")
     changed, text = imgui.input_text("target (Enter)", f"{scene.target_error:g}", _ENTER)
     if changed:
-        _typed(edits, "target rms", text, Scene.set_target_error)
-    imgui.set_item_tooltip("the rms error auto mode must stay below: type a number and press Enter")
+        _typed(edits, f"target {kind}", text, Scene.set_target_error)
+    imgui.set_item_tooltip(f"the {kind} error auto mode must stay below: type a number and press Enter")
+    imgui.text_disabled("auto's target bounds the")
+    for other in TARGET_KINDS:
+        imgui.same_line()
+        if imgui.radio_button(other, other == kind):
+            edits.append(Edit(Scene.set_target_kind, (other,)))
+        imgui.set_item_tooltip(f"auto mode keeps the {other} error of the mesh under the target")
     _field_width("level (T)")
-    preview = level_label(scene.max_edge) + (" (auto)" if scene.auto_tessellation else "")
+    preview = "adaptive" if scene.adaptive else level_label(scene.max_edge)
+    preview += " (auto)" if scene.auto_tessellation else ""
     if imgui.begin_combo("level (T)", preview):
         for max_edge in tessellation.candidates:
             built = tessellation.built(max_edge)
@@ -293,6 +302,27 @@ def _tessellation_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) ->
         _auto_choice(watch)
 
 
+def _adaptive_rows(scene: Scene, edits: list[Edit]) -> None:
+    """Adaptive mode (A) and its max error, and what its last update did."""
+    changed, adaptive = imgui.checkbox("adaptive (A): max error", scene.adaptive)
+    if changed:
+        edits.append(Edit(Scene.set_adaptive, (adaptive,)))
+    imgui.set_item_tooltip("refined only where the lights' pools need it, coarsened where they left, every frame")
+    imgui.same_line()
+    _field_width("max error (Enter)")
+    changed, text = imgui.input_text("max error (Enter)", f"{scene.max_error:g}", _ENTER)
+    if changed:
+        _typed(edits, "max error", text, Scene.set_max_error)
+    imgui.set_item_tooltip("the largest error any point of the adaptive mesh may keep: type a number and press Enter")
+    stats = scene.tessellation.adaptive_stats
+    if scene.adaptive and stats is not None:
+        imgui.text(f"{stats.triangles:>9,} triangles, update {stats.milliseconds:7.2f} ms")
+        imgui.set_item_tooltip("the adaptive update's time: the refinement and the mesh, not its shading")
+        imgui.text(f"{stats.splits:>9,} splits, {stats.merges:>9,} merges")
+        if not stats.reached:
+            imgui.text_colored(_ERROR, f"max error not reached: {stats.worst:.3f} (triangle budget or resolution)")
+
+
 def _auto_choice(watch: ErrorWatch) -> None:
     """Which level auto mode chose and why: its error against the target, and the levels it tried."""
     auto = watch.auto
@@ -301,10 +331,11 @@ def _auto_choice(watch: ErrorWatch) -> None:
             imgui.text_disabled("auto: evaluating the levels..." if watch.computing else "auto: when the lights rest")
         else:
             chosen = auto.chosen
+            kind, value = auto.kind, getattr(chosen, auto.kind)
             if auto.met:
-                why = f"rms {chosen.rms:.4f} < {auto.target:.4g}, the coarsest level that meets it"
+                why = f"{kind} {value:.4f} < {auto.target:.4g}, the coarsest level that meets it"
             else:
-                why = f"no level reaches rms < {auto.target:.4g}; this one has the least error ({chosen.rms:.4f})"
+                why = f"no level reaches {kind} < {auto.target:.4g}; this one has the least error ({value:.4f})"
             imgui.text(f"auto chose {chosen.label}: {why}")
             if watch.auto_stale:
                 imgui.text_colored(_STALE, "stale: lights moved, evaluated again when they rest")
@@ -329,7 +360,7 @@ def _auto_choice(watch: ErrorWatch) -> None:
                 imgui.table_next_column()
                 if level is auto.chosen:
                     imgui.text_colored(_OK, cell)
-                elif k == 2 and level.rms >= auto.target:
+                elif k == (2 if auto.kind == "rms" else 3) and getattr(level, auto.kind) >= auto.target:
                     imgui.text_colored(_ERROR, cell)
                 else:
                     imgui.text(cell)

@@ -44,6 +44,7 @@ from app.gl.renderers import RENDERERS, Renderer
 from app.gl.screenshot import read_pixels
 from app.gl.texture import Texture, load_texture
 from app.gl.window import close_window, open_window
+from app.gl.wireframe import Wireframe
 from app.model.error_watch import ErrorWatch, Reading
 from app.model.framebuffer import framebuffer_scale, scissor_box
 from app.model.heatmap import DIFFERENCE_TOP, heat_colors, heat_top
@@ -115,6 +116,7 @@ class Viewer:
         self._exact: ExactView | None = None  # the per-pixel view of the current mesh, built when first shown
         self._exact_off: str | None = None  # why the per-pixel view cannot run here (None: it can)
         self._stale = {"vertex", "exact"}  # the draws that have not yet been given the latest vertex colors
+        self._wire: Wireframe | None = None  # the wireframe overlay of the current mesh, made when first shown
         try:
             self.features: Features = current_features()
             glfw.swap_interval(1 if self.options.vsync else 0)
@@ -266,6 +268,7 @@ class Viewer:
 
         if self.frame_count:  # the first frame goes out before the error readout starts: they would share the cores
             self.scene.apply(self.watch.tick())  # in auto mode: the level chosen
+        self.scene.refresh_adaptive()  # in adaptive mode: the mesh refined for the lights (only what changed)
         rebuilt = self._sync_mesh()
         changed = self._shade() or rebuilt
         shaded = time.perf_counter()
@@ -273,6 +276,8 @@ class Viewer:
         if begin_scene(self.scene.camera, self.scene.mesh.frame, width, height):
             self._draw_mesh(changed)
             pixel_scale = framebuffer_scale(self.controls.window_size, (width, height))[1]
+            if self.scene.wireframe:
+                self._wireframe().draw(pixel_scale)
             feet = self._feet.below(self.scene.tessellation.authored, [light.position for light in self.scene.lights])
             draw_drop_lines(self.scene, feet, pixel_scale, self.features.depth_clamp)
             draw_radius(self.scene, pixel_scale)
@@ -331,6 +336,12 @@ class Viewer:
         self._end_probe()
         self._drop_exact()
         return True
+
+    def _wireframe(self) -> Wireframe:
+        """The wireframe overlay of the scene's current mesh (made anew when the mesh changes)."""
+        if self._wire is None or self._wire.mesh is not self.scene.mesh:
+            self._wire = Wireframe(self.scene.mesh)
+        return self._wire
 
     def _make_renderer(self, path: str) -> Renderer:
         """The renderer of `path` for the scene's mesh; immediate mode on the options' stream."""

@@ -1,0 +1,61 @@
+"""The viewer's adaptive mode (A) and wireframe overlay (W), in a real window."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from app.model.scene import Scene
+from lighting import PointLight
+from tests.builders import floor_mesh
+
+SIZE = (640, 480)
+TORCH = PointLight((0.8, 0.3, -0.6), (1.0, 0.9, 0.7), 1.0)
+
+
+def floor_scene() -> Scene:
+    scene = Scene(floor_mesh(cells=2, size=10.0), [TORCH], (0.1, 0.1, 0.1), aspect=SIZE[0] / SIZE[1])
+    scene.show_panel = False
+    return scene
+
+
+def test_a_turns_adaptive_mode_on_refining_the_floor_under_the_torch_and_off_back_to_the_authored_mesh(open_viewer):
+    scene = floor_scene()
+    viewer = open_viewer(scene, SIZE)
+    viewer.step()
+    authored = scene.mesh
+    viewer.on_char(ord("a"))
+    viewer.step()
+    assert scene.adaptive and scene.mesh.triangle_count > 10 * authored.triangle_count
+    assert scene.tessellation.adaptive_stats.reached
+    assert viewer.engine.mesh is scene.mesh  # the engine lights the adaptive mesh drawn
+    refined = scene.mesh
+    scene.lights[0] = dataclasses.replace(TORCH, position=(-2.5, 0.3, 2.0))  # moved across the floor
+    viewer.step()
+    assert scene.mesh is not refined and scene.tessellation.adaptive_stats.merges > 0
+    viewer.on_char(ord("a"))
+    viewer.step()
+    assert not scene.adaptive and scene.mesh is authored
+
+
+@pytest.mark.parametrize("view", ["vertex", "exact"])
+@pytest.mark.parametrize("path", ["immediate", "arrays"])
+def test_w_draws_the_triangles_edges_over_the_mesh_in_every_render_path_and_view(open_viewer, path, view):
+    scene = floor_scene()
+    scene.set_render_path(path)
+    viewer = open_viewer(scene, SIZE)
+    scene.set_adaptive(True)
+    scene.set_view_mode(view)
+    plain = viewer.screenshot().astype(int)
+    viewer.on_char(ord("w"))
+    wired = viewer.screenshot().astype(int)
+    assert scene.wireframe
+    lines = np.abs(plain - wired).max(axis=2) > 60  # lines inverting the floor under them
+    assert lines.sum() > 500, lines.sum()
+    near = lines[SIZE[1] // 4 : 3 * SIZE[1] // 4, SIZE[0] // 4 : 3 * SIZE[0] // 4].mean()
+    far = np.concatenate([lines[: SIZE[1] // 8].ravel(), lines[-SIZE[1] // 8 :].ravel()]).mean()
+    assert near > far  # denser where the torch's pool is refined, in the middle of the view
+    viewer.on_char(ord("w"))
+    np.testing.assert_array_equal(viewer.screenshot().astype(int), plain)  # and off again
