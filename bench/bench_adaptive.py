@@ -7,7 +7,8 @@ a hall (a 40 x 40 floor) under 160 torches, at max error 0.02, for a large adapt
 
 Per scene: the coarsest level of `subdivide` (max edge halving from half the longest edge) whose max
 error (`gouraud_error`, samples=16) is under the target, and the adaptive mesh for the same target:
-triangles, max error, build time (the first update) and its peak memory; then update times (p50 /
+triangles, max error, build time (the first update) and its peak memory (tracemalloc: numpy's arrays
+included; beside it the arrays of the uniform level's mesh); then update times (p50 /
 p95) after small moves (one light by 2 % of its radius, in turn) and while one light is dragged
 across the scene (100 steps), with the largest mesh of the drag. The yardstick, measured in the same
 run: `shade` of the uniform level, the per-update cost that level would add to every frame.
@@ -22,10 +23,11 @@ import dataclasses
 import statistics
 import sys
 import time
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
-from machine import PeakMemory, machine_name, median_seconds
+from machine import machine_name, median_seconds
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -115,6 +117,11 @@ def coarsest_uniform(mesh: Mesh, lights, target: float) -> tuple[Mesh | None, fl
     return None, edge, "not reached"
 
 
+def _mesh_mib(mesh: Mesh) -> float:
+    """The arrays a mesh holds (positions, normals, triangles), MiB."""
+    return (mesh.positions.nbytes + mesh.normals.nbytes + mesh.triangles.nbytes) / 2**20
+
+
 def percentiles(ms: list[float]) -> str:
     return f"{statistics.median(ms):.2f} / {np.percentile(ms, 95):.2f}"
 
@@ -123,11 +130,14 @@ def run(name: str, target: float, moves: int) -> dict:
     mesh, lights = SCENES[name]()
     target = OWN_TARGET.get(name, target)
     uniform, _, note = coarsest_uniform(mesh, lights, target)
-    with PeakMemory() as memory:
-        start = time.perf_counter()
-        tess = AdaptiveTessellation(mesh, max_error=target)
-        result = tess.update(lights, AMBIENT)
-        build = time.perf_counter() - start
+    tracemalloc.start()  # a first build for its memory (tracemalloc slows it), a second one timed
+    AdaptiveTessellation(mesh, max_error=target).update(lights, AMBIENT)
+    peak = tracemalloc.get_traced_memory()[1] / 2**20
+    tracemalloc.stop()
+    start = time.perf_counter()
+    tess = AdaptiveTessellation(mesh, max_error=target)
+    result = tess.update(lights, AMBIENT)
+    build = time.perf_counter() - start
     error = gouraud_error(result, lights, AMBIENT).max
     rng = np.random.default_rng(0)
     small, current = [], list(lights)
@@ -158,7 +168,8 @@ def run(name: str, target: float, moves: int) -> dict:
         "adaptive_max": error,
         "reached": tess.stats.reached,
         "build_ms": build * 1e3,
-        "memory_mib": memory.extra,
+        "memory_mib": peak,
+        "uniform_mib": None if uniform is None else _mesh_mib(uniform),
         "small": percentiles(small),
         "small_triangles": largest_small,
         "drag": percentiles(drag),
@@ -177,7 +188,8 @@ def main() -> None:
     print(f"machine: {machine_name()}; target max error {args.target:g}; samples 16 (the metric's)")
     print("2 cores shared with other work: times vary between runs\n")
     header = (
-        "| scene | authored | uniform (level) | adaptive | fewer | adaptive max | build ms | memory MiB "
+        "| scene | authored | uniform (level) | adaptive | fewer | adaptive max | build ms "
+        "| build peak MiB (uniform mesh) "
         "| small move p50 / p95 ms | drag p50 / p95 ms (largest mesh) | yardstick: shade of uniform ms |"
     )
     print(header)
@@ -186,11 +198,13 @@ def main() -> None:
         r = run(name, args.target, args.moves)
         uniform = "-" if r["uniform"] is None else f"{r['uniform']:,}"
         ratio = "-" if r["uniform"] is None else f"x{r['uniform'] / r['adaptive']:.0f}"
+        uniform_mib = "-" if r["uniform_mib"] is None else f"{r['uniform_mib']:.1f}"
         yard = "-" if r["uniform_shade_ms"] is None else f"{r['uniform_shade_ms']:.2f}"
         print(
             f"| {r['scene']} | {r['authored']:,} | {uniform} ({r['uniform_level']}) | {r['adaptive']:,}"
             f"{'' if r['reached'] else ' (target not reached)'} | {ratio} | {r['adaptive_max']:.4f} "
-            f"| {r['build_ms']:.0f} | {r['memory_mib']:.1f} | {r['small']} | {r['drag']} ({r['drag_largest']:,}) "
+            f"| {r['build_ms']:.0f} | {r['memory_mib']:.1f} ({uniform_mib}) "
+            f"| {r['small']} | {r['drag']} ({r['drag_largest']:,}) "
             f"| {yard} |",
             flush=True,
         )
