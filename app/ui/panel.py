@@ -262,24 +262,27 @@ def _error_readout(watch: ErrorWatch) -> None:
 def _tessellation_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) -> None:
     imgui.separator_text("Tessellation")
     tessellation = scene.tessellation
-    _adaptive_rows(scene, edits)
     kind = scene.target_kind
-    changed, auto = imgui.checkbox(f"auto: {kind} below", scene.auto_tessellation)
+    changed, auto = imgui.checkbox("auto:", scene.auto_tessellation)
     if changed:
         edits.append(Edit(Scene.set_auto_tessellation, (auto,)))
     imgui.set_item_tooltip(f"the coarsest level whose {kind} error is below the target, chosen when the lights rest")
-    imgui.same_line()
-    _field_width("target (Enter)")
-    changed, text = imgui.input_text("target (Enter)", f"{scene.target_error:g}", _ENTER)
-    if changed:
-        _typed(edits, f"target {kind}", text, Scene.set_target_error)
-    imgui.set_item_tooltip(f"the {kind} error auto mode must stay below: type a number and press Enter")
-    imgui.text_disabled("auto's target bounds the")
-    for other in TARGET_KINDS:
+    for other in TARGET_KINDS:  # which error the target bounds, on the same line
         imgui.same_line()
         if imgui.radio_button(other, other == kind):
             edits.append(Edit(Scene.set_target_kind, (other,)))
         imgui.set_item_tooltip(f"auto mode keeps the {other} error of the mesh under the target")
+    imgui.same_line()
+    _field_width("below (Enter)")
+    changed, text = imgui.input_text("below (Enter)", f"{scene.target_error:g}", _ENTER)
+    if changed:
+        _typed(edits, f"target {kind}", text, Scene.set_target_error)
+    imgui.set_item_tooltip(f"the {kind} error auto mode must stay below: type a number and press Enter")
+    changed, adaptive = imgui.checkbox("adaptive (A)", scene.adaptive)
+    if changed:
+        edits.append(Edit(Scene.set_adaptive, (adaptive,)))
+    imgui.set_item_tooltip("refined only where the lights' pools need it, coarsened where they left, every frame")
+    imgui.same_line()
     _field_width("level (T)")
     preview = "adaptive" if scene.adaptive else level_label(scene.max_edge)
     preview += " (auto)" if scene.auto_tessellation else ""
@@ -290,12 +293,15 @@ def _tessellation_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) ->
             if imgui.selectable(level_label(max_edge) + size, max_edge == scene.max_edge)[0]:
                 edits.append(Edit(Scene.set_tessellation, (max_edge,)))
         imgui.end_combo()
-    _field_width("max edge (Enter)")
-    shown = scene.max_edge if scene.max_edge is not None else tessellation.longest_edge
-    changed, text = imgui.input_text("max edge (Enter)", f"{shown:.4g}", _ENTER)
-    if changed:
-        _typed(edits, "max edge", text, Scene.set_tessellation)
-    imgui.set_item_tooltip("type any edge length (world units) and press Enter: subdivide until no edge is longer")
+    if scene.adaptive:  # its max error where a level's max edge is typed
+        _adaptive_rows(scene, edits)
+    else:
+        _field_width("max edge (Enter)")
+        shown = scene.max_edge if scene.max_edge is not None else tessellation.longest_edge
+        changed, text = imgui.input_text("max edge (Enter)", f"{shown:.4g}", _ENTER)
+        if changed:
+            _typed(edits, "max edge", text, Scene.set_tessellation)
+        imgui.set_item_tooltip("type any edge length (world units) and press Enter: subdivide until no edge is longer")
     mesh = scene.mesh
     imgui.text(f"drawing {mesh.triangle_count:,} triangles, {mesh.vertex_count:,} vertices")
     if scene.auto_tessellation:
@@ -303,12 +309,7 @@ def _tessellation_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) ->
 
 
 def _adaptive_rows(scene: Scene, edits: list[Edit]) -> None:
-    """Adaptive mode (A) and its max error, and what its last update did."""
-    changed, adaptive = imgui.checkbox("adaptive (A): max error", scene.adaptive)
-    if changed:
-        edits.append(Edit(Scene.set_adaptive, (adaptive,)))
-    imgui.set_item_tooltip("refined only where the lights' pools need it, coarsened where they left, every frame")
-    imgui.same_line()
+    """Adaptive mode's max error, and what its last update did."""
     _field_width("max error (Enter)")
     changed, text = imgui.input_text("max error (Enter)", f"{scene.max_error:g}", _ENTER)
     if changed:
@@ -316,9 +317,11 @@ def _adaptive_rows(scene: Scene, edits: list[Edit]) -> None:
     imgui.set_item_tooltip("the largest error any point of the adaptive mesh may keep: type a number and press Enter")
     stats = scene.tessellation.adaptive_stats
     if scene.adaptive and stats is not None:
-        imgui.text(f"{stats.triangles:>9,} triangles, update {stats.milliseconds:7.2f} ms")
-        imgui.set_item_tooltip("the adaptive update's time: the refinement and the mesh, not its shading")
-        imgui.text(f"{stats.splits:>9,} splits, {stats.merges:>9,} merges")
+        imgui.text(f"update {stats.milliseconds:7.2f} ms, {stats.splits:>6,} splits, {stats.merges:>6,} merges")
+        imgui.set_item_tooltip(
+            f"the adaptive update's time (the refinement and the mesh, not its shading) for its {stats.triangles:,} "
+            "triangles, and the triangles it split and merged"
+        )
         if not stats.reached:
             imgui.text_colored(_ERROR, f"max error not reached: {stats.worst:.3f} (triangle budget or resolution)")
 

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import heapq
 import time
+from collections import Counter
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
@@ -462,12 +463,8 @@ def _edges_of(corners: list[int]) -> tuple[tuple[int, int], ...]:
 
 
 def changed_lights(old: list[PointLight], new: list[PointLight]) -> list[PointLight]:
-    """The lights in one list and not the other (as multisets): a moved light in both places."""
-    remaining = list(new)
-    gone = []
-    for light in old:
-        if light in remaining:
-            remaining.remove(light)
-        else:
-            gone.append(light)
-    return gone + remaining
+    """The lights in one list and not the other (as multisets, by value): a moved light in both places."""
+    if old == new:
+        return []
+    before, after = Counter(old), Counter(new)
+    return list((before - after).elements()) + list((after - before).elements())
