@@ -203,7 +203,7 @@ class AdaptiveTessellation:
         if len(nodes):
             self._error.data[nodes] = triangle_errors(
                 self._positions.view, self._normals.view, self._corners.data[nodes], self._lights, self._ambient,
-                self.samples,
+                self.samples, MERGE_FRACTION * self.max_error,  # pool bounds under it decide nothing
             )  # fmt: skip
 
     def _leaves_near(self, lights: list[PointLight]) -> np.ndarray:
@@ -221,7 +221,7 @@ class AdaptiveTessellation:
             q = frame.to_local(np.asarray(light.position, dtype=np.float64))
             with np.errstate(over="ignore", invalid="ignore"):
                 r = light.radius / frame.scale * (1 + 1e-9)
-                gap = q - np.clip(q, lo, hi)
+                gap = np.maximum(lo - q, 0.0) + np.maximum(q - hi, 0.0)  # per axis: the box's distance
                 near |= np.einsum("ij,ij->i", gap, gap) < r * r
         return np.flatnonzero(near & self._leaf.view)
 
