@@ -10,7 +10,9 @@ error (`gouraud_error`, samples=16) is under the target, and the adaptive mesh f
 triangles, max error, build time (the first update) and its peak memory (tracemalloc: numpy's arrays
 included; beside it the arrays of the uniform level's mesh); then update times (p50 /
 p95) after small moves (one light by 2 % of its radius, in turn) and while one light is dragged
-across the scene (100 steps), with the largest mesh of the drag. The yardstick, measured in the same
+across the scene (100 steps), with the largest mesh of the drag; beside the small moves' wall times,
+the process's CPU time per update (both cores' kernels counted), what a machine free of other work
+would wait. The yardstick, measured in the same
 run: `shade` of the uniform level, the per-update cost that level would add to every frame.
 
     .venv/bin/python bench/bench_adaptive.py [--target 0.04] [--moves 60] [--scenes floor,cornell,room,rabbit,hall]
@@ -140,13 +142,15 @@ def run(name: str, target: float, moves: int) -> dict:
     build = time.perf_counter() - start
     error = gouraud_error(result, lights, AMBIENT).max
     rng = np.random.default_rng(0)
-    small, current = [], list(lights)
+    small, small_cpu, current = [], [], list(lights)
     for k in range(moves):
         which = k % len(current)
         step = rng.normal(size=3)
         step *= 0.02 * current[which].radius / np.linalg.norm(step)
         current[which] = dataclasses.replace(current[which], position=tuple(np.array(current[which].position) + step))
+        cpu = time.process_time()
         tess.update(current, AMBIENT)
+        small_cpu.append((time.process_time() - cpu) * 1e3)
         small.append(tess.stats.milliseconds)
     largest_small = tess.stats.triangles
     lo, hi = mesh.bounds
@@ -171,6 +175,7 @@ def run(name: str, target: float, moves: int) -> dict:
         "memory_mib": peak,
         "uniform_mib": None if uniform is None else _mesh_mib(uniform),
         "small": percentiles(small),
+        "small_cpu": percentiles(small_cpu),
         "small_triangles": largest_small,
         "drag": percentiles(drag),
         "drag_largest": largest,
@@ -190,7 +195,7 @@ def main() -> None:
     header = (
         "| scene | authored | uniform (level) | adaptive | fewer | adaptive max | build ms "
         "| build peak MiB (uniform mesh) "
-        "| small move p50 / p95 ms | drag p50 / p95 ms (largest mesh) | yardstick: shade of uniform ms |"
+        "| small move p50 / p95 ms (CPU) | drag p50 / p95 ms (largest mesh) | yardstick: shade of uniform ms |"
     )
     print(header)
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
@@ -204,7 +209,7 @@ def main() -> None:
             f"| {r['scene']} | {r['authored']:,} | {uniform} ({r['uniform_level']}) | {r['adaptive']:,}"
             f"{'' if r['reached'] else ' (target not reached)'} | {ratio} | {r['adaptive_max']:.4f} "
             f"| {r['build_ms']:.0f} | {r['memory_mib']:.1f} ({uniform_mib}) "
-            f"| {r['small']} | {r['drag']} ({r['drag_largest']:,}) "
+            f"| {r['small']} ({r['small_cpu']}) | {r['drag']} ({r['drag_largest']:,}) "
             f"| {yard} |",
             flush=True,
         )

@@ -36,6 +36,7 @@ import time
 from collections import Counter
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from itertools import chain
 
 import numpy as np
 
@@ -43,7 +44,7 @@ from ..light import PointLight, color_vector, positive_finite
 from ..measuring.error import SAMPLES, _light_list
 from ..measuring.estimate import SLACK, corner_mesh, triangle_errors
 from ..measuring.tradeoff import triangle_budget
-from ..mesh import Mesh, safe_norm
+from ..mesh import Mesh, ShadingFrame, safe_norm
 from .subdivide import _MIN_STEPS, _mid_normals
 
 #: Siblings merge when their parents' estimate is under this fraction of the target: a resting
@@ -52,6 +53,9 @@ MERGE_FRACTION = 0.5
 #: Refinement splits, before estimating their children, every leaf within this factor of the worst
 #: estimate left: the worst go first (what a binding budget keeps) in a few batched estimates.
 BAND = 0.5
+#: The node grid's cells per axis over the mesh's box (`_NodeGrid`): a small light's sphere meets a few
+#: cells of a few dozen nodes each, where testing every node's box cost milliseconds at 75k nodes.
+GRID_CELLS = 64
 #: Bisections below an authored triangle at most: 2**-30 of its edge, far below any pool worth drawing
 #: (a radius of 1e-6 of the face needs about 40), and a bound on any stiff case.
 MAX_DEPTH = 64
@@ -94,6 +98,78 @@ class _Rows:
         return self.data[: self.n]
 
 
+class _NodeGrid:
+    """Every node's box (the authored frame's units) and uniform grids over the frame's box, GRID_CELLS
+    per axis and coarser by halves (a node's level: the finest whose cells are at least its box, so it
+    is listed in at most eight cells). Boxes never change, so each node is added once; a sphere's
+    candidates are the nodes of the cells its box meets, level by level."""
+
+    def __init__(self, frame: ShadingFrame) -> None:
+        self.lo, self.hi = _Rows(np.empty((0, 3))), _Rows(np.empty((0, 3)))
+        self.half = float(np.max(frame.half_extent)) or 1.0
+        self.cell = 2 * self.half / GRID_CELLS
+        self.levels = GRID_CELLS.bit_length()  # the coarsest has one cell
+        self.cells: dict[int, list[int]] = {}
+        self.used: set[int] = set()  # the levels holding nodes
+        self.count = 0  # the nodes added
+
+    def _index(self, x: np.ndarray, level: np.ndarray | int) -> np.ndarray:
+        size = self.cell * np.exp2(level)
+        last = (GRID_CELLS >> np.asarray(level)) - 1
+        return np.clip(np.floor((x + self.half) / size), 0, last).astype(np.int64)
+
+    def _key(self, level: np.ndarray | int, cell: np.ndarray) -> np.ndarray:
+        return ((np.asarray(level) * GRID_CELLS + cell[..., 0]) * GRID_CELLS + cell[..., 1]) * GRID_CELLS + cell[..., 2]
+
+    def add(self, tess: AdaptiveTessellation) -> None:
+        """Add the nodes made since the last call."""
+        n = tess._corners.n
+        if self.count == n:
+            return
+        corners = tess._local.data[tess._corners.data[self.count : n]]
+        lo, hi = corners.min(axis=1), corners.max(axis=1)
+        self.lo.append(lo)
+        self.hi.append(hi)
+        ids = np.arange(self.count, n)
+        self.count = n
+        extent = np.max(hi - lo, axis=1) / self.cell
+        level = np.clip(np.ceil(np.log2(np.maximum(extent, 1.0))), 0, self.levels - 1).astype(np.int64)
+        self.used.update(np.unique(level).tolist())
+        first, last = self._index(lo, level[:, None]), self._index(hi, level[:, None])
+        keys, owners = [], []
+        for offset in np.ndindex(2, 2, 2):
+            cell = first + np.array(offset)
+            inside = (cell <= last).all(axis=1)
+            keys.append(self._key(level[inside], cell[inside]))
+            owners.append(ids[inside])
+        keys, owners = np.concatenate(keys), np.concatenate(owners)
+        order = np.argsort(keys, kind="stable")
+        keys, owners = keys[order], owners[order]
+        starts = np.flatnonzero(np.concatenate([[True], keys[1:] != keys[:-1]])).tolist() if len(keys) else []
+        bounds = [*starts, len(keys)]
+        for k, start in enumerate(starts):  # one dict append per cell, not per node
+            self.cells.setdefault(int(keys[start]), []).extend(owners[start : bounds[k + 1]].tolist())
+
+    def near(self, q: np.ndarray, r: float) -> np.ndarray:
+        """The nodes whose boxes may meet the sphere (q, r) (a node may come twice)."""
+        if not (np.isfinite(q).all() and np.isfinite(r)):
+            return np.arange(self.count)
+        found: list[list[int]] = []
+        for level in sorted(self.used):
+            first, last = self._index(q - r, level), self._index(q + r, level)
+            if int(np.prod(last - first + 1)) > 4096:  # a sphere over most of a fine grid: every node
+                return np.arange(self.count)
+            (x0, y0, z0), (x1, y1, z1) = first.tolist(), last.tolist()
+            for i in range(x0, x1 + 1):  # plain ints: a few dozen cells, each one dict look-up
+                for j in range(y0, y1 + 1):
+                    base = ((level * GRID_CELLS + i) * GRID_CELLS + j) * GRID_CELLS
+                    for k in range(z0, z1 + 1):
+                        nodes = self.cells.get(base + k)
+                        if nodes is not None:
+                            found.append(nodes)
+        return np.fromiter(chain.from_iterable(found), dtype=np.int64)
+
+
 class AdaptiveTessellation:
     """The authored mesh refined where the lights need it, coarsened where they left (see the module).
 
@@ -128,8 +204,7 @@ class AdaptiveTessellation:
         self._leaf = _Rows(np.ones(count, dtype=bool))
         self._error = _Rows(np.zeros(count))
         self._leaves = count
-        self._lo, self._hi = _Rows(np.empty((0, 3))), _Rows(np.empty((0, 3)))  # per node: its box (local units)
-        self._boxed = 0  # the nodes with a box
+        self._grid = _NodeGrid(mesh.frame)  # every node's box, and a grid of them: the nodes near a light
         self._edges: dict[tuple[int, int], list[int]] = {}  # welded edge -> leaves on it
         for t, corners in enumerate(self._welded.view[roots].tolist()):
             for edge in _edges_of(corners):
@@ -208,22 +283,22 @@ class AdaptiveTessellation:
 
     def _leaves_near(self, lights: list[PointLight]) -> np.ndarray:
         """The leaves whose boxes meet any of these lights' spheres (in the authored frame's units,
-        where every coordinate is at most 1: no overflow; a hair generous, as the estimate culls exactly)."""
-        if self._boxed < self._corners.n:  # the boxes of the nodes made since, once each
-            corners = self._local.data[self._corners.data[self._boxed : self._corners.n]]
-            self._lo.append(corners.min(axis=1))
-            self._hi.append(corners.max(axis=1))
-            self._boxed = self._corners.n
-        lo, hi = self._lo.view, self._hi.view  # every node's: no gather of the leaves' rows
+        where every coordinate is at most 1: no overflow; a hair generous, as the estimate culls exactly):
+        the candidates from the node grid (`_NodeGrid`), then each box against each sphere."""
+        self._grid.add(self)
         frame = self.authored.frame
-        near = np.zeros(len(lo), dtype=bool)
+        found = []
         for light in lights:
             q = frame.to_local(np.asarray(light.position, dtype=np.float64))
             with np.errstate(over="ignore", invalid="ignore"):
                 r = light.radius / frame.scale * (1 + 1e-9)
+            nodes = self._grid.near(q, r)
+            nodes = nodes[self._leaf.data[nodes]]
+            lo, hi = self._grid.lo.data[nodes], self._grid.hi.data[nodes]
+            with np.errstate(over="ignore", invalid="ignore"):
                 gap = np.maximum(lo - q, 0.0) + np.maximum(q - hi, 0.0)  # per axis: the box's distance
-                near |= np.einsum("ij,ij->i", gap, gap) < r * r
-        return np.flatnonzero(near & self._leaf.view)
+                found.append(nodes[np.einsum("ij,ij->i", gap, gap) < r * r])
+        return np.unique(np.concatenate(found)) if found else np.zeros(0, dtype=np.int64)  # a node once
 
     # ----- coarsening -----
 
