@@ -16,12 +16,14 @@ would wait. The yardstick, measured in the same
 run: `shade` of the uniform level, the per-update cost that level would add to every frame.
 
     .venv/bin/python bench/bench_adaptive.py [--target 0.04] [--moves 60] [--scenes floor,cornell,room,rabbit,hall]
+    xvfb-run -a -s "-screen 0 1920x1080x24 +extension GLX -noreset" .venv/bin/python bench/bench_adaptive.py --viewer
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 import statistics
 import sys
 import time
@@ -184,13 +186,49 @@ def run(name: str, target: float, moves: int) -> dict:
     return row
 
 
+def viewer_drag(frames: int = 200) -> None:
+    """The viewer (1280x720, the panel shown) while the floor's first torch is dragged across it, in
+    adaptive mode, against the same drag over the authored floor (the yardstick): median and p95 frame."""
+    from app.model.scene import Scene
+    from app.ui.viewer import Viewer, ViewerOptions
+
+    mesh, lights = floor()
+    scene = Scene(mesh, lights, AMBIENT, aspect=1280 / 720)
+    with Viewer(scene, ViewerOptions(size=(1280, 720), vsync=False)) as viewer:
+        for adaptive in (True, False):
+            scene.set_adaptive(adaptive)
+            for _ in range(30):  # the render path measured, the panel settled
+                viewer.step()
+            times = []
+            for k in range(frames):
+                x = -4.0 + 8.0 * (k % 100) / 100
+                scene.lights[0] = dataclasses.replace(lights[0], position=(x, 0.4, -2.1))
+                start = time.perf_counter()
+                viewer.step()
+                times.append((time.perf_counter() - start) * 1e3)
+            what = "adaptive floor" if adaptive else "yardstick: the authored floor (8 triangles)"
+            median = statistics.median(times)
+            print(
+                f"viewer, drag over the {what}: median frame {median:.1f} ms ({1e3 / median:.0f} fps), "
+                f"p95 {np.percentile(times, 95):.1f} ms, {scene.render_path}"
+            )
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--target", type=float, default=0.04)
     p.add_argument("--moves", type=int, default=60)
     p.add_argument("--scenes", default=",".join(SCENES))
+    p.add_argument("--viewer", action="store_true", help="the viewer's frame during a drag instead (needs a display)")
     args = p.parse_args()
-    print(f"machine: {machine_name()}; target max error {args.target:g}; samples 16 (the metric's)")
+    if args.viewer:
+        print(f"machine: {machine_name()}; load average {os.getloadavg()[0]:.1f}")
+        viewer_drag()
+        return
+    print(
+        f"machine: {machine_name()}; target max error {args.target:g}; samples 16 (the metric's); "
+        f"load average {os.getloadavg()[0]:.1f}"
+    )
     print("2 cores shared with other work: times vary between runs\n")
     header = (
         "| scene | authored | uniform (level) | adaptive | fewer | adaptive max | build ms "

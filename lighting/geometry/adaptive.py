@@ -110,7 +110,7 @@ class _NodeGrid:
         self.cell = 2 * self.half / GRID_CELLS
         self.levels = GRID_CELLS.bit_length()  # the coarsest has one cell
         self.cells: dict[int, list[int]] = {}
-        self.used: set[int] = set()  # the levels holding nodes
+        self.span: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # per level holding nodes: its cells' index box
         self.count = 0  # the nodes added
 
     def _index(self, x: np.ndarray, level: np.ndarray | int) -> np.ndarray:
@@ -134,8 +134,13 @@ class _NodeGrid:
         self.count = n
         extent = np.max(hi - lo, axis=1) / self.cell
         level = np.clip(np.ceil(np.log2(np.maximum(extent, 1.0))), 0, self.levels - 1).astype(np.int64)
-        self.used.update(np.unique(level).tolist())
         first, last = self._index(lo, level[:, None]), self._index(hi, level[:, None])
+        for value in np.unique(level).tolist():
+            at = level == value
+            low, high = first[at].min(axis=0), last[at].max(axis=0)
+            if value in self.span:
+                low, high = np.minimum(low, self.span[value][0]), np.maximum(high, self.span[value][1])
+            self.span[value] = (low, high)
         keys, owners = [], []
         for offset in np.ndindex(2, 2, 2):
             cell = first + np.array(offset)
@@ -155,8 +160,11 @@ class _NodeGrid:
         if not (np.isfinite(q).all() and np.isfinite(r)):
             return np.arange(self.count)
         found: list[list[int]] = []
-        for level in sorted(self.used):
-            first, last = self._index(q - r, level), self._index(q + r, level)
+        for level, (low, high) in sorted(self.span.items()):  # the sphere's cells within those holding nodes
+            first = np.maximum(self._index(q - r, level), low)
+            last = np.minimum(self._index(q + r, level), high)
+            if (first > last).any():
+                continue
             if int(np.prod(last - first + 1)) > 4096:  # a sphere over most of a fine grid: every node
                 return np.arange(self.count)
             (x0, y0, z0), (x1, y1, z1) = first.tolist(), last.tolist()
