@@ -314,6 +314,7 @@ class Scene:
             self._show(None, self.tessellation.authored)
 
     def toggle_adaptive(self) -> None:
+        """A: adaptive mode on / off (see `set_adaptive`)."""
         self.set_adaptive(not self.adaptive)
 
     def set_max_error(self, max_error: float) -> None:

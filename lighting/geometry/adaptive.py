@@ -35,7 +35,7 @@ import heapq
 import time
 from collections import Counter
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import chain
 
 import numpy as np
@@ -238,8 +238,8 @@ class AdaptiveTessellation:
         else:
             changed = changed_lights(self._lights, lights)
             if not changed:
-                self.stats = AdaptiveStats(**{**self.stats.__dict__, "splits": 0, "merges": 0, "revisited": 0,
-                                              "milliseconds": (time.perf_counter() - start) * 1e3})  # fmt: skip
+                elapsed = (time.perf_counter() - start) * 1e3
+                self.stats = replace(self.stats, splits=0, merges=0, revisited=0, milliseconds=elapsed)
                 return self._result
             dirty = self._leaves_near(changed)
         self._lights, self._ambient = lights, ambient
