@@ -4,14 +4,25 @@ from __future__ import annotations
 
 import argparse
 import re
+import sys
 
 from lighting.geometry.normals import CREASE_DEGREES
+from lighting.io.load import EXTENSIONS
 from lighting.io.obj import NORMALS
 from lighting.light import positive_finite
 
 #: A value that argparse would take for an option because it starts with "-" (such as "-5x10"),
 #: where an option never starts with a digit or a dot.
 _NEGATIVE_VALUE = re.compile(r"^-[\d.]")
+
+
+#: The scene argument's help, for every command that opens a mesh file.
+SCENE_HELP = (
+    "mesh file: OBJ (with its MTL texture), PLY, STL, OFF or glTF 2.0 (.gltf, .glb), by extension or "
+    "content (default: the bundled scene)"
+)
+#: What --help ends with: the formats the loader reads (lighting.load_mesh).
+FORMATS_EPILOG = f"Mesh formats read: {', '.join(EXTENSIONS)}."
 
 
 def window_size(text: str) -> tuple[int, int]:
@@ -54,6 +65,12 @@ def positive_floats(text: str) -> list[float]:
         ) from None
 
 
+def fail(prog: str, message: str) -> int:
+    """Print `PROG: error: MESSAGE` on stderr; the exit status 2, for a command to return."""
+    print(f"{prog}: error: {message}", file=sys.stderr)
+    return 2
+
+
 def load_failure(path: object, error: Exception) -> str:
     """The line for a scene that cannot be loaded, naming the file once (the loader's messages
     usually start with it: "x.obj:2: v: bad number")."""
@@ -74,12 +91,12 @@ def attach_values(argv: list[str], options: tuple[str, ...]) -> list[str]:
 
 
 def add_normals_option(parser: argparse.ArgumentParser) -> None:
-    """--normals auto|smooth|flat, for both commands: how `lighting.load_obj` makes the normals."""
+    """--normals auto|smooth|flat, for every command: how `lighting.load_mesh` makes the normals."""
     parser.add_argument(
         "--normals",
         choices=NORMALS,
         default="auto",
-        help="auto: the file's vn and s groups, and without them smooth; smooth: computed for every face "
-        f"whatever the file says, averaged across edges but split where faces meet at more than {CREASE_DEGREES:g} "
-        "degrees (a cube stays sharp); flat: one normal per face (default auto)",
+        help="auto: the file's normals (OBJ: vn and s groups), and without them smooth; smooth: computed for "
+        "every face whatever the file says, averaged across edges but split where faces meet at more than "
+        f"{CREASE_DEGREES:g} degrees (a cube stays sharp); flat: one normal per face (default auto)",
     )

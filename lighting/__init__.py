@@ -1,7 +1,9 @@
-"""vertexlight's headless lighting core: meshes, OBJ loading, lights, shading."""
+"""vertexlight's headless lighting core: meshes, loading (OBJ, PLY, STL, OFF, glTF), lights, shading."""
 
 from .geometry.adaptive import AdaptiveTessellation
 from .geometry.subdivide import subdivide
+from .io.files import MeshError, MeshWarning
+from .io.load import load_mesh
 from .io.obj import ObjError, load_obj
 from .io.rig import RigError
 from .light import MAX_COLOR, PointLight
@@ -17,11 +19,14 @@ __all__ = [
     "AdaptiveTessellation",
     "Lighting",
     "Mesh",
+    "MeshError",
+    "MeshWarning",
     "ObjError",
     "PointLight",
     "RigError",
     "ShadeStats",
     "gouraud_error",
+    "load_mesh",
     "load_obj",
     "shade",
     "subdivide",

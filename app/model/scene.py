@@ -22,14 +22,15 @@ import numpy as np
 import lighting
 from app.model.camera import DEFAULT_YAW, OrbitCamera
 from app.model.history import History, LightState
+from app.model.resources import bundled
 from app.model.tessellation import Tessellation
-from lighting.io.obj import ObjWarning
+from lighting.io.files import MeshWarning
 from lighting.io.rig import Rig, RigError, load_rig, save_rig
 from lighting.light import PointLight, color_vector, positive_finite
 from lighting.measuring.tradeoff import level_label
 
 #: The scene `vertexlight` and `vertexlight report` open when given none.
-DEFAULT_SCENE = Path(__file__).resolve().parents[2] / "assets" / "scene.obj"
+DEFAULT_SCENE = bundled("scene.obj")
 #: The first is the reference, drawable on any context; the others fall back to it (`turn_off_render_path`).
 RENDER_PATHS = ("immediate", "arrays")
 #: Immediate mode's streams of per-corner calls (`app.gl.render_immediate`), the default first.
@@ -234,6 +235,9 @@ class Scene:
         self.target_kind = TARGET_KINDS[0]
         self.show_error = False
         self.screenshot_folder: Path | None = None  # where P saves; None: the current directory
+        self.recent_files: list[Path] = []  # files opened before in this window, the latest first
+        self.open_field = ""  # the panel's Open field: a path being typed
+        self.show_open_field = False  # the Open field and recent files shown (the panel's "Open..." button)
         self.view_mode = VIEW_MODES[0]
         self.split = DEFAULT_SPLIT
         self.history = History()  # undo / redo of the light and ambient edits
@@ -391,6 +395,14 @@ class Scene:
     def set_cull_back_faces(self, enabled: bool) -> None:
         """Hide faces seen from behind (see `app.gl.gl_view.cull_back_faces`), or draw them."""
         self.cull_back_faces = bool(enabled)
+
+    def set_open_field(self, text: str) -> None:
+        """The path typed in the panel's Open field."""
+        self.open_field = text
+
+    def toggle_open_field(self) -> None:
+        """Show or hide the panel's Open field and recent files."""
+        self.show_open_field = not self.show_open_field
 
     def set_screenshot_folder(self, folder: Path | None) -> None:
         """Where P saves screenshots (None: the current directory)."""
@@ -575,19 +587,19 @@ class Scene:
 def load_scene(
     path: Path, rig_path: Path | None = None, render: str | None = None, aspect: float = 16 / 9, normals: str = "auto"
 ) -> Scene:
-    """SCENE.obj (its normals as `lighting.load_obj(path, normals)` gives them: "auto", "smooth"
-    or "flat") with its lights: from `rig_path` if given, else SCENE_rig.json beside it if
+    """A scene file in any format `lighting.load_mesh` reads (its normals as it gives them: "auto",
+    "smooth" or "flat") with its lights: from `rig_path` if given, else SCENE_rig.json beside it if
     present, else the default rig (`default_lights`). A rig the user named (`rig_path`) that
     cannot be used raises RigError (naming the file and why): they asked for those lights.
     SCENE_rig.json that cannot be read is refused with a notice and the default rig used; so
-    are the OBJ's warnings (ObjWarning). A bad OBJ raises lighting.ObjError or OSError."""
+    are the loader's warnings (MeshWarning). A bad file raises a ValueError (ObjError, MeshError) or OSError."""
     rig = load_rig(rig_path) if rig_path is not None else None
     with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", ObjWarning)
-        mesh = lighting.load_obj(path, normals=normals)
-    problems = [str(w.message) for w in caught if issubclass(w.category, ObjWarning)]
+        warnings.simplefilter("always", MeshWarning)
+        mesh = lighting.load_mesh(path, normals=normals)
+    problems = [str(w.message) for w in caught if issubclass(w.category, MeshWarning)]
     for w in caught:
-        if not issubclass(w.category, ObjWarning):
+        if not issubclass(w.category, MeshWarning):
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     own = default_rig_path(path)
     scene = Scene(mesh, path=path, rig_path=rig_path or own, render=render, aspect=aspect)
