@@ -1,5 +1,6 @@
 """vertexlight's headless lighting core: meshes, loading (OBJ, PLY, STL, OFF, glTF), lights, shading."""
 
+from .geometry.adaptive import AdaptiveTessellation
 from .geometry.subdivide import subdivide
 from .io.files import MeshError, MeshWarning
 from .io.load import load_mesh
@@ -8,11 +9,14 @@ from .io.rig import RigError
 from .light import MAX_COLOR, PointLight
 from .measuring.error import gouraud_error
 from .mesh import Mesh
+from .shading.adaptive_lighting import AdaptiveLighting
 from .shading.engine import Lighting
 from .shading.shade import ShadeStats, shade
 
 __all__ = [
     "MAX_COLOR",
+    "AdaptiveLighting",
+    "AdaptiveTessellation",
     "Lighting",
     "Mesh",
     "MeshError",

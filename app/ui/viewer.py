@@ -45,6 +45,7 @@ from app.gl.renderers import Renderer
 from app.gl.screenshot import read_pixels
 from app.gl.texture import Texture, load_texture
 from app.gl.window import close_window, open_window
+from app.gl.wireframe import Wireframe
 from app.model.autosave import keep_unsaved, restore_unsaved
 from app.model.error_watch import ErrorWatch, Reading
 from app.model.framebuffer import framebuffer_scale, scissor_box
@@ -114,6 +115,7 @@ class Viewer:
         self.texture: Texture | None = None
         self.watch: ErrorWatch | None = None
         self._feet = FootPoints()  # where each light's drop line meets the surface
+        self._wire: Wireframe | None = None  # the wireframe overlay of the current mesh, made when first shown
         self._dropped: Path | None = None  # a file dropped on the window, opened by the next frame
         try:
             self.features: Features = current_features()
@@ -326,6 +328,7 @@ class Viewer:
 
         if self.frame_count:  # the first frame goes out before the error readout starts: they would share the cores
             scene.apply(self.watch.tick())  # in auto mode: the level chosen
+        scene.refresh_adaptive()  # in adaptive mode: the mesh refined for the lights (only what changed)
         rebuilt = self._sync_mesh()
         changed = self._shade() or rebuilt
         shaded = time.perf_counter()
@@ -333,6 +336,8 @@ class Viewer:
         if begin_scene(scene.camera, scene.mesh.frame, width, height):
             scene.apply(self.mesh_draw.draw(scene, Frame(self._display, changed, self.heat_map(), (width, height))))
             pixel_scale = framebuffer_scale(self.controls.window_size, (width, height))[1]
+            if scene.wireframe:
+                self._wireframe().draw(pixel_scale)
             dropped = drop_line_lights(scene)
             feet = self._feet.below(scene.tessellation.authored, [scene.lights[k].position for k in dropped])
             draw_drop_lines(scene, dropped, feet, pixel_scale, self.features.depth_clamp)
@@ -388,6 +393,12 @@ class Viewer:
         self._build_engine()
         self.mesh_draw.set_mesh(self.scene.mesh)
         return True
+
+    def _wireframe(self) -> Wireframe:
+        """The wireframe overlay of the scene's current mesh (made anew when the mesh changes)."""
+        if self._wire is None or self._wire.mesh is not self.scene.mesh:
+            self._wire = Wireframe(self.scene.mesh)
+        return self._wire
 
     def _shade(self) -> bool:
         """Recompute the vertex colors if the lights or ambient changed; True if they did."""

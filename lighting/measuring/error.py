@@ -80,14 +80,7 @@ def gouraud_error(
     areas = mesh.frame.areas  # frame units: finite at any scale, same ratios as world areas
     total_area = float(areas.sum())
     positive = np.flatnonzero(areas > 0)
-    bary = centroid_barycentrics(steps)
-    mean_square = np.empty(len(positive))
-    largest = np.empty(len(positive), dtype=np.float32)
-    for group in triangle_groups(mesh):  # each group of triangles in the frame of its own corners (see `tiles`)
-        colors = displayed if group.corners is None else displayed[group.corners]  # None: the mesh's own
-        squares, worst = np.empty(len(group.rows)), np.empty(len(group.rows), dtype=np.float32)
-        _sampled_errors(group.mesh, group.triangles, colors, lights, ambient, bary, squares, worst)
-        mean_square[group.rows], largest[group.rows] = squares, worst
+    mean_square, largest = triangle_samples(mesh, displayed, lights, ambient, centroid_barycentrics(steps))
     lit = mean_square >= 0
     per_triangle = np.zeros(mesh.triangle_count)
     per_triangle[positive[lit]] = np.sqrt(mean_square[lit])
@@ -105,6 +98,23 @@ def gouraud_error(
         out_of_reach=len(positive) - sampled,
         zero_area=mesh.triangle_count - len(positive),
     )
+
+
+def triangle_samples(
+    mesh: Mesh, displayed: np.ndarray, lights: list[PointLight], ambient: Sequence[float], bary: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The mean square and largest e over the sample points `bary` of each triangle of positive frame
+    area, in the order of `np.flatnonzero(mesh.frame.areas > 0)` (-1 and 0 where no light reaches);
+    `displayed` the vertices' clamped colors. Each group of triangles is evaluated in the frame of its
+    own corners (see `tiles`)."""
+    count = int(np.count_nonzero(mesh.frame.areas > 0))
+    mean_square, largest = np.empty(count), np.empty(count, dtype=np.float32)
+    for group in triangle_groups(mesh):
+        colors = displayed if group.corners is None else displayed[group.corners]  # None: the mesh's own
+        squares, worst = np.empty(len(group.rows)), np.empty(len(group.rows), dtype=np.float32)
+        _sampled_errors(group.mesh, group.triangles, colors, lights, ambient, bary, squares, worst)
+        mean_square[group.rows], largest[group.rows] = squares, worst
+    return mean_square, largest
 
 
 def _sampled_errors(
