@@ -1,6 +1,7 @@
 """vertexlight's headless lighting core: meshes, loading (OBJ, PLY, STL, OFF, glTF), lights, shading."""
 
-from .geometry.adaptive import AdaptiveTessellation
+from .adaptive.lighting import AdaptiveLighting
+from .adaptive.tessellation import AdaptiveTessellation
 from .geometry.subdivide import subdivide
 from .io.files import MeshError, MeshWarning
 from .io.load import load_mesh
@@ -9,7 +10,6 @@ from .io.rig import RigError
 from .light import MAX_COLOR, PointLight
 from .measuring.error import gouraud_error
 from .mesh import Mesh
-from .shading.adaptive_lighting import AdaptiveLighting
 from .shading.engine import Lighting
 from .shading.shade import ShadeStats, shade
 

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 import lighting
 from lighting import AdaptiveTessellation, PointLight, gouraud_error
+from lighting.geometry.tiles import mesh_tiles
 from tests.builders import DEFAULT_SCENE, floor_mesh, triangle_grid
 
 AMBIENT = (0.1, 0.1, 0.1)
@@ -298,7 +299,7 @@ def test_a_mesh_of_several_tiles_is_refined_in_the_frames_of_its_tiles_and_meets
         np.vstack([small.normals, np.tile([0.0, 1.0, 0.0], (6, 1))]),
         np.vstack([small.triangles, [[n, n + 1, n + 2], [n + 3, n + 4, n + 5]]]),
     )
-    assert len(mesh.tiles) > 1
+    assert len(mesh_tiles(mesh)) > 1
     lights = [PointLight((1e-4, 2e-5, -2e-4), (1.0, 0.9, 0.8), 1.5e-4)]
     tess = AdaptiveTessellation(mesh, max_error=0.04)
     result = tess.update(lights, AMBIENT)

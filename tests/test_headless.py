@@ -56,7 +56,7 @@ def test_a_layer_of_app_imports_no_layer_after_it(layer):
 
 
 #: The core's layers, lowest first: a module may import its own layer's modules and those below.
-CORE_LAYERS = ("model", "geometry", "io", "shading", "measuring")
+CORE_LAYERS = ("model", "geometry", "io", "shading", "measuring", "adaptive")
 #: Reaching up, on purpose: the warm-up runs every kernel the viewer uses, the error readout's too.
 CORE_TOOLS = {"lighting.shading.warm"}
 

@@ -21,7 +21,7 @@ import threading
 from collections.abc import Iterable, Sequence
 
 import lighting
-from lighting.geometry.adaptive import AdaptiveStats
+from lighting.adaptive.tessellation import AdaptiveStats
 from lighting.light import PointLight, positive_finite
 from lighting.measuring.tradeoff import default_max_edges, longest_edge, triangle_budget
 

@@ -18,12 +18,12 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
-from ..geometry.adaptive import AdaptiveTessellation, changed_lights
 from ..light import PointLight, color_vector
 from ..measuring.error import _light_list
 from ..measuring.estimate import corner_mesh
 from ..mesh import Mesh
-from .shade import shade
+from ..shading.shade import shade
+from .tessellation import AdaptiveTessellation, changed_lights
 
 #: A hair of relative widening of a changed light's sphere: float rounding never leaves a reached vertex stale.
 _REACH_MARGIN = 1e-6

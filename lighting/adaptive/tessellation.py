@@ -40,12 +40,12 @@ from itertools import chain
 
 import numpy as np
 
+from ..geometry.subdivide import _MIN_STEPS, _mid_normals
 from ..light import PointLight, color_vector, positive_finite
 from ..measuring.error import SAMPLES, _light_list
 from ..measuring.estimate import SLACK, corner_mesh, triangle_errors
 from ..measuring.tradeoff import triangle_budget
 from ..mesh import Mesh, ShadingFrame, safe_norm
-from .subdivide import _MIN_STEPS, _mid_normals
 
 #: Siblings merge when their parents' estimate is under this fraction of the target: a resting
 #: light leaves every triangle between it and the target, where neither a split nor a merge happens.
