@@ -455,8 +455,8 @@ def _tessellation_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) ->
             edits.append(Edit(Scene.set_target_kind, (other,)))
         imgui.set_item_tooltip(f"auto mode keeps the {other} error of the mesh under the target")
     imgui.same_line()
-    _field_width("below (Enter)")
-    changed, text = imgui.input_text("below (Enter)", f"{scene.target_error:g}", _ENTER)
+    _field_width("target (Enter)")
+    changed, text = imgui.input_text("target (Enter)", f"{scene.target_error:g}", _ENTER)
     if changed:
         _typed(edits, "target", text, Scene.set_target_error, "target_error")
     imgui.set_item_tooltip(f"the {kind} error auto mode must stay below: type a number and press Enter")
