@@ -26,7 +26,7 @@ def test_a_refused_target_is_named_as_the_panel_shows_it_and_cleared_when_a_good
     type_into(x, items, "target (Enter)", "0")
     assert scene.notice.error and scene.notice.text == "target: must be finite and > 0, got 0.0", scene.notice
     type_into(x, items, "target (Enter)", "0.05")
-    x.click(*items.center("auto: rms below"))
+    x.click(*items.center("auto:"))
     assert scene.target_error == 0.05 and scene.auto_tessellation
     assert scene.notice is None or not scene.notice.error, scene.notice
 
