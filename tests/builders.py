@@ -13,6 +13,14 @@ import lighting
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_SCENE = ROOT / "assets" / "scene.obj"
 
+#: The window the headless input tests give `Controls` (tests/conftest.py's `controls` fixture).
+SIZE = (800, 600)
+#: The two lights of that fixture's scene: distinct colors and radii, so a test sees which one an edit reached.
+LIGHTS = [
+    lighting.PointLight(position=(0.5, 1.0, 0.5), color=(1.0, 0.0, 0.0), radius=2.0, name="red"),
+    lighting.PointLight(position=(-1.0, 0.5, -0.5), color=(0.0, 0.0, 1.0), radius=3.0, name="blue"),
+]
+
 
 def floor_mesh(cells: int = 8, size: float = 4.0, uvs: bool = False, texture: str | Path | None = None):
     """A flat square floor (y = 0, normals up, centred on the origin) of cells x cells quads,

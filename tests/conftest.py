@@ -1,4 +1,4 @@
-"""Fixtures for the windowed viewer tests: real glfw windows on the display (Xvfb in CI).
+"""Fixtures for the windowed viewer tests: real glfw windows on the display (Xvfb in CI); the headless `Controls`.
 
 A windowed test opens its viewer in-process with a fresh glfw init and terminate,
 and fails with the viewer's own message (WindowError) when there is no display:
@@ -11,10 +11,14 @@ import ctypes
 import ctypes.util
 import os
 from collections.abc import Callable, Iterator
+from typing import TYPE_CHECKING
 
 import pytest
 
-from tests.builders import floor_mesh
+from tests.builders import LIGHTS, SIZE, floor_mesh
+
+if TYPE_CHECKING:
+    from app.ui.controls import Controls
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -58,6 +62,17 @@ def open_viewer() -> Iterator[Callable]:
 def floor() -> Callable:
     """The `floor_mesh` factory."""
     return floor_mesh
+
+
+@pytest.fixture
+def controls() -> Controls:
+    """Headless `Controls` over a floor lit by `LIGHTS`, its window `SIZE`."""
+    from app.model.scene import Scene
+    from app.ui.controls import Controls
+
+    c = Controls(Scene(floor_mesh(), list(LIGHTS), (0.1, 0.1, 0.1)))
+    c.window_size = SIZE
+    return c
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:

@@ -11,22 +11,8 @@ import pytest
 
 from app.model.camera import ORBIT_RADIANS_PER_PIXEL
 from app.model.picking import DRAG_REACH_RADII, project
-from app.model.scene import Scene
 from app.ui.controls import KEY_STEP, PICK_PIXELS, RADIUS_FACTOR, Controls, PanelState
-from lighting import PointLight
-
-SIZE = (800, 600)
-LIGHTS = [
-    PointLight(position=(0.5, 1.0, 0.5), color=(1.0, 0.0, 0.0), radius=2.0, name="red"),
-    PointLight(position=(-1.0, 0.5, -0.5), color=(0.0, 0.0, 1.0), radius=3.0, name="blue"),
-]
-
-
-@pytest.fixture
-def controls(floor) -> Controls:
-    c = Controls(Scene(floor(), list(LIGHTS), (0.1, 0.1, 0.1)))
-    c.window_size = SIZE
-    return c
+from tests.builders import LIGHTS, SIZE
 
 
 def screen(c: Controls, index: int) -> tuple[float, float, float]:

@@ -9,23 +9,11 @@ import pytest
 from app.model.autosave import autosave_path, keep_unsaved, restore_unsaved
 from app.model.history import History, LightState
 from app.model.picking import project
-from app.model.scene import Scene, load_scene
+from app.model.scene import load_scene
 from app.ui.controls import Controls
-from lighting import PointLight
+from tests.builders import LIGHTS, SIZE
 
-SIZE = (800, 600)
 CTRL = glfw.MOD_CONTROL
-LIGHTS = [
-    PointLight(position=(0.5, 1.0, 0.5), color=(1.0, 0.0, 0.0), radius=2.0, name="red"),
-    PointLight(position=(-1.0, 0.5, -0.5), color=(0.0, 0.0, 1.0), radius=3.0, name="blue"),
-]
-
-
-@pytest.fixture
-def controls(floor) -> Controls:
-    c = Controls(Scene(floor(), list(LIGHTS), (0.1, 0.1, 0.1)))
-    c.window_size = SIZE
-    return c
 
 
 def key(c: Controls, k: int, mods: int = 0) -> None:
