@@ -14,7 +14,7 @@ import os
 from pathlib import Path
 
 from app.model.scene import Scene
-from lighting.io.rig import RigError, load_rig, save_rig
+from lighting.io.rig import save_rig
 
 #: The folder under the user's state folder ($XDG_STATE_HOME, else ~/.local/state) holding them.
 FOLDER = Path("vertexlight") / "unsaved"
@@ -61,10 +61,8 @@ def restore_unsaved(scene: Scene, folder: Path) -> bool:
     path = autosave_path(scene.path, folder)
     if not path.is_file():
         return False
-    try:
-        rig = load_rig(path)
-    except (OSError, RigError) as e:
-        scene.notify(f"unsaved lights of the last session not restored: {e}", error=True)
+    rig = scene.read_rig_file(path, "unsaved lights of the last session not restored")
+    if rig is None:
         return False
     scene.apply_rig(rig)
     scene.notify(f"restored the unsaved lights of the last session ({path}); Ctrl+Z returns to the scene's rig")

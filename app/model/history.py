@@ -68,11 +68,3 @@ class History:
             return None
         self._undo.append(current)
         return self._redo.pop()
-
-    @property
-    def can_undo(self) -> bool:
-        return bool(self._undo)
-
-    @property
-    def can_redo(self) -> bool:
-        return bool(self._redo)

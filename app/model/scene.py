@@ -532,23 +532,23 @@ class Scene:
         elif self.selected is None or self.selected >= len(self.lights):
             self.selected = len(self.lights) - 1
 
-    def undo(self) -> bool:
-        """Ctrl+Z: the lights and ambient before the last step (a drag is one); False when there is none."""
-        state = self.history.undo(self.light_state())
+    def _step(self, take: Callable[[LightState], LightState | None], none: str) -> bool:
+        """Lights and ambient put to the state `take` (the history's undo or redo) gives for the
+        current one; False, with `none` said, when it gives none."""
+        state = take(self.light_state())
         if state is None:
-            self.notify("nothing to undo")
+            self.notify(none)
             return False
         self._put_state(state)
         return True
 
+    def undo(self) -> bool:
+        """Ctrl+Z: the lights and ambient before the last step (a drag is one); False when there is none."""
+        return self._step(self.history.undo, "nothing to undo")
+
     def redo(self) -> bool:
         """Ctrl+Shift+Z or Ctrl+Y: the step the last undo took back; False when there is none."""
-        state = self.history.redo(self.light_state())
-        if state is None:
-            self.notify("nothing to redo")
-            return False
-        self._put_state(state)
-        return True
+        return self._step(self.history.redo, "nothing to redo")
 
     @property
     def unsaved(self) -> bool:
@@ -587,13 +587,20 @@ class Scene:
         self.notify(f"rig saved to {path}")
         return True
 
+    def read_rig_file(self, path: Path, refused: str) -> Rig | None:
+        """The rig in `path`, or None when it cannot be read, said as an error notice after `refused`
+        (the current lights are left as they are)."""
+        try:
+            return load_rig(path)
+        except (OSError, RigError) as e:
+            self.notify(f"{refused}: {e}", error=True)
+            return None
+
     def load_rig_file(self, path: Path) -> bool:
         """Load lights and ambient from `path`; a rig that cannot be read is refused with a
         notice and the current lights are kept."""
-        try:
-            rig = load_rig(path)
-        except (OSError, RigError) as e:
-            self.notify(f"rig refused, current lights kept: {e}", error=True)
+        rig = self.read_rig_file(path, "rig refused, current lights kept")
+        if rig is None:
             return False
         self.apply_rig(rig)
         self.saved_state = self.light_state()
