@@ -21,7 +21,7 @@ from PIL import Image
 
 import lighting
 from app.gl.gl_view import BACKGROUND
-from app.model.picking import project
+from app.model.picking import project, ray_triangles
 from app.model.scene import Scene, load_scene
 from app.ui.panel import PANEL_WIDTH
 from tests.builders import DEFAULT_SCENE, ROOT
@@ -54,18 +54,9 @@ def hidden(mesh: lighting.Mesh, eye: np.ndarray, point: np.ndarray) -> bool:
     """True when a front-facing triangle (back faces are culled) lies between the eye and the point."""
     a, b, c = (mesh.positions[mesh.triangles[:, k]] for k in range(3))
     d = point - eye
-    e1, e2 = b - a, c - a
-    pvec = np.cross(d, e2)
-    det = np.einsum("ij,ij->i", e1, pvec)
-    front = np.cross(e1, e2) @ d < 0
-    ok = front & (np.abs(det) > 1e-12)
-    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
-    tvec = eye - a
-    u = np.einsum("ij,ij->i", tvec, pvec) * inv
-    q = np.cross(tvec, e1)
-    v = (q @ d) * inv
-    t = np.einsum("ij,ij->i", e2, q) * inv
-    return bool((ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 1e-6) & (t < 1 - 1e-4)).any())
+    front = np.cross(b - a, c - a) @ d < 0
+    t = ray_triangles(eye, d, a, b, c, parallel=1e-12)
+    return bool((front & (t > 1e-6) & (t < 1 - 1e-4)).any())
 
 
 def in_view(scene: Scene, point: np.ndarray, spread: float = 0.1) -> bool:

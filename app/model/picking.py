@@ -300,6 +300,25 @@ def foot_point(mesh: Mesh, point: np.ndarray) -> np.ndarray:
     return np.array([point[0], min(float(mesh.bounds[0][1]), float(point[1])), point[2]], dtype=np.float64)
 
 
+def ray_triangles(
+    origin: np.ndarray, direction: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray, parallel: float = 1e-300
+) -> np.ndarray:
+    """(N,) the ray parameter t at which origin + t * direction meets each triangle (corners a, b, c:
+    (N, 3) each; either side), NaN where it misses, or is within `parallel` (of the determinant) of
+    parallel to it. Moller-Trumbore, vectorised over the triangles; t may be negative (behind)."""
+    e1, e2 = b - a, c - a
+    p = np.cross(direction, e2)
+    det = np.einsum("ij,ij->i", e1, p)
+    ok = np.abs(det) > parallel
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+    s = origin - a
+    u = np.einsum("ij,ij->i", s, p) * inv
+    q = np.cross(s, e1)
+    v = (q @ direction) * inv
+    t = np.einsum("ij,ij->i", e2, q) * inv
+    return np.where(ok & (u >= 0) & (v >= 0) & (u + v <= 1), t, np.nan)
+
+
 def surface_hit(mesh: Mesh, origin: np.ndarray, direction: np.ndarray) -> np.ndarray | None:
     """The first point where the ray from `origin` along `direction` meets a triangle of the mesh
     (either side), or None. Vectorised over the triangles, in the mesh's local frame (any scale)."""
@@ -309,18 +328,8 @@ def surface_hit(mesh: Mesh, origin: np.ndarray, direction: np.ndarray) -> np.nda
     if not (np.isfinite(o).all() and np.linalg.norm(d) > 0) or mesh.triangle_count == 0:
         return None
     local, triangles = frame.local64, mesh.triangles
-    a, b, c = (local[triangles[:, k]] for k in range(3))
-    e1, e2 = b - a, c - a
-    p = np.cross(d, e2)
-    det = np.einsum("ij,ij->i", e1, p)
-    ok = np.abs(det) > 1e-300
-    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
-    s = o - a
-    u = np.einsum("ij,ij->i", s, p) * inv
-    q = np.cross(s, e1)
-    v = (q @ d) * inv
-    t = np.einsum("ij,ij->i", e2, q) * inv
-    hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
+    t = ray_triangles(o, d, *(local[triangles[:, k]] for k in range(3)))
+    hit = t > 0
     if not hit.any():
         return None
     return frame.origin + (o + float(np.min(t[hit])) * d) * frame.scale
