@@ -13,6 +13,7 @@ from __future__ import annotations
 import statistics
 import time
 from collections.abc import Callable, Sequence
+from contextlib import AbstractContextManager
 from functools import partial
 
 import glfw
@@ -51,7 +52,7 @@ def skip_reason(path: str, triangles: int) -> str | None:
     return None
 
 
-class FrameTimer:
+class FrameTimer(AbstractContextManager):  # `with`: closed at the end
     """A hidden window holding the scene's texture, timing frames of its tessellations.
 
     Opening it initialises glfw and raises WindowError when there is no display
@@ -143,9 +144,6 @@ class FrameTimer:
             self.texture = None
         close_window(self.window)
         self.window = None
-
-    def __enter__(self) -> FrameTimer:
-        return self
 
     def __exit__(self, *exc: object) -> None:
         self.close()

@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+from contextlib import AbstractContextManager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -92,7 +93,7 @@ class ViewerOptions:
     unsaved_folder: Path | None = None
 
 
-class Viewer:
+class Viewer(AbstractContextManager):  # `with`: closed at the end
     """The window, GL resources, imgui and lighting engine around one `Scene`.
 
     Opening it initialises glfw (WindowError when there is no display or no
@@ -149,11 +150,7 @@ class Viewer:
         self.scene = scene
         if self.features.arrays_off:
             scene.turn_off_render_path("arrays", self.features.arrays_off)
-        for old in (self.mesh_draw, self.watch):
-            if old is not None:
-                old.close()
-        if self.texture is not None:
-            self.texture.delete()
+        self._free_scene_parts()
         self.texture, warning = load_texture(scene.mesh)
         if warning:
             print(f"vertexlight: warning: {warning}", file=sys.stderr)
@@ -167,6 +164,16 @@ class Viewer:
         self.controls.frame_scene(home=True)
         scene.set_split(self.controls.free_middle())
         self._feet = FootPoints()
+
+    def _free_scene_parts(self) -> None:
+        """Free the error watch, draw stage and texture of the scene shown: another takes its place,
+        or the viewer closes."""
+        for part in (self.watch, self.mesh_draw):
+            if part is not None:
+                part.close()
+        if self.texture is not None:
+            self.texture.delete()
+        self.watch = self.mesh_draw = self.texture = None
 
     def open_file(self, path: Path) -> bool:
         """Open another model in this window (dropped on it, or the panel's Open field) with its rig
@@ -546,32 +553,19 @@ class Viewer:
         """Free the GL objects and imgui, destroy the window, terminate glfw. Idempotent."""
         if self.window is None:
             return
-        if self.watch is not None:
-            self.watch.close()
-            self.watch = None
-        if self.mesh_draw is not None:
-            self.mesh_draw.close()
-            self.mesh_draw = None
-        if self.texture is not None:
-            self.texture.delete()
-            self.texture = None
+        self._free_scene_parts()
         if self._panel_image is not None:
             self._panel_image.delete()
-            self._panel_image = None
         if self._overlay is not None:
             self._overlay.close()  # before the panel's context, which owns the font atlas
-            self._overlay = None
         if self._gui is not None:
             self._gui.shutdown()
-            self._gui = None
+        self._panel_image = self._overlay = self._gui = None
         if imgui.get_current_context() is not None:
             implot.destroy_context()
             imgui.destroy_context()
         close_window(self.window)
         self.window = None
-
-    def __enter__(self) -> Viewer:
-        return self
 
     def __exit__(self, *exc: object) -> None:
         self.close()
