@@ -34,6 +34,7 @@ from app.gl.window import WindowError
 from app.model.png import save_png, timestamped_path
 from app.model.scene import Scene, load_scene
 from tests.builders import DEFAULT_SCENE
+from tests.test_files import assert_a_full_disk_keeps_the_old_file
 from tests.test_viewer_window import render
 
 VERTEXLIGHT = Path(sys.executable).with_name("vertexlight")  # the installed command
@@ -534,13 +535,7 @@ def frame_pixels() -> np.ndarray:
 def test_a_screenshot_on_a_full_disk_leaves_the_old_file_whole_and_names_the_target(tmp_path, monkeypatch, name):
     path = tmp_path / "shot.png"
     path.write_bytes(b"the previous screenshot")
-    monkeypatch.setattr(os, name, failing(OSError(errno.ENOSPC, os.strerror(errno.ENOSPC)), getattr(os, name)))
-    with pytest.raises(OSError) as caught:
-        save_png(frame_pixels(), path)
-    monkeypatch.undo()
-    assert caught.value.errno == errno.ENOSPC and caught.value.filename == str(path)
-    assert ".tmp" not in str(caught.value)
-    assert path.read_bytes() == b"the previous screenshot" and [p.name for p in tmp_path.iterdir()] == ["shot.png"]
+    assert_a_full_disk_keeps_the_old_file(monkeypatch, name, path, lambda: save_png(frame_pixels(), path))
 
 
 def test_a_screenshot_interrupted_while_writing_leaves_no_partial_file(tmp_path, monkeypatch):

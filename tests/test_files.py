@@ -5,6 +5,8 @@ from __future__ import annotations
 import errno
 import os
 import stat
+from collections.abc import Callable
+from pathlib import Path
 
 import pytest
 
@@ -18,19 +20,26 @@ def raising(code: int):
     return call
 
 
+def assert_a_full_disk_keeps_the_old_file(monkeypatch, name: str, path: Path, write: Callable[[], object]) -> None:
+    """With os.`name` failing for a full disk, write() raises OSError naming `path` (not its temporary)
+    and leaves the file at `path` as it was, alone in its folder (also for the files built on write_atomic)."""
+    old = path.read_bytes()
+    monkeypatch.setattr(os, name, raising(errno.ENOSPC))
+    with pytest.raises(OSError) as caught:
+        write()
+    monkeypatch.undo()
+    assert caught.value.errno == errno.ENOSPC and caught.value.filename == str(path)
+    assert ".tmp" not in str(caught.value)
+    assert path.read_bytes() == old and [p.name for p in path.parent.iterdir()] == [path.name]
+
+
 @pytest.mark.parametrize("name", ["fsync", "replace"])
 def test_a_failure_at_fsync_or_replace_keeps_the_old_bytes_leaves_no_temporary_and_names_the_path(
     tmp_path, monkeypatch, name
 ):
     path = tmp_path / "data.bin"
     path.write_bytes(b"old bytes")
-    monkeypatch.setattr(os, name, raising(errno.ENOSPC))
-    with pytest.raises(OSError) as caught:
-        write_atomic(path, b"new bytes")
-    monkeypatch.undo()
-    assert caught.value.errno == errno.ENOSPC and caught.value.filename == str(path)
-    assert ".tmp" not in str(caught.value)
-    assert path.read_bytes() == b"old bytes" and [p.name for p in tmp_path.iterdir()] == ["data.bin"]
+    assert_a_full_disk_keeps_the_old_file(monkeypatch, name, path, lambda: write_atomic(path, b"new bytes"))
 
 
 def test_an_interrupt_while_writing_leaves_the_old_file_and_no_temporary(tmp_path, monkeypatch):
