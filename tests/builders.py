@@ -1,4 +1,4 @@
-"""What the tests build their inputs from: the repository's paths and small meshes, each defined once."""
+"""What the tests build their inputs from: the repository's paths, small meshes, the input tests' lights: each once."""
 
 from __future__ import annotations
 
