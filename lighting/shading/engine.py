@@ -42,8 +42,8 @@ import time
 from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from itertools import compress, count, islice
-from operator import is_not
+from itertools import chain, compress, count, islice
+from operator import attrgetter, is_not
 from typing import NamedTuple
 
 import numpy as np
@@ -74,6 +74,13 @@ _REACH_SLACK = 1e-30
 #: Deltas (lights edited together) from which the local layer's edit and the rows' rewrite are each one
 #: compiled call over the deltas joined, not one per delta: a call costs microseconds, a join a copy.
 _JOINED_DELTAS = 8
+#: Changed lights (and at least half the list) from which an update recomputes every light together,
+#: clustered (`FrameEngine._clustered`), instead of matching each light and editing its footprint: per
+#: light, Python costs several microseconds where the compiled tiles cost a fraction of one.
+_CLUSTERED_LIGHTS = 64
+#: Sorted positions per tile of a clustered frame: the tile's float64 sums stay in the second-level
+#: cache while its lights pass; a light's run is cut at the tiles' bounds.
+_CLUSTER_TILE = 512
 #: New lights (to cull and evaluate) from which the engine splits them over the cores: a small
 #: light's work (thousands of vertices) is about what waking the second thread costs.
 _PARALLEL_LIGHTS = 16
@@ -267,13 +274,19 @@ class FrameEngine:
         self._out = np.empty((n, 3), dtype=np.float32)  # every row written by the first update
         self._local: np.ndarray | None = None  # made at the first small light
         self._local_zero = True  # the local layer holds zeros only (or is not made yet)
+        self._local_stale = False  # a clustered frame did not keep the local layer's sums
         self._base: np.ndarray | None = None  # the base layer's rows, made when a sparse light meets a dense one
         #: what `_write_*` add the local layer to: the ambient as one row, `_base`, or None while the
         #: base is summed straight into the output (no sparse light applied)
         self._base_rows: np.ndarray | None = np.zeros((1, 3), dtype=np.float32)
         self._view = self._out.view()
         self._view.flags.writeable = False
-        self._entries: list[_Entry] = []
+        self._entries: list[_Entry] | None = []  # None after a clustered frame, until needed (`_materialize`)
+        self._dense: list[PointLight] = []  # a clustered frame's dense lights, in list order (base layer)
+        #: after a clustered frame, its pieces per tile (`kernels.cluster_bins`): the tiles whose rows
+        #: hold more than the base; None when an update of another kind came since
+        self._clusters: np.ndarray | None = None
+        self._positions: np.ndarray | None = None  # a clustered frame's light positions (`_positions`)
         self._lights: list[PointLight] = []  # the last update's lights: equal to its entries' lights
         self._totals = _Totals()
         self._ambient: tuple[float, float, float] | None = None  # None: nothing summed yet
@@ -300,20 +313,33 @@ class FrameEngine:
         stats = EngineStats(lights=len(lights))
         lights = list(lights)
         previous = self._lights
-        unmatched = _unmatched(previous, lights)
+        positions = None
+        if len(lights) >= _CLUSTERED_LIGHTS and 2 * _others(previous, lights) >= len(lights):
+            positions = _positions(lights)  # many other objects: compared in bulk, by position first
+            unmatched = self._unmatched_many(previous, lights, positions)
+        else:
+            unmatched = _unmatched(previous, lights)
         entries = None
-        if len(unmatched) == 1 and len(lights) == len(previous) and ambient == self._ambient:
-            entries = self._moved(lights, unmatched[0], ambient, stats)
-        if entries is None:
-            matched = None
-            if len(unmatched) >= _JOINED_DELTAS and len(lights) == len(previous):
-                matched = self._moved_together(lights, unmatched, stats)
-            entries = self._edit(lights, unmatched, ambient, stats, matched)
+        if len(unmatched) >= _CLUSTERED_LIGHTS and 2 * len(unmatched) >= len(lights):
+            self._clustered(lights, unmatched, ambient, stats, _positions(lights) if positions is None else positions)
+        elif self._entries is None and not unmatched and len(lights) == len(previous) and ambient == self._ambient:
+            self.changed, self._written = False, None  # after a clustered frame, nothing changed: nothing done
+        else:
+            self._materialize()
+            self._clusters = self._positions = None
+            if len(unmatched) == 1 and len(lights) == len(previous) and ambient == self._ambient:
+                entries = self._moved(lights, unmatched[0], ambient, stats)
+            if entries is None:
+                matched = None
+                if len(unmatched) >= _JOINED_DELTAS and len(lights) == len(previous):
+                    matched = self._moved_together(lights, unmatched, stats)
+                entries = self._edit(lights, unmatched, ambient, stats, matched)
         totals = self._totals
         stats.disabled, stats.out_of_reach, stats.cache_bytes = totals.disabled, totals.unreached, totals.cache_bytes
         stats.index_bytes = 0 if self._grid is None else self._grid.nbytes
         self._entries, self._lights = entries, lights
-        self._compact()
+        if entries is not None:
+            self._compact()
         stats.seconds = time.perf_counter() - start
         self.stats = stats
         return self._view
@@ -355,6 +381,140 @@ class FrameEngine:
                 self._write_rows(rows)
             stats.vertices_written = sum(map(len, touched))
         return entries
+
+    def _unmatched_many(self, previous: list[PointLight], lights: list[PointLight], positions: np.ndarray) -> list[int]:
+        """`_unmatched` for lists of many other objects: a light at another position than the previous one
+        at its index differs, whatever else; only those at the same position are compared whole (their
+        color, radius or toggle may differ). Positions of `lights` (`_positions`) are given, the previous
+        ones kept from a clustered frame or taken again."""
+        kept = min(len(previous), len(lights))
+        before = self._positions if self._positions is not None else _positions(previous)
+        other = np.fromiter(map(is_not, previous, lights), np.bool_, kept)
+        moved = other & (positions[:kept] != before[:kept]).any(axis=1)
+        same_place = np.flatnonzero(other & ~moved).tolist()
+        unequal = np.zeros(kept, dtype=np.bool_)
+        unequal[[i for i in same_place if previous[i] != lights[i]]] = True
+        return np.flatnonzero(moved | unequal).tolist() + list(range(kept, len(lights)))
+
+    def _clustered(
+        self,
+        lights: list[PointLight],
+        unmatched: list[int],
+        ambient: tuple[float, float, float],
+        stats: EngineStats,
+        positions: np.ndarray,
+    ) -> None:
+        """Many lights changed: every light recomputed together, clustered, as `_edit` would after a re-sum.
+
+        The lights' arrays are built in one go; far lights, spheres holding the mesh and lights whose runs
+        exceed the dense limit join the base, as `_footprints` decides; the others' runs are binned into
+        tiles of sorted positions (`kernels.cluster_bins`), and each tile's points summed over its lights in
+        list order (`kernels.cluster_shade`, on every core): the local layer's re-sum and the output
+        written with it, bit for bit what the general path's re-sum gives, at a cost growing with the
+        pairs and vertices, not with the lights. No footprint is kept: the entries, and their footprints
+        for later edits, are computed when an update edits one (`_materialize`)."""
+        for i in unmatched:
+            if not isinstance(lights[i], PointLight):
+                raise ValueError(f"lights[{i}]: expected a PointLight, got {lights[i]!r}")
+        enabled = np.fromiter(map(attrgetter("enabled"), lights), np.bool_, len(lights))
+        on = list(compress(lights, enabled.tolist()))
+        stats.changed = int(np.count_nonzero(enabled[unmatched]))
+        kind = np.zeros(len(on), dtype=np.int8)  # 0 lights nothing, 1 sparse (lights a vertex), 2 dense
+        frame = self._frame
+        q = frame.to_local(positions[enabled])
+        nearby = near(q)
+        for i in np.flatnonzero(~nearby).tolist():  # far: the mesh a point from there
+            kind[i] = 2 if reaches_box(on[i], *self.mesh.bounds) else 0
+        places = np.flatnonzero(nearby)
+        table = near_table(frame, q[places], [on[i] for i in places.tolist()])
+        centers, reaches, culled = kernels.spheres(table, frame.half_extent, _REACH_MARGIN, _REACH_SLACK)
+        kind[places[~culled]] = 2  # spheres holding the whole mesh
+        places, table, centers, reaches = places[culled], table[culled], centers[culled], reaches[culled]
+        grid = self.grid.arrays
+        culled_kind, pieces, first, visited = kernels.cluster_bins(
+            *grid, centers, reaches, DENSE_FRACTION * len(self._out), _CLUSTER_TILE
+        )
+        kind[places[culled_kind == 2]] = 2
+        sparse = places[culled_kind == 1]
+        dense = [on[i] for i in np.flatnonzero(kind == 2).tolist()]
+        base_changed = ambient != self._ambient or dense != self._dense_lights()
+        if base_changed:
+            stats.resummed_base = True
+            if not dense:
+                self._base_rows = np.array([ambient], dtype=np.float32)
+            else:
+                if len(sparse) == 0:
+                    target, self._base_rows = self._out, None
+                else:
+                    if self._base is None:
+                        self._base = np.empty_like(self._out)
+                    target = self._base_rows = self._base
+                stats.vertices_visited += shade_into(self.mesh, dense, ambient, target).evaluations
+            self._ambient = ambient
+        lit = np.zeros(len(sparse), dtype=np.int64)
+        tile_pieces = np.diff(first)
+        if len(sparse):
+            out, base = self._out, self._base_layer()
+            # tiles no light lit in the last clustered frame (nor since) hold the base already, if the same
+            unknown = self._clusters is None or base_changed
+            was_lit = np.ones(len(tile_pieces), dtype=np.int64) if unknown else self._clusters
+            counts = np.zeros((kernels.cores(), len(table)), dtype=np.int64)  # one row per core's piece
+            rows = iter(counts)  # made here: a worker taking the GIL to allocate may wait a switch interval
+
+            def tiles(low: int, high: int) -> None:
+                kernels.cluster_shade(
+                    grid.sorted_points, grid.order, grid.p64, table, pieces, first, _CLUSTER_TILE, was_lit,
+                    base, out, next(rows), low, high,
+                )  # fmt: skip
+
+            kernels.rows(tiles, len(tile_pieces), visited + len(out), PARALLEL_PAIRS, align=1)
+            lit = counts.sum(axis=0)[culled_kind == 1]
+            kind[sparse[lit == 0]] = 0
+            stats.vertices_written = int(np.count_nonzero(tile_pieces | was_lit)) * _CLUSTER_TILE
+        else:  # no light reaches a vertex but through the base
+            self._totals = _Totals()  # no sparse light applied: `_write_all` copies the base
+            self._write_all()
+            stats.vertices_written = len(self._out)
+        stats.vertices_visited += visited
+        stats.vertices_written = min(stats.vertices_written, len(self._out))
+        stats.rebased = True
+        self._local_stale, self._local_zero = True, False  # the sums were not kept: `_materialize` makes them
+        self._clusters = tile_pieces
+        self._error, self._edits = 0.0, 0
+        totals = self._totals = _Totals()
+        totals.disabled = len(lights) - len(on)
+        totals.unreached = int(np.count_nonzero(kind == 0))
+        totals.local_lights = int(np.count_nonzero(lit))
+        totals.local_size = int(lit.sum())
+        colors = [on[i].color for i in np.flatnonzero(kind).tolist()]
+        totals.brightness = float(sum(map(max, colors)))
+        self._dense, self._positions = dense, positions
+        self._entries = None
+        self._written = None
+        self.changed = True
+
+    def _dense_lights(self) -> list[PointLight]:
+        """The applied dense lights of the last update, in list order (what its base layer sums)."""
+        if self._entries is None:
+            return self._dense
+        return [e.light for e in self._entries if e.applied and e.footprint.dense]
+
+    def _materialize(self) -> None:
+        """The entries of the last update's lights after a clustered frame, which kept none: each light's
+        footprint computed as `_footprints` computes a new one (the factors the clustered sums used, bit for
+        bit), so that an update can edit them; the totals counted from them."""
+        if self._entries is not None:
+            return
+        footprints = self._footprints(self._lights, EngineStats())
+        entries = [_Entry(light, footprint) for light, footprint in zip(self._lights, footprints, strict=True)]
+        totals = self._totals = _Totals()
+        for entry in entries:
+            totals.add(entry, 1)
+        totals.shrunk.clear()
+        self._entries = entries
+        if self._local_stale:
+            self._rebase_local(entries)  # the sums the clustered frame wrote the output with
+            self._local_stale = False
 
     def _moved(
         self, lights: Sequence[PointLight], i: int, ambient: tuple[float, float, float], stats: EngineStats
@@ -724,6 +884,18 @@ def _unmatched(previous: list[PointLight], lights: list[PointLight]) -> list[int
         unmatched = [i for i in others if previous[i] != lights[i]]
     unmatched += range(kept, len(lights))
     return unmatched
+
+
+def _others(previous: list[PointLight], lights: list[PointLight]) -> int:
+    """How many of `lights` are not the same object as `previous`'s at their index (in C: no call per light)."""
+    kept = min(len(previous), len(lights))
+    return len(lights) - kept + sum(map(is_not, previous, lights))
+
+
+def _positions(lights: list[PointLight]) -> np.ndarray:
+    """(L, 3) float64: the lights' positions, read in one pass."""
+    flat = np.fromiter(chain.from_iterable(map(attrgetter("position"), lights)), np.float64, 3 * len(lights))
+    return flat.reshape(-1, 3)
 
 
 def _too_coarse(error: float, magnitude: float) -> bool:

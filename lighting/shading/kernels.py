@@ -318,6 +318,95 @@ def footprints(sorted_points, order, p64, lo, hi, cell, dims, offsets, table, ce
 
 
 @njit(**_jit)
+def cluster_bins(sorted_points, order, p64, lo, hi, cell, dims, offsets, centers, reaches, dense_limit, tile):
+    """(kind, pieces, first, visited): the lights of a clustered frame (culling spheres centers[i],
+    reaches[i], see `grid_runs`) binned into the tiles of `tile` consecutive sorted positions their runs
+    overlap. kind[i] is 2 (dense) when its runs hold more than `dense_limit` points, as `footprints`
+    decides (not binned), 1 when they hold any, else 0. Tile t's pieces are the rows
+    first[t] <= p < first[t + 1] of `pieces` (P, 3) int64: light, start, stop, a run cut at the tile's
+    bounds, in light order (a light's runs are disjoint); visited the points of all runs, the pairs the
+    tiles' evaluation computes (those `footprints` computes)."""
+    starts, ends, runs = grid_runs(lo, hi, cell, dims, offsets, centers, reaches)
+    lights = len(reaches)
+    tiles = (len(order) + tile - 1) // tile
+    kind = np.zeros(lights, dtype=np.int8)
+    first = np.zeros(tiles + 1, dtype=np.int64)
+    visited = 0
+    for i in range(lights):
+        candidates = 0
+        for r in range(runs[i], runs[i + 1]):
+            candidates += ends[r] - starts[r]
+        if candidates > dense_limit:
+            kind[i] = 2
+        elif candidates > 0:
+            kind[i] = 1
+            visited += candidates
+            for r in range(runs[i], runs[i + 1]):
+                for t in range(starts[r] // tile, (ends[r] - 1) // tile + 1):
+                    first[t + 1] += 1
+    for t in range(tiles):
+        first[t + 1] += first[t]
+    pieces = np.empty((first[tiles], 3), dtype=np.int64)
+    fill = np.empty(tiles, dtype=np.int64)
+    for t in range(tiles):
+        fill[t] = first[t]
+    for i in range(lights):
+        if kind[i] != 1:
+            continue
+        for r in range(runs[i], runs[i + 1]):
+            for t in range(starts[r] // tile, (ends[r] - 1) // tile + 1):
+                p = fill[t]
+                pieces[p, 0] = i
+                pieces[p, 1] = max(starts[r], t * tile)
+                pieces[p, 2] = min(ends[r], (t + 1) * tile)
+                fill[t] = p + 1
+    return kind, pieces, first, visited
+
+
+@njit(**_jit)
+def cluster_shade(sorted_points, order, p64, table, pieces, first, tile, was_lit, base, out, lit, low, high):
+    """For the tiles low <= t < high of `cluster_bins`: each point's local layer value summed from zero
+    over the pieces of its tile (table row, start, stop) in light order, float64(factor) * color in
+    float64 (the sum `accumulate` makes of the same lights' footprints, bit for bit), and its output row
+    base + that sum as `write_all` writes it after a re-sum (rounding bound 0); lit[m] += the points
+    light m lights. A tile with no piece whose was_lit[t] is 0 (its rows hold the base already) is left
+    alone. The sums are not kept: the local layer is not written. Calls on disjoint tile ranges, each
+    with its own `lit`, may run at the same time."""
+    x, y, z = sorted_points[0], sorted_points[1], sorted_points[2]
+    nx, ny, nz = sorted_points[3], sorted_points[4], sorted_points[5]
+    count = len(order)
+    factor = np.empty(tile, dtype=np.float32)
+    acc = np.empty((3, tile), dtype=np.float64)
+    red, green, blue = acc[0], acc[1], acc[2]
+    for t in range(low, high):
+        if first[t + 1] == first[t] and was_lit[t] == 0:
+            continue
+        begin = t * tile
+        size = min(begin + tile, count) - begin
+        for j in range(size):
+            red[j], green[j], blue[j] = 0.0, 0.0, 0.0
+        for p in range(first[t], first[t + 1]):
+            m, start, stop = pieces[p, 0], pieces[p, 1], pieces[p, 2]
+            light = table[m]
+            block_factors(x, y, z, nx, ny, nz, p64, order, start, stop, light, factor, 0)
+            cr, cg, cb = light[COLOR], light[COLOR + 1], light[COLOR + 2]
+            shift = start - begin
+            hits = 0
+            for j in range(stop - start):
+                f = np.float64(factor[j])
+                red[shift + j] += f * cr
+                green[shift + j] += f * cg
+                blue[shift + j] += f * cb
+                hits += factor[j] > 0
+            lit[m] += hits
+        for j in range(size):
+            v = order[begin + j]
+            out[v, 0] = _plus_local(base, 0, v, red[j], 0.0)
+            out[v, 1] = _plus_local(base, 1, v, green[j], 0.0)
+            out[v, 2] = _plus_local(base, 2, v, blue[j], 0.0)
+
+
+@njit(**_jit)
 def clamped_inverse(scale, radius, largest):
     """scale / radius, clamped to `largest` (the float32 range the kernels read an inverse radius in)."""
     return min(scale / radius, largest)
@@ -396,7 +485,12 @@ def _layered(base, local, k, v, bound):
     """base + local as float32, local taken as 0 within its rounding bound: it holds sums
     of non-negative terms, so a value within the bound of 0 is 0 up to rounding. A base of
     one row is every vertex's (the ambient alone)."""
-    extra = local[v, k]
+    return _plus_local(base, k, v, local[v, k], bound)
+
+
+@njit(inline="always", **_jit)
+def _plus_local(base, k, v, extra, bound):
+    """`_layered` of a local layer value `extra` of vertex v, channel k."""
     row = v if base.shape[0] > 1 else 0
     return base[row, k] + (np.float32(extra) if extra > bound else np.float32(0.0))
 
@@ -614,6 +708,11 @@ triangle_errors_serial = njit(**_jit)(_triangle_errors)
 
 def _cores() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+def cores() -> int:
+    """The most pieces `on_cores` splits a task into: the cores this process may run on."""
+    return _cores()
 
 
 #: Per calling thread, the threads `on_cores` hands pieces to (one per core but the caller's), made

@@ -21,7 +21,8 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from itertools import accumulate
+from itertools import accumulate, chain
+from operator import attrgetter
 
 import numpy as np
 
@@ -94,8 +95,9 @@ def near_table(frame: ShadingFrame, q_local: np.ndarray, lights: Sequence[PointL
     read them (see `kernels`), built for all at once."""
     table = np.zeros((len(lights), kernels.ROW))
     if lights:
-        radii = np.array([light.radius for light in lights])
-        colors = np.array([light.color for light in lights])
+        radii = np.fromiter(map(attrgetter("radius"), lights), np.float64, len(lights))
+        colors = np.fromiter(chain.from_iterable(map(attrgetter("color"), lights)), np.float64, 3 * len(lights))
+        colors = colors.reshape(-1, 3)
         kernels.near_rows(table, np.asarray(q_local, dtype=np.float64), radii, colors, frame.scale, F32_MAX)
     return table
 
