@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 from functools import cache
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -11,6 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lighting import MAX_COLOR, Lighting, Mesh, PointLight, shade
+from lighting.shading import engine as engine_module
 from lighting.shading.engine import FrameEngine
 from lighting.shading.grid import VertexGrid
 from tests.builders import triangle_grid
@@ -631,3 +633,146 @@ def test_many_lights_moved_together_equal_the_general_path_and_shade(rebase_ever
         sum(matched is not None for matched in taken) == 38
     )  # all but the first frame (nothing to move yet) and the recolor
     assert (sum(resums[1:]) > 30) == rebased
+
+
+def general_only():
+    """The engine's clustered path turned off while in the block: the general path, for comparison."""
+    return mock.patch.object(engine_module, "_CLUSTERED_LIGHTS", 1 << 62)
+
+
+def many_small_lights(mesh: Mesh, count: int, seed: int) -> list[PointLight]:
+    """`count` small lights just above vertices of the mesh, a few exactly on vertices, a few disabled,
+    one black."""
+    rng = np.random.default_rng(seed)
+    size = float(np.max(mesh.bounds[1] - mesh.bounds[0]))
+    lights = [
+        PointLight(
+            tuple(mesh.positions[int(rng.integers(mesh.vertex_count))] + (0.0, 0.0, 0.02 * size)),
+            tuple(rng.uniform(0, 2, 3)),
+            float(rng.uniform(0.08, 0.14) * size),
+        )
+        for _ in range(count)
+    ]
+    for i in rng.choice(count, 8, replace=False).tolist():
+        lights[i] = dataclasses.replace(lights[i], position=tuple(mesh.positions[int(rng.integers(mesh.vertex_count))]))
+    for i in range(3):
+        lights[i] = dataclasses.replace(lights[i], enabled=False)
+    lights[3] = dataclasses.replace(lights[3], color=(0.0, 0.0, 0.0))
+    return lights
+
+
+def assert_clustered_follows_general(
+    mesh: Mesh, lights: list[PointLight], seed: int, frames: int = 5, exact: bool = True
+) -> None:
+    """One engine with its clustered path and one without, in lockstep: frames with every light moved (a
+    few onto vertices, one recolored in place, all off half the mesh, one covering the mesh, one far away,
+    one off it), then drags of single lights (the
+    state a clustered frame left, made on the first), a recolor, all moving again with a new ambient, and
+    a frame changing nothing: the same colors bit for bit (the general path re-sums the local layer on
+    the frames the clustered path takes: the same sums in the same order), the same float64 layer once
+    made, the same counts (where the general path edits its layer instead, on frames where fewer lights
+    reach the mesh, shade's colors), and shade's colors to float32 rounding. Not `exact`: where the general path
+    edits the layer instead (lights mostly covering the mesh, so few small ones), shade's colors alone."""
+    fast, general = FrameEngine(mesh), FrameEngine(mesh)
+    taken, clustered = [], fast._clustered
+    fast._clustered = lambda *args: taken.append(len(args[1])) or clustered(*args)
+    rng = np.random.default_rng(seed)
+    size = float(np.max(mesh.bounds[1] - mesh.bounds[0]))
+    ambient = (0.05, 0.02, 0.0)
+
+    def step(frame_lights, ambient, all_moved):
+        before = len(taken)
+        got = fast.update(frame_lights, ambient)
+        with general_only():
+            want = general.update(frame_lights, ambient)
+        assert len(taken) == before + all_moved
+        assert fast.stats.rebased or not all_moved
+        if exact and (general.stats.rebased or not all_moved or not before):  # (a first update edits the
+            assert np.array_equal(got, want)  # layer from zero: the same sums; a later one may edit it)
+        if exact and not all_moved and fast._local is not None and general._local is not None:
+            assert np.array_equal(fast._local, general._local)
+        for name in ("lights", "disabled", "out_of_reach"):
+            assert getattr(fast.stats, name) == getattr(general.stats, name), name
+        assert_same_colors(got, shade(mesh, frame_lights, ambient))
+
+    def moved(frame_lights):
+        shift = rng.normal(0, 0.01 * size, (len(frame_lights), 3)) * (1.0, 1.0, 0.0)
+        out = [
+            dataclasses.replace(li, position=tuple(np.add(li.position, d)))
+            for li, d in zip(frame_lights, shift, strict=True)
+        ]
+        for i in rng.choice(len(out), 4, replace=False).tolist():  # exactly onto a vertex
+            out[i] = dataclasses.replace(out[i], position=tuple(mesh.positions[int(rng.integers(mesh.vertex_count))]))
+        return out
+
+    step(lights, ambient, True)  # a fresh engine's first update
+    for frame in range(frames):
+        still = lights[20]
+        lights = moved(lights)
+        if frame == 0:  # recolored in place among the moves: compared whole, not by position
+            lights[20] = dataclasses.replace(still, color=(2.0, 0.0, 1.0))
+        if frame == 1:  # the lights leave the left half of the mesh: its rows back to the base
+            lights = [dataclasses.replace(li, position=tuple(np.add(li.position, (0.6 * size, 0, 0)))) for li in lights]
+        if frame == 1:
+            lights[5] = dataclasses.replace(lights[5], radius=10 * size)  # covering the mesh: the base
+        if frame == 2:
+            lights[6] = dataclasses.replace(lights[6], position=tuple(np.add(lights[6].position, (1e12, 0, 0))))
+        if frame == 3:
+            lights[7] = dataclasses.replace(lights[7], position=tuple(np.add(lights[7].position, (3 * size, 0, 0))))
+        step(lights, ambient, True)
+    for i in (len(lights) // 2, 10, len(lights) // 2):  # drags
+        for _ in range(3):
+            lights[i] = dataclasses.replace(lights[i], position=tuple(np.add(lights[i].position, (0.01 * size, 0, 0))))
+            step(lights, ambient, False)
+    lights[12] = dataclasses.replace(lights[12], color=(0.5, 2.0, 0.1))
+    step(lights, ambient, False)
+    step(moved(lights), (0.1, 0.1, 0.2), True)
+    before = fast.update(lights, (0.1, 0.1, 0.2)).copy()
+    assert fast.stats.rebased  # all moved back: clustered again
+    again = fast.update(lights, (0.1, 0.1, 0.2))
+    assert not fast.changed and fast.stats.vertices_visited == 0 and np.array_equal(again, before)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_many_lights_moving_together_go_clustered_and_equal_the_general_path_bit_for_bit(seed):
+    mesh = wavy_grid(70)
+    assert_clustered_follows_general(mesh, many_small_lights(mesh, 96, seed), seed)
+
+
+def test_many_lights_moving_together_on_a_mesh_far_from_the_origin_equal_the_general_path():
+    mesh = scene_mesh("far")  # features of 0.004 at 1e6: the lights' float64 offsets matter
+    assert_clustered_follows_general(mesh, many_small_lights(mesh, 80, 5), 5, frames=3)
+
+
+def test_many_lights_on_a_cloud_of_points_and_a_line_go_clustered_as_shade():
+    for kind in ("cloud", "line"):
+        mesh = scene_mesh(kind)
+        assert_clustered_follows_general(mesh, many_small_lights(mesh, 70, 2), 2, frames=2, exact=False)
+
+
+@settings(max_examples=150, deadline=None)
+@given(edit_sequences())
+def test_random_edit_sequences_match_shade_when_any_change_goes_clustered(case):
+    """Every frame whose changed lights are at least half the list takes the clustered path (from one
+    light on): what it leaves, lazily made entries and layers, must serve every later edit."""
+    with mock.patch.object(engine_module, "_CLUSTERED_LIGHTS", 1):
+        assert_engine_follows_shade(*case)
+
+
+def test_a_list_of_new_but_equal_lights_with_a_few_edits_is_matched_as_those_few_edits():
+    """Every light a new object (a list rebuilt each frame): compared in bulk, by position, then whole where
+    the position is the same, so a recolor and a toggle in place count as edits and the equal copies do
+    not; with so few edits the frame is the general one (not clustered), as shade."""
+    mesh = wavy_grid(40)
+    lights = many_small_lights(mesh, 100, 4)
+    engine = FrameEngine(mesh)
+    engine.update(lights)
+    copies = [dataclasses.replace(li) for li in lights]
+    copies[10] = dataclasses.replace(copies[10], color=(2.0, 2.0, 0.0))  # in place
+    copies[11] = dataclasses.replace(copies[11], enabled=False)  # in place
+    copies[12] = dataclasses.replace(copies[12], position=tuple(np.add(copies[12].position, (0.05, 0.0, 0.0))))
+    colors = engine.update(copies)
+    assert engine._entries is not None  # the general path
+    assert engine.stats.changed == 1 and engine.stats.reused == 2  # the moved one; the recolored and the toggled
+    assert_same_colors(colors, shade(mesh, copies))
+    assert not np.array_equal(colors, shade(mesh, lights))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import gc
 import weakref
 from functools import cache
@@ -302,3 +303,25 @@ def test_a_dropped_mesh_is_freed_with_its_tiles(kind):
     del mesh
     gc.collect()
     assert gone() is None
+
+
+def test_many_lights_moving_around_a_feature_of_a_huge_mesh_go_clustered_in_its_tile_as_shade():
+    """80 small lights around the feature, all moving every frame, some onto its vertices: its tile's
+    engine takes the clustered path, and the colors are shade's, frame after frame."""
+    alone, huge = feature_and_huge_mesh()
+    rng = np.random.default_rng(2)
+    n = alone.vertex_count
+    lights = [
+        PointLight(tuple(huge.positions[int(rng.integers(n))] * (1 + 1e-12)), tuple(rng.uniform(0, 2, 3)), 4e-4)
+        for _ in range(80)
+    ]
+    frames = []
+    for step in range(4):
+        lights = [dataclasses.replace(li, position=tuple(np.add(li.position, rng.normal(0, 5e-5, 3)))) for li in lights]
+        lights[step] = dataclasses.replace(lights[step], position=tuple(huge.positions[step]))  # on a vertex
+        frames.append((lights, AMBIENT))
+    assert_engine_follows_shade(huge, frames)
+    engine = Lighting(huge)
+    for frame_lights, ambient in frames:
+        engine.update(frame_lights, ambient)
+    assert any(tile._entries is None for tile in engine.engine.engines)  # clustered: no entries kept

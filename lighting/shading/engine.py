@@ -469,7 +469,7 @@ class FrameEngine:
 
             kernels.rows(tiles, len(tile_pieces), visited + len(out), PARALLEL_PAIRS, align=1)
             lit = counts.sum(axis=0)[culled_kind == 1]
-            kind[sparse[lit == 0]] = 0
+            kind[sparse[lit > 0]] = 1
             stats.vertices_written = int(np.count_nonzero(tile_pieces | was_lit)) * _CLUSTER_TILE
         else:  # no light reaches a vertex but through the base
             self._totals = _Totals()  # no sparse light applied: `_write_all` copies the base
