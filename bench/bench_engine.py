@@ -255,8 +255,24 @@ def bench_moving(table, side: int, count: int, reach: float, moving: list[int], 
             table,
             f"{label}: engine, {m} of {count} moving",
             f"{every_ms:.2f} ms",
-            f"x{plain_ms / every_ms:.1f} vs shade; cache {s.cache_bytes / 2**20:.1f} MiB, index"
-            f" {s.index_bytes / 2**20:.1f} MiB; peak +{memory.extra:.0f} MiB (both); max |diff| {worst:.1e}",
+            f"x{plain_ms / every_ms:.1f} vs shade; {'clustered' if s.cache_bytes == 0 else 'edited'}; cache"
+            f" {s.cache_bytes / 2**20:.1f} MiB, index {s.index_bytes / 2**20:.1f} MiB; peak +{memory.extra:.0f} MiB"
+            f" (both); max |diff| {worst:.1e}",
+        )
+        middle = count // 2  # then one light dragged: the first edit makes the entries a clustered frame left out
+        dragged = list(lights)
+        dragged[middle] = dataclasses.replace(lights[middle], position=(0.1, 0.1, 0.02))
+        with PeakMemory() as memory:
+            first_edit = median_ms(lambda: engine.update(dragged), 1)  # noqa: B023 - called right here
+        dragged[middle] = dataclasses.replace(lights[middle], position=(0.11, 0.1, 0.02))
+        second_edit = median_ms(lambda: engine.update(dragged), 1)  # noqa: B023
+        engine.update(lights)
+        row(
+            table,
+            f"{label}: first drag after {m} moved",
+            f"{first_edit:.2f} ms",
+            f"x{plain_ms / first_edit:.1f} vs shade; the next drag {second_edit:.3f} ms; cache"
+            f" {engine.stats.cache_bytes / 2**20:.1f} MiB; peak +{memory.extra:.0f} MiB",
         )
 
 

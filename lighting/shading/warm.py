@@ -33,7 +33,8 @@ def first_frame() -> tuple[Mesh, list[PointLight]]:
 
 def first_edits(mesh: Mesh, lights: list[PointLight]) -> None:
     """What the first edits of the lights run: a reordering, the small light moved (its rows rewritten),
-    then dragged (a drag's one-call path), then a few small lights moved together (one joined edit)."""
+    then dragged (a drag's one-call path), then a few small lights moved together (one joined edit),
+    many at once (a clustered frame) and one of them moved after (the entries made)."""
     engine = Lighting(mesh)
     engine.update(lights)
     engine.update(lights[::-1])
@@ -41,6 +42,11 @@ def first_edits(mesh: Mesh, lights: list[PointLight]) -> None:
     engine.update([lights[0], dataclasses.replace(lights[1], position=(0.3, 0.25, 0.05))])
     for step in (0.0, 0.01):
         engine.update([dataclasses.replace(lights[1], position=(0.1 + 0.04 * k + step, 0.2, 0.05)) for k in range(12)])
+    many = [
+        dataclasses.replace(lights[1], position=(0.05 + 0.1 * (k % 8), 0.05 + 0.1 * (k // 8), 0.05)) for k in range(64)
+    ]
+    engine.update(many)  # many lights changed at once: the clustered frame
+    engine.update([*many[:-1], dataclasses.replace(many[-1], position=(0.3, 0.3, 0.05))])  # then an edit
 
 
 def first_error(mesh: Mesh, lights: list[PointLight]) -> None:
