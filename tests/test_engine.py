@@ -680,6 +680,9 @@ def assert_clustered_follows_general(
     size = float(np.max(mesh.bounds[1] - mesh.bounds[0]))
     ambient = (0.05, 0.02, 0.0)
 
+    same = [True]  # whether the general path re-summed on the last frame the clustered one took
+    compared: list[bool] = []  # the frames compared bit for bit (True: clustered)
+
     def step(frame_lights, ambient, all_moved):
         before = len(taken)
         got = fast.update(frame_lights, ambient)
@@ -687,10 +690,13 @@ def assert_clustered_follows_general(
             want = general.update(frame_lights, ambient)
         assert len(taken) == before + all_moved
         assert fast.stats.rebased or not all_moved
-        if exact and (general.stats.rebased or not all_moved or not before):  # (a first update edits the
-            assert np.array_equal(got, want)  # layer from zero: the same sums; a later one may edit it)
-        if exact and not all_moved and fast._local is not None and general._local is not None:
-            assert np.array_equal(fast._local, general._local)
+        if all_moved:  # (a first update edits the layer from zero: the same sums; a later one may edit it)
+            same[0] = general.stats.rebased or not before
+        if exact and same[0]:
+            assert np.array_equal(got, want)
+            compared.append(all_moved)
+            if not all_moved and fast._local is not None and general._local is not None:
+                assert np.array_equal(fast._local, general._local)
         for name in ("lights", "disabled", "out_of_reach"):
             assert getattr(fast.stats, name) == getattr(general.stats, name), name
         assert_same_colors(got, shade(mesh, frame_lights, ambient))
@@ -731,6 +737,7 @@ def assert_clustered_follows_general(
     assert fast.stats.rebased  # all moved back: clustered again
     again = fast.update(lights, (0.1, 0.1, 0.2))
     assert not fast.changed and fast.stats.vertices_visited == 0 and np.array_equal(again, before)
+    assert not exact or (sum(compared) >= 3 and len(compared) - sum(compared) >= 3), compared
 
 
 @pytest.mark.parametrize("seed", range(3))
