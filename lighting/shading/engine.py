@@ -16,7 +16,13 @@ ambient)` while doing only the work the change since the last call needs:
   list, then by value, then by geometry (position and radius); only what
   changed is accumulated again. Nothing changed: nothing computed. The usual
   frame of a drag, one small light moved, is one compiled call (`kernels.moved`)
-  doing what the general path does, in its order.
+  doing what the general path does, in its order;
+- clustered: when many lights changed at once (`_CLUSTERED_LIGHTS`, half the
+  list), matching and editing light by light costs more than recomputing
+  them all: their runs are binned into tiles of sorted vertices and each
+  tile summed over its lights in list order (`kernels.cluster_shade`), what
+  the general path's re-sum gives, bit for bit. Such a frame keeps no
+  footprints; the first edit after it makes them (`_materialize`).
 
 The colors are the sum of two layers:
 - base, float32: ambient plus the lights covering most of the mesh ("dense"),
