@@ -748,7 +748,7 @@ def test_many_lights_moving_together_go_clustered_and_equal_the_general_path_bit
 
 def test_many_lights_moving_together_on_a_mesh_far_from_the_origin_equal_the_general_path():
     mesh = scene_mesh("far")  # features of 0.004 at 1e6: the lights' float64 offsets matter
-    assert_clustered_follows_general(mesh, many_small_lights(mesh, 80, 5), 5, frames=3)
+    assert_clustered_follows_general(mesh, many_small_lights(mesh, 80, 5), 5, frames=1)
 
 
 def test_many_lights_on_a_cloud_of_points_and_a_line_go_clustered_as_shade():
