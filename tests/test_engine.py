@@ -783,3 +783,17 @@ def test_a_list_of_new_but_equal_lights_with_a_few_edits_is_matched_as_those_few
     assert engine.stats.changed == 1 and engine.stats.reused == 2  # the moved one; the recolored and the toggled
     assert_same_colors(colors, shade(mesh, copies))
     assert not np.array_equal(colors, shade(mesh, lights))
+
+
+def test_a_long_list_with_something_else_than_a_light_is_refused_naming_its_index():
+    """The bulk comparison of long lists reads every light's fields: what is not a light is named first."""
+    mesh = wavy_grid(20)
+    lights = many_small_lights(mesh, 100, 1)
+    engine = Lighting(mesh)
+    engine.update(lights)
+    moved = [dataclasses.replace(li, position=tuple(np.add(li.position, (0.01, 0.0, 0.0)))) for li in lights]
+    with pytest.raises(ValueError, match=r"lights\[70\]: expected a PointLight"):
+        engine.update([*moved[:70], "a lamp", *moved[71:]])
+    with pytest.raises(ValueError, match=r"lights\[99\]: expected a PointLight"):
+        Lighting(mesh).update([*moved[:99], (0.0, 0.0, 0.0)])  # a fresh engine: every light new
+    assert_same_colors(engine.update(moved), shade(mesh, moved))  # nothing was changed by the refusals

@@ -229,7 +229,7 @@ class Lighting:
     ambient)` to float32 rounding. After each update, `stats` says what was done,
     `changed` whether the colors differ from the previous update's, and
     `written_rows` which rows were rewritten when changed: an index array (may
-    repeat) after a small-light edit, None when every row was.
+    repeat) after a small-light edit, None when any row may have been.
 
     A thin front: the mesh's engine is one `FrameEngine` when one shading frame resolves it, else
     `TiledEngines`, one per tile (see `tiles`).
@@ -321,13 +321,17 @@ class FrameEngine:
         previous = self._lights
         positions = None
         if len(lights) >= _CLUSTERED_LIGHTS and 2 * _others(previous, lights) >= len(lights):
+            _check_lights(lights)
             positions = _positions(lights)  # many other objects: compared in bulk, by position first
             unmatched = self._unmatched_many(previous, lights, positions)
         else:
             unmatched = _unmatched(previous, lights)
         entries = None
         if len(unmatched) >= _CLUSTERED_LIGHTS and 2 * len(unmatched) >= len(lights):
-            self._clustered(lights, unmatched, ambient, stats, _positions(lights) if positions is None else positions)
+            if positions is None:
+                _check_lights(lights)
+                positions = _positions(lights)
+            self._clustered(lights, unmatched, ambient, stats, positions)
         elif self._entries is None and not unmatched and len(lights) == len(previous) and ambient == self._ambient:
             self.changed, self._written = False, None  # after a clustered frame, nothing changed: nothing done
         else:
@@ -419,9 +423,6 @@ class FrameEngine:
         written with it, bit for bit what the general path's re-sum gives, at a cost growing with the
         pairs and vertices, not with the lights. No footprint is kept: the entries, and their footprints
         for later edits, are computed when an update edits one (`_materialize`)."""
-        for i in unmatched:
-            if not isinstance(lights[i], PointLight):
-                raise ValueError(f"lights[{i}]: expected a PointLight, got {lights[i]!r}")
         enabled = np.fromiter(map(attrgetter("enabled"), lights), np.bool_, len(lights))
         on = list(compress(lights, enabled.tolist()))
         stats.changed = int(np.count_nonzero(enabled[unmatched]))
@@ -890,6 +891,13 @@ def _unmatched(previous: list[PointLight], lights: list[PointLight]) -> list[int
         unmatched = [i for i in others if previous[i] != lights[i]]
     unmatched += range(kept, len(lights))
     return unmatched
+
+
+def _check_lights(lights: list[PointLight]) -> None:
+    """A ValueError naming the first item of `lights` that is not a PointLight, before reading their fields."""
+    wrong = next(compress(count(), (not isinstance(light, PointLight) for light in lights)), None)
+    if wrong is not None:
+        raise ValueError(f"lights[{wrong}]: expected a PointLight, got {lights[wrong]!r}")
 
 
 def _others(previous: list[PointLight], lights: list[PointLight]) -> int:
