@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from app.model.scene import Scene
-from lighting import PointLight
+from lighting import Mesh, PointLight
 from tests.builders import floor_mesh
 
 SIZE = (640, 480)
@@ -59,3 +59,23 @@ def test_w_draws_the_triangles_edges_over_the_mesh_in_every_render_path_and_view
     assert near > far  # denser where the torch's pool is refined, in the middle of the view
     viewer.on_char(ord("w"))
     np.testing.assert_array_equal(viewer.screenshot().astype(int), plain)  # and off again
+
+
+@pytest.mark.parametrize("path", ["immediate", "arrays"])
+def test_w_leaves_out_the_edges_of_faces_seen_from_behind_while_they_are_culled_and_draws_them_when_not(
+    open_viewer, path
+):
+    floor = floor_mesh(cells=4, size=10.0)
+    turned = Mesh(floor.positions, -floor.normals, floor.triangles[:, ::-1])  # seen from above: its back
+    scene = Scene(turned, [TORCH], (0.1, 0.1, 0.1), aspect=SIZE[0] / SIZE[1])
+    scene.show_panel = False
+    scene.set_render_path(path)
+    viewer = open_viewer(scene, SIZE)
+    plain = viewer.screenshot().astype(int)
+    viewer.on_char(ord("w"))
+    np.testing.assert_array_equal(viewer.screenshot().astype(int), plain)  # no cage of hidden faces
+    scene.set_cull_back_faces(False)
+    shown = viewer.screenshot().astype(int)
+    viewer.on_char(ord("w"))
+    lines = np.abs(shown - viewer.screenshot().astype(int)).max(axis=2) > 60
+    assert lines.sum() > 500, lines.sum()  # the same faces' edges, once they are drawn

@@ -337,7 +337,7 @@ class Viewer:
             scene.apply(self.mesh_draw.draw(scene, Frame(self._display, changed, self.heat_map(), (width, height))))
             pixel_scale = framebuffer_scale(self.controls.window_size, (width, height))[1]
             if scene.wireframe:
-                self._wireframe().draw(pixel_scale)
+                self._wireframe().draw(pixel_scale, scene.cull_back_faces)
             dropped = drop_line_lights(scene)
             feet = self._feet.below(scene.tessellation.authored, [scene.lights[k].position for k in dropped])
             draw_drop_lines(scene, dropped, feet, pixel_scale, self.features.depth_clamp)
