@@ -33,6 +33,19 @@ def out_path(text: str) -> Path:
     return path
 
 
+def overwritten_input(out: Path, scene: Path, texture: str | None) -> Path | None:
+    """The file of the user's that writing `out` would replace, if any: the scene being baked, or its
+    texture (also under the MTL an OBJ writes beside itself); None when `out` replaces neither. A bake
+    over its own source would leave the user only the baked copy of the model."""
+    written = [out, out.with_suffix(".mtl")] if out.suffix.lower() == ".obj" else [out]
+    inputs = [Path(scene)] + ([Path(texture)] if texture is not None else [])
+    for target in written:
+        for source in inputs:
+            if target.is_file() and source.is_file() and target.samefile(source):  # through links too
+                return source
+    return None
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog=PROG,
@@ -68,6 +81,11 @@ def main(argv: list[str] | None = None) -> int:
         return fail(PROG, f"cannot use the rig {e}")
     except (OSError, ValueError) as e:
         return fail(PROG, load_failure(args.scene, e))
+    replaced = overwritten_input(args.out, args.scene, scene.mesh.texture)
+    if replaced is not None:
+        return fail(
+            PROG, f"cannot write {args.out}: it would replace {replaced}, which the bake reads; choose another --out"
+        )
     if scene.notice is not None:
         print(f"{PROG}: warning: {scene.notice.text}", file=sys.stderr)
     if args.max_edge is not None and not scene.show_level(args.max_edge):

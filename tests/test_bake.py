@@ -178,3 +178,39 @@ def test_the_panels_bake_edit_writes_a_timestamped_ply_in_the_folder_or_says_why
     scene.screenshot_folder = tmp_path / "gone"
     scene.apply([Edit(bake_into_folder)])
     assert scene.notice.error and scene.notice.text.startswith("bake not saved:")
+
+
+@pytest.mark.parametrize("suffix", [".ply", ".obj"])
+def test_bake_refuses_to_write_over_the_model_it_bakes_leaving_the_file_as_it_was(
+    tmp_path: Path, suffix: str, capsys: pytest.CaptureFixture
+) -> None:
+    model = tmp_path / f"cube{suffix}"
+    save_mesh(model, lighting.load_mesh(DEFAULT_SCENE), np.zeros((lighting.load_mesh(DEFAULT_SCENE).vertex_count, 3)))
+    before = model.read_bytes()
+    for out in (model, tmp_path / "." / model.name):
+        assert bake_main([str(model), "--out", str(out)]) == 2
+        err = capsys.readouterr().err
+        assert err == (
+            f"vertexlight bake: error: cannot write {out}: it would replace {model}, which the bake reads; "
+            "choose another --out\n"
+        )
+    assert model.read_bytes() == before
+
+
+def test_bake_refuses_an_obj_whose_mtl_beside_it_would_replace_the_scenes_texture(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    mesh = lighting.load_mesh(DEFAULT_SCENE)
+    texture = tmp_path / "lit.mtl"  # a texture file that happens to share the baked OBJ's MTL name
+    shutil.copy(mesh.texture, texture)
+    model = tmp_path / "room.ply"
+    save_mesh(
+        model,
+        lighting.Mesh(mesh.positions, mesh.normals, mesh.triangles, mesh.uvs, texture),
+        np.zeros((mesh.vertex_count, 3)),
+    )
+    before = texture.read_bytes()
+    assert bake_main([str(model), "--out", str(tmp_path / "lit.obj")]) == 2
+    assert f"it would replace {texture}" in capsys.readouterr().err
+    assert texture.read_bytes() == before
+    assert bake_main([str(model), "--out", str(tmp_path / "other.obj")]) == 0  # another name is written
