@@ -177,7 +177,7 @@ BROKEN = {
     "an index out of range": (
         "i.ply",
         _ascii_ply(SQUARE, [[0, 1, 9]]),
-        r"i\.ply: face 0 names vertex 9, but the file has 4",
+        r"i\.ply: face 0 names vertex 9, but the file has 4 vertices \(0\.\.3\)$",
     ),
     "a position that is not finite": (
         "n.ply",

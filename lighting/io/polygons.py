@@ -80,7 +80,7 @@ def build_mesh(
         face = int(np.searchsorted(np.cumsum(counts), outside[0], side="right"))
         raise MeshError(
             f"{name}: face {face} names {element} {corners[outside[0]]}, but the file has {len(positions)} "
-            f"{element}s (0..{len(positions) - 1})"
+            f"{PLURALS.get(element, element + 's')} (0..{len(positions) - 1})"
         )
     _check_finite(name, positions, element, "position")
     # only what the faces use must be drawable: an unused vertex with nan is left out, not refused
@@ -133,6 +133,10 @@ def _distinct_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     at = np.empty(len(rows), np.int64)
     at[order] = np.cumsum(new) - 1
     return rows[order[new]] + 0.0, at
+
+
+#: Plurals of the row names `element` takes that do not just add an s ("3 vertexs" read as a typo).
+PLURALS = {"vertex": "vertices"}
 
 
 def _check_finite(name: str, values: np.ndarray, element: str, what: str, rows: np.ndarray | None = None) -> None:
