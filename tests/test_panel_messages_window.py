@@ -3,6 +3,8 @@ and gone once the value typed there is accepted; typed through the X server (xdo
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from app.model.scene import Edit, Scene, load_scene
 from tests.builders import DEFAULT_SCENE
 from tests.test_viewer_first_minutes_window import SCENE_SPOT, ItemRects, XInput
@@ -23,10 +25,10 @@ def test_a_refused_target_is_named_as_the_panel_shows_it_and_cleared_when_a_good
     scene = load_scene(DEFAULT_SCENE, aspect=SIZE[0] / SIZE[1])
     items = ItemRects(monkeypatch, "input_text", "checkbox")
     x = XInput(open_viewer(scene, SIZE))
-    type_into(x, items, "target (Enter)", "0")
+    type_into(x, items, "below (Enter)", "0")
     assert scene.notice.error and scene.notice.text == "target: must be finite and > 0, got 0.0", scene.notice
-    type_into(x, items, "target (Enter)", "0.05")
-    x.click(*items.center("auto: rms below"))
+    type_into(x, items, "below (Enter)", "0.05")
+    x.click(*items.center("auto:"))
     assert scene.target_error == 0.05 and scene.auto_tessellation
     assert scene.notice is None or not scene.notice.error, scene.notice
 
@@ -58,3 +60,19 @@ def test_a_message_that_is_not_a_refusal_stays_after_an_accepted_value(floor):
     scene.notify("rig saved to r.json")
     scene.apply([Edit(Scene.set_target_error, (0.05,), refused="target", code_name="target_error")])
     assert scene.notice.text == "rig saved to r.json"
+
+
+def test_a_model_file_typed_into_the_screenshot_folder_beside_open_is_said_at_once_and_cleared_by_a_folder(
+    open_viewer, monkeypatch, tmp_path
+):
+    scene = load_scene(DEFAULT_SCENE, aspect=SIZE[0] / SIZE[1])
+    items = ItemRects(monkeypatch, "input_text_with_hint")
+    x = XInput(open_viewer(scene, SIZE))
+    monkeypatch.chdir(tmp_path)  # short relative names: xdotool's typing outruns a long one
+    (tmp_path / "b.ply").write_text("ply\n")
+    (tmp_path / "shots").mkdir()
+    type_into(x, items, "##screenshots", "b.ply")
+    assert scene.notice is not None and scene.notice.error, (scene.screenshot_folder, scene.notice)
+    assert scene.notice.text == "screenshot folder: b.ply is a file, not a folder (to open a model: Open...)"
+    type_into(x, items, "##screenshots", "shots")
+    assert scene.screenshot_folder == Path("shots") and scene.notice is None, scene.notice

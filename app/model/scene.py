@@ -422,8 +422,11 @@ class Scene:
         self.show_open_field = not self.show_open_field
 
     def set_screenshot_folder(self, folder: Path | None) -> None:
-        """Where P saves screenshots (None: the current directory)."""
+        """Where P saves screenshots (None: the current directory). A file typed there (a model's
+        path, typed into the field beside Open...) is kept but said at once, not at the next P."""
         self.screenshot_folder = folder
+        if folder is not None and folder.is_file():
+            self.notify(f"screenshot_folder: {folder} is a file, not a folder (to open a model: Open...)", error=True)
 
     def set_rig_path(self, path: Path | None) -> None:
         """The rig file the panel's Save and Load use (None: none entered)."""

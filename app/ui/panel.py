@@ -165,9 +165,12 @@ def _scene_section(scene: Scene, edits: list[Edit]) -> bool:
     imgui.same_line()
     imgui.set_next_item_width(-1)
     folder = str(scene.screenshot_folder or "")
-    changed, text = imgui.input_text_with_hint("##screenshots", "into the current directory", folder)
+    changed, text = imgui.input_text_with_hint("##screenshots", "screenshot folder", folder)
     if changed:
-        edits.append(Edit(Scene.set_screenshot_folder, (Path(text.strip()) if text.strip() else None,)))
+        chosen = (Path(text.strip()) if text.strip() else None,)
+        edits.append(
+            Edit(Scene.set_screenshot_folder, chosen, refused="screenshot folder", code_name="screenshot_folder")
+        )
     imgui.set_item_tooltip("the folder screenshots are saved in (empty: the current directory)")
     return shot
 
