@@ -8,6 +8,7 @@ from pathlib import Path
 from app.model.scene import Edit, Scene, load_scene
 from tests.builders import DEFAULT_SCENE
 from tests.test_viewer_first_minutes_window import SCENE_SPOT, ItemRects, XInput
+from tests.test_viewer_redraw_window import run_until_idle
 from tests.test_viewer_window import SIZE
 
 
@@ -76,3 +77,11 @@ def test_a_model_file_typed_into_the_screenshot_folder_beside_open_is_said_at_on
     assert scene.notice.text == "screenshot folder: b.ply is a file, not a folder (to open a model: Open...)"
     type_into(x, items, "##screenshots", "shots")
     assert scene.screenshot_folder == Path("shots") and scene.notice is None, scene.notice
+
+
+def test_the_idle_word_at_the_end_of_the_fps_line_does_not_print_over_it_at_1280x720(open_viewer, monkeypatch):
+    items = ItemRects(monkeypatch, "text", "text_disabled")
+    viewer = open_viewer(load_scene(DEFAULT_SCENE, aspect=SIZE[0] / SIZE[1]), (1280, 720))
+    run_until_idle(viewer)
+    ends = {label: items.rects[label][2] for label in items.rects if " fps, frame " in label}  # every frame's line
+    assert ends and max(ends.values()) < items.rects["idle"][0], (ends, items.rects["idle"])

@@ -352,7 +352,8 @@ def _stats_section(stats: FrameStats, watch: ErrorWatch, idle: bool) -> None:
     with imgui_ctx.push_text_wrap_pos(-1.0):  # one line each, whatever it holds
         right = imgui.get_cursor_pos_x() + imgui.get_content_region_avail().x  # the line's end
         if stats.count:
-            imgui.text(f"{stats.fps():.1f} fps, frame {readout_ms(m['frame'])} ms (median of drawn frames)")
+            imgui.text(f"{stats.fps():.1f} fps, frame {readout_ms(m['frame'])} ms (median)")  # room for idle
+            imgui.set_item_tooltip("the median of the drawn frames (none is drawn while idle)")
         else:
             imgui.text("fps -: no frame timed yet (the first frame)")
         if idle:  # in a column of its own at the line's end: the line is never longer for it
