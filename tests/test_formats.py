@@ -317,3 +317,23 @@ def test_corrupted_files_load_or_fail_with_a_value_error_never_another_exception
             assert str(path) in str(e)
             return
     assert_valid_mesh(mesh)
+
+
+def test_a_rig_or_an_image_given_as_a_model_says_what_it_is_not_that_it_has_no_f_statement(tmp_path: Path) -> None:
+    rig = tmp_path / "room_rig.json"
+    rig.write_text(json.dumps({"ambient": [0.1, 0.1, 0.1], "lights": [{"position": [0, 1, 0], "radius": 2.0}]}))
+    with pytest.raises(ValueError) as caught:
+        lighting.load_mesh(rig)
+    assert str(caught.value) == (
+        f"{rig}: a light rig, not a model: give it with --lights, or in the panel's rig field and Load rig"
+    )
+    image = tmp_path / "checker.png"
+    shutil.copy(CORPUS / "ply" / "checker.png", image)
+    with pytest.raises(ValueError) as caught:
+        lighting.load_mesh(image)
+    assert str(caught.value).startswith(
+        f"{image}: not a model file (its extension .png; models are .obj, .ply, .stl, .off, .gltf, .glb); read as OBJ: "
+    )
+    plain = tmp_path / "model"  # an OBJ without extension still loads as one
+    plain.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    assert lighting.load_mesh(plain).triangle_count == 1

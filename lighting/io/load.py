@@ -12,8 +12,9 @@ from collections.abc import Callable
 from pathlib import Path
 
 from ..mesh import Mesh
+from .files import MeshError
 from .gltf import load_gltf
-from .obj import load_obj
+from .obj import ObjError, load_obj
 from .off import load_off
 from .ply import load_ply
 from .polygons import check_normals_choice
@@ -69,4 +70,25 @@ def load_mesh(path: str | Path, normals: str = "auto") -> Mesh:
     check_normals_choice(normals)
     path = Path(path)
     loader, _ = FORMATS[format_of(path)]
-    return loader(path, normals=normals)
+    try:
+        return loader(path, normals=normals)
+    except ObjError as e:
+        if path.suffix.lower() in EXTENSIONS or not path.is_file():
+            raise
+        raise MeshError(not_a_model(path, e)) from e
+
+
+def not_a_model(path: Path, error: ObjError) -> str:
+    """Why a file of no mesh extension that OBJ refuses is no model: a light rig (dropped on the
+    window or given as SCENE) is named as one, anything else (an image) says which extensions the
+    loader reads; not "no faces: nothing to draw (a mesh needs at least one 'f' statement)"."""
+    try:
+        with open(path, "rb") as f:
+            head = f.read(4096)
+    except OSError:
+        head = b""
+    if head.lstrip(b"\xef\xbb\xbf \t\r\n")[:1] == b"{" and b'"lights"' in head:
+        return f"{path}: a light rig, not a model: give it with --lights, or in the panel's rig field and Load rig"
+    detail = str(error).removeprefix(str(path)).lstrip(":0123456789 ")
+    kind = f"its extension {path.suffix}" if path.suffix else "it has no extension"
+    return f"{path}: not a model file ({kind}; models are {', '.join(EXTENSIONS)}); read as OBJ: {detail}"
