@@ -13,7 +13,15 @@ import sys
 import warnings
 from pathlib import Path
 
-from app.cli_args import FORMATS_EPILOG, SCENE_HELP, add_normals_option, fail, load_failure, positive_float
+from app.cli_args import (
+    FORMATS_EPILOG,
+    SCENE_HELP,
+    add_normals_option,
+    fail,
+    load_failure,
+    positive_float,
+    replaced_input,
+)
 from app.model.bake import bake
 from app.model.png import unwritable_reason
 from app.model.scene import DEFAULT_SCENE, load_scene
@@ -31,19 +39,6 @@ def out_path(text: str) -> Path:
     if path.suffix.lower() not in EXPORT_EXTENSIONS:
         raise argparse.ArgumentTypeError(f"expected a file ending in {', '.join(EXPORT_EXTENSIONS)}, got {text!r}")
     return path
-
-
-def overwritten_input(out: Path, scene: Path, texture: str | None) -> Path | None:
-    """The file of the user's that writing `out` would replace, if any: the scene being baked, or its
-    texture (also under the MTL an OBJ writes beside itself); None when `out` replaces neither. A bake
-    over its own source would leave the user only the baked copy of the model."""
-    written = [out, out.with_suffix(".mtl")] if out.suffix.lower() == ".obj" else [out]
-    inputs = [Path(scene)] + ([Path(texture)] if texture is not None else [])
-    for target in written:
-        for source in inputs:
-            if target.is_file() and source.is_file() and target.samefile(source):  # through links too
-                return source
-    return None
 
 
 def parser() -> argparse.ArgumentParser:
@@ -81,7 +76,8 @@ def main(argv: list[str] | None = None) -> int:
         return fail(PROG, f"cannot use the rig {e}")
     except (OSError, ValueError) as e:
         return fail(PROG, load_failure(args.scene, e))
-    replaced = overwritten_input(args.out, args.scene, scene.mesh.texture)
+    written = [args.out, args.out.with_suffix(".mtl")] if args.out.suffix.lower() == ".obj" else [args.out]
+    replaced = replaced_input(written, [args.scene, scene.mesh.texture])  # an OBJ writes its MTL beside it
     if replaced is not None:
         return fail(
             PROG, f"cannot write {args.out}: it would replace {replaced}, which the bake reads; choose another --out"

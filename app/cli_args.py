@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import re
 import sys
+from collections.abc import Iterable
+from pathlib import Path
 
 from lighting.geometry.normals import CREASE_DEGREES
 from lighting.io.load import EXTENSIONS
@@ -69,6 +71,18 @@ def fail(prog: str, message: str) -> int:
     """Print `PROG: error: MESSAGE` on stderr; the exit status 2, for a command to return."""
     print(f"{prog}: error: {message}", file=sys.stderr)
     return 2
+
+
+def replaced_input(written: Iterable[Path], inputs: Iterable[str | Path | None]) -> Path | None:
+    """The input file (the scene, its rig or texture) that writing the `written` files would replace,
+    if any (the same file through links too); None when none. A command writing over the model it
+    read would leave the user only its output."""
+    sources = [Path(source) for source in inputs if source is not None]
+    for target in written:
+        for source in sources:
+            if target.is_file() and source.is_file() and target.samefile(source):
+                return source
+    return None
 
 
 def load_failure(path: object, error: Exception) -> str:

@@ -14,6 +14,7 @@ from app.cli_args import (
     attach_values,
     load_failure,
     positive_int,
+    replaced_input,
     window_size,
 )
 from app.model.autosave import restore_unsaved, user_folder
@@ -101,6 +102,8 @@ def run(args: argparse.Namespace) -> int:
     from app.ui.viewer import Viewer, ViewerOptions
 
     problem = unwritable_reason(args.screenshot) if args.screenshot else None
+    if not problem and args.screenshot and args.screenshot.suffix.lower() != ".png":
+        problem = "a screenshot is a PNG file: name it .png"
     if problem:
         print(f"vertexlight: cannot write the screenshot {args.screenshot}: {problem}", file=sys.stderr)
         return 2
@@ -112,6 +115,14 @@ def run(args: argparse.Namespace) -> int:
         return 2
     except (ObjError, OSError, ValueError) as e:
         print(f"vertexlight: {load_failure(args.scene, e)}", file=sys.stderr)
+        return 2
+    replaced = (
+        replaced_input([args.screenshot], [args.scene, args.lights, scene.mesh.texture]) if args.screenshot else None
+    )
+    if replaced is not None:
+        print(
+            f"vertexlight: cannot write the screenshot {args.screenshot}: it would replace {replaced}", file=sys.stderr
+        )
         return 2
     if scene.notice is not None and scene.notice.error:
         print(f"vertexlight: {scene.notice.text}", file=sys.stderr)

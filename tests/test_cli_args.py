@@ -1,6 +1,8 @@
 """The argument types the viewer's and the report's command lines share (app.cli_args)."""
 
 import argparse
+import shutil
+from pathlib import Path
 
 import pytest
 
@@ -58,3 +60,23 @@ def test_the_help_says_render_is_measured_and_that_smooth_normals_split_at_the_c
     assert "timed" in render and "faster" in render
     smooth = out.split("smooth: computed", 1)[1].split("flat:", 1)[0]
     assert f"more than {CREASE_DEGREES:g} degrees" in smooth
+
+
+def test_a_screenshot_over_the_models_texture_or_not_named_png_is_refused_before_a_window(tmp_path, capsys):
+    from app.main import main
+
+    corpus = Path(__file__).parent / "data" / "formats" / "ply"
+    for name in ("sphere_ascii_corner_uvs.ply", "checker.png"):  # the PLY names checker.png as its texture
+        shutil.copy(corpus / name, tmp_path / name)
+    model, texture = tmp_path / "sphere_ascii_corner_uvs.ply", tmp_path / "checker.png"
+    before = model.read_bytes(), texture.read_bytes()
+    out = tmp_path / "." / "checker.png"
+    assert main([str(model), "--screenshot", str(out)]) == 2
+    assert capsys.readouterr().err == f"vertexlight: cannot write the screenshot {out}: it would replace {texture}\n"
+    for out in (model, tmp_path / "shot.jpg"):
+        assert main([str(model), "--screenshot", str(out)]) == 2
+        assert capsys.readouterr().err == (
+            f"vertexlight: cannot write the screenshot {out}: a screenshot is a PNG file: name it .png\n"
+        )
+    assert (model.read_bytes(), texture.read_bytes()) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["checker.png", "sphere_ascii_corner_uvs.ply"]
