@@ -12,6 +12,7 @@ import io
 import json
 import math
 import re
+import shutil
 from dataclasses import replace
 from pathlib import Path
 
@@ -213,6 +214,7 @@ def test_a_failing_plot_leaves_the_existing_file_whole(quad, capsys, tmp_path, m
         (["--bogus"], "unrecognized arguments: --bogus"),
         (["--plot", "/no/such/directory/plot.png"], "--plot: cannot write /no/such/directory/plot.png: no directory"),
         (["--plot", "."], "--plot: cannot write .: it is a directory"),
+        (["--plot", "quad.obj"], "--plot: cannot write quad.obj: the plot is a PNG file: name it .png"),
         (["--lights", "missing.json"], "cannot use the rig missing.json: no such file"),
     ],
 )
@@ -358,3 +360,15 @@ def test_the_table_prints_the_exact_per_pixel_views_frame_time_or_why_it_was_not
     assert "exact per-pixel view (error 0): 4.250 ms per frame of the authored mesh" in format_table(timed)
     off = replace(timed, timing=FrameTiming("llvmpipe", exact_note="per-pixel view off: no GLSL"))
     assert "exact per-pixel view: not timed (per-pixel view off: no GLSL)" in format_table(off)
+
+
+def test_a_plot_that_would_replace_the_models_texture_is_refused_and_the_texture_kept(tmp_path, capsys):
+    corpus = Path(__file__).parent / "data" / "formats" / "ply"
+    for name in ("sphere_ascii_corner_uvs.ply", "checker.png"):  # the PLY names checker.png as its texture
+        shutil.copy(corpus / name, tmp_path / name)
+    texture = tmp_path / "checker.png"
+    before = texture.read_bytes()
+    status, out, err = run(capsys, str(tmp_path / "sphere_ascii_corner_uvs.ply"), "--no-gl", "--plot", str(texture))
+    assert status == 2 and out == ""
+    assert err == f"vertexlight report: error: --plot: cannot write {texture}: it would replace {texture}\n"
+    assert texture.read_bytes() == before

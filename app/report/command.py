@@ -19,6 +19,7 @@ from app.cli_args import (
     positive_float,
     positive_floats,
     positive_int,
+    replaced_input,
 )
 from app.model.png import unwritable_reason
 from app.model.scene import DEFAULT_SCENE, DEFAULT_TARGET_ERROR, load_scene
@@ -119,6 +120,8 @@ def main(argv: list[str] | None = None) -> int:
         args = parser().parse_args(attach_values(sys.argv[1:] if argv is None else argv, VALUE_OPTIONS))
         if args.plot is not None:
             reason = unwritable_reason(args.plot)
+            if reason is None and args.plot.suffix.lower() != ".png":
+                reason = "the plot is a PNG file: name it .png"
             if reason is not None:
                 raise _UsageError(f"--plot: cannot write {args.plot}: {reason}")
         scene = load_scene(args.scene, args.lights, aspect=FRAME_SIZE[0] / FRAME_SIZE[1], normals=args.normals)
@@ -128,6 +131,9 @@ def main(argv: list[str] | None = None) -> int:
         return _fail(f"cannot use the rig {e}")
     except (lighting.ObjError, OSError, ValueError) as e:
         return _fail(load_failure(args.scene, e))
+    replaced = replaced_input([args.plot], [args.scene, args.lights, scene.mesh.texture]) if args.plot else None
+    if replaced is not None:
+        return _fail(f"--plot: cannot write {args.plot}: it would replace {replaced}")
     if scene.notice is not None:
         print(f"{PROG}: warning: {scene.notice.text}", file=sys.stderr)
     warm_if_first_run()
