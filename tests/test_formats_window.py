@@ -99,3 +99,18 @@ def test_the_panels_open_field_opens_the_typed_file_and_offers_the_recent_ones(
     x.frames(2)
     assert x.viewer.scene.path == path and x.viewer.scene.mesh.triangle_count == 12
     assert x.viewer.scene.recent_files == [path, room.path]
+
+
+def test_several_files_dropped_at_once_open_the_first_and_say_the_others_were_not(open_viewer, tmp_path: Path) -> None:
+    first, second = tmp_path / "a.stl", tmp_path / "b.stl"
+    for path in (first, second):
+        path.write_bytes((CORPUS / "stl" / "cube_ascii.stl").read_bytes())
+    viewer = open_viewer(_room(), (640, 360))
+    viewer.step()
+    viewer.on_drop([str(first), str(second)])
+    viewer.step()
+    assert viewer.scene.path == first
+    assert viewer.scene.notice.text == f"opened {first} (the first of 2 files dropped: one model at a time)"
+    viewer.on_drop([str(second)])  # one file alone: no such words
+    viewer.step()
+    assert viewer.scene.path == second and viewer.scene.notice.text == f"opened {second}"

@@ -117,6 +117,7 @@ class Viewer:
         self._feet = FootPoints()  # where each light's drop line meets the surface
         self._wire: Wireframe | None = None  # the wireframe overlay of the current mesh, made when first shown
         self._dropped: Path | None = None  # a file dropped on the window, opened by the next frame
+        self._dropped_also = 0  # how many more files that drop held (one model is opened: said in its notice)
         try:
             self.features: Features = current_features()
             glfw.swap_interval(1 if self.options.vsync else 0)
@@ -207,7 +208,7 @@ class Viewer:
         """Files dropped on the window: the first is opened by the next frame."""
         self.on_panel_event()
         if paths:
-            self._dropped = Path(paths[0])
+            self._dropped, self._dropped_also = Path(paths[0]), len(paths) - 1
 
     def on_window_event(self) -> None:
         """Something happened that the next frames must show: input or a window event."""
@@ -317,8 +318,11 @@ class Viewer:
         start = time.perf_counter()
         glfw.poll_events()
         if self._dropped is not None:
-            dropped, self._dropped = self._dropped, None
-            self.open_file(dropped)
+            (dropped, self._dropped), (also, self._dropped_also) = (self._dropped, None), (self._dropped_also, 0)
+            if self.open_file(dropped) and also and self.scene.notice is not None:
+                self.scene.notify(
+                    f"{self.scene.notice.text} (the first of {also + 1} files dropped: one model at a time)"
+                )
         scene = self.scene
         if self.options.animate:
             scene.apply(self._animate())
