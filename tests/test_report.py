@@ -214,7 +214,6 @@ def test_a_failing_plot_leaves_the_existing_file_whole(quad, capsys, tmp_path, m
         (["--bogus"], "unrecognized arguments: --bogus"),
         (["--plot", "/no/such/directory/plot.png"], "--plot: cannot write /no/such/directory/plot.png: no directory"),
         (["--plot", "."], "--plot: cannot write .: it is a directory"),
-        (["--plot", "quad.obj"], "--plot: cannot write quad.obj: the plot is a PNG file: name it .png"),
         (["--lights", "missing.json"], "cannot use the rig missing.json: no such file"),
     ],
 )
@@ -362,7 +361,7 @@ def test_the_table_prints_the_exact_per_pixel_views_frame_time_or_why_it_was_not
     assert "exact per-pixel view: not timed (per-pixel view off: no GLSL)" in format_table(off)
 
 
-def test_a_plot_that_would_replace_the_models_texture_is_refused_and_the_texture_kept(tmp_path, capsys):
+def test_a_plot_over_the_models_texture_or_not_named_png_is_refused_and_the_files_kept(tmp_path, capsys):
     corpus = Path(__file__).parent / "data" / "formats" / "ply"
     for name in ("sphere_ascii_corner_uvs.ply", "checker.png"):  # the PLY names checker.png as its texture
         shutil.copy(corpus / name, tmp_path / name)
@@ -372,3 +371,8 @@ def test_a_plot_that_would_replace_the_models_texture_is_refused_and_the_texture
     assert status == 2 and out == ""
     assert err == f"vertexlight report: error: --plot: cannot write {texture}: it would replace {texture}\n"
     assert texture.read_bytes() == before
+    model = tmp_path / "sphere_ascii_corner_uvs.ply"
+    status, out, err = run(capsys, str(model), "--no-gl", "--plot", str(model))
+    assert status == 2 and out == ""
+    assert err == f"vertexlight report: error: --plot: cannot write {model}: the plot is a PNG file: name it .png\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["checker.png", "sphere_ascii_corner_uvs.ply"]
