@@ -13,7 +13,15 @@ import sys
 import warnings
 from pathlib import Path
 
-from app.cli_args import FORMATS_EPILOG, SCENE_HELP, add_normals_option, fail, load_failure, positive_float
+from app.cli_args import (
+    FORMATS_EPILOG,
+    SCENE_HELP,
+    add_normals_option,
+    fail,
+    load_failure,
+    positive_float,
+    replaced_input,
+)
 from app.model.bake import bake
 from app.model.png import unwritable_reason
 from app.model.scene import DEFAULT_SCENE, load_scene
@@ -68,6 +76,12 @@ def main(argv: list[str] | None = None) -> int:
         return fail(PROG, f"cannot use the rig {e}")
     except (OSError, ValueError) as e:
         return fail(PROG, load_failure(args.scene, e))
+    written = [args.out, args.out.with_suffix(".mtl")] if args.out.suffix.lower() == ".obj" else [args.out]
+    replaced = replaced_input(written, [args.scene, scene.mesh.texture])  # an OBJ writes its MTL beside it
+    if replaced is not None:
+        return fail(
+            PROG, f"cannot write {args.out}: it would replace {replaced}, which the bake reads; choose another --out"
+        )
     if scene.notice is not None:
         print(f"{PROG}: warning: {scene.notice.text}", file=sys.stderr)
     if args.max_edge is not None and not scene.show_level(args.max_edge):

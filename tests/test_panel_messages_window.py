@@ -3,9 +3,12 @@ and gone once the value typed there is accepted; typed through the X server (xdo
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from app.model.scene import Edit, Scene, load_scene
 from tests.builders import DEFAULT_SCENE
 from tests.test_viewer_first_minutes_window import SCENE_SPOT, ItemRects, XInput
+from tests.test_viewer_redraw_window import run_until_idle
 from tests.test_viewer_window import SIZE
 
 
@@ -58,3 +61,27 @@ def test_a_message_that_is_not_a_refusal_stays_after_an_accepted_value(floor):
     scene.notify("rig saved to r.json")
     scene.apply([Edit(Scene.set_target_error, (0.05,), refused="target", code_name="target_error")])
     assert scene.notice.text == "rig saved to r.json"
+
+
+def test_a_model_file_typed_into_the_screenshot_folder_beside_open_is_said_at_once_and_cleared_by_a_folder(
+    open_viewer, monkeypatch, tmp_path
+):
+    scene = load_scene(DEFAULT_SCENE, aspect=SIZE[0] / SIZE[1])
+    items = ItemRects(monkeypatch, "input_text_with_hint")
+    x = XInput(open_viewer(scene, SIZE))
+    monkeypatch.chdir(tmp_path)  # short relative names: xdotool's typing outruns a long one
+    (tmp_path / "b.ply").write_text("ply\n")
+    (tmp_path / "shots").mkdir()
+    type_into(x, items, "##screenshots", "b.ply")
+    assert scene.notice is not None and scene.notice.error, (scene.screenshot_folder, scene.notice)
+    assert scene.notice.text == "screenshot folder: b.ply is a file, not a folder (to open a model: Open...)"
+    type_into(x, items, "##screenshots", "shots")
+    assert scene.screenshot_folder == Path("shots") and scene.notice is None, scene.notice
+
+
+def test_the_idle_word_at_the_end_of_the_fps_line_does_not_print_over_it_at_1280x720(open_viewer, monkeypatch):
+    items = ItemRects(monkeypatch, "text", "text_disabled")
+    viewer = open_viewer(load_scene(DEFAULT_SCENE, aspect=SIZE[0] / SIZE[1]), (1280, 720))
+    run_until_idle(viewer)
+    ends = {label: items.rects[label][2] for label in items.rects if " fps, frame " in label}  # every frame's line
+    assert ends and max(ends.values()) < items.rects["idle"][0], (ends, items.rects["idle"])

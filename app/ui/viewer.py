@@ -118,6 +118,7 @@ class Viewer(AbstractContextManager):  # `with`: closed at the end
         self._feet = FootPoints()  # where each light's drop line meets the surface
         self._wire: Wireframe | None = None  # the wireframe overlay of the current mesh, made when first shown
         self._dropped: Path | None = None  # a file dropped on the window, opened by the next frame
+        self._dropped_also = 0  # how many more files that drop held (one model is opened: said in its notice)
         try:
             self.features: Features = current_features()
             glfw.swap_interval(1 if self.options.vsync else 0)
@@ -214,7 +215,7 @@ class Viewer(AbstractContextManager):  # `with`: closed at the end
         """Files dropped on the window: the first is opened by the next frame."""
         self.on_panel_event()
         if paths:
-            self._dropped = Path(paths[0])
+            self._dropped, self._dropped_also = Path(paths[0]), len(paths) - 1
 
     def on_window_event(self) -> None:
         """Something happened that the next frames must show: input or a window event."""
@@ -324,8 +325,11 @@ class Viewer(AbstractContextManager):  # `with`: closed at the end
         start = time.perf_counter()
         glfw.poll_events()
         if self._dropped is not None:
-            dropped, self._dropped = self._dropped, None
-            self.open_file(dropped)
+            (dropped, self._dropped), (also, self._dropped_also) = (self._dropped, None), (self._dropped_also, 0)
+            if self.open_file(dropped) and also and self.scene.notice is not None:
+                self.scene.notify(
+                    f"{self.scene.notice.text} (the first of {also + 1} files dropped: one model at a time)"
+                )
         scene = self.scene
         if self.options.animate:
             scene.apply(self._animate())
@@ -344,7 +348,7 @@ class Viewer(AbstractContextManager):  # `with`: closed at the end
             scene.apply(self.mesh_draw.draw(scene, Frame(self._display, changed, self.heat_map(), (width, height))))
             pixel_scale = framebuffer_scale(self.controls.window_size, (width, height))[1]
             if scene.wireframe:
-                self._wireframe().draw(pixel_scale)
+                self._wireframe().draw(pixel_scale, scene.cull_back_faces)
             dropped = drop_line_lights(scene)
             feet = self._feet.below(scene.tessellation.authored, [scene.lights[k].position for k in dropped])
             draw_drop_lines(scene, dropped, feet, pixel_scale, self.features.depth_clamp)
