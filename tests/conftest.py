@@ -10,6 +10,8 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import os
+import shutil
+import subprocess
 from collections.abc import Callable, Iterator
 from typing import TYPE_CHECKING
 
@@ -47,6 +49,7 @@ def open_viewer() -> Iterator[Callable]:
     from app.ui.viewer import Viewer, ViewerOptions
 
     opened = []
+    park_pointer()
 
     def open_(scene, size=(1280, 720)):
         viewer = Viewer(scene, ViewerOptions(size=size, vsync=False))
@@ -56,6 +59,14 @@ def open_viewer() -> Iterator[Callable]:
     yield open_
     for viewer in opened:
         viewer.close()
+
+
+def park_pointer() -> None:
+    """Move the X pointer to the screen's far corner, off any viewer's window: a test that drove the
+    real pointer (xdotool) may have left it over where the next test's panel opens, and a pointer
+    over the panel makes imgui build the panel on every frame."""
+    if os.environ.get("DISPLAY") and shutil.which("xdotool"):
+        subprocess.run(["xdotool", "mousemove", "100000", "100000"], check=False, timeout=20)  # clamped to the corner
 
 
 @pytest.fixture
