@@ -10,10 +10,12 @@ import numpy as np
 import pytest
 from imgui_bundle import imgui
 
+from app.model.error_watch import AutoChoice, LightingState
 from app.model.scene import Scene, load_scene
 from app.model.stats import FrameStats
 from app.ui.panel import LIGHT_ROWS, PANEL_MARGIN, PANEL_WIDTH
 from lighting import PointLight
+from lighting.measuring.tradeoff import Level
 from tests.builders import DEFAULT_SCENE
 from tests.test_viewer_first_minutes_window import SCENE_SPOT, Drawn, ItemRects, XInput
 from tests.test_viewer_window import SIZE
@@ -222,3 +224,67 @@ def test_no_widget_moves_as_the_error_arrives_goes_stale_and_the_difference_view
     x.move(PANEL_WIDTH / 2, 310)
     assert viewer.mesh_draw.exact.notice is None and viewer.watch.stale
     assert drawn.layout() == first
+
+
+def evaluation(scene: Scene, tried: int, met: bool = True, refused: str | None = None, stale: bool = False):
+    """An auto evaluation of the scene's first `tried` levels, each wider in its digits than the last,
+    the last chosen (under the target when `met`); `stale`: for other lights than the scene's."""
+    target = scene.target_error
+    levels = tuple(
+        Level(max_edge, 12 * 10**k, 7 * 10**k, (0.5 if met and k == tried - 1 else 2.0) * target, 0.9 + k, 0.03 * 10**k)
+        for k, max_edge in enumerate(scene.tessellation.candidates[:tried])
+    )
+    state = LightingState((), scene.ambient) if stale else LightingState.of(scene)
+    return AutoChoice(state, scene.tessellation, target, levels, levels[-1], refused, "rms")
+
+
+def below_the_tessellation_section(drawn: Drawn) -> dict[tuple[str, str], float]:
+    """The tops of the widgets drawn after the Tessellation section (from the Error view's first on)."""
+    layout = list(drawn.layout().items())
+    start = next(k for k, (key, _) in enumerate(layout) if key == ("checkbox", "heat map of the error (E)"))
+    return dict(layout[start:])
+
+
+def test_no_widget_below_the_tessellation_section_moves_as_auto_evaluations_arrive_or_adaptive_mode_comes_and_goes(
+    open_viewer, room, monkeypatch
+):
+    room.set_auto_tessellation(True)
+    drawn = Drawn(monkeypatch)
+    x = XInput(open_viewer(room, SIZE))
+    watch = x.viewer.watch
+    monkeypatch.setattr(watch, "tick", list)  # the panel shows the evaluations below, not the worker's
+    watch.auto = None
+    x.move(PANEL_WIDTH / 2, 300)
+    first = below_the_tessellation_section(drawn)
+    assert ("button", "Add light (N)") in first
+    levels = len(room.tessellation.candidates)
+    refusal = "max_edge: the level would have 12,345,678 triangles, more than the budget of 2,000,000 " * 2
+    # one level, then every level, none under the target, a long refusal, stale, and back to none
+    cases = [
+        evaluation(room, 1),
+        evaluation(room, levels, met=False),
+        evaluation(room, 3, met=False, refused=refusal),
+        evaluation(room, levels - 1, stale=True),
+        evaluation(room, 2, refused=refusal, stale=True),
+        None,
+    ]
+    for k, auto in enumerate(cases):
+        watch.auto = auto
+        x.move(40 + 40 * k, 250 + 60 * k, frames=2)
+        assert drawn.find("auto chose" if auto else "auto: ")  # the evaluation is the one shown
+        assert below_the_tessellation_section(drawn) == first, k
+    room.set_auto_tessellation(False)
+    x.move(PANEL_WIDTH / 2, 300)
+    fixed = below_the_tessellation_section(drawn)
+    x.key("a")  # adaptive on, its readouts changing with the lights and the max error
+    assert room.adaptive
+    light = np.array(room.lights[0].position)
+    for k, max_error in enumerate((0.05, 0.004, 0.0005, 0.5)):
+        room.set_max_error(max_error)
+        room.move_light(0, light + np.array([0.3 * k, 0.0, 0.0]))
+        x.move(60 + 50 * k, 280 + 50 * k, frames=2)
+        assert drawn.find("update ")
+        assert below_the_tessellation_section(drawn) == fixed, max_error
+    x.key("a")  # and off again
+    assert not room.adaptive
+    assert below_the_tessellation_section(drawn) == fixed

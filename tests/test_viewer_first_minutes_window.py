@@ -222,8 +222,9 @@ def test_esc_closes_an_open_popup_and_never_quits_ctrl_q_does(open_viewer, room_
     items = ItemRects(monkeypatch, "begin_combo", "color_edit3")
     x = XInput(open_viewer(scene, SIZE))
     x.move(PANEL_WIDTH / 2, 300)
-    x.run("click", 5, frames=1)  # scroll the panel a little: the first light's color in view
-    x.run("click", 5)
+    for _ in range(3):  # scroll the panel a little: the first light's color in view, clear of the status line
+        x.run("click", 5, frames=1)
+    x.frames(2)
     popups = imgui.PopupFlags_.any_popup_id | imgui.PopupFlags_.any_popup_level
     combo = next(label for label in items.rects if label.startswith("level"))
     _, y0, x1, y1 = items.rects["color"]  # the first light's color: swatch, then its label, at the right

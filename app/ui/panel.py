@@ -23,7 +23,7 @@ from imgui_bundle import imgui, imgui_ctx, implot
 from app.gl.capabilities import Features
 from app.gl.markers import display_color
 from app.model.bake import bake_into_folder
-from app.model.error_watch import ErrorWatch
+from app.model.error_watch import AutoChoice, ErrorWatch
 from app.model.heatmap import DIFFERENCE_TOP, STOPS, heat_top
 from app.model.keys import KEYS
 from app.model.panel_refresh import REFRESH_HZ
@@ -32,7 +32,7 @@ from app.model.scene import DEFAULT_SCENE, RENDER_PATHS, TARGET_KINDS, VIEW_MODE
 from app.model.stats import FrameStats
 from lighting.io.load import EXTENSIONS
 from lighting.light import MAX_COLOR
-from lighting.measuring.tradeoff import level_label
+from lighting.measuring.tradeoff import Level, level_label
 
 PANEL_WIDTH = 380
 #: Space between the panel and the window's top, left and bottom edges (window pixels).
@@ -442,6 +442,11 @@ def _error_readout(watch: ErrorWatch) -> None:
 
 
 def _tessellation_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) -> None:
+    """The level drawn and how it is chosen. Its height never depends on what its readouts say: every
+    mode holds a field, the mesh drawn and two lines of the mode's readouts (adaptive: its update;
+    auto: its choice; a fixed level: those lines kept), each one line cut to the panel's width with the
+    whole text in its tooltip; auto mode adds its levels table of one row per level offered and a
+    line after it. So nothing below moves as evaluations arrive or adaptive mode comes and goes."""
     imgui.separator_text("Tessellation")
     tessellation = scene.tessellation
     kind = scene.target_kind
@@ -475,84 +480,146 @@ def _tessellation_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) ->
             if imgui.selectable(level_label(max_edge) + size, max_edge == scene.max_edge)[0]:
                 edits.append(Edit(Scene.set_tessellation, (max_edge,)))
         imgui.end_combo()
-    if scene.adaptive:  # its max error where a level's max edge is typed
-        _adaptive_rows(scene, edits)
+    with imgui_ctx.push_text_wrap_pos(-1.0):  # one line each, whatever it holds
+        if scene.adaptive:  # its max error where a level's max edge is typed
+            _adaptive_rows(scene, edits)
+        else:
+            _field_width("max edge (Enter)")
+            shown = scene.max_edge if scene.max_edge is not None else tessellation.longest_edge
+            changed, text = imgui.input_text("max edge (Enter)", f"{shown:.4g}", _ENTER)
+            if changed:
+                _typed(edits, "max edge", text, Scene.set_tessellation, "max_edge")
+            imgui.set_item_tooltip(
+                "type any edge length (world units) and press Enter: subdivide until no edge is longer"
+            )
+        mesh = scene.mesh
+        _one_line(f"drawing {mesh.triangle_count:>7,} triangles, {mesh.vertex_count:>7,} vertices")
+        if scene.adaptive:
+            _adaptive_readouts(scene)
+        elif scene.auto_tessellation:
+            _auto_choice(watch, tessellation.candidates)
+        else:  # the lines the other modes fill, kept: switching mode moves nothing below
+            _one_line("update - ms, - splits, - merges", "adaptive mode's last update (A turns it on)", disabled=True)
+            _one_line("a fixed level: the one chosen or typed above", "auto and adaptive mode are off", disabled=True)
+
+
+def _one_line(text: str, tooltip: str = "", color: imgui.ImVec4 | None = None, disabled: bool = False) -> None:
+    """`text` on one line, cut to the panel's width ("..." at its end): the line's height never
+    depends on what it says; its tooltip holds the whole text (and `tooltip` after it)."""
+    room = imgui.get_content_region_avail().x
+    shown = text
+    if imgui.calc_text_size(text).x > room:
+        lo, hi = 0, len(text)  # the longest start of the text that fits with "..."
+        while lo < hi:
+            mid = (lo + hi + 1) // 2
+            lo, hi = (mid, hi) if imgui.calc_text_size(text[:mid] + "...").x <= room else (lo, mid - 1)
+        shown = text[:lo].rstrip() + "..."
+    if color is not None:
+        imgui.text_colored(color, shown)
+    elif disabled:
+        imgui.text_disabled(shown)
     else:
-        _field_width("max edge (Enter)")
-        shown = scene.max_edge if scene.max_edge is not None else tessellation.longest_edge
-        changed, text = imgui.input_text("max edge (Enter)", f"{shown:.4g}", _ENTER)
-        if changed:
-            _typed(edits, "max edge", text, Scene.set_tessellation, "max_edge")
-        imgui.set_item_tooltip("type any edge length (world units) and press Enter: subdivide until no edge is longer")
-    mesh = scene.mesh
-    imgui.text(f"drawing {mesh.triangle_count:,} triangles, {mesh.vertex_count:,} vertices")
-    if scene.auto_tessellation:
-        _auto_choice(watch)
+        imgui.text(shown)
+    full = "\n".join(part for part in (text if shown != text else "", tooltip) if part)
+    if full:
+        imgui.set_item_tooltip(full)
 
 
 def _adaptive_rows(scene: Scene, edits: list[Edit]) -> None:
-    """Adaptive mode's max error, and what its last update did."""
+    """Adaptive mode's max error, in the place of a level's max edge."""
     _field_width("max error (Enter)")
     changed, text = imgui.input_text("max error (Enter)", f"{scene.max_error:g}", _ENTER)
     if changed:
         _typed(edits, "max error", text, Scene.set_max_error, "max_error")
     imgui.set_item_tooltip("the largest error any point of the adaptive mesh may keep: type a number and press Enter")
+
+
+def _adaptive_readouts(scene: Scene) -> None:
+    """What adaptive mode's last update did, on two lines (as many as the other modes')."""
     stats = scene.tessellation.adaptive_stats
-    if scene.adaptive and stats is not None:
-        imgui.text(f"update {stats.milliseconds:7.2f} ms, {stats.splits:>6,} splits, {stats.merges:>6,} merges")
-        imgui.set_item_tooltip(
-            f"the adaptive update's time (the refinement and the mesh, not its shading) for its {stats.triangles:,} "
-            "triangles, and the triangles it split and merged"
-        )
-        if not stats.reached:
-            imgui.text_colored(_ERROR, f"max error not reached: {stats.worst:.3f} (triangle budget or resolution)")
-
-
-def _auto_choice(watch: ErrorWatch) -> None:
-    """Which level auto mode chose and why: its error against the target, and the levels it tried."""
-    auto = watch.auto
-    with imgui_ctx.push_text_wrap_pos(0.0):
-        if auto is None:
-            imgui.text_disabled("auto: evaluating the levels..." if watch.computing else "auto: when the lights rest")
-        else:
-            chosen = auto.chosen
-            kind, value = auto.kind, getattr(chosen, auto.kind)
-            if auto.met:
-                why = f"{kind} {value:.4f} < {auto.target:.4g}, the coarsest level that meets it"
-            else:
-                why = f"no level reaches {kind} < {auto.target:.4g}; this one has the least error ({value:.4f})"
-            imgui.text(f"auto chose {chosen.label}: {why}")
-            if watch.auto_stale:
-                imgui.text_colored(_STALE, "stale: lights moved, evaluated again when they rest")
-            else:  # the line kept: the widgets below stay where they are while lights move
-                imgui.text_disabled("current: evaluated since the lights last moved")
-            if auto.refused:
-                imgui.text_disabled(f"finer levels not tried: {auto.refused}")
-    flags = imgui.TableFlags_.borders_inner_h | imgui.TableFlags_.sizing_fixed_fit
-    if auto is None:
+    if stats is None:
+        _one_line("update - ms, - splits, - merges", "no update yet", disabled=True)
+        _one_line("max error: not updated yet", disabled=True)
         return
-    # the cells unwrapped: the section wraps its lines at the panel's edge, and in a fitted table that
-    # edge is the column's, so every number wider than its header broke over two lines ("0.0 / 561")
-    with imgui_ctx.push_text_wrap_pos(-1.0), imgui_ctx.begin_table("levels", 5, flags) as table:
-        if not table:
-            return
-        for name in ("max edge", "triangles", "rms", "max", "shade ms"):
-            imgui.table_setup_column(name)
-        imgui.table_headers_row()
-        for level in auto.levels:
-            imgui.table_next_row()
-            edge = "as authored" if level.max_edge is None else f"{level.max_edge:.4g}"
-            cells = (edge, f"{level.triangles:,}", f"{level.rms:.4f}", f"{level.max:.3f}", f"{level.shade_ms:.2f}")
-            for k, cell in enumerate(cells):
-                imgui.table_next_column()
-                if level is auto.chosen:
-                    imgui.text_colored(_OK, cell)
-                elif k == (2 if auto.kind == "rms" else 3) and getattr(level, auto.kind) >= auto.target:
-                    imgui.text_colored(_ERROR, cell)
-                else:
-                    imgui.text(cell)
-    with imgui_ctx.push_text_wrap_pos(0.0):
-        imgui.text_disabled("tried coarsest first, up to the first under the target")
+    _one_line(
+        f"update {readout_ms(stats.milliseconds / 1e3):>5} ms, {stats.splits:>6,} splits, {stats.merges:>6,} merges",
+        f"the adaptive update's time (the refinement and the mesh, not its shading) for its {stats.triangles:,} "
+        "triangles, and the triangles it split and merged",
+    )
+    if stats.reached:
+        _one_line(
+            f"max error reached: worst {stats.worst:.4f}", "every triangle's estimate is within it", disabled=True
+        )
+    else:
+        _one_line(f"max error not reached: {stats.worst:.3f} (triangle budget or resolution)", color=_ERROR)
+
+
+#: The widest text of each column of auto mode's levels table: its columns keep these widths.
+_LEVEL_COLUMNS = {"max edge": "as authored", "triangles": "0,000,000", "rms": "0.0000", "max": "0.000", "shade ms": ""}
+
+
+def _auto_choice(watch: ErrorWatch, candidates: tuple[float | None, ...]) -> None:
+    """Which level auto mode chose and why: its error against the target, and the levels it tried.
+    Of fixed height: two lines (the other modes' readouts' place), a table of one row per level
+    offered (a level not tried shows "-"), and a line of how it tried, each line cut to the panel's
+    width (the whole text in its tooltip)."""
+    auto = watch.auto
+    if auto is None:
+        _one_line("auto: evaluating the levels..." if watch.computing else "auto: when the lights rest", disabled=True)
+        _one_line("the levels' errors come in the table below", disabled=True)
+    else:
+        chosen = auto.chosen
+        kind, value = auto.kind, getattr(chosen, auto.kind)
+        if auto.met:
+            why = f"{kind} {value:.4f} < {auto.target:.4g}"
+            full = f"{why}: the coarsest level that meets the target"
+        else:
+            why = f"none under {kind} {auto.target:.4g}"
+            full = f"no level reaches {kind} < {auto.target:.4g}; this one has the least error ({value:.4f})"
+        _one_line(f"auto chose {chosen.label}: {why}", full)
+        if watch.auto_stale:
+            _one_line("stale: lights moved, evaluated again when they rest", color=_STALE)
+        else:  # the line kept: the widgets below stay where they are while lights move
+            _one_line("current: evaluated since the lights last moved", disabled=True)
+    levels = auto.levels if auto is not None else ()
+    flags = imgui.TableFlags_.borders_inner_h | imgui.TableFlags_.sizing_fixed_fit
+    with imgui_ctx.begin_table("levels", len(_LEVEL_COLUMNS), flags) as table:
+        if table:
+            for name, widest in _LEVEL_COLUMNS.items():
+                width = max(imgui.calc_text_size(name).x, imgui.calc_text_size(widest).x)
+                imgui.table_setup_column(name, imgui.TableColumnFlags_.width_fixed, width)
+            imgui.table_headers_row()
+            for k in range(max(len(candidates), len(levels))):  # as many rows as levels offered
+                imgui.table_next_row()
+                level = levels[k] if k < len(levels) else None
+                _level_row(level, auto, candidates[k] if k < len(candidates) else None)
+    if auto is not None and auto.refused:
+        _one_line(f"finer levels not tried: {auto.refused}", disabled=True)
+    else:
+        _one_line("tried coarsest first, until one meets the target", disabled=True)
+
+
+def _level_row(level: Level | None, auto: AutoChoice | None, max_edge: float | None) -> None:
+    """One row of the levels table: `level`'s figures, the chosen one green, an error over the
+    target red; a level not tried (None): its max edge and "-"."""
+    if level is None:
+        imgui.table_next_column()
+        imgui.text_disabled("as authored" if max_edge is None else f"{max_edge:.4g}")
+        for _ in range(len(_LEVEL_COLUMNS) - 1):
+            imgui.table_next_column()
+            imgui.text_disabled("-")
+        return
+    edge = "as authored" if level.max_edge is None else f"{level.max_edge:.4g}"
+    shade = readout_ms(level.shade_ms / 1e3)
+    cells = (edge, f"{level.triangles:,}", f"{level.rms:.4f}", f"{level.max:.3f}", shade)
+    for k, cell in enumerate(cells):
+        imgui.table_next_column()
+        if level is auto.chosen:
+            imgui.text_colored(_OK, cell)
+        elif k == (2 if auto.kind == "rms" else 3) and getattr(level, auto.kind) >= auto.target:
+            imgui.text_colored(_ERROR, cell)
+        else:
+            imgui.text(cell)
 
 
 def _error_view_section(scene: Scene, watch: ErrorWatch, edits: list[Edit]) -> None:
