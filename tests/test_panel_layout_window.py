@@ -273,18 +273,24 @@ def test_no_widget_below_the_tessellation_section_moves_as_auto_evaluations_arri
         x.move(40 + 40 * k, 250 + 60 * k, frames=2)
         assert drawn.find("auto chose" if auto else "auto: ")  # the evaluation is the one shown
         assert below_the_tessellation_section(drawn) == first, k
+        if auto is not None and auto.refused:  # the refusal on one line, cut at the panel's edge
+            (label, (_, y0, x1, y1)), *_ = drawn.find("finer levels not tried")
+            assert label.endswith("...") and x1 <= PANEL_MARGIN + PANEL_WIDTH and y1 - y0 < 20, (label, x1, y1 - y0)
     room.set_auto_tessellation(False)
     x.move(PANEL_WIDTH / 2, 300)
     fixed = below_the_tessellation_section(drawn)
     x.key("a")  # adaptive on, its readouts changing with the lights and the max error
     assert room.adaptive
     light = np.array(room.lights[0].position)
+    readouts = set()
     for k, max_error in enumerate((0.05, 0.004, 0.0005, 0.5)):
         room.set_max_error(max_error)
         room.move_light(0, light + np.array([0.3 * k, 0.0, 0.0]))
         x.move(60 + 50 * k, 280 + 50 * k, frames=2)
-        assert drawn.find("update ")
+        readouts |= {label for label, _ in drawn.find(" ms, ") if " - " not in label}  # the update's line
+        readouts |= {label for label, _ in drawn.find("drawing ")}
         assert below_the_tessellation_section(drawn) == fixed, max_error
+    assert len(readouts) >= 6, readouts  # the update's figures and the mesh's size changed
     x.key("a")  # and off again
     assert not room.adaptive
     assert below_the_tessellation_section(drawn) == fixed
