@@ -23,6 +23,7 @@ def test_save_rig_on_the_bundled_scene_writes_the_current_directory_and_keeps_th
     drawn = Drawn(monkeypatch)
     x = XInput(open_viewer(scene, SIZE))
     try:
+        x.scroll_panel(3)  # the ambient color in view, clear of the status line
         x0, y0, _, y1 = items.rects["ambient"]  # its first component, red: ctrl+click types into it
         x.move(x0 + 20, (y0 + y1) / 2)
         x.run("keydown", "ctrl", frames=1)

@@ -134,6 +134,13 @@ class XInput:
     def key(self, *names: str) -> None:
         self.run("key", *names)
 
+    def scroll_panel(self, steps: int) -> None:
+        """The wheel turned `steps` notches down over the panel's sections, then frames that take it in."""
+        self.move(PANEL_WIDTH / 2, 300)
+        for _ in range(steps):
+            self.run("click", 5, frames=1)
+        self.frames(2)
+
 
 class ItemRects:
     """Where the panel drew its widgets last frame: imgui calls wrapped to record each item's
@@ -221,10 +228,7 @@ def test_esc_closes_an_open_popup_and_never_quits_ctrl_q_does(open_viewer, room_
     scene = room_with_panel
     items = ItemRects(monkeypatch, "begin_combo", "color_edit3")
     x = XInput(open_viewer(scene, SIZE))
-    x.move(PANEL_WIDTH / 2, 300)
-    for _ in range(3):  # scroll the panel a little: the first light's color in view, clear of the status line
-        x.run("click", 5, frames=1)
-    x.frames(2)
+    x.scroll_panel(3)  # the first light's color in view, clear of the status line
     popups = imgui.PopupFlags_.any_popup_id | imgui.PopupFlags_.any_popup_level
     combo = next(label for label in items.rects if label.startswith("level"))
     _, y0, x1, y1 = items.rects["color"]  # the first light's color: swatch, then its label, at the right
