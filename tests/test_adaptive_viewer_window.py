@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from app.model.scene import Scene
-from lighting import PointLight
+from lighting import PointLight, shade
 from tests.builders import floor_mesh
 
 SIZE = (640, 480)
@@ -59,3 +59,33 @@ def test_w_draws_the_triangles_edges_over_the_mesh_in_every_render_path_and_view
     assert near > far  # denser where the torch's pool is refined, in the middle of the view
     viewer.on_char(ord("w"))
     np.testing.assert_array_equal(viewer.screenshot().astype(int), plain)  # and off again
+
+
+def test_dragging_a_light_in_adaptive_mode_shows_shade_of_the_drawn_mesh_each_frame_from_one_engine_kept(open_viewer):
+    scene = floor_scene()
+    viewer = open_viewer(scene, SIZE)
+    scene.set_adaptive(True)
+    viewer.step()
+    engine = viewer.engine
+    assert engine is scene.tessellation.adaptive_lighting
+    meshes = {id(scene.mesh)}
+    lit = []
+    for k in range(12):
+        x, y, z = TORCH.position
+        scene.lights[0] = dataclasses.replace(TORCH, position=(x - 0.15 * (k + 1), y, z + 0.1 * (k + 1)))
+        viewer.step()
+        mesh = scene.mesh
+        assert viewer.engine is engine  # not rebuilt for the new mesh
+        assert viewer.mesh_draw.mesh is mesh  # the draw stage draws the refined mesh
+        want = np.clip(shade(mesh, scene.lights, scene.ambient), 0.0, 1.0)
+        np.testing.assert_allclose(viewer._display, want, rtol=1e-5, atol=1e-5)
+        meshes.add(id(mesh))
+        lit.append(engine.lit / mesh.vertex_count)
+    assert len(meshes) > 6  # the mesh followed the light
+    assert max(lit) < 0.9  # persisting vertices kept their colors: only what the move reached was lit
+    viewer.on_char(ord("a"))
+    viewer.step()
+    assert not isinstance(viewer.engine, type(engine)) and viewer.engine.mesh is scene.mesh
+    np.testing.assert_allclose(
+        viewer._display, np.clip(shade(scene.mesh, scene.lights, scene.ambient), 0.0, 1.0), rtol=1e-5, atol=1e-5
+    )

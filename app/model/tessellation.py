@@ -12,6 +12,9 @@ subdivision itself runs outside it, so a frame never waits for the other thread.
 Besides the levels, the adaptive mesh (`adaptive`): `lighting.AdaptiveTessellation` of the authored
 mesh for one max error, kept while that max error is, and updated from the main thread each frame
 in adaptive mode (`update_adaptive`): refined where the lights' pools need it, only what changed.
+It is lit by `lighting.AdaptiveLighting` (`adaptive_lighting`), kept with it: the colors follow the
+changing mesh (persisting vertices keep theirs, only new or reached ones are lit), and the viewer
+draws them instead of lighting each new mesh from scratch.
 """
 
 from __future__ import annotations
@@ -49,6 +52,7 @@ class Tessellation:
         self._custom: list[float] = []  # the user's own limits kept, least recently used first
         self._lock = threading.Lock()
         self._adaptive: lighting.AdaptiveTessellation | None = None  # for the last max error asked
+        self._adaptive_lighting: lighting.AdaptiveLighting | None = None  # lights `_adaptive`'s mesh
 
     def adaptive(self, max_error: float) -> lighting.AdaptiveTessellation:
         """The adaptive tessellation for `max_error` (ValueError naming it unless finite and > 0), kept
@@ -56,13 +60,22 @@ class Tessellation:
         max_error = positive_finite(max_error, "max_error")
         if self._adaptive is None or self._adaptive.max_error != max_error:
             self._adaptive = lighting.AdaptiveTessellation(self.authored, max_error, self.max_triangles)
+            self._adaptive_lighting = lighting.AdaptiveLighting(self._adaptive)
         return self._adaptive
 
     def update_adaptive(
         self, max_error: float, lights: Iterable[PointLight], ambient: Sequence[float]
     ) -> lighting.Mesh:
-        """The adaptive mesh for `max_error` and these lights (see `lighting.AdaptiveTessellation.update`)."""
-        return self.adaptive(max_error).update(lights, ambient)
+        """The adaptive mesh for `max_error` and these lights (see `lighting.AdaptiveTessellation.update`),
+        lit by `adaptive_lighting` on the way (its `colors` are the mesh's)."""
+        self.adaptive(max_error)
+        mesh, _ = self._adaptive_lighting.update(lights, ambient)
+        return mesh
+
+    @property
+    def adaptive_lighting(self) -> lighting.AdaptiveLighting | None:
+        """The lighting of the adaptive mesh, kept across updates (None before adaptive mode was used)."""
+        return self._adaptive_lighting
 
     @property
     def adaptive_stats(self) -> AdaptiveStats | None:

@@ -386,18 +386,32 @@ class Viewer(AbstractContextManager):  # `with`: closed at the end
         """imgui-bundle's programmable renderer where it runs (a little faster), else ours: the same pixels."""
         return GlfwRenderer if self.features.programmable_panel else FixedFunctionRenderer
 
+    def _adaptive_engine(self) -> lighting.AdaptiveLighting | None:
+        """In adaptive mode, the lighting kept with the adaptive mesh shown (its colors are that mesh's)."""
+        engine = self.scene.tessellation.adaptive_lighting
+        return engine if self.scene.adaptive and engine is not None and engine.mesh is self.scene.mesh else None
+
     def _build_engine(self) -> None:
-        """A lighting engine and display buffer for the scene's current mesh."""
-        self.engine = lighting.Lighting(self.scene.mesh)
+        """A lighting engine and display buffer for the scene's current mesh: in adaptive mode the
+        tessellation's `AdaptiveLighting`, kept from one adaptive mesh to the next."""
+        adaptive = self._adaptive_engine()
+        self.engine = lighting.Lighting(self.scene.mesh) if adaptive is None else adaptive
+        self._shown_version = -1  # the adaptive lighting's version the display holds (none yet)
         self._mesh = self.scene.mesh
         self._display = np.zeros((self._mesh.vertex_count, 3), dtype=np.float32)  # clamped colors
 
     def _sync_mesh(self) -> bool:
-        """After a change of tessellation level: engine and draw stage for the new mesh (same
-        lights, camera and texture); True if rebuilt."""
-        if self.scene.mesh is self._mesh:
+        """After a change of tessellation level or adaptive mesh: engine (unless the adaptive one goes
+        on) and draw stage for the new mesh (same lights, camera and texture); True if it changed."""
+        adaptive = self._adaptive_engine()
+        kept = adaptive is self.engine or not isinstance(self.engine, lighting.AdaptiveLighting)
+        if self.scene.mesh is self._mesh and kept:  # (an adaptive engine no longer fed is replaced)
             return False
-        self._build_engine()
+        if adaptive is not None and adaptive is self.engine:
+            self._mesh = self.scene.mesh
+            self._display = np.zeros((self._mesh.vertex_count, 3), dtype=np.float32)
+        else:
+            self._build_engine()
         self.mesh_draw.set_mesh(self.scene.mesh)
         return True
 
@@ -410,19 +424,38 @@ class Viewer(AbstractContextManager):  # `with`: closed at the end
     def _shade(self) -> bool:
         """Recompute the vertex colors if the lights or ambient changed; True if they did."""
         scene = self.scene
+        if isinstance(self.engine, lighting.AdaptiveLighting):
+            return self._shade_adaptive()
         colors = self.engine.update(scene.lights, scene.ambient)
         if not self.engine.changed:
             return False
         np.clip(colors, 0.0, 1.0, out=self._display)
         s = self.engine.stats
-        self.stats.counts = FrameCounts(
-            triangles=scene.mesh.triangle_count,
-            vertices=scene.mesh.vertex_count,
-            lights=s.lights,
-            lights_skipped=s.skipped,
-            vertices_lit=s.vertices_visited,
-        )
+        self._count(s.lights, s.skipped, s.vertices_visited)
         return True
+
+    def _shade_adaptive(self) -> bool:
+        """The adaptive lighting's colors, which `Scene.refresh_adaptive` brought up to date with the
+        mesh: taken when they moved on since the display's (they are the mesh's: `_sync_mesh` ran)."""
+        engine = self.engine
+        if engine.version == self._shown_version:
+            return False
+        self._shown_version = engine.version
+        np.clip(engine.colors, 0.0, 1.0, out=self._display)
+        lights = sum(light.enabled for light in self.scene.lights)
+        self._count(lights, 0, engine.lit)
+        return True
+
+    def _count(self, lights: int, skipped: int, lit: int) -> None:
+        """The panel's counts of the frame's shading."""
+        mesh = self.scene.mesh
+        self.stats.counts = FrameCounts(
+            triangles=mesh.triangle_count,
+            vertices=mesh.vertex_count,
+            lights=lights,
+            lights_skipped=skipped,
+            vertices_lit=lit,
+        )
 
     def heat_map(self) -> Reading | None:
         """The reading the heat map shows (E): the latest of the level drawn, None when the

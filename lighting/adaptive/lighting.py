@@ -39,6 +39,9 @@ class AdaptiveLighting:
         self._lights: list[PointLight] | None = None
         self._ambient: tuple[float, float, float] | None = None
         self.lit = 0  # vertices lit by the last update
+        self.mesh: Mesh | None = None  # the last update's mesh, and its colors
+        self.colors = np.zeros((0, 3), dtype=np.float32)
+        self.version = 0  # counts the updates whose mesh or colors changed: a drawer redraws when it moves on
 
     def update(
         self, lights: Iterable[PointLight], ambient: Sequence[float] = (0.0, 0.0, 0.0)
@@ -62,7 +65,10 @@ class AdaptiveLighting:
             self._colors[ids[stale]] = shade(part, lights, ambient)
             self._valid[ids[stale]] = True
         self.lit = len(stale)
-        return mesh, self._colors[ids]
+        if mesh is not self.mesh or len(stale):
+            self.mesh, self.colors = mesh, self._colors[ids]
+            self.version += 1
+        return mesh, self.colors
 
     def _grow(self, size: int) -> None:
         if size > len(self._valid):
