@@ -59,6 +59,9 @@ GRID_CELLS = 64
 #: Bisections below an authored triangle at most: 2**-30 of its edge, far below any pool worth drawing
 #: (a radius of 1e-6 of the face needs about 40), and a bound on any stiff case.
 MAX_DEPTH = 64
+#: The result's midpoint rows no leaf uses (kept for a revival) are dropped, the arrays built afresh, past
+#: this fraction of the rows: a drag's trail is shed every few dozen updates, its cost spread thin.
+HOLES = 0.25
 
 
 @dataclass(frozen=True)
@@ -223,6 +226,8 @@ class AdaptiveTessellation:
         self._ambient: tuple[float, float, float] | None = None
         self._over: set[int] = set()  # leaves over the target left unsplit (budget or resolution)
         self._result: Mesh = mesh
+        self._out: _Result | None = None  # the result's arrays, patched where leaves changed (`_assemble`)
+        self._touched: list[int] = []  # nodes whose leaf state changed since the last result
         self.vertex_ids = np.arange(vertex_count)  # per vertex of the result: its id in the tessellation
         self.stats = AdaptiveStats(count, vertex_count, 0, 0, 0, 0.0, True, 0.0)
 
@@ -253,8 +258,7 @@ class AdaptiveTessellation:
         splits, evaluated = self._refine(candidates)
         revisited += evaluated
         self._result = self._assemble()
-        leaves = np.flatnonzero(self._leaf.view)
-        worst = float(self._error.view[leaves].max(initial=0.0))
+        worst = float(self._error.data[self._out.node.view].max(initial=0.0))
         self.stats = AdaptiveStats(
             self._result.triangle_count,
             self._result.vertex_count,
@@ -351,6 +355,7 @@ class AdaptiveTessellation:
     def _merge(self, key: int, members: list[int]) -> None:
         for p in members:
             first = int(self._child.data[p])
+            self._touched += [p, first, first + 1]
             for c in (first, first + 1):
                 self._leaf.data[c] = False
                 self._over.discard(c)
@@ -468,6 +473,7 @@ class AdaptiveTessellation:
                 self._error.append(np.zeros(2))
                 self._child.data[p] = first
             self._leaf.data[p] = False
+            self._touched += [p, first, first + 1]
             for edge_p in _edges_of(self._welded.data[self._corners.data[p]].tolist()):
                 self._edges[edge_p].remove(p)
             for c in (first, first + 1):
@@ -496,30 +502,117 @@ class AdaptiveTessellation:
     # ----- the result -----
 
     def _assemble(self) -> Mesh:
-        """The leaves as a mesh: the authored vertices first (all, as authored), then the midpoints in
-        use; the triangles in node order, so the authored mesh itself where nothing is refined."""
-        leaves = np.flatnonzero(self._leaf.view)
+        """The leaves as a mesh: the authored vertices first (all, as authored), then the midpoints the
+        leaves use (and a few they used, `_Result`); the authored mesh itself where nothing is refined.
+        Only the leaves changed since the last result are patched in; the arrays are then copied once."""
         authored = self.authored
-        if len(leaves) == authored.triangle_count and leaves[-1] < authored.triangle_count:
+        touched = np.unique(np.array(self._touched, dtype=np.int64))
+        self._touched = []
+        out = self._out
+        if out is None or out.stale:
+            out = self._out = _Result(self)
+        else:
+            out.patch(self, touched)
+        if self._leaves == authored.triangle_count:  # every root a leaf: nothing refined
             self.vertex_ids = np.arange(authored.vertex_count)
             return authored
-        corners = self._corners.data[leaves]
-        roots = leaves < authored.triangle_count
-        corners[roots] = authored.triangles[leaves[roots]]  # the authored winding and corner order
-        first = self._vertex_count_authored
-        used = np.zeros(self._positions.n, dtype=bool)
-        used[:first] = True
-        used[corners.ravel()] = True
-        ids = np.flatnonzero(used)
-        remap = np.empty(self._positions.n, dtype=np.int64)
-        remap[ids] = np.arange(len(ids))
-        self.vertex_ids = ids
-        uvs = None if self._uvs is None else self._uvs.data[ids]
-        result = corner_mesh(self._positions.data[ids], self._normals.data[ids], remap[corners])
+        self.vertex_ids = out.ids.view.copy()
+        result = corner_mesh(out.positions.view.copy(), out.normals.view.copy(), out.triangles.view.copy())
+        uvs = None if out.uvs is None else out.uvs.view.copy()
         if uvs is not None:
             uvs.setflags(write=False)
         result.uvs, result.texture = uvs, authored.texture
         return result
+
+
+class _Result:
+    """The result mesh's arrays, kept across updates and patched where leaves changed: a leaf's triangle
+    row (removed by moving the last row into its place), a vertex row per tessellation vertex the leaves
+    use, the authored ones first as authored. A midpoint no leaf uses any more keeps its row (a revival
+    finds it there) until such unused rows pass `HOLES` of the rows, when the arrays are built afresh in
+    node order: the cost of an update follows what changed, not the mesh."""
+
+    def __init__(self, tess: AdaptiveTessellation) -> None:
+        leaves = np.flatnonzero(tess._leaf.view)
+        authored = tess.authored
+        corners = tess._corners.data[leaves]
+        roots = leaves < authored.triangle_count
+        corners[roots] = authored.triangles[leaves[roots]]  # the authored winding and corner order
+        count = tess._positions.n
+        used = np.zeros(count, dtype=bool)
+        used[: authored.vertex_count] = True
+        used[corners.ravel()] = True
+        ids = np.flatnonzero(used)
+        self.row = np.full(count, -1, dtype=np.int64)  # per tessellation vertex: its row, -1 none
+        self.row[ids] = np.arange(len(ids))
+        self.uses = np.bincount(corners.ravel(), minlength=count)  # per tessellation vertex: leaf corners on it
+        self.ids = _Rows(ids)  # per row: its tessellation vertex
+        self.positions = _Rows(tess._positions.data[ids])
+        self.normals = _Rows(tess._normals.data[ids])
+        self.uvs = None if tess._uvs is None else _Rows(tess._uvs.data[ids])
+        self.triangles = _Rows(self.row[corners])
+        self.node = _Rows(leaves)  # per triangle row: its leaf
+        self.slot = np.full(tess._corners.n, -1, dtype=np.int64)  # per node: its triangle row, -1 none
+        self.slot[leaves] = np.arange(len(leaves))
+        self.unused = 0  # midpoint rows no leaf uses
+        self.first_midpoint = authored.vertex_count
+
+    @property
+    def stale(self) -> bool:
+        return self.unused > max(HOLES * self.ids.n, 64)
+
+    def patch(self, tess: AdaptiveTessellation, touched: np.ndarray) -> None:
+        """Bring the rows up to the leaves, looking only at the touched nodes."""
+        if not len(touched):
+            return
+        self._grow(tess)
+        leaf, slot = tess._leaf.data[touched], self.slot[touched]
+        gone, new = touched[~leaf & (slot >= 0)], touched[leaf & (slot < 0)]
+        authored = tess.authored
+        corners = tess._corners.data[new]
+        roots = new < authored.triangle_count
+        corners[roots] = authored.triangles[new[roots]]
+        affected = np.unique(np.concatenate([tess._corners.data[gone].ravel(), corners.ravel()]))
+        affected = affected[affected >= self.first_midpoint]
+        self.unused -= int(((self.uses[affected] == 0) & (self.row[affected] >= 0)).sum())
+        np.subtract.at(self.uses, tess._corners.data[gone].ravel(), 1)
+        np.add.at(self.uses, corners.ravel(), 1)
+        self._remove(self.slot[gone])
+        self.slot[gone] = -1
+        missing = np.unique(corners.ravel())
+        missing = missing[self.row[missing] < 0]
+        if len(missing):
+            self.row[missing] = self.ids.append(missing) + np.arange(len(missing))
+            self.positions.append(tess._positions.data[missing])
+            self.normals.append(tess._normals.data[missing])
+            if self.uvs is not None:
+                self.uvs.append(tess._uvs.data[missing])
+        self.slot[new] = self.triangles.append(self.row[corners]) + np.arange(len(new))
+        self.node.append(new)
+        self.unused += int(((self.uses[affected] == 0) & (self.row[affected] >= 0)).sum())
+
+    def _grow(self, tess: AdaptiveTessellation) -> None:
+        """Room for the nodes and vertices made since (none of them in a row yet)."""
+        if len(self.slot) < tess._corners.n:
+            self.slot = np.concatenate([self.slot, np.full(tess._corners.n - len(self.slot), -1, dtype=np.int64)])
+        if len(self.row) < tess._positions.n:
+            extra = tess._positions.n - len(self.row)
+            self.row = np.concatenate([self.row, np.full(extra, -1, dtype=np.int64)])
+            self.uses = np.concatenate([self.uses, np.zeros(extra, dtype=self.uses.dtype)])
+
+    def _remove(self, rows: np.ndarray) -> None:
+        """Remove these triangle rows: the last rows kept move into the places freed below the new end."""
+        if not len(rows):
+            return
+        n = self.triangles.n
+        end = n - len(rows)
+        tail = np.arange(end, n)
+        movers = tail[~np.isin(tail, rows)]
+        places = np.sort(rows[rows < end])
+        self.triangles.data[places] = self.triangles.data[movers]
+        self.node.data[places] = self.node.data[movers]
+        self.slot[self.node.data[places]] = places
+        self.triangles.n = self.node.n = end
 
 
 def _roots(mesh: Mesh, welded: np.ndarray) -> np.ndarray:
@@ -547,6 +640,9 @@ def _edges_of(corners: list[int]) -> tuple[tuple[int, int], ...]:
 
 def changed_lights(old: list[PointLight], new: list[PointLight]) -> list[PointLight]:
     """The lights in one list and not the other (as multisets, by value): a moved light in both places."""
+    if len(old) == len(new):  # the usual edit: a few lights replaced in place; the rest, by identity, cost nothing
+        differ = [k for k, (a, b) in enumerate(zip(old, new, strict=True)) if a is not b and a != b]
+        old, new = [old[k] for k in differ], [new[k] for k in differ]  # what both hold cancels in the difference
     if old == new:
         return []
     before, after = Counter(old), Counter(new)
