@@ -248,9 +248,10 @@ class AdaptiveTessellation:
                 return self._result
             dirty = self._leaves_near(changed)
         self._lights, self._ambient = lights, ambient
-        parents = self._parent.data[dirty]
-        parents = np.unique(parents[parents >= 0])
-        self._evaluate(np.concatenate([dirty, parents]))  # the parents: for the merges, in the same batch
+        keys = self._group_keys(dirty)
+        members = [p for key in keys if self._mergeable(key) for p in self._groups[key]]
+        parents = np.unique(np.array(members, dtype=np.int64))  # every parent the first merges ask about
+        self._evaluate(np.concatenate([dirty, parents]))  # in the same batch: one estimate call fewer
         revisited = len(dirty) + len(parents)
         merges, evaluated = self._coarsen(dirty, fresh=True)
         revisited += evaluated
@@ -317,7 +318,7 @@ class AdaptiveTessellation:
     def _coarsen(self, dirty: np.ndarray, fresh: bool) -> tuple[int, int]:
         """Merge the groups around the dirty leaves whose parents are comfortably under the target,
         again up the trees while merges happen; (triangles merged, estimates computed). `fresh`: the
-        dirty leaves' own parents are estimated already."""
+        parents of the dirty leaves' groups are estimated already."""
         merged = evaluated = 0
         keys = self._group_keys(dirty)
         while keys:
@@ -325,11 +326,10 @@ class AdaptiveTessellation:
             if not groups:
                 break
             parents = np.array([p for _, members in groups for p in members], dtype=np.int64)
-            if fresh:  # the dirty leaves' parents are estimated; their groups' other members may not be
-                parents = parents[~np.isin(parents, self._parent.data[dirty])]
-                fresh = False
-            self._evaluate(parents)
-            evaluated += len(parents)
+            if not fresh:
+                self._evaluate(parents)
+                evaluated += len(parents)
+            fresh = False
             limit = MERGE_FRACTION * self.max_error
             done = []
             for key, members in groups:
