@@ -320,3 +320,28 @@ def test_invalid_arguments_raise_value_errors_naming_the_field():
         tess.update([(0, 0, 0)], AMBIENT)
     with pytest.raises(ValueError, match="ambient"):
         tess.update(TORCHES, (0.1, float("inf"), 0))
+
+
+def test_a_long_drag_patches_the_result_into_the_same_triangles_as_a_fresh_assembly_without_growing_unused_rows():
+    from lighting.adaptive.tessellation import HOLES, _Result
+
+    floor = big_floor(uvs=True)
+    tess = AdaptiveTessellation(floor, max_error=0.04)
+    lights = list(TORCHES)
+
+    def corners(positions: np.ndarray, triangles: np.ndarray) -> list:
+        return sorted(map(tuple, positions[triangles].reshape(len(triangles), 9).tolist()))
+
+    for k in range(80):
+        x = -4.5 + 9.0 * k / 79
+        lights[0] = dataclasses.replace(TORCHES[0], position=(x, 0.4, -2.1 + 0.03 * k))
+        result = tess.update(lights, AMBIENT)
+        fresh = _Result(tess)
+        want = tess._positions.data[fresh.ids.view]
+        assert corners(result.positions, result.triangles) == corners(want, fresh.triangles.view)
+        assert np.array_equal(result.positions, tess.vertex_positions[tess.vertex_ids])
+        assert np.array_equal(result.uvs, tess._uvs.data[tess.vertex_ids])
+        used = np.zeros(result.vertex_count, dtype=bool)
+        used[result.triangles.ravel()] = True
+        assert (~used[floor.vertex_count :]).sum() <= max(HOLES * result.vertex_count, 64)
+    assert_conforming(result, floor)

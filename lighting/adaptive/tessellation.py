@@ -23,7 +23,9 @@ Incremental: an update revisits only the leaves whose boxes meet the spheres of 
 changed (old and new places) or were added or removed, and the parents of those; all of them when
 the ambient changes. Refinement goes in rounds, the worst estimate first, within the triangle
 budget of the report (`triangle_budget`): a split that would overshoot it is undone and the
-update says the target was not reached (`AdaptiveStats.reached`).
+update says the target was not reached (`AdaptiveStats.reached`). The result's arrays are kept and
+patched where leaves changed (`_Result`), then copied once into the new mesh: no pass in Python or
+numpy over the whole mesh, only the copy at memory speed.
 
 New vertices: positions at float64 midpoints, normals interpolated and normalised, uvs linear,
 as `subdivide` makes them: the surface, its silhouette and its texture are the authored ones.
@@ -509,10 +511,10 @@ class AdaptiveTessellation:
         touched = np.unique(np.array(self._touched, dtype=np.int64))
         self._touched = []
         out = self._out
+        if out is not None:
+            out.patch(self, touched)
         if out is None or out.stale:
             out = self._out = _Result(self)
-        else:
-            out.patch(self, touched)
         if self._leaves == authored.triangle_count:  # every root a leaf: nothing refined
             self.vertex_ids = np.arange(authored.vertex_count)
             return authored
