@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import dataclasses
+import time
 
 import numpy as np
 import pytest
 
 from app.model.scene import Scene
-from lighting import PointLight, shade
+from lighting import PointLight, gouraud_error, shade
 from tests.builders import floor_mesh
 
 SIZE = (640, 480)
@@ -89,3 +90,21 @@ def test_dragging_a_light_in_adaptive_mode_shows_shade_of_the_drawn_mesh_each_fr
     np.testing.assert_allclose(
         viewer._display, np.clip(shade(scene.mesh, scene.lights, scene.ambient), 0.0, 1.0), rtol=1e-5, atol=1e-5
     )
+
+
+def test_the_heat_map_in_adaptive_mode_reads_the_error_of_the_adaptive_mesh_drawn(open_viewer):
+    scene = floor_scene()
+    viewer = open_viewer(scene, SIZE)
+    scene.set_adaptive(True)
+    scene.lights[0] = dataclasses.replace(TORCH, position=(-1.0, 0.3, 1.5))
+    viewer.step()
+    viewer.on_char(ord("e"))
+    deadline = time.monotonic() + 60
+    while viewer.heat_map() is None:
+        assert time.monotonic() < deadline, "the background error never arrived"
+        viewer.step()
+    reading = viewer.heat_map()
+    assert reading.mesh is scene.mesh and scene.mesh is viewer.mesh_draw.mesh
+    want = gouraud_error(scene.mesh, scene.lights, scene.ambient, viewer.watch.samples)
+    np.testing.assert_allclose(reading.error.per_triangle, want.per_triangle, atol=1e-6)
+    assert 0 < reading.error.max <= scene.max_error  # the adaptive mesh's guarantee, seen by the watch
