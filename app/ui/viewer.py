@@ -410,6 +410,7 @@ class Viewer(AbstractContextManager):  # `with`: closed at the end
         if adaptive is not None and adaptive is self.engine:
             self._mesh = self.scene.mesh
             self._display = np.zeros((self._mesh.vertex_count, 3), dtype=np.float32)
+            self._shown_version = -1  # the new display holds none of its colors yet
         else:
             self._build_engine()
         self.mesh_draw.set_mesh(self.scene.mesh)
