@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import dataclasses
+import time
 
 import numpy as np
 import pytest
 
 from app.model.scene import Scene
-from lighting import Mesh, PointLight
+from lighting import Mesh, PointLight, gouraud_error, shade
 from tests.builders import floor_mesh
 
 SIZE = (640, 480)
@@ -79,3 +80,51 @@ def test_w_leaves_out_the_edges_of_faces_seen_from_behind_while_they_are_culled_
     viewer.on_char(ord("w"))
     lines = np.abs(shown - viewer.screenshot().astype(int)).max(axis=2) > 60
     assert lines.sum() > 500, lines.sum()  # the same faces' edges, once they are drawn
+
+
+def test_dragging_a_light_in_adaptive_mode_shows_shade_of_the_drawn_mesh_each_frame_from_one_engine_kept(open_viewer):
+    scene = floor_scene()
+    viewer = open_viewer(scene, SIZE)
+    scene.set_adaptive(True)
+    viewer.step()
+    engine = viewer.engine
+    assert engine is scene.tessellation.adaptive_lighting
+    meshes = {id(scene.mesh)}
+    lit = []
+    for k in range(12):
+        x, y, z = TORCH.position
+        scene.lights[0] = dataclasses.replace(TORCH, position=(x - 0.15 * (k + 1), y, z + 0.1 * (k + 1)))
+        viewer.step()
+        mesh = scene.mesh
+        assert viewer.engine is engine  # not rebuilt for the new mesh
+        assert viewer.mesh_draw.mesh is mesh  # the draw stage draws the refined mesh
+        want = np.clip(shade(mesh, scene.lights, scene.ambient), 0.0, 1.0)
+        np.testing.assert_allclose(viewer._display, want, rtol=1e-5, atol=1e-5)
+        meshes.add(id(mesh))
+        lit.append(engine.lit / mesh.vertex_count)
+    assert len(meshes) > 6  # the mesh followed the light
+    assert max(lit) < 0.9  # persisting vertices kept their colors: only what the move reached was lit
+    viewer.on_char(ord("a"))
+    viewer.step()
+    assert not isinstance(viewer.engine, type(engine)) and viewer.engine.mesh is scene.mesh
+    np.testing.assert_allclose(
+        viewer._display, np.clip(shade(scene.mesh, scene.lights, scene.ambient), 0.0, 1.0), rtol=1e-5, atol=1e-5
+    )
+
+
+def test_the_heat_map_in_adaptive_mode_reads_the_error_of_the_adaptive_mesh_drawn(open_viewer):
+    scene = floor_scene()
+    viewer = open_viewer(scene, SIZE)
+    scene.set_adaptive(True)
+    scene.lights[0] = dataclasses.replace(TORCH, position=(-1.0, 0.3, 1.5))
+    viewer.step()
+    viewer.on_char(ord("e"))
+    deadline = time.monotonic() + 60
+    while viewer.heat_map() is None:
+        assert time.monotonic() < deadline, "the background error never arrived"
+        viewer.step()
+    reading = viewer.heat_map()
+    assert reading.mesh is scene.mesh and scene.mesh is viewer.mesh_draw.mesh
+    want = gouraud_error(scene.mesh, scene.lights, scene.ambient, viewer.watch.samples)
+    np.testing.assert_allclose(reading.error.per_triangle, want.per_triangle, atol=1e-6)
+    assert 0 < reading.error.max <= scene.max_error  # the adaptive mesh's guarantee, seen by the watch
