@@ -447,16 +447,7 @@ class FrameEngine:
         base_changed = ambient != self._ambient or dense != self._dense_lights()
         if base_changed:
             stats.resummed_base = True
-            if not dense:
-                self._base_rows = np.array([ambient], dtype=np.float32)
-            else:
-                if len(sparse) == 0:
-                    target, self._base_rows = self._out, None
-                else:
-                    if self._base is None:
-                        self._base = np.empty_like(self._out)
-                    target = self._base_rows = self._base
-                stats.vertices_visited += shade_into(self.mesh, dense, ambient, target).evaluations
+            self._shade_base(dense, ambient, len(sparse) > 0, stats)
             self._ambient = ambient
         lit = np.zeros(len(sparse), dtype=np.int64)
         tile_pieces = np.diff(first)
@@ -773,17 +764,24 @@ class FrameEngine:
         large lights the colors are `shade`'s to the bit. Summed straight into the output when no
         sparse light is applied (the output is then the base), else into the base layer."""
         dense = [e.light for e in entries if e.applied and e.footprint.dense]
+        self._shade_base(dense, ambient, self._totals.local_lights > 0, stats)
+        self._ambient = ambient
+
+    def _shade_base(
+        self, dense: list[PointLight], ambient: tuple[float, float, float], local: bool, stats: EngineStats
+    ) -> None:
+        """The base rows: the ambient alone without dense lights; else `shade_into` of the dense lights,
+        straight into the output when no `local` (sparse) light is applied, else into the base layer."""
         if not dense:
             self._base_rows = np.array([ambient], dtype=np.float32)
+            return
+        if not local:
+            target, self._base_rows = self._out, None
         else:
-            if self._totals.local_lights == 0:
-                target, self._base_rows = self._out, None
-            else:
-                if self._base is None:
-                    self._base = np.empty_like(self._out)
-                target = self._base_rows = self._base
-            stats.vertices_visited += shade_into(self.mesh, dense, ambient, target).evaluations
-        self._ambient = ambient
+            if self._base is None:
+                self._base = np.empty_like(self._out)
+            target = self._base_rows = self._base
+        stats.vertices_visited += shade_into(self.mesh, dense, ambient, target).evaluations
 
     def _local_due(self, entries: list[_Entry], deltas: list[Delta], ambient: Sequence[float]) -> bool:
         """Whether to re-sum the local layer rather than apply the deltas."""

@@ -219,6 +219,15 @@ def _slab_gap(q, lo, cell, j):
     return max(max(low - q, q - low - cell) - _CELL_SLACK, 0.0)
 
 
+@njit(inline="always", **_jit)
+def _candidates(starts, ends, runs, i):
+    """How many grid points light i's cell runs hold: the points its sphere may reach."""
+    candidates = 0
+    for r in range(runs[i], runs[i + 1]):
+        candidates += ends[r] - starts[r]
+    return candidates
+
+
 @njit(**_jit)
 def grid_runs(lo, hi, cell, dims, offsets, centers, radii):
     """(starts, ends, first): the runs of sorted positions whose cells sphere i overlaps are
@@ -283,9 +292,7 @@ def footprints(sorted_points, order, p64, lo, hi, cell, dims, offsets, table, ce
     kind = np.zeros(lights, dtype=np.int8)
     capacity = 0
     for i in range(lights):
-        candidates = 0
-        for r in range(runs[i], runs[i + 1]):
-            candidates += ends[r] - starts[r]
+        candidates = _candidates(starts, ends, runs, i)
         if candidates > dense_limit:
             kind[i] = 2
         else:
@@ -333,9 +340,7 @@ def cluster_bins(sorted_points, order, p64, lo, hi, cell, dims, offsets, centers
     first = np.zeros(tiles + 1, dtype=np.int64)
     visited = 0
     for i in range(lights):
-        candidates = 0
-        for r in range(runs[i], runs[i + 1]):
-            candidates += ends[r] - starts[r]
+        candidates = _candidates(starts, ends, runs, i)
         if candidates > dense_limit:
             kind[i] = 2
         elif candidates > 0:
