@@ -352,6 +352,18 @@ def test_the_level_under_the_target_with_the_least_run_time_is_named_beside_the_
     assert [line.split("<-", 1)[1] for line in marks] == [" coarsest under target", " least run time under target"]
 
 
+def test_run_times_within_the_tie_of_the_least_name_the_level_with_fewer_triangles():
+    levels = [
+        Level(None, 100, 80, 0.05, 0.2, 0.040),
+        Level(2.0, 2_440, 1_500, 0.015, 0.1, 0.0312),
+        Level(1.0, 3_260, 2_000, 0.010, 0.1, 0.0305),  # finer, cheaper by 2 %: noise
+        Level(0.5, 9_000, 5_000, 0.004, 0.05, 0.020),  # finer, cheaper by a third: a real gain
+    ]
+    rows = [Row(lv, "arrays", {}, {}) for lv in levels]
+    assert Report("s", 1, "m", 4, 0.02, rows[:3], FrameTiming(None)).fastest is rows[1]
+    assert Report("s", 1, "m", 4, 0.02, rows, FrameTiming(None)).fastest is rows[3]
+
+
 def test_the_table_prints_the_exact_per_pixel_views_frame_time_or_why_it_was_not_timed():
     level = Level(None, 300_000, 150_000, 0.05, 0.1, 3.0)
     row = Row(level, "arrays", {"immediate": None, "arrays": 12.5}, {})

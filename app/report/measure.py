@@ -39,6 +39,11 @@ NUDGE = 0.02
 Progress = Callable[[int, int, str], None]
 
 
+#: Run times within this fraction of the least are a tie, which goes to the fewer triangles: timings of
+#: a few tens of microseconds on a shared machine differ by more than that from one run to the next.
+RUN_TIME_TIE = 0.1
+
+
 @dataclass(frozen=True)
 class AdaptiveLevel(Level):
     """The adaptive mesh as a row: `shade_ms` is its update after a small move, the refinement and the
@@ -170,9 +175,14 @@ class Report:
     @property
     def fastest(self) -> Row | None:
         """The row under the target with the least run time among all rows, the adaptive one included
-        (`run_ms`; None: no row is under)."""
+        (`run_ms`; None: no row is under); of rows within RUN_TIME_TIE of the least, the one with the
+        fewest triangles."""
         under = [row for row in self.all_rows if row.level.rms < self.target and self.run_ms(row) is not None]
-        return min(under, key=self.run_ms, default=None)
+        if not under:
+            return None
+        least = min(self.run_ms(row) for row in under)
+        tied = [row for row in under if self.run_ms(row) <= least * (1 + RUN_TIME_TIE)]
+        return min(tied, key=lambda row: row.level.triangles)
 
     def run_ms(self, row: Row) -> float | None:
         """The plot's x: shading plus a frame when frames were timed, else shading alone."""
