@@ -185,8 +185,9 @@ def _open_section(scene: Scene, edits: list[Edit]) -> Path | None:
     imgui.same_line()
     imgui.set_next_item_width(-1)
     entered, text = imgui.input_text_with_hint(
-        "##open", "a model file (or drop one on the window)", scene.open_field, imgui.InputTextFlags_.enter_returns_true
+        "##open", "model file, Enter", scene.open_field, imgui.InputTextFlags_.enter_returns_true
     )
+    imgui.set_item_tooltip("type a model's path and press Enter, or drop the file on the window")
     if text != scene.open_field:
         edits.append(Edit(Scene.set_open_field, (text,)))
     if entered:
