@@ -131,15 +131,16 @@ def run(args: argparse.Namespace) -> int:
         scene.set_view_mode(args.view)
     frames = args.frames or (5 if args.screenshot else None)
     interactive = frames is None
-    if interactive and args.lights is None:  # the lights left unsaved when this scene was last closed
-        restore_unsaved(scene, user_folder())
+    unsaved_folder = user_folder() if interactive else None
+    if unsaved_folder is not None and args.lights is None:  # the lights left unsaved when this scene was last closed
+        restore_unsaved(scene, unsaved_folder)
     try:
         options = ViewerOptions(
             size=args.size,
             vsync=interactive,
             animate=args.animate,
             stream=args.stream,
-            unsaved_folder=user_folder() if interactive else None,
+            unsaved_folder=unsaved_folder,
         )
         viewer = Viewer(scene, options)
     except WindowError as e:
