@@ -76,8 +76,8 @@ def main(argv: list[str] | None = None) -> int:
         return fail(PROG, f"cannot use the rig {e}")
     except (OSError, ValueError) as e:
         return fail(PROG, load_failure(args.scene, e))
-    written = [args.out, args.out.with_suffix(".mtl")] if args.out.suffix.lower() == ".obj" else [args.out]
-    replaced = replaced_input(written, [args.scene, scene.mesh.texture])  # an OBJ writes its MTL beside it
+    targets = [args.out, args.out.with_suffix(".mtl")] if args.out.suffix.lower() == ".obj" else [args.out]
+    replaced = replaced_input(targets, [args.scene, scene.mesh.texture])  # an OBJ writes its MTL beside it
     if replaced is not None:
         return fail(
             PROG, f"cannot write {args.out}: it would replace {replaced}, which the bake reads; choose another --out"
