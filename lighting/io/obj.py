@@ -116,6 +116,12 @@ _GROUP = re.compile(rb"[+-]?[0-9]+")
 NORMALS = ("auto", "smooth", "flat")
 
 
+def check_normals_choice(normals: str) -> None:
+    """ValueError unless `normals` is one of NORMALS (every loader's `normals` argument)."""
+    if normals not in NORMALS:
+        raise ValueError(f"normals: expected one of {', '.join(map(repr, NORMALS))}, got {normals!r}")
+
+
 def load_obj(path: str | Path, normals: str = "auto") -> Mesh:
     """The mesh in an OBJ file, its texture from the first `map_Kd` its materials name.
 
@@ -125,8 +131,7 @@ def load_obj(path: str | Path, normals: str = "auto") -> Mesh:
     Raises ObjError ("file:line: what") for a malformed file, a missing file or one without
     faces; repairs and omissions are reported as ObjWarning (see the module notes).
     """
-    if normals not in NORMALS:
-        raise ValueError(f"normals: expected one of {', '.join(map(repr, NORMALS))}, got {normals!r}")
+    check_normals_choice(normals)
     path = Path(path)
     try:
         data = read_file(path, MAX_OBJ_BYTES, "an OBJ file")

@@ -18,16 +18,10 @@ import numpy as np
 
 from ..mesh import Mesh
 from .files import MeshError, MeshWarning, read_file
-from .obj import NORMALS, OBJ_MAX_TRIANGLES, assemble
+from .obj import OBJ_MAX_TRIANGLES, assemble, check_normals_choice
 
 #: Most triangles a loaded mesh may have, whatever its format (OBJ's limit).
 MAX_TRIANGLES = OBJ_MAX_TRIANGLES
-
-
-def check_normals_choice(normals: str) -> None:
-    """ValueError unless `normals` is one of NORMALS."""
-    if normals not in NORMALS:
-        raise ValueError(f"normals: expected one of {', '.join(map(repr, NORMALS))}, got {normals!r}")
 
 
 def read_mesh_file(path: str | Path, normals: str, limit: int, what: str) -> tuple[Path, bytes]:
