@@ -340,10 +340,7 @@ def _check_count(name: str, where: str, attribute: str, got: int, expected: int)
 def _local_matrix(node: dict) -> np.ndarray:
     """A node's 4x4 transform: its matrix (column-major), or T * R * S."""
     if "matrix" in node:
-        matrix = np.array(node["matrix"], dtype=np.float64).reshape(4, 4).T
-        if matrix.shape != (4, 4):
-            raise ValueError("node matrix: expected 16 numbers")
-        return matrix
+        return np.array(node["matrix"], dtype=np.float64).reshape(4, 4).T  # reshape refuses any other count
     t = np.array(node.get("translation", (0, 0, 0)), dtype=np.float64)
     x, y, z, w = np.array(node.get("rotation", (0, 0, 0, 1)), dtype=np.float64)
     s = np.array(node.get("scale", (1, 1, 1)), dtype=np.float64)
