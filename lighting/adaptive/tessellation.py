@@ -42,7 +42,7 @@ from itertools import chain
 
 import numpy as np
 
-from ..geometry.subdivide import _MIN_STEPS, _mid_normals
+from ..geometry.subdivide import _MIN_STEPS, _half_lengths, _mid_normals
 from ..light import PointLight, color_vector, positive_finite
 from ..measuring.error import SAMPLES, _light_list
 from ..measuring.estimate import SLACK, corner_mesh, triangle_errors
@@ -622,7 +622,7 @@ def _roots(mesh: Mesh, welded: np.ndarray) -> np.ndarray:
     first; ties by the welded ids of the edge, so both triangles on an edge rank it alike."""
     t = mesh.triangles
     ends = t[:, [1, 2, 0]]  # edge k runs from corner k to corner k + 1
-    half = np.stack([safe_norm(mesh.positions[ends[:, k]] / 2 - mesh.positions[t[:, k]] / 2) for k in range(3)], 1)
+    half = _half_lengths(mesh.positions, t, ends)
     lo, hi = np.minimum(welded[t], welded[ends]), np.maximum(welded[t], welded[ends])
     rows = np.arange(len(t))
     best = np.zeros(len(t), dtype=np.int64)
