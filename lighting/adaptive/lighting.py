@@ -81,10 +81,11 @@ class AdaptiveLighting:
 
     def _invalidate(self, lights: list[PointLight]) -> None:
         """Mark stale every stored vertex that one of these lights' spheres reaches (halved: no overflow)."""
-        positions = self.tessellation.vertex_positions / 2
+        positions = self.tessellation.vertex_positions
         known = np.flatnonzero(self._valid[: len(positions)])
+        halves = positions[known] / 2  # once, not per light: only the stored colors can go stale
         for light in lights:
-            gap = positions[known] - np.asarray(light.position) / 2
+            gap = halves - np.asarray(light.position) / 2
             reach = light.radius / 2 * (1 + _REACH_MARGIN)
             with np.errstate(over="ignore"):
                 inside = np.einsum("ij,ij->i", gap, gap) <= reach * reach
