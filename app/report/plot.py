@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from itertools import product
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -142,16 +143,11 @@ def _place_labels(figure: Figure, axes: Axes, labels: list) -> None:
     placed: list = []
     for k, label in enumerate(labels):
         others = np.delete(points, k, axis=0)
-        for ring in range(1, _LABEL_RINGS + 1):
-            box = None
-            for dx, dy in _LABEL_OFFSETS:
-                label.xyann = (dx * ring, dy * ring)
-                box = label.get_window_extent(renderer)
-                near = (others[:, 0] > box.x0 - reach) & (others[:, 0] < box.x1 + reach)
-                near &= (others[:, 1] > box.y0 - reach) & (others[:, 1] < box.y1 + reach)
-                if not near.any() and not any(box.overlaps(other) for other in placed):
-                    break
-            else:
-                continue
-            break
-        placed.append(label.get_window_extent(renderer))
+        for ring, (dx, dy) in product(range(1, _LABEL_RINGS + 1), _LABEL_OFFSETS):  # else the last place tried
+            label.xyann = (dx * ring, dy * ring)
+            box = label.get_window_extent(renderer)
+            near = (others[:, 0] > box.x0 - reach) & (others[:, 0] < box.x1 + reach)
+            near &= (others[:, 1] > box.y0 - reach) & (others[:, 1] < box.y1 + reach)
+            if not near.any() and not any(box.overlaps(other) for other in placed):
+                break
+        placed.append(box)
