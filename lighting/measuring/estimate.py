@@ -14,6 +14,7 @@ Vertex contrast alone never decides: it is blind to a pool wholly inside a trian
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import numpy as np
@@ -88,13 +89,7 @@ def _reaching(lights: list[PointLight], lo: np.ndarray, hi: np.ndarray) -> list[
     return [light for light, kept in zip(lights, keep.tolist(), strict=True) if kept]
 
 
-_BARYCENTRICS: dict[int, np.ndarray] = {}
-
-
-def _barycentrics(samples: int) -> np.ndarray:
-    if samples not in _BARYCENTRICS:
-        _BARYCENTRICS[samples] = centroid_barycentrics(samples)
-    return _BARYCENTRICS[samples]
+_barycentrics = functools.cache(centroid_barycentrics)  # one lattice per sample count, kept
 
 
 def _pool_bounds(part: Mesh, lights: Sequence[PointLight], samples: int, floor: float = 0.0) -> np.ndarray:
