@@ -231,14 +231,14 @@ def on_top(xy: np.ndarray, shown: np.ndarray, cell: float) -> np.ndarray:
     return kept
 
 
-def draw_markers(scene: Scene, pixel_scale: float = 1.0, depth_clamp: bool = True) -> None:
+def draw_markers(scene: Scene, pixel_scale: float = 1.0) -> None:
     """A disc per light where it projects, all in one draw call (textured squares over the
     scene: thousands of lights stay cheap; where they pile up on the screen, those on top, see
     `on_top`): filled with its color in a dark rim, grey inside when disabled, ringed when
     selected. `pixel_scale` is framebuffer pixels per window pixel (HiDPI). Placed by the
     projection picking uses (`app.model.picking.project_points`), so a marker is drawn for every
     light that can be clicked (beyond the near plane: also beyond the far plane, whatever the
-    context; `depth_clamp` is not needed)."""
+    context: no depth clamp is needed)."""
     if not scene.lights:
         return
     arrays = _ARRAYS.update(scene.lights)

@@ -353,7 +353,7 @@ class Viewer(AbstractContextManager):  # `with`: closed at the end
             feet = self._feet.below(scene.tessellation.authored, [scene.lights[k].position for k in dropped])
             draw_drop_lines(scene, dropped, feet, pixel_scale, self.features.depth_clamp)
             draw_radius(scene, pixel_scale)
-            draw_markers(scene, pixel_scale, self.features.depth_clamp)
+            draw_markers(scene, pixel_scale)
         drawn = time.perf_counter()
 
         self._draw_overlay()
