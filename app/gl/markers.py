@@ -11,6 +11,7 @@ point: how high the light stands and over which spot (`app.model.picking.FootPoi
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -187,11 +188,13 @@ def _points(local: np.ndarray, colors: np.ndarray, size: float) -> None:
 SPRITE_TEXELS = 64
 
 
+@functools.lru_cache(maxsize=4)
 def _sprite_atlas(rim: float) -> np.ndarray:
     """Two discs side by side, RGBA (SPRITE_TEXELS, 2 * SPRITE_TEXELS, 4) uint8, edges
     antialiased: left a plain white disc (tinted by the vertex color: the selected ring, the
     disabled light's grey centre), right a white disc in a black rim `rim` of its radius thick (the
-    marker: its fill tinted by the light's color, the rim staying black)."""
+    marker: its fill tinted by the light's color, the rim staying black). Kept per `rim` (it only
+    changes with the pixel scale), not made again each frame; read only."""
     n = SPRITE_TEXELS
     centre = (np.arange(n) + 0.5 - n / 2) / (n / 2)  # texel centres, -1..1 across
     distance = np.hypot(centre[None, :], centre[:, None])
