@@ -11,6 +11,7 @@ point: how high the light stands and over which spot (`app.model.picking.FootPoi
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -187,11 +188,13 @@ def _points(local: np.ndarray, colors: np.ndarray, size: float) -> None:
 SPRITE_TEXELS = 64
 
 
+@functools.lru_cache(maxsize=4)
 def _sprite_atlas(rim: float) -> np.ndarray:
     """Two discs side by side, RGBA (SPRITE_TEXELS, 2 * SPRITE_TEXELS, 4) uint8, edges
     antialiased: left a plain white disc (tinted by the vertex color: the selected ring, the
     disabled light's grey centre), right a white disc in a black rim `rim` of its radius thick (the
-    marker: its fill tinted by the light's color, the rim staying black)."""
+    marker: its fill tinted by the light's color, the rim staying black). Kept per `rim` (it only
+    changes with the pixel scale), not made again each frame; read only."""
     n = SPRITE_TEXELS
     centre = (np.arange(n) + 0.5 - n / 2) / (n / 2)  # texel centres, -1..1 across
     distance = np.hypot(centre[None, :], centre[:, None])
@@ -231,14 +234,14 @@ def on_top(xy: np.ndarray, shown: np.ndarray, cell: float) -> np.ndarray:
     return kept
 
 
-def draw_markers(scene: Scene, pixel_scale: float = 1.0, depth_clamp: bool = True) -> None:
+def draw_markers(scene: Scene, pixel_scale: float = 1.0) -> None:
     """A disc per light where it projects, all in one draw call (textured squares over the
     scene: thousands of lights stay cheap; where they pile up on the screen, those on top, see
     `on_top`): filled with its color in a dark rim, grey inside when disabled, ringed when
     selected. `pixel_scale` is framebuffer pixels per window pixel (HiDPI). Placed by the
     projection picking uses (`app.model.picking.project_points`), so a marker is drawn for every
     light that can be clicked (beyond the near plane: also beyond the far plane, whatever the
-    context; `depth_clamp` is not needed)."""
+    context: no depth clamp is needed)."""
     if not scene.lights:
         return
     arrays = _ARRAYS.update(scene.lights)
