@@ -107,10 +107,16 @@ class Mesh:
         """The mesh of these vertices alone (ids into this mesh), without triangles, uvs or texture:
         a shading tile. Its values are this mesh's, not validated or normalised again (normalising
         a unit normal again can move its last bit)."""
-        part = Mesh.__new__(Mesh)
-        part.positions = readonly(self.positions[vertices])
-        part.normals = readonly(self.normals[vertices])
-        part.triangles = readonly(np.zeros((0, 3), dtype=np.int64))
+        return Mesh.trusted(self.positions[vertices], self.normals[vertices], np.zeros((0, 3), dtype=np.int64))
+
+    @classmethod
+    def trusted(cls, positions: np.ndarray, normals: np.ndarray, triangles: np.ndarray) -> Mesh:
+        """A mesh of these rows as they are, without uvs or texture: not validated or normalised again,
+        for arrays already checked (a mesh's own rows, a tessellation's unit normals)."""
+        part = cls.__new__(cls)
+        part.positions, part.normals, part.triangles = (
+            readonly(np.ascontiguousarray(a)) for a in (positions, normals, triangles)
+        )
         part.uvs, part.texture = None, None
         part._derived = {}
         return part

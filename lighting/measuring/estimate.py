@@ -34,16 +34,9 @@ SLACK = 2.0**-12
 
 
 def corner_mesh(positions: np.ndarray, normals: np.ndarray, triangles: np.ndarray) -> Mesh:
-    """A mesh of these rows as they are (not validated or normalised again, like `Mesh.vertex_subset`):
+    """A mesh of these rows as they are (`Mesh.trusted`: not validated or normalised again):
     the estimate's and the tessellation's arrays are already checked unit normals on authored triangles."""
-    part = Mesh.__new__(Mesh)
-    for name, array in (("positions", positions), ("normals", normals), ("triangles", triangles)):
-        array = np.ascontiguousarray(array)
-        array.setflags(write=False)
-        setattr(part, name, array)
-    part.uvs, part.texture = None, None
-    part._derived = {}
-    return part
+    return Mesh.trusted(positions, normals, triangles)
 
 
 def triangle_errors(
