@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import math
 import reprlib
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from itertools import compress, count
 
 #: Largest color component accepted: far above any display, yet a float32 sum
 #: of millions of such lights stays finite.
@@ -64,3 +65,10 @@ class PointLight:
         object.__setattr__(self, "radius", positive_finite(self.radius, "radius"))
         if not isinstance(self.enabled, bool):
             raise ValueError(f"enabled: expected true or false, got {self.enabled!r}")
+
+
+def check_lights(lights: Sequence[PointLight]) -> None:
+    """A ValueError naming the first item of `lights` that is not a PointLight, before reading their fields."""
+    wrong = next(compress(count(), (not isinstance(light, PointLight) for light in lights)), None)
+    if wrong is not None:
+        raise ValueError(f"lights[{wrong}]: expected a PointLight, got {lights[wrong]!r}")

@@ -55,7 +55,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..geometry.tiles import mesh_tiles
-from ..light import PointLight, color_vector
+from ..light import PointLight, check_lights, color_vector
 from ..mesh import Mesh
 from .compiled import kernels
 from .grid import VertexGrid, vertex_grid
@@ -321,7 +321,7 @@ class FrameEngine:
         previous = self._lights
         positions = None
         if len(lights) >= _CLUSTERED_LIGHTS and 2 * _others(previous, lights) >= len(lights):
-            _check_lights(lights)
+            check_lights(lights)
             positions = _positions(lights)  # many other objects: compared in bulk, by position first
             unmatched = self._unmatched_many(previous, lights, positions)
         else:
@@ -329,7 +329,7 @@ class FrameEngine:
         entries = None
         if len(unmatched) >= _CLUSTERED_LIGHTS and 2 * len(unmatched) >= len(lights):
             if positions is None:
-                _check_lights(lights)
+                check_lights(lights)
                 positions = _positions(lights)
             self._clustered(lights, unmatched, ambient, stats, positions)
         elif self._entries is None and not unmatched and len(lights) == len(previous) and ambient == self._ambient:
@@ -889,13 +889,6 @@ def _unmatched(previous: list[PointLight], lights: list[PointLight]) -> list[int
         unmatched = [i for i in others if previous[i] != lights[i]]
     unmatched += range(kept, len(lights))
     return unmatched
-
-
-def _check_lights(lights: list[PointLight]) -> None:
-    """A ValueError naming the first item of `lights` that is not a PointLight, before reading their fields."""
-    wrong = next(compress(count(), (not isinstance(light, PointLight) for light in lights)), None)
-    if wrong is not None:
-        raise ValueError(f"lights[{wrong}]: expected a PointLight, got {lights[wrong]!r}")
 
 
 def _others(previous: list[PointLight], lights: list[PointLight]) -> int:

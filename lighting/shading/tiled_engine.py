@@ -9,7 +9,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..geometry.tiles import MeshTiles, scatter_rows
-from ..light import PointLight, color_vector
+from ..light import PointLight, check_lights, color_vector
 
 #: Stats that describe the engine's state, not the last update's work: a tile left alone keeps its own.
 _STATE = ("cache_bytes", "index_bytes")
@@ -45,9 +45,7 @@ class TiledEngines:
     def update(self, lights: Sequence[PointLight], ambient: Sequence[float]) -> np.ndarray:
         start = time.perf_counter()
         ambient = color_vector(ambient, "ambient")
-        for i, light in enumerate(lights):
-            if not isinstance(light, PointLight):
-                raise ValueError(f"lights[{i}]: expected a PointLight, got {light!r}")
+        check_lights(lights)
         if list(lights) == self._lights and ambient == self._ambient:  # nothing changed: nothing to do
             self.changed, self.written_rows = False, None
             kept = {field: getattr(self.stats, field) for field in _COUNTS + _STATE}
