@@ -45,13 +45,14 @@ class TiledEngines:
     def update(self, lights: Sequence[PointLight], ambient: Sequence[float]) -> np.ndarray:
         start = time.perf_counter()
         ambient = color_vector(ambient, "ambient")
+        lights = list(lights)
         check_lights(lights)
-        if list(lights) == self._lights and ambient == self._ambient:  # nothing changed: nothing to do
+        if lights == self._lights and ambient == self._ambient:  # nothing changed: nothing to do
             self.changed, self.written_rows = False, None
             kept = {field: getattr(self.stats, field) for field in _COUNTS + _STATE}
             self.stats = dataclasses.replace(type(self.stats)(**kept), seconds=time.perf_counter() - start)
             return self._view
-        self._lights = list(lights)
+        self._lights = lights
         enabled = [light for light in lights if light.enabled]
         reach = self.tiles.reached(enabled)  # (L, T), a hair generous: each engine tests exactly
         dirty = self._dirty(enabled, reach, ambient)
