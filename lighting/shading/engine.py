@@ -493,9 +493,7 @@ class FrameEngine:
 
     def _dense_lights(self) -> list[PointLight]:
         """The applied dense lights of the last update, in list order (what its base layer sums)."""
-        if self._entries is None:
-            return self._dense
-        return [e.light for e in self._entries if e.applied and e.footprint.dense]
+        return self._dense if self._entries is None else _applied_dense(self._entries)
 
     def _materialize(self) -> None:
         """The entries of the last update's lights after a clustered frame, which kept none: each light's
@@ -763,8 +761,7 @@ class FrameEngine:
         """base = ambient + every applied dense light, in list order: `shade_into` itself, so with only
         large lights the colors are `shade`'s to the bit. Summed straight into the output when no
         sparse light is applied (the output is then the base), else into the base layer."""
-        dense = [e.light for e in entries if e.applied and e.footprint.dense]
-        self._shade_base(dense, ambient, self._totals.local_lights > 0, stats)
+        self._shade_base(_applied_dense(entries), ambient, self._totals.local_lights > 0, stats)
         self._ambient = ambient
 
     def _shade_base(
@@ -889,6 +886,11 @@ def _unmatched(previous: list[PointLight], lights: list[PointLight]) -> list[int
         unmatched = [i for i in others if previous[i] != lights[i]]
     unmatched += range(kept, len(lights))
     return unmatched
+
+
+def _applied_dense(entries: list[_Entry]) -> list[PointLight]:
+    """The lights of the applied dense entries, in list order: what the base layer sums."""
+    return [e.light for e in entries if e.applied and e.footprint.dense]
 
 
 def _others(previous: list[PointLight], lights: list[PointLight]) -> int:
