@@ -55,7 +55,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..geometry.tiles import mesh_tiles
-from ..light import PointLight, color_vector
+from ..light import PointLight, check_lights, color_vector
 from ..mesh import Mesh
 from .compiled import kernels
 from .grid import VertexGrid, vertex_grid
@@ -321,7 +321,7 @@ class FrameEngine:
         previous = self._lights
         positions = None
         if len(lights) >= _CLUSTERED_LIGHTS and 2 * _others(previous, lights) >= len(lights):
-            _check_lights(lights)
+            check_lights(lights)
             positions = _positions(lights)  # many other objects: compared in bulk, by position first
             unmatched = self._unmatched_many(previous, lights, positions)
         else:
@@ -329,7 +329,7 @@ class FrameEngine:
         entries = None
         if len(unmatched) >= _CLUSTERED_LIGHTS and 2 * len(unmatched) >= len(lights):
             if positions is None:
-                _check_lights(lights)
+                check_lights(lights)
                 positions = _positions(lights)
             self._clustered(lights, unmatched, ambient, stats, positions)
         elif self._entries is None and not unmatched and len(lights) == len(previous) and ambient == self._ambient:
@@ -493,9 +493,7 @@ class FrameEngine:
 
     def _dense_lights(self) -> list[PointLight]:
         """The applied dense lights of the last update, in list order (what its base layer sums)."""
-        if self._entries is None:
-            return self._dense
-        return [e.light for e in self._entries if e.applied and e.footprint.dense]
+        return self._dense if self._entries is None else _applied_dense(self._entries)
 
     def _materialize(self) -> None:
         """The entries of the last update's lights after a clustered frame, which kept none: each light's
@@ -763,8 +761,7 @@ class FrameEngine:
         """base = ambient + every applied dense light, in list order: `shade_into` itself, so with only
         large lights the colors are `shade`'s to the bit. Summed straight into the output when no
         sparse light is applied (the output is then the base), else into the base layer."""
-        dense = [e.light for e in entries if e.applied and e.footprint.dense]
-        self._shade_base(dense, ambient, self._totals.local_lights > 0, stats)
+        self._shade_base(_applied_dense(entries), ambient, self._totals.local_lights > 0, stats)
         self._ambient = ambient
 
     def _shade_base(
@@ -891,11 +888,9 @@ def _unmatched(previous: list[PointLight], lights: list[PointLight]) -> list[int
     return unmatched
 
 
-def _check_lights(lights: list[PointLight]) -> None:
-    """A ValueError naming the first item of `lights` that is not a PointLight, before reading their fields."""
-    wrong = next(compress(count(), (not isinstance(light, PointLight) for light in lights)), None)
-    if wrong is not None:
-        raise ValueError(f"lights[{wrong}]: expected a PointLight, got {lights[wrong]!r}")
+def _applied_dense(entries: list[_Entry]) -> list[PointLight]:
+    """The lights of the applied dense entries, in list order: what the base layer sums."""
+    return [e.light for e in entries if e.applied and e.footprint.dense]
 
 
 def _others(previous: list[PointLight], lights: list[PointLight]) -> int:
