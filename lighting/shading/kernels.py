@@ -41,6 +41,8 @@ _NEAR_BOX2 = (2 * NEAR) ** 2
 #: Points per block: the block's inputs and factors stay in the first-level cache
 #: while every light passes over them.
 BLOCK = 512
+#: Points a clustered tile's spans are widened to a multiple of: the widest float32 vector (16 lanes).
+_CLUSTER_LANES = 16
 #: Absolute slack (frame units, where coordinates are <= 1) on the grid's cell bounds.
 _CELL_SLACK = 1e-12
 #: Columns of a light table row (see `light_table`).
@@ -92,20 +94,33 @@ def attenuated_cosine(lx, ly, lz, nx, ny, nz, neg_inv_r, one):
 
 @njit(inline="always", **_jit)
 def block_factors(x, y, z, nx, ny, nz, p64, ids, start, stop, light, out, first):
-    """out[first:first + stop - start] = att * ndotl of points start..stop-1 under one light-table row.
+    """out[first:first + stop - start] = att * ndotl of points start..stop-1 under one light-table row:
+    a far row (the mesh a point from there) by its direction and one attenuation, a near one by
+    `near_factors` (which see for `p64` and `ids`)."""
+    if light[FAR] == 0:
+        near_factors(x, y, z, nx, ny, nz, p64, ids, start, stop, light, out, first)
+        return
+    if start < 0 or first < 0:  # never (see `near_factors`)
+        return
+    fx, fy, fz = np.float32(light[FAR_DIR]), np.float32(light[FAR_DIR + 1]), np.float32(light[FAR_DIR + 2])
+    att = np.float32(light[FAR_ATT])
+    for j in range(stop - start):
+        i = start + j
+        cosine = nx[i] * fx + ny[i] * fy + nz[i] * fz
+        out[first + j] = (cosine if cosine > 0 else np.float32(0.0)) * att
+
+
+@njit(inline="always", **_jit)
+def near_factors(x, y, z, nx, ny, nz, p64, ids, start, stop, light, out, first):
+    """`block_factors` of a near light-table row, the only kind the grid's kernels meet: without the far
+    row's branch, which costs such a loop over a short run of points about 0.1 us a call.
 
     Point i's float64 offset is p64[ids[i]] (p64[i] when `ids` is empty).
     """
+    if start < 0 or first < 0:  # never: tells LLVM the indices below are not negative, so numba's
+        return  # wrap-around of negative indices drops out and the loops vectorise (8x faster)
     count = stop - start
     one = np.float32(1.0)
-    if light[FAR] != 0:  # the mesh is a point from there: a direction and one attenuation
-        fx, fy, fz = np.float32(light[FAR_DIR]), np.float32(light[FAR_DIR + 1]), np.float32(light[FAR_DIR + 2])
-        att = np.float32(light[FAR_ATT])
-        for j in range(count):
-            i = start + j
-            cosine = nx[i] * fx + ny[i] * fy + nz[i] * fz
-            out[first + j] = (cosine if cosine > 0 else np.float32(0.0)) * att
-        return
     qx, qy, qz = np.float32(light[Q64]), np.float32(light[Q64 + 1]), np.float32(light[Q64 + 2])
     neg_inv_r = -np.float32(light[INV_R])
     near = False  # a flag, not a count: numba sums integers in int64, which halves the loop's vector width
@@ -313,7 +328,7 @@ def footprints(sorted_points, order, p64, lo, hi, cell, dims, offsets, table, ce
         for r in range(runs[i], runs[i + 1]):
             for start in range(starts[r], ends[r], BLOCK):
                 stop = min(start + BLOCK, ends[r])
-                block_factors(x, y, z, nx, ny, nz, p64, order, start, stop, light, factor, 0)
+                near_factors(x, y, z, nx, ny, nz, p64, order, start, stop, light, factor, 0)
                 visited += stop - start
                 for j in range(stop - start):  # written always, kept if lit: no branch to mispredict
                     vertices[kept] = order[start + j]
@@ -376,39 +391,70 @@ def cluster_shade(sorted_points, order, p64, table, pieces, first, tile, was_lit
     base + that sum as `write_all` writes it after a re-sum (rounding bound 0); lit[m] += the points
     light m lights. A tile with no piece whose was_lit[t] is 0 (its rows hold the base already) is left
     alone. The sums are not kept: the local layer is not written. Calls on disjoint tile ranges, each
-    with its own `lit`, may run at the same time."""
+    with its own `lit`, may run at the same time.
+
+    A light's pieces in a tile are evaluated as one span, widened to whole vectors (`_CLUSTER_LANES`)
+    inside the tile: the points the widening adds lie outside its culling sphere, so they add +0.0 to
+    their sums, which leaves them as they were, and the loops run whole vectors."""
     x, y, z = sorted_points[0], sorted_points[1], sorted_points[2]
     nx, ny, nz = sorted_points[3], sorted_points[4], sorted_points[5]
     count = len(order)
+    lanes = _CLUSTER_LANES
     factor = np.empty(tile, dtype=np.float32)
     acc = np.empty((3, tile), dtype=np.float64)
-    red, green, blue = acc[0], acc[1], acc[2]
     for t in range(low, high):
         if first[t + 1] == first[t] and was_lit[t] == 0:
             continue
         begin = t * tile
         size = min(begin + tile, count) - begin
-        for j in range(size):
-            red[j], green[j], blue[j] = 0.0, 0.0, 0.0
-        for p in range(first[t], first[t + 1]):
+        for k in range(3):
+            row = acc[k]
+            for j in range(size):
+                row[j] = 0.0
+        p = first[t]
+        while p < first[t + 1]:
             m, start, stop = pieces[p, 0], pieces[p, 1], pieces[p, 2]
+            p += 1
+            while p < first[t + 1] and pieces[p, 0] == m:  # the light's other runs in this tile
+                stop = pieces[p, 2]
+                p += 1
+            low_j = (start - begin) // lanes * lanes
+            high_j = min(size, (stop - begin + lanes - 1) // lanes * lanes)
+            if low_j < 0:  # never (see `near_factors`)
+                continue
             light = table[m]
-            block_factors(x, y, z, nx, ny, nz, p64, order, start, stop, light, factor, 0)
-            cr, cg, cb = light[COLOR], light[COLOR + 1], light[COLOR + 2]
-            shift = start - begin
+            near_factors(x, y, z, nx, ny, nz, p64, order, begin + low_j, begin + high_j, light, factor, 0)
+            span = high_j - low_j
+            for k in range(3):  # one channel a loop: the loop's two arrays are told apart, so it vectorises
+                color = light[COLOR + k]
+                row = acc[k]
+                for j in range(span):
+                    row[low_j + j] += np.float64(factor[j]) * color
             hits = 0
-            for j in range(stop - start):
-                f = np.float64(factor[j])
-                red[shift + j] += f * cr
-                green[shift + j] += f * cg
-                blue[shift + j] += f * cb
+            for j in range(span):
                 hits += factor[j] > 0
             lit[m] += hits
+        _write_tile(out, base, order, acc, begin, size)
+
+
+@njit(inline="always", **_jit)
+def _write_tile(out, base, order, acc, begin, size):
+    """out[order[begin + j]] = base + float32(acc[:, j]) for j < size: `_plus_local` with a bound of 0, the
+    ambient's row read once when the base is one row (the sums are >= 0: a zero sum adds +0.0 either way)."""
+    red, green, blue = acc[0], acc[1], acc[2]
+    if base.shape[0] == 1:
+        b0, b1, b2 = base[0, 0], base[0, 1], base[0, 2]
         for j in range(size):
             v = order[begin + j]
-            out[v, 0] = _plus_local(base, 0, v, red[j], 0.0)
-            out[v, 1] = _plus_local(base, 1, v, green[j], 0.0)
-            out[v, 2] = _plus_local(base, 2, v, blue[j], 0.0)
+            out[v, 0] = b0 + np.float32(red[j])
+            out[v, 1] = b1 + np.float32(green[j])
+            out[v, 2] = b2 + np.float32(blue[j])
+        return
+    for j in range(size):
+        v = order[begin + j]
+        out[v, 0] = base[v, 0] + np.float32(red[j])
+        out[v, 1] = base[v, 1] + np.float32(green[j])
+        out[v, 2] = base[v, 2] + np.float32(blue[j])
 
 
 @njit(**_jit)
