@@ -9,7 +9,8 @@ Prints one table (median milliseconds per update, speed-ups, cache memory):
 - the contribution cache and index memory of the many-lights case;
 - many lights in motion (`bench_moving`): 256 lights of ~0.5 % with all or 64 of them moving every
   frame, 4,096 lights of ~0.05 % all moving, on the 500k grid, the engine kept across frames, each
-  beside all-pairs `shade` of the same lights measured in turn with it (the same machine minute).
+  beside all-pairs `shade` of the same lights measured in turn with it (the same machine minute),
+  and in runs of consecutive frames between those; then the first drag after such frames.
 
 Run: .venv/bin/python bench/bench_engine.py [--quick | --moving]
 """
@@ -226,7 +227,10 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
 
 def bench_moving(table, side: int, count: int, reach: float, moving: list[int], frames: int) -> None:
     """The engine kept across frames while `m` of `count` small lights move every frame (the first m of
-    the list, each a small step), against all-pairs `shade` of the same lights, measured in turn."""
+    the list, each a small step), against all-pairs `shade` of the same lights. Two orders: in turn (an
+    update, then a `shade`: both see the same machine load, and `shade`'s 18 MB pass evicts the
+    engine's arrays from the cache between its frames), and consecutive (`frames` updates back to back,
+    as in a viewer whose frames only shade, between the `shade`s of the in-turn rounds)."""
     mesh = height_field(side)
     lights = small_lights(count, reach)
     label = f"{mesh.vertex_count // 1000}k vertices, {count} lights of ~{100 * reach:g}%"
@@ -235,44 +239,62 @@ def bench_moving(table, side: int, count: int, reach: float, moving: list[int], 
     steps = iter(range(1, 10**9))
     for m in moving:
         frame_lights = []  # the frames' light lists, made beforehand: the timing is the update's alone
-        for _ in range(frames + 1):
+        for _ in range(3 * frames + 1):
             dx = 1e-4 * (next(steps) % 200)  # back and forth over 0.02, so the lights stay on the grid
             lights[:m] = [
                 dataclasses.replace(li, position=(li.position[0] + dx, *li.position[1:])) for li in lights[:m]
             ]
             frame_lights.append(list(lights))
         engine.update(frame_lights[0])
-        plain, every = [], []
+        plain, every, consecutive = [], [], []
         with PeakMemory() as memory:
-            for frame in frame_lights[1:]:  # in turn, so both see the same machine load
+            for k, frame in enumerate(frame_lights[1 : frames + 1]):  # in turn: the same machine load
                 every.append(median_ms(lambda: engine.update(frame), 1))  # noqa: B023 - called right here
                 plain.append(median_ms(lambda: shade(mesh, frame), 1))  # noqa: B023
+                cold, warm = frame_lights[frames + 1 + 2 * k : frames + 3 + 2 * k]
+                engine.update(cold)  # the first after a `shade` is not counted: its caches are cold
+                consecutive.append(median_ms(lambda: engine.update(warm), 1))  # noqa: B023
         plain_ms, every_ms = float(np.median(plain)), float(np.median(every))
+        consecutive_ms = float(np.median(consecutive))
         worst = float(abs(engine.update(lights) - shade(mesh, lights)).max())
         s = engine.stats
         row(table, f"{label}: shade (all pairs), in turn", f"{plain_ms:.1f} ms")
+        memory_note = (
+            f"cache {s.cache_bytes / 2**20:.1f} MiB, index {s.index_bytes / 2**20:.1f} MiB;"
+            f" peak +{memory.extra:.0f} MiB (both); max |diff| {worst:.1e}"
+        )
+        kind = "clustered" if s.cache_bytes == 0 else "edited"
         row(
             table,
-            f"{label}: engine, {m} of {count} moving",
+            f"{label}: engine, {m} of {count} moving, in turn",
             f"{every_ms:.2f} ms",
-            f"x{plain_ms / every_ms:.1f} vs shade; {'clustered' if s.cache_bytes == 0 else 'edited'}; cache"
-            f" {s.cache_bytes / 2**20:.1f} MiB, index {s.index_bytes / 2**20:.1f} MiB; peak +{memory.extra:.0f} MiB"
-            f" (both); max |diff| {worst:.1e}",
+            f"x{plain_ms / every_ms:.1f} vs shade; {kind}; {memory_note}",
+        )
+        row(
+            table,
+            f"{label}: engine, {m} of {count} moving, consecutive",
+            f"{consecutive_ms:.2f} ms",
+            f"x{plain_ms / consecutive_ms:.1f} vs shade; {kind}",
         )
         middle = count // 2  # then one light dragged: the first edit makes the entries a clustered frame left out
-        dragged = list(lights)
-        dragged[middle] = dataclasses.replace(lights[middle], position=(0.1, 0.1, 0.02))
+        firsts, seconds = [], []
         with PeakMemory() as memory:
-            first_edit = median_ms(lambda: engine.update(dragged), 1)  # noqa: B023 - called right here
-        dragged[middle] = dataclasses.replace(lights[middle], position=(0.11, 0.1, 0.02))
-        second_edit = median_ms(lambda: engine.update(dragged), 1)  # noqa: B023
+            for k in range(5):  # the first round also loads the drag's compiled code (once per process)
+                engine.update(frame_lights[-1 - k % 2])  # all m moved since the last update
+                dragged = list(frame_lights[-1 - k % 2])
+                dragged[middle] = dataclasses.replace(lights[middle], position=(0.1, 0.1 + 0.01 * k, 0.02))
+                firsts.append(median_ms(lambda: engine.update(dragged), 1))  # noqa: B023 - called right here
+                dragged[middle] = dataclasses.replace(lights[middle], position=(0.11, 0.1 + 0.01 * k, 0.02))
+                seconds.append(median_ms(lambda: engine.update(dragged), 1))  # noqa: B023
         engine.update(lights)
+        first_edit = float(np.median(firsts))
         row(
             table,
             f"{label}: first drag after {m} moved",
             f"{first_edit:.2f} ms",
-            f"x{plain_ms / first_edit:.1f} vs shade; the next drag {second_edit:.3f} ms; cache"
-            f" {engine.stats.cache_bytes / 2**20:.1f} MiB; peak +{memory.extra:.0f} MiB",
+            f"x{plain_ms / first_edit:.1f} vs shade (median of 5 rounds; the first {firsts[0]:.1f} ms);"
+            f" the next drag {float(np.median(seconds)):.3f} ms; cache {engine.stats.cache_bytes / 2**20:.1f} MiB;"
+            f" peak +{memory.extra:.0f} MiB",
         )
 
 

@@ -760,7 +760,7 @@ def test_many_lights_on_a_cloud_of_points_and_a_line_go_clustered_as_shade():
 @settings(max_examples=150, deadline=None)
 @given(edit_sequences())
 def test_random_edit_sequences_match_shade_when_any_change_goes_clustered(case):
-    """Every frame whose changed lights are at least half the list takes the clustered path (from one
+    """Every frame whose changed lights are at least a quarter of the list takes the clustered path (from one
     light on): what it leaves, lazily made entries and layers, must serve every later edit."""
     with mock.patch.object(engine_module, "_CLUSTERED_LIGHTS", 1):
         assert_engine_follows_shade(*case)

@@ -17,8 +17,8 @@ ambient)` while doing only the work the change since the last call needs:
   changed is accumulated again. Nothing changed: nothing computed. The usual
   frame of a drag, one small light moved, is one compiled call (`kernels.moved`)
   doing what the general path does, in its order;
-- clustered: when many lights changed at once (`_CLUSTERED_LIGHTS`, half the
-  list), matching and editing light by light costs more than recomputing
+- clustered: when many lights changed at once (`_CLUSTERED_LIGHTS`, a quarter of
+  the list), matching and editing light by light costs more than recomputing
   them all: their runs are binned into tiles of sorted vertices and each
   tile summed over its lights in list order (`kernels.cluster_shade`), what
   the general path's re-sum gives, bit for bit. Such a frame keeps no
@@ -80,10 +80,13 @@ _REACH_SLACK = 1e-30
 #: Deltas (lights edited together) from which the local layer's edit and the rows' rewrite are each one
 #: compiled call over the deltas joined, not one per delta: a call costs microseconds, a join a copy.
 _JOINED_DELTAS = 8
-#: Changed lights (and at least half the list) from which an update recomputes every light together,
-#: clustered (`FrameEngine._clustered`), instead of matching each light and editing its footprint: per
-#: light, Python costs several microseconds where the compiled tiles cost a fraction of one.
+#: Changed lights (and at least `_CLUSTERED_SHARE` of the list) from which an update recomputes every
+#: light together, clustered (`FrameEngine._clustered`), instead of matching each light and editing its
+#: footprint: per light, Python costs several microseconds where the compiled tiles cost a fraction of one.
 _CLUSTERED_LIGHTS = 64
+#: The share of the list that must have changed for a clustered frame: a changed light edited costs
+#: about eight times its share of a clustered frame (64 of 256 moving: 5.2 ms edited, 2.6 clustered).
+_CLUSTERED_SHARE = 0.25
 #: Sorted positions per tile of a clustered frame: the tile's float64 sums stay in the second-level
 #: cache while its lights pass; a light's run is cut at the tiles' bounds.
 _CLUSTER_TILE = 512
@@ -327,7 +330,7 @@ class FrameEngine:
         else:
             unmatched = _unmatched(previous, lights)
         entries = None
-        if len(unmatched) >= _CLUSTERED_LIGHTS and 2 * len(unmatched) >= len(lights):
+        if len(unmatched) >= _CLUSTERED_LIGHTS and len(unmatched) >= _CLUSTERED_SHARE * len(lights):
             if positions is None:
                 check_lights(lights)
                 positions = _positions(lights)

@@ -150,6 +150,13 @@ def near_factors(x, y, z, nx, ny, nz, p64, ids, start, stop, light, out, first):
             )
 
 
+@njit(**_jit)
+def near_run(x, y, z, nx, ny, nz, p64, ids, start, stop, light, out):
+    """`near_factors` into out[:stop - start], as a call of its own: the grid's loops call it on their
+    runs, where inlined into their long bodies it ran some 20% slower."""
+    near_factors(x, y, z, nx, ny, nz, p64, ids, start, stop, light, out, 0)
+
+
 def _shade(x, y, z, nx, ny, nz, p64, lights, ambient, out):
     """out (V, 3) float32 = ambient + Σ color * factor over the light table, summed in table order.
 
@@ -328,7 +335,7 @@ def footprints(sorted_points, order, p64, lo, hi, cell, dims, offsets, table, ce
         for r in range(runs[i], runs[i + 1]):
             for start in range(starts[r], ends[r], BLOCK):
                 stop = min(start + BLOCK, ends[r])
-                near_factors(x, y, z, nx, ny, nz, p64, order, start, stop, light, factor, 0)
+                near_run(x, y, z, nx, ny, nz, p64, order, start, stop, light, factor)
                 visited += stop - start
                 for j in range(stop - start):  # written always, kept if lit: no branch to mispredict
                     vertices[kept] = order[start + j]
@@ -423,7 +430,7 @@ def cluster_shade(sorted_points, order, p64, table, pieces, first, tile, was_lit
             if low_j < 0:  # never (see `near_factors`)
                 continue
             light = table[m]
-            near_factors(x, y, z, nx, ny, nz, p64, order, begin + low_j, begin + high_j, light, factor, 0)
+            near_run(x, y, z, nx, ny, nz, p64, order, begin + low_j, begin + high_j, light, factor)
             span = high_j - low_j
             for k in range(3):  # one channel a loop: the loop's two arrays are told apart, so it vectorises
                 color = light[COLOR + k]
