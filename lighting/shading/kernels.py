@@ -153,7 +153,8 @@ def near_factors(x, y, z, nx, ny, nz, p64, ids, start, stop, light, out, first):
 @njit(**_jit)
 def near_run(x, y, z, nx, ny, nz, p64, ids, start, stop, light, out):
     """`near_factors` into out[:stop - start], as a call of its own: the grid's loops call it on their
-    runs, where inlined into their long bodies it ran some 20% slower."""
+    runs and the error's on a triangle's samples, where inlined into their long bodies it ran 10-20%
+    slower."""
     near_factors(x, y, z, nx, ny, nz, p64, ids, start, stop, light, out, 0)
 
 
@@ -649,7 +650,10 @@ def _triangle_errors(
         for m in range(len(lights)):
             if reach[m]:
                 light = lights[m]
-                block_factors(px, py, pz, qx, qy, qz, here, empty, 0, samples, light, factor, 0)
+                if light[FAR] == 0:
+                    near_run(px, py, pz, qx, qy, qz, here, empty, 0, samples, light, factor)
+                else:
+                    block_factors(px, py, pz, qx, qy, qz, here, empty, 0, samples, light, factor, 0)
                 cr, cg, cb = np.float32(light[COLOR]), np.float32(light[COLOR + 1]), np.float32(light[COLOR + 2])
                 for s in range(samples):
                     f = factor[s] if facing[s] else np.float32(0.0)
