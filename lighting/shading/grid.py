@@ -19,8 +19,12 @@ from ..mesh import Mesh
 from .compiled import kernels
 from .shade import PARALLEL_PAIRS
 
-#: Target number of vertices per occupied grid cell.
-PER_CELL = 16
+#: Vertices per occupied grid cell, at least and at most: a light's cell runs cost about 0.1 us each
+#: whatever their length, and its query reaches past its sphere by up to a cell. On a large mesh 64 (a
+#: surface's cells about 8 x 8 vertices) halves a many-lights frame against 16 for the same drag
+#: (`bench_engine.py`); a small mesh keeps `CELLS` cells, so that a small light visits a small share of it.
+PER_CELL = (16, 64)
+CELLS = 4096
 
 
 class GridArrays(NamedTuple):
@@ -44,15 +48,18 @@ class VertexGrid:
     gathered once in that order (`sorted`, (6, V) float32), so the vertices of a
     run of cells along x are one contiguous slice. `offsets[c]:offsets[c + 1]`
     is cell c's range. The cell size is chosen for about `per_cell` vertices per
-    occupied cell, whatever the mesh's dimension (volume, surface, line). Built by
+    occupied cell (by default from `PER_CELL` and `CELLS`), whatever the mesh's
+    dimension (volume, surface, line). Built by
     compiled loops on every core (`kernels.cell_counts`, `grid_fill`, `gather`): a few passes over the vertices.
     """
 
-    def __init__(self, frame: ShadingFrame, per_cell: int = PER_CELL) -> None:
+    def __init__(self, frame: ShadingFrame, per_cell: int | None = None) -> None:
         start = time.perf_counter()
         coords = (frame.x, frame.y, frame.z)
         self.lo = np.array([float(c.min()) for c in coords])
         self.hi = np.array([float(c.max()) for c in coords])
+        if per_cell is None:
+            per_cell = min(PER_CELL[1], max(PER_CELL[0], len(coords[0]) // CELLS))
         ids, pieces, total = self._cells(coords, self.hi - self.lo, per_cell)
         self.order, self.offsets = self._sorted(ids, pieces, total)
         count = len(self.order)
