@@ -6,7 +6,7 @@ import math
 import reprlib
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from itertools import compress, count
+from itertools import compress, count, repeat
 
 #: Largest color component accepted: far above any display, yet a float32 sum
 #: of millions of such lights stays finite.
@@ -69,6 +69,7 @@ class PointLight:
 
 def check_lights(lights: Sequence[PointLight]) -> None:
     """A ValueError naming the first item of `lights` that is not a PointLight, before reading their fields."""
-    wrong = next(compress(count(), (not isinstance(light, PointLight) for light in lights)), None)
-    if wrong is not None:
-        raise ValueError(f"lights[{wrong}]: expected a PointLight, got {lights[wrong]!r}")
+    if all(map(isinstance, lights, repeat(PointLight))):  # one C loop: thousands of lights a frame
+        return
+    wrong = next(compress(count(), (not isinstance(light, PointLight) for light in lights)))
+    raise ValueError(f"lights[{wrong}]: expected a PointLight, got {lights[wrong]!r}")

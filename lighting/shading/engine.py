@@ -482,13 +482,9 @@ class FrameEngine:
         self._local_stale, self._local_zero = True, False  # the sums were not kept: `_materialize` makes them
         self._clusters = tile_pieces
         self._error, self._edits = 0.0, 0
-        totals = self._totals = _Totals()
+        totals = self._totals = _Totals()  # the counts the stats report; `_materialize` counts the rest
         totals.disabled = len(lights) - len(on)
         totals.unreached = int(np.count_nonzero(kind == 0))
-        totals.local_lights = int(np.count_nonzero(lit))
-        totals.local_size = int(lit.sum())
-        colors = [on[i].color for i in np.flatnonzero(kind).tolist()]
-        totals.brightness = float(sum(map(max, colors)))
         self._dense, self._positions = dense, positions
         self._entries = None
         self._written = None

@@ -409,16 +409,17 @@ def cluster_shade(sorted_points, order, p64, table, pieces, first, tile, was_lit
     count = len(order)
     lanes = _CLUSTER_LANES
     factor = np.empty(tile, dtype=np.float32)
-    acc = np.empty((3, tile), dtype=np.float64)
-    for t in range(low, high):
+    acc = np.empty((3, tile), dtype=np.float64)  # indexed in two dimensions: a row view made in a loop costs
+    for t in range(low, high):  # its reference counting at every pass
         if first[t + 1] == first[t] and was_lit[t] == 0:
             continue
         begin = t * tile
         size = min(begin + tile, count) - begin
+        if begin < 0:  # never (see `near_factors`)
+            continue
         for k in range(3):
-            row = acc[k]
             for j in range(size):
-                row[j] = 0.0
+                acc[k, j] = 0.0
         p = first[t]
         while p < first[t + 1]:
             m, start, stop = pieces[p, 0], pieces[p, 1], pieces[p, 2]
@@ -428,16 +429,14 @@ def cluster_shade(sorted_points, order, p64, table, pieces, first, tile, was_lit
                 p += 1
             low_j = (start - begin) // lanes * lanes
             high_j = min(size, (stop - begin + lanes - 1) // lanes * lanes)
-            if low_j < 0:  # never (see `near_factors`)
+            if low_j < 0 or m < 0:  # never
                 continue
-            light = table[m]
-            near_run(x, y, z, nx, ny, nz, p64, order, begin + low_j, begin + high_j, light, factor)
+            near_run(x, y, z, nx, ny, nz, p64, order, begin + low_j, begin + high_j, table[m], factor)
             span = high_j - low_j
             for k in range(3):  # one channel a loop: the loop's two arrays are told apart, so it vectorises
-                color = light[COLOR + k]
-                row = acc[k]
+                color = table[m, COLOR + k]
                 for j in range(span):
-                    row[low_j + j] += np.float64(factor[j]) * color
+                    acc[k, low_j + j] += np.float64(factor[j]) * color
             hits = 0
             for j in range(span):
                 hits += factor[j] > 0
@@ -449,20 +448,19 @@ def cluster_shade(sorted_points, order, p64, table, pieces, first, tile, was_lit
 def _write_tile(out, base, order, acc, begin, size):
     """out[order[begin + j]] = base + float32(acc[:, j]) for j < size: `_plus_local` with a bound of 0, the
     ambient's row read once when the base is one row (the sums are >= 0: a zero sum adds +0.0 either way)."""
-    red, green, blue = acc[0], acc[1], acc[2]
     if base.shape[0] == 1:
         b0, b1, b2 = base[0, 0], base[0, 1], base[0, 2]
         for j in range(size):
             v = order[begin + j]
-            out[v, 0] = b0 + np.float32(red[j])
-            out[v, 1] = b1 + np.float32(green[j])
-            out[v, 2] = b2 + np.float32(blue[j])
+            out[v, 0] = b0 + np.float32(acc[0, j])
+            out[v, 1] = b1 + np.float32(acc[1, j])
+            out[v, 2] = b2 + np.float32(acc[2, j])
         return
     for j in range(size):
         v = order[begin + j]
-        out[v, 0] = base[v, 0] + np.float32(red[j])
-        out[v, 1] = base[v, 1] + np.float32(green[j])
-        out[v, 2] = base[v, 2] + np.float32(blue[j])
+        out[v, 0] = base[v, 0] + np.float32(acc[0, j])
+        out[v, 1] = base[v, 1] + np.float32(acc[1, j])
+        out[v, 2] = base[v, 2] + np.float32(acc[2, j])
 
 
 @njit(**_jit)
