@@ -87,9 +87,9 @@ _CLUSTERED_LIGHTS = 64
 #: The share of the list that must have changed for a clustered frame: a changed light edited costs
 #: about eight times its share of a clustered frame (64 of 256 moving: 5.2 ms edited, 2.6 clustered).
 _CLUSTERED_SHARE = 0.25
-#: Sorted positions per tile of a clustered frame: the tile's float64 sums stay in the second-level
+#: Sorted positions per tile of a clustered frame: the tile's float64 sums (24 KB) stay in the first-level
 #: cache while its lights pass; a light's run is cut at the tiles' bounds.
-_CLUSTER_TILE = 512
+_CLUSTER_TILE = 1024
 #: New lights (to cull and evaluate) from which the engine splits them over the cores: a small
 #: light's work (thousands of vertices) is about what waking the second thread costs.
 _PARALLEL_LIGHTS = 16
@@ -452,15 +452,14 @@ class FrameEngine:
             stats.resummed_base = True
             self._shade_base(dense, ambient, len(sparse) > 0, stats)
             self._ambient = ambient
-        lit = np.zeros(len(sparse), dtype=np.int64)
         tile_pieces = np.diff(first)
         if len(sparse):
             out, base = self._out, self._base_layer()
             # tiles no light lit in the last clustered frame (nor since) hold the base already, if the same
             unknown = self._clusters is None or base_changed
             was_lit = np.ones(len(tile_pieces), dtype=np.int64) if unknown else self._clusters
-            counts = np.zeros((kernels.cores(), len(table)), dtype=np.int64)  # one row per core's piece
-            rows = iter(counts)  # made here: a worker taking the GIL to allocate may wait a switch interval
+            lit = np.zeros((kernels.cores(), len(table)), dtype=np.int64)  # one row per core's piece
+            rows = iter(lit)  # made here: a worker taking the GIL to allocate may wait a switch interval
 
             def tiles(low: int, high: int) -> None:
                 kernels.cluster_shade(
@@ -469,8 +468,7 @@ class FrameEngine:
                 )  # fmt: skip
 
             kernels.rows(tiles, len(tile_pieces), visited + len(out), PARALLEL_PAIRS, align=1)
-            lit = counts.sum(axis=0)[culled_kind == 1]
-            kind[sparse[lit > 0]] = 1
+            kind[sparse[lit.any(axis=0)[culled_kind == 1]]] = 1
             stats.vertices_written = int(np.count_nonzero(tile_pieces | was_lit)) * _CLUSTER_TILE
         else:  # no light reaches a vertex but through the base
             self._totals = _Totals()  # no sparse light applied: `_write_all` copies the base

@@ -396,8 +396,8 @@ def cluster_shade(sorted_points, order, p64, table, pieces, first, tile, was_lit
     """For the tiles low <= t < high of `cluster_bins`: each point's local layer value summed from zero
     over the pieces of its tile (table row, start, stop) in light order, float64(factor) * color in
     float64 (the sum `accumulate` makes of the same lights' footprints, bit for bit), and its output row
-    base + that sum as `write_all` writes it after a re-sum (rounding bound 0); lit[m] += the points
-    light m lights. A tile with no piece whose was_lit[t] is 0 (its rows hold the base already) is left
+    base + that sum as `write_all` writes it after a re-sum (rounding bound 0); lit[m] = 1 where light m
+    lights a point. A tile with no piece whose was_lit[t] is 0 (its rows hold the base already) is left
     alone. The sums are not kept: the local layer is not written. Calls on disjoint tile ranges, each
     with its own `lit`, may run at the same time.
 
@@ -437,10 +437,11 @@ def cluster_shade(sorted_points, order, p64, table, pieces, first, tile, was_lit
                 color = table[m, COLOR + k]
                 for j in range(span):
                     acc[k, low_j + j] += np.float64(factor[j]) * color
-            hits = 0
-            for j in range(span):
-                hits += factor[j] > 0
-            lit[m] += hits
+            if not lit[m]:  # found lit once, in any tile: not looked for again
+                for j in range(span):
+                    if factor[j] > 0:
+                        lit[m] = 1
+                        break
         _write_tile(out, base, order, acc, begin, size)
 
 
