@@ -10,7 +10,8 @@ Prints one table (median milliseconds per update, speed-ups, cache memory):
 - many lights in motion (`bench_moving`): 256 lights of ~0.5 % with all or 64 of them moving every
   frame, 4,096 lights of ~0.05 % all moving, on the 500k grid, the engine kept across frames, each
   beside all-pairs `shade` of the same lights measured in turn with it (the same machine minute),
-  and in runs of consecutive frames between those; then the first drag after such frames.
+  and in runs of consecutive frames between those, and one call of the all-pairs C loop
+  (`bench/shade_loop.c`, built with gcc); then the first drag after such frames.
 
 Run: .venv/bin/python bench/bench_engine.py [--quick | --moving]
 """
@@ -19,9 +20,12 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
+from bench_shade import build_c_loop, c_caller
 from machine import PeakMemory, machine_name, median_ms
 
 from lighting import Lighting, Mesh, PointLight, shade
@@ -225,12 +229,13 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
     row(table, f"{label}: nothing changed", f"{still_ms:.3f} ms")
 
 
-def bench_moving(table, side: int, count: int, reach: float, moving: list[int], frames: int) -> None:
+def bench_moving(table, side: int, count: int, reach: float, moving: list[int], frames: int, c_loop) -> None:
     """The engine kept across frames while `m` of `count` small lights move every frame (the first m of
     the list, each a small step), against all-pairs `shade` of the same lights. Two orders: in turn (an
     update, then a `shade`: both see the same machine load, and `shade`'s 18 MB pass evicts the
     engine's arrays from the cache between its frames), and consecutive (`frames` updates back to back,
-    as in a viewer whose frames only shade, between the `shade`s of the in-turn rounds)."""
+    as in a viewer whose frames only shade, between the `shade`s of the in-turn rounds). Beside them, one
+    call of the all-pairs C loop (`bench/shade_loop.c`, vectorised by gcc, one core) on the same lights."""
     mesh = height_field(side)
     lights = small_lights(count, reach)
     label = f"{mesh.vertex_count // 1000}k vertices, {count} lights of ~{100 * reach:g}%"
@@ -259,6 +264,9 @@ def bench_moving(table, side: int, count: int, reach: float, moving: list[int], 
         worst = float(abs(engine.update(lights) - shade(mesh, lights)).max())
         s = engine.stats
         row(table, f"{label}: shade (all pairs), in turn", f"{plain_ms:.1f} ms")
+        c_call, _ = c_caller(c_loop, mesh, frame_lights[frames])
+        c_ms = median_ms(c_call, 1)
+        row(table, f"{label}: C loop (all pairs, one core)", f"{c_ms:.1f} ms", f"x{plain_ms / c_ms:.2f} vs shade")
         memory_note = (
             f"cache {s.cache_bytes / 2**20:.1f} MiB, index {s.index_bytes / 2**20:.1f} MiB;"
             f" peak +{memory.extra:.0f} MiB (both); max |diff| {worst:.1e}"
@@ -305,21 +313,23 @@ def main() -> None:
     args = parser.parse_args()
     table: list[tuple[str, str, str]] = []
     print(f"machine: {machine_name()}")
-    print(f"{'case':<58} {'median':>14}  notes")
-    if args.quick:
-        bench_full(table, 316, 5)
-        bench_many(table, 316, 64, 0.005, 50)
-        bench_moving(table, 316, 256, 0.005, [256, 64], 5)
-    elif args.moving:
-        bench_moving(table, 707, 256, 0.005, [256, 64], 9)
-        bench_moving(table, 707, 4096, 0.0005, [4096], 5)
-    else:
-        bench_full(table, 316, 15)
-        bench_full(table, 1000, 9)
-        bench_many(table, 707, 256, 0.005, 300)
-        bench_many(table, 1000, 256, 0.005, 300)
-        bench_moving(table, 707, 256, 0.005, [256, 64], 9)
-        bench_moving(table, 707, 4096, 0.0005, [4096], 5)
+    with tempfile.TemporaryDirectory() as folder:
+        c_loop = build_c_loop(Path(folder), "C vec")
+        print(f"{'case':<58} {'median':>14}  notes")
+        if args.quick:
+            bench_full(table, 316, 5)
+            bench_many(table, 316, 64, 0.005, 50)
+            bench_moving(table, 316, 256, 0.005, [256, 64], 5, c_loop)
+        elif args.moving:
+            bench_moving(table, 707, 256, 0.005, [256, 64], 9, c_loop)
+            bench_moving(table, 707, 4096, 0.0005, [4096], 5, c_loop)
+        else:
+            bench_full(table, 316, 15)
+            bench_full(table, 1000, 9)
+            bench_many(table, 707, 256, 0.005, 300)
+            bench_many(table, 1000, 256, 0.005, 300)
+            bench_moving(table, 707, 256, 0.005, [256, 64], 9, c_loop)
+            bench_moving(table, 707, 4096, 0.0005, [4096], 5, c_loop)
 
 
 if __name__ == "__main__":

@@ -75,13 +75,13 @@ def build_c_loop(folder: Path, name: str) -> ctypes.CDLL:
     return lib
 
 
-def c_caller(lib: ctypes.CDLL, mesh: Mesh):
+def c_caller(lib: ctypes.CDLL, mesh: Mesh, lights: list[PointLight] = LIGHTS, ambient=AMBIENT):
     """A no-argument call of the C loop on the mesh's frame data, and its output (3, V)."""
     frame = mesh.frame
-    table = frame_lights(mesh)
+    table = frame_lights(mesh, lights)
     columns = [*range(kernels.Q64, kernels.Q64 + 3), kernels.INV_R, *range(kernels.COLOR, kernels.COLOR + 3)]
     rows = np.ascontiguousarray(table[:, columns], dtype=np.float32)
-    ambient = np.array(AMBIENT, dtype=np.float32)
+    ambient = np.array(ambient, dtype=np.float32)
     rgb = np.empty((3, mesh.vertex_count), dtype=np.float32)
     ptr = [a.ctypes.data_as(ctypes.c_void_p) for a in (frame.x, frame.y, frame.z, frame.nx, frame.ny, frame.nz)]
     args = (ctypes.c_int(mesh.vertex_count), *ptr, ctypes.c_int(len(rows)), rows.ctypes, ambient.ctypes)
@@ -104,9 +104,9 @@ def kernel_caller(mesh: Mesh, cores: bool):
     return (lambda: rows(0, mesh.vertex_count)), rgb
 
 
-def frame_lights(mesh: Mesh) -> np.ndarray:
-    """LIGHTS as the kernel's light table in the mesh's frame."""
-    return light_table(mesh.frame, reaching_lights(mesh.frame, LIGHTS, *mesh.bounds, ShadeStats()))
+def frame_lights(mesh: Mesh, lights: list[PointLight] = LIGHTS) -> np.ndarray:
+    """The lights (LIGHTS by default) as the kernel's light table in the mesh's frame."""
+    return light_table(mesh.frame, reaching_lights(mesh.frame, lights, *mesh.bounds, ShadeStats()))
 
 
 def cell(t: dict[str, float], peak: dict[str, float], evals: int, name: str, ratio: bool = False) -> str:

@@ -27,7 +27,7 @@ from app.model.error_watch import AutoChoice, ErrorWatch
 from app.model.heatmap import DIFFERENCE_TOP, STOPS, heat_top
 from app.model.keys import KEYS
 from app.model.panel_refresh import REFRESH_HZ
-from app.model.picking import project
+from app.model.picking import project_points
 from app.model.scene import DEFAULT_SCENE, RENDER_PATHS, TARGET_KINDS, VIEW_MODES, Edit, Scene
 from app.model.stats import FrameStats
 from lighting.io.load import EXTENSIONS
@@ -753,12 +753,14 @@ def draw_divider(x: float, height: float) -> None:
 
 def draw_marker_labels(scene: Scene, width: float, height: float) -> None:
     """The number of lights 1-9 (their keys) beside their markers, over the scene."""
+    labelled = scene.lights[:9]
+    if not labelled or not (width > 0 and height > 0):
+        return
     draw = imgui.get_background_draw_list()
     white, black = imgui.IM_COL32(255, 255, 255, 255), imgui.IM_COL32(0, 0, 0, 255)
-    for index, light in enumerate(scene.lights[:9]):
-        at = project(scene.camera, np.array(light.position), width, height)
-        if at is None or not (0 <= at[0] <= width and 0 <= at[1] <= height):
-            continue
-        x, y = at[0] + 11, at[1] - 20
+    xy, _, ok = project_points(scene.camera, np.array([light.position for light in labelled]), width, height)
+    inside = ok & (xy[:, 0] >= 0) & (xy[:, 0] <= width) & (xy[:, 1] >= 0) & (xy[:, 1] <= height)
+    for index in np.flatnonzero(inside).tolist():  # one projection for the nine: each costs ~0.1 ms
+        x, y = float(xy[index, 0]) + 11, float(xy[index, 1]) - 20
         draw.add_text((x + 1, y + 1), black, str(index + 1))
         draw.add_text((x, y), white, str(index + 1))
