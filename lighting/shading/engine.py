@@ -441,34 +441,37 @@ class FrameEngine:
         kind[places[~culled]] = 2  # spheres holding the whole mesh
         places, table, centers, reaches = places[culled], table[culled], centers[culled], reaches[culled]
         grid = self.grid.arrays
-        culled_kind, pieces, first, visited = kernels.cluster_bins(
-            *grid, centers, reaches, DENSE_FRACTION * len(self._out), _CLUSTER_TILE
-        )
-        kind[places[culled_kind == 2]] = 2
-        sparse = places[culled_kind == 1]
+        too_many, bound = kernels.cluster_kinds(*grid[3:], centers, reaches, DENSE_FRACTION * len(self._out))
+        kind[places[too_many]] = 2
+        sparse = places[~too_many]
         dense = [on[i] for i in np.flatnonzero(kind == 2).tolist()]
         base_changed = ambient != self._ambient or dense != self._dense_lights()
         if base_changed:
             stats.resummed_base = True
             self._shade_base(dense, ambient, len(sparse) > 0, stats)
             self._ambient = ambient
-        tile_pieces = np.diff(first)
+        tile_pieces = np.zeros(-(-len(self._out) // _CLUSTER_TILE), dtype=np.int64)
+        visited = 0
         if len(sparse):
             out, base = self._out, self._base_layer()
             # tiles no light lit in the last clustered frame (nor since) hold the base already, if the same
             unknown = self._clusters is None or base_changed
             was_lit = np.ones(len(tile_pieces), dtype=np.int64) if unknown else self._clusters
+            radii = np.where(too_many, -1.0, reaches)  # the sparse lights' spheres: the dense ones not shaded
             lit = np.zeros((kernels.cores(), len(table)), dtype=np.int64)  # one row per core's piece
-            rows = iter(lit)  # made here: a worker taking the GIL to allocate may wait a switch interval
+            rows, pairs = iter(lit), []  # made here: a worker taking the GIL to allocate may wait a switch interval
 
             def tiles(low: int, high: int) -> None:
-                kernels.cluster_shade(
-                    grid.sorted_points, grid.order, grid.p64, table, pieces, first, _CLUSTER_TILE, was_lit,
-                    base, out, next(rows), low, high,
+                pairs.append(
+                    kernels.cluster_shade(
+                        *grid, table, centers, radii, _CLUSTER_TILE, was_lit, base, out, next(rows), tile_pieces,
+                        low, high,
+                    )
                 )  # fmt: skip
 
-            kernels.rows(tiles, len(tile_pieces), visited + len(out), PARALLEL_PAIRS, align=1)
-            kind[sparse[lit.any(axis=0)[culled_kind == 1]]] = 1
+            kernels.rows(tiles, len(tile_pieces), bound + len(out), PARALLEL_PAIRS, align=1)
+            visited = sum(pairs)
+            kind[sparse[lit.any(axis=0)[~too_many]]] = 1
             stats.vertices_written = int(np.count_nonzero(tile_pieces | was_lit)) * _CLUSTER_TILE
         else:  # no light reaches a vertex but through the base
             self._totals = _Totals()  # no sparse light applied: `_write_all` copies the base

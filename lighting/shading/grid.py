@@ -156,7 +156,8 @@ class VertexGrid:
     def runs(self, center: Sequence[float], radius: float) -> tuple[np.ndarray, np.ndarray]:
         """Start and end positions (in sorted order) of the runs of cells a sphere overlaps (`kernels.grid_runs`)."""
         query = (np.array([center], dtype=np.float64), np.array([radius], dtype=np.float64))
-        starts, ends, _ = kernels.grid_runs(self.lo, self.hi, self.cell, self.dims, self.offsets, *query)
+        everywhere = (0, len(self.order))  # no cut to a range of sorted positions
+        starts, ends, _ = kernels.grid_runs(self.lo, self.hi, self.cell, self.dims, self.offsets, *query, *everywhere)
         return starts, ends
 
 

@@ -251,15 +251,41 @@ def _candidates(starts, ends, runs, i):
     return candidates
 
 
+@njit(inline="always", **_jit)
+def _row_range(offsets, dims, begin, end):
+    """(first, last): the rows of cells, (z, y) ids, holding sorted positions begin <= p < end (a
+    binary search each): the other rows are not looked at."""
+    nx, rows = dims[0], dims[1] * dims[2]
+    low, high = 0, rows  # first: the first row ending after begin
+    while low < high:
+        middle = (low + high) // 2
+        if offsets[(middle + 1) * nx] > begin:
+            high = middle
+        else:
+            low = middle + 1
+    first = low
+    low, high = -1, rows - 1  # last: the last row starting before end
+    while low < high:
+        middle = (low + high + 1) // 2
+        if offsets[middle * nx] < end:
+            low = middle
+        else:
+            high = middle - 1
+    return first, low
+
+
 @njit(**_jit)
-def grid_runs(lo, hi, cell, dims, offsets, centers, radii):
-    """(starts, ends, first): the runs of sorted positions whose cells sphere i overlaps are
-    starts[r]:ends[r] for first[i] <= r < first[i + 1]; a negative radius asks for none.
+def grid_runs(lo, hi, cell, dims, offsets, centers, radii, begin, end):
+    """(starts, ends, first): the runs of sorted positions whose cells sphere i overlaps, cut to the
+    positions begin <= p < end (0 and the point count: all of them), are starts[r]:ends[r] for
+    first[i] <= r < first[i + 1]; a negative radius asks for none.
 
     One run per (z, y) row of cells the sphere reaches, trimmed along x to the sphere's chord
-    through that row; rows whose chord misses the points' box [lo, hi] and empty runs are dropped.
-    Cell indices are those of the points (`_cell_index`), so the runs hold every point in the sphere.
+    through that row; rows whose chord misses the points' box [lo, hi], rows outside [begin, end)
+    and empty runs are dropped. Cell indices are those of the points (`_cell_index`), so the runs
+    hold every point in the sphere.
     """
+    first_row, last_row = _row_range(offsets, dims, begin, end)
     lights = len(radii)
     first = np.zeros(lights + 1, dtype=np.int64)
     spans = np.zeros((lights, 4), dtype=np.int64)
@@ -285,6 +311,8 @@ def grid_runs(lo, hi, cell, dims, offsets, centers, radii):
         for iz in range(spans[i, 2], spans[i, 3] + 1):
             gz = _slab_gap(cz, lo[2], cell, iz)
             for iy in range(spans[i, 0], spans[i, 1] + 1):
+                if not first_row <= iz * dims[1] + iy <= last_row:
+                    continue
                 gy = _slab_gap(cy, lo[1], cell, iy)
                 room = r * r - gz * gz - gy * gy
                 if not room >= 0:
@@ -293,10 +321,10 @@ def grid_runs(lo, hi, cell, dims, offsets, centers, radii):
                 if cx + half < lo[0] - _CELL_SLACK or cx - half > hi[0] + _CELL_SLACK:
                     continue
                 row = (iz * dims[1] + iy) * dims[0]
-                start = offsets[row + _cell_index(cx - half, lo[0], cell, dims[0] - 1)]
-                end = offsets[row + _cell_index(cx + half, lo[0], cell, dims[0] - 1) + 1]
-                if end > start:
-                    starts[runs], ends[runs] = start, end
+                run_start = max(begin, offsets[row + _cell_index(cx - half, lo[0], cell, dims[0] - 1)])
+                run_end = min(end, offsets[row + _cell_index(cx + half, lo[0], cell, dims[0] - 1) + 1])
+                if run_end > run_start:
+                    starts[runs], ends[runs] = run_start, run_end
                     runs += 1
     first[lights] = runs
     return starts, ends, first
@@ -310,7 +338,7 @@ def footprints(sorted_points, order, p64, lo, hi, cell, dims, offsets, table, ce
     it lights a point of them (factor > 0), else 0; the vertex ids (mesh order) and factors of the
     points light i lights are vertices[first[i]:first[i + 1]], factors[...] (in run order, one array
     for all lights); visited the points evaluated."""
-    starts, ends, runs = grid_runs(lo, hi, cell, dims, offsets, centers, reaches)
+    starts, ends, runs = grid_runs(lo, hi, cell, dims, offsets, centers, reaches, 0, len(order))
     lights = len(reaches)
     kind = np.zeros(lights, dtype=np.int8)
     capacity = 0
@@ -348,70 +376,84 @@ def footprints(sorted_points, order, p64, lo, hi, cell, dims, offsets, table, ce
 
 
 @njit(**_jit)
-def cluster_bins(sorted_points, order, p64, lo, hi, cell, dims, offsets, centers, reaches, dense_limit, tile):
-    """(kind, pieces, first, visited): the lights of a clustered frame (culling spheres centers[i],
-    reaches[i], see `grid_runs`) binned into the tiles of `tile` consecutive sorted positions their runs
-    overlap. kind[i] is 2 (dense) when its runs hold more than `dense_limit` points, as `footprints`
-    decides (not binned), 1 when they hold any, else 0. Tile t's pieces are the rows
-    first[t] <= p < first[t + 1] of `pieces` (P, 3) int64: light, start, stop, a run cut at the tile's
-    bounds, in light order (a light's runs are disjoint); visited the points of all runs, the pairs the
-    tiles' evaluation computes (those `footprints` computes)."""
-    starts, ends, runs = grid_runs(lo, hi, cell, dims, offsets, centers, reaches)
+def cluster_kinds(lo, hi, cell, dims, offsets, centers, reaches, dense_limit):
+    """(dense, bound) of the lights of a clustered frame (culling spheres centers[i], reaches[i], see
+    `grid_runs`): dense[i] where light i's runs hold more than `dense_limit` points, as `footprints`
+    decides; bound the points the rows of cells their spheres span hold, summed (at least the pairs
+    the frame evaluates). A light's bound is two lookups per layer of cells; its runs are counted
+    only where that exceeds the limit."""
     lights = len(reaches)
-    tiles = (len(order) + tile - 1) // tile
-    kind = np.zeros(lights, dtype=np.int8)
-    first = np.zeros(tiles + 1, dtype=np.int64)
-    visited = 0
+    dense = np.zeros(lights, dtype=np.bool_)
+    exact = np.full(lights, -1.0)  # the radii of the lights to count run by run (-1: none)
+    nx, ny, nz = dims[0], dims[1], dims[2]
+    total = 0
+    counted = False
     for i in range(lights):
-        candidates = _candidates(starts, ends, runs, i)
-        if candidates > dense_limit:
-            kind[i] = 2
-        elif candidates > 0:
-            kind[i] = 1
-            visited += candidates
-            for r in range(runs[i], runs[i + 1]):
-                for t in range(starts[r] // tile, (ends[r] - 1) // tile + 1):
-                    first[t + 1] += 1
-    for t in range(tiles):
-        first[t + 1] += first[t]
-    pieces = np.empty((first[tiles], 3), dtype=np.int64)
-    fill = np.empty(tiles, dtype=np.int64)
-    for t in range(tiles):
-        fill[t] = first[t]
-    for i in range(lights):
-        if kind[i] != 1:
-            continue
-        for r in range(runs[i], runs[i + 1]):
-            for t in range(starts[r] // tile, (ends[r] - 1) // tile + 1):
-                p = fill[t]
-                pieces[p, 0] = i
-                pieces[p, 1] = max(starts[r], t * tile)
-                pieces[p, 2] = min(ends[r], (t + 1) * tile)
-                fill[t] = p + 1
-    return kind, pieces, first, visited
+        r = reaches[i]
+        y0 = _cell_index(centers[i, 1] - r, lo[1], cell, ny - 1)
+        y1 = _cell_index(centers[i, 1] + r, lo[1], cell, ny - 1)
+        z0 = _cell_index(centers[i, 2] - r, lo[2], cell, nz - 1)
+        z1 = _cell_index(centers[i, 2] + r, lo[2], cell, nz - 1)
+        points = 0
+        for iz in range(z0, z1 + 1):
+            points += offsets[(iz * ny + y1 + 1) * nx] - offsets[(iz * ny + y0) * nx]
+        total += points
+        if points > dense_limit:
+            exact[i] = r
+            counted = True
+    if counted:
+        starts, ends, runs = grid_runs(lo, hi, cell, dims, offsets, centers, exact, 0, offsets[len(offsets) - 1])
+        for i in range(lights):
+            dense[i] = exact[i] >= 0 and _candidates(starts, ends, runs, i) > dense_limit
+    return dense, total
 
 
 @njit(**_jit)
-def cluster_shade(sorted_points, order, p64, table, pieces, first, tile, was_lit, base, out, lit, low, high):
-    """For the tiles low <= t < high of `cluster_bins`: each point's local layer value summed from zero
-    over the pieces of its tile (table row, start, stop) in light order, float64(factor) * color in
-    float64 (the sum `accumulate` makes of the same lights' footprints, bit for bit), and its output row
-    base + that sum as `write_all` writes it after a re-sum (rounding bound 0); lit[m] = 1 where light m
-    lights a point. A tile with no piece whose was_lit[t] is 0 (its rows hold the base already) is left
-    alone. The sums are not kept: the local layer is not written. Calls on disjoint tile ranges, each
-    with its own `lit`, may run at the same time.
+def cluster_shade(
+    sorted_points, order, p64, lo, hi, cell, dims, offsets, table, centers, radii, tile, was_lit, base, out,
+    lit, pieces_per_tile, low, high,
+):  # fmt: skip
+    """For the tiles low <= t < high of `tile` consecutive sorted positions: the runs of the lights
+    (culling spheres centers[m], radii[m]; -1 for a light not to shade) cut to them (`grid_runs`),
+    binned into the tiles in light order, pieces_per_tile[t] their count; then each point's local layer
+    value summed from zero over the pieces of its tile in light order, float64(factor) * color in float64
+    (the sum `accumulate` makes of the same lights' footprints, bit for bit), and its output row base +
+    that sum as `write_all` writes it after a re-sum (rounding bound 0); lit[m] = 1 where light m lights
+    a point. A tile with no piece whose was_lit[t] is 0 (its rows hold the base already) is left alone.
+    The sums are not kept: the local layer is not written. Returns the pairs evaluated (the runs'
+    points). Calls on disjoint tile ranges, each with its own `lit`, may run at the same time.
 
     A light's pieces in a tile are evaluated as one span, widened to whole vectors (`_CLUSTER_LANES`)
     inside the tile: the points the widening adds lie outside its culling sphere, so they add +0.0 to
     their sums, which leaves them as they were, and the loops run whole vectors."""
+    count = len(order)
+    starts, ends, runs = grid_runs(lo, hi, cell, dims, offsets, centers, radii, low * tile, min(high * tile, count))
+    tiles = high - low
+    first = np.zeros(tiles + 1, dtype=np.int64)  # tile low + u's pieces: first[u] <= p < first[u + 1]
+    visited = 0
+    for r in range(runs[len(radii)]):
+        visited += ends[r] - starts[r]
+        for t in range(starts[r] // tile, (ends[r] - 1) // tile + 1):
+            first[t - low + 1] += 1
+    for u in range(tiles):
+        pieces_per_tile[low + u] = first[u + 1]
+        first[u + 1] += first[u]
+    pieces = np.empty((first[tiles], 3), dtype=np.int64)  # light, start, stop: a run cut at a tile's bounds
+    fill = first[:tiles].copy()
+    for m in range(len(radii)):
+        for r in range(runs[m], runs[m + 1]):
+            for t in range(starts[r] // tile, (ends[r] - 1) // tile + 1):
+                p = fill[t - low]
+                pieces[p, 0], pieces[p, 1], pieces[p, 2] = m, max(starts[r], t * tile), min(ends[r], (t + 1) * tile)
+                fill[t - low] = p + 1
     x, y, z = sorted_points[0], sorted_points[1], sorted_points[2]
     nx, ny, nz = sorted_points[3], sorted_points[4], sorted_points[5]
-    count = len(order)
     lanes = _CLUSTER_LANES
     factor = np.empty(tile, dtype=np.float32)
     acc = np.empty((3, tile), dtype=np.float64)  # indexed in two dimensions: a row view made in a loop costs
-    for t in range(low, high):  # its reference counting at every pass
-        if first[t + 1] == first[t] and was_lit[t] == 0:
+    for u in range(tiles):  # its reference counting at every pass
+        t = low + u
+        if first[u + 1] == first[u] and was_lit[t] == 0:
             continue
         begin = t * tile
         size = min(begin + tile, count) - begin
@@ -420,11 +462,11 @@ def cluster_shade(sorted_points, order, p64, table, pieces, first, tile, was_lit
         for k in range(3):
             for j in range(size):
                 acc[k, j] = 0.0
-        p = first[t]
-        while p < first[t + 1]:
+        p = first[u]
+        while p < first[u + 1]:
             m, start, stop = pieces[p, 0], pieces[p, 1], pieces[p, 2]
             p += 1
-            while p < first[t + 1] and pieces[p, 0] == m:  # the light's other runs in this tile
+            while p < first[u + 1] and pieces[p, 0] == m:  # the light's other runs in this tile
                 stop = pieces[p, 2]
                 p += 1
             low_j = (start - begin) // lanes * lanes
@@ -443,6 +485,7 @@ def cluster_shade(sorted_points, order, p64, table, pieces, first, tile, was_lit
                         lit[m] = 1
                         break
         _write_tile(out, base, order, acc, begin, size)
+    return visited
 
 
 @njit(inline="always", **_jit)
