@@ -403,11 +403,11 @@ class FrameEngine:
         kept = min(len(previous), len(lights))
         before = self._positions if self._positions is not None else _positions(previous)
         other = np.fromiter(map(is_not, previous, lights), np.bool_, kept)
-        moved = other & (positions[:kept] != before[:kept]).any(axis=1)
+        moved = kernels.moved_rows(positions, before, other)
         same_place = np.flatnonzero(other & ~moved).tolist()
-        unequal = np.zeros(kept, dtype=np.bool_)
-        unequal[[i for i in same_place if previous[i] != lights[i]]] = True
-        return np.flatnonzero(moved | unequal).tolist() + list(range(kept, len(lights)))
+        if same_place:
+            moved[[i for i in same_place if previous[i] != lights[i]]] = True
+        return np.flatnonzero(moved).tolist() + list(range(kept, len(lights)))
 
     def _clustered(
         self,

@@ -551,6 +551,19 @@ def spheres(table, half_extent, margin, slack):
 
 
 @njit(**_jit)
+def moved_rows(positions, before, other):
+    """moved[i] = other[i] and positions[i] != before[i] (any coordinate), for i < len(other): which of a
+    long list's lights moved since the last update (`FrameEngine._unmatched_many`), in one pass where
+    numpy's compare and reduction cost tens of microseconds in a frame's cold caches."""
+    moved = np.zeros(len(other), dtype=np.bool_)
+    for i in range(len(other)):
+        if other[i]:
+            for k in range(3):
+                moved[i] |= positions[i, k] != before[i, k]
+    return moved
+
+
+@njit(**_jit)
 def accumulate(layer, vertices, factors, color, low, high):
     """layer[v, k] += float64(factor) * color[k] for each (v, factor) with low <= v < high, k = r, g, b,
     in order (float64): calls on disjoint vertex ranges may run at the same time."""
