@@ -59,7 +59,7 @@ from ..light import PointLight, check_lights, color_vector
 from ..mesh import Mesh
 from .compiled import kernels
 from .grid import VertexGrid, vertex_grid
-from .shade import F32_MAX, FAR, PARALLEL_PAIRS, near, near_table, reaches_box, shade_into
+from .shade import F32_MAX, FAR, PARALLEL_PAIRS, light_fields, near, near_table, reaches_box, shade_into
 from .tiled_engine import TiledEngines
 
 #: A light whose candidates exceed this fraction of the mesh is evaluated on the
@@ -403,9 +403,9 @@ class FrameEngine:
         kept = min(len(previous), len(lights))
         before = self._positions if self._positions is not None else _positions(previous)
         other = np.fromiter(map(is_not, previous, lights), np.bool_, kept)
-        moved = kernels.moved_rows(positions, before, other)
-        same_place = np.flatnonzero(other & ~moved).tolist()
-        if same_place:
+        moved, in_place = kernels.moved_rows(positions, before, other)
+        if in_place:
+            same_place = np.flatnonzero(other & ~moved).tolist()
             moved[[i for i in same_place if previous[i] != lights[i]]] = True
         return np.flatnonzero(moved).tolist() + list(range(kept, len(lights)))
 
@@ -428,18 +428,16 @@ class FrameEngine:
         for later edits, are computed when an update edits one (`_materialize`)."""
         enabled = np.fromiter(map(attrgetter("enabled"), lights), np.bool_, len(lights))
         on = list(compress(lights, enabled.tolist()))
-        stats.changed = int(np.count_nonzero(enabled[unmatched]))
+        stats.changed = len(unmatched) if len(on) == len(lights) else int(np.count_nonzero(enabled[unmatched]))
         kind = np.zeros(len(on), dtype=np.int8)  # 0 lights nothing, 1 sparse (lights a vertex), 2 dense
-        frame = self._frame
-        q = frame.to_local(positions[enabled])
-        nearby = near(q)
+        points = positions if len(on) == len(lights) else positions[enabled]
+        nearby, table, centers, reaches, culled = kernels.placed_lights(points, *light_fields(on), *self._placing)
         for i in np.flatnonzero(~nearby).tolist():  # far: the mesh a point from there
             kind[i] = 2 if reaches_box(on[i], *self.mesh.bounds) else 0
-        places = np.flatnonzero(nearby)
-        table = near_table(frame, q[places], [on[i] for i in places.tolist()])
-        centers, reaches, culled = kernels.spheres(table, frame.half_extent, _REACH_MARGIN, _REACH_SLACK)
-        kind[places[~culled]] = 2  # spheres holding the whole mesh
-        places, table, centers, reaches = places[culled], table[culled], centers[culled], reaches[culled]
+        kind[nearby & ~culled] = 2  # spheres holding the whole mesh
+        places = np.flatnonzero(nearby & culled)
+        if len(places) < len(on):
+            table, centers, reaches = table[places], centers[places], reaches[places]
         grid = self.grid.arrays
         too_many, bound = kernels.cluster_kinds(*grid[3:], centers, reaches, DENSE_FRACTION * len(self._out))
         kind[places[too_many]] = 2

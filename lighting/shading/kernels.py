@@ -551,16 +551,39 @@ def spheres(table, half_extent, margin, slack):
 
 
 @njit(**_jit)
+def placed_lights(positions, radii, colors, exponent, origin, far, scale, largest, half_extent, margin, slack):
+    """(nearby, table, centers, reaches, culled) of lights at world `positions` (L, 3) in one call, as
+    `ShadingFrame.to_local`, `near_flags`, `near_rows` and `spheres` give them one after the other:
+    whether each is near, their light-table rows, culling spheres and whether the sphere misses part of
+    the mesh (meaningless for far lights). The arguments after the colors are the engine's `Placing`.
+    One call where those four, with numpy's indexing between them, cost a clustered frame ~0.2 ms."""
+    count = len(radii)
+    q = np.empty((count, 3))
+    for i in range(count):
+        for k in range(3):
+            q[i, k] = _frame_units(positions[i, k], exponent, origin[k])
+    nearby = np.empty(count, dtype=np.bool_)
+    near_flags(q, far, nearby)
+    table = np.zeros((count, ROW))
+    near_rows(table, q, radii, colors, scale, largest)
+    centers, reaches, culled = spheres(table, half_extent, margin, slack)
+    return nearby, table, centers, reaches, culled
+
+
+@njit(**_jit)
 def moved_rows(positions, before, other):
-    """moved[i] = other[i] and positions[i] != before[i] (any coordinate), for i < len(other): which of a
-    long list's lights moved since the last update (`FrameEngine._unmatched_many`), in one pass where
-    numpy's compare and reduction cost tens of microseconds in a frame's cold caches."""
+    """(moved, in_place): moved[i] = other[i] and positions[i] != before[i] (any coordinate), for
+    i < len(other), and how many others are in place: which of a long list's lights moved since the last
+    update (`FrameEngine._unmatched_many`), in one pass where numpy's compares and reductions cost tens
+    of microseconds each in a frame's cold caches."""
     moved = np.zeros(len(other), dtype=np.bool_)
+    in_place = 0
     for i in range(len(other)):
         if other[i]:
             for k in range(3):
                 moved[i] |= positions[i, k] != before[i, k]
-    return moved
+            in_place += not moved[i]
+    return moved, in_place
 
 
 @njit(**_jit)

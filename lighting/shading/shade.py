@@ -95,11 +95,15 @@ def near_table(frame: ShadingFrame, q_local: np.ndarray, lights: Sequence[PointL
     read them (see `kernels`), built for all at once."""
     table = np.zeros((len(lights), kernels.ROW))
     if lights:
-        radii = np.fromiter(map(attrgetter("radius"), lights), np.float64, len(lights))
-        colors = np.fromiter(chain.from_iterable(map(attrgetter("color"), lights)), np.float64, 3 * len(lights))
-        colors = colors.reshape(-1, 3)
-        kernels.near_rows(table, np.asarray(q_local, dtype=np.float64), radii, colors, frame.scale, F32_MAX)
+        kernels.near_rows(table, np.asarray(q_local, dtype=np.float64), *light_fields(lights), frame.scale, F32_MAX)
     return table
+
+
+def light_fields(lights: Sequence[PointLight]) -> tuple[np.ndarray, np.ndarray]:
+    """The lights' radii (L,) and colors (L, 3), float64, each read in one pass."""
+    radii = np.fromiter(map(attrgetter("radius"), lights), np.float64, len(lights))
+    colors = np.fromiter(chain.from_iterable(map(attrgetter("color"), lights)), np.float64, 3 * len(lights))
+    return radii, colors.reshape(-1, 3)
 
 
 def light_table(frame: ShadingFrame, lights: Sequence[tuple[PointLight, LocalLight]]) -> np.ndarray:
