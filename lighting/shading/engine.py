@@ -19,8 +19,8 @@ ambient)` while doing only the work the change since the last call needs:
   doing what the general path does, in its order;
 - clustered: when many lights changed at once (`_CLUSTERED_LIGHTS`, a quarter of
   the list), matching and editing light by light costs more than recomputing
-  them all: their runs are binned into tiles of sorted vertices and each
-  tile summed over its lights in list order (`kernels.cluster_shade`), what
+  them all: each core cuts their runs to its tiles of sorted vertices and
+  sums each tile over its lights in list order (`kernels.cluster_shade`), what
   the general path's re-sum gives, bit for bit. Such a frame keeps no
   footprints; the first edit after it makes them (`_materialize`).
 
@@ -292,7 +292,7 @@ class FrameEngine:
         self._view.flags.writeable = False
         self._entries: list[_Entry] | None = []  # None after a clustered frame, until needed (`_materialize`)
         self._dense: list[PointLight] = []  # a clustered frame's dense lights, in list order (base layer)
-        #: after a clustered frame, its pieces per tile (`kernels.cluster_bins`): the tiles whose rows
+        #: after a clustered frame, its pieces per tile (`kernels.cluster_shade`): the tiles whose rows
         #: hold more than the base; None when an update of another kind came since
         self._clusters: np.ndarray | None = None
         self._positions: np.ndarray | None = None  # a clustered frame's light positions (`_positions`)
@@ -419,12 +419,12 @@ class FrameEngine:
     ) -> None:
         """Many lights changed: every light recomputed together, clustered, as `_edit` would after a re-sum.
 
-        The lights' arrays are built in one go; far lights, spheres holding the mesh and lights whose runs
-        exceed the dense limit join the base, as `_footprints` decides; the others' runs are binned into
-        tiles of sorted positions (`kernels.cluster_bins`), and each tile's points summed over its lights in
-        list order (`kernels.cluster_shade`, on every core): the local layer's re-sum and the output
-        written with it, bit for bit what the general path's re-sum gives, at a cost growing with the
-        pairs and vertices, not with the lights. No footprint is kept: the entries, and their footprints
+        The lights are placed and culled in one call (`kernels.placed_lights`); far lights, spheres holding
+        the mesh and lights whose runs exceed the dense limit (`kernels.cluster_kinds`) join the base, as
+        `_footprints` decides; each core cuts the others' runs to its tiles of sorted positions and sums
+        each tile's points over its lights in list order (`kernels.cluster_shade`): the local layer's re-sum
+        and the output written with it, bit for bit what the general path's re-sum gives, at a cost growing
+        with the pairs and vertices, not with the lights. No footprint is kept: the entries, and their footprints
         for later edits, are computed when an update edits one (`_materialize`)."""
         enabled = np.fromiter(map(attrgetter("enabled"), lights), np.bool_, len(lights))
         on = list(compress(lights, enabled.tolist()))

@@ -2,7 +2,7 @@
 
 Built once per mesh on first need (`vertex_grid`, kept by `Mesh.derived`), by compiled loops on every
 core; a light's sphere then yields the few contiguous runs of vertices its cells overlap
-(`kernels.grid_runs`, inside `kernels.footprints` and `kernels.moved`).
+(`kernels.grid_runs`, inside `kernels.footprints`, `kernels.moved` and `kernels.cluster_shade`).
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ CELLS = 4096
 
 class GridArrays(NamedTuple):
     """What the compiled cell walks read of a grid, in their argument order (`kernels.footprints`,
-    `kernels.moved`): a named record passed as `*grid.arrays`."""
+    `kernels.moved`, `kernels.cluster_shade`): a named record passed as `*grid.arrays`."""
 
     sorted_points: np.ndarray  # (6, V) float32 coordinates and normals in cell order
     order: np.ndarray  # (V,) int32 mesh vertex id of each sorted position
