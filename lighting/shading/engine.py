@@ -323,12 +323,17 @@ class FrameEngine:
         lights = list(lights)
         previous = self._lights
         positions = None
-        if len(lights) >= _CLUSTERED_LIGHTS and 2 * _others(previous, lights) >= len(lights):
-            check_lights(lights)
-            positions = _positions(lights)  # many other objects: compared in bulk, by position first
-            unmatched = self._unmatched_many(previous, lights, positions)
-        else:
+        if len(lights) < _CLUSTERED_LIGHTS:
             unmatched = _unmatched(previous, lights)
+        else:
+            other = list(map(is_not, previous, lights))  # which are other objects: in C, no call per light
+            if 2 * (other.count(True) + len(lights) - len(other)) >= len(lights):
+                check_lights(lights)
+                positions = _positions(lights)  # many other objects: compared in bulk, by position first
+                unmatched = self._unmatched_many(previous, lights, positions, other)
+            else:
+                unmatched = [i for i in compress(count(), other) if previous[i] != lights[i]]
+                unmatched += range(len(other), len(lights))
         entries = None
         if len(unmatched) >= _CLUSTERED_LIGHTS and len(unmatched) >= _CLUSTERED_SHARE * len(lights):
             if positions is None:
@@ -395,14 +400,17 @@ class FrameEngine:
             stats.vertices_written = sum(map(len, touched))
         return entries
 
-    def _unmatched_many(self, previous: list[PointLight], lights: list[PointLight], positions: np.ndarray) -> list[int]:
+    def _unmatched_many(
+        self, previous: list[PointLight], lights: list[PointLight], positions: np.ndarray, others: list[bool]
+    ) -> list[int]:
         """`_unmatched` for lists of many other objects: a light at another position than the previous one
         at its index differs, whatever else; only those at the same position are compared whole (their
-        color, radius or toggle may differ). Positions of `lights` (`_positions`) are given, the previous
-        ones kept from a clustered frame or taken again."""
-        kept = min(len(previous), len(lights))
+        color, radius or toggle may differ). Positions of `lights` (`_positions`) and which are other
+        objects than the previous ones at their index are given, the previous positions kept from a
+        clustered frame or taken again."""
+        kept = len(others)
         before = self._positions if self._positions is not None else _positions(previous)
-        other = np.fromiter(map(is_not, previous, lights), np.bool_, kept)
+        other = np.array(others, dtype=np.bool_)
         moved, in_place = kernels.moved_rows(positions, before, other)
         if in_place:
             same_place = np.flatnonzero(other & ~moved).tolist()
@@ -889,12 +897,6 @@ def _unmatched(previous: list[PointLight], lights: list[PointLight]) -> list[int
 def _applied_dense(entries: list[_Entry]) -> list[PointLight]:
     """The lights of the applied dense entries, in list order: what the base layer sums."""
     return [e.light for e in entries if e.applied and e.footprint.dense]
-
-
-def _others(previous: list[PointLight], lights: list[PointLight]) -> int:
-    """How many of `lights` are not the same object as `previous`'s at their index (in C: no call per light)."""
-    kept = min(len(previous), len(lights))
-    return len(lights) - kept + sum(map(is_not, previous, lights))
 
 
 def _positions(lights: list[PointLight]) -> np.ndarray:
