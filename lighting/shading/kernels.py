@@ -364,6 +364,8 @@ def footprints(sorted_points, order, p64, lo, hi, cell, dims, offsets, table, ce
         for r in range(runs[i], runs[i + 1]):
             for start in range(starts[r], ends[r], BLOCK):
                 stop = min(start + BLOCK, ends[r])
+                if start < 0 or kept < 0:  # never (see `near_factors`)
+                    continue
                 near_run(x, y, z, nx, ny, nz, p64, order, start, stop, light, factor)
                 visited += stop - start
                 for j in range(stop - start):  # written always, kept if lit: no branch to mispredict
