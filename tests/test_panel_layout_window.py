@@ -64,7 +64,7 @@ def test_no_widget_moves_while_the_mouse_moves_over_the_panel_and_the_readouts_c
 
 
 def panel_height(viewer) -> float:
-    _, y0, _, y1 = viewer.controls.gui_rect
+    _, y0, _, y1 = viewer.controls.panel.rect
     return y1 - y0
 
 
@@ -106,7 +106,7 @@ def test_every_item_can_be_scrolled_into_view_at_1280x720_with_8_lights_and_a_gl
     resize(x, 1280, 720)  # as a window manager fits the window to the screen after it opened
     scroll_to_the_end(x)
     status = min(rect[1] for label, rect in drawn.find("messages: saved files"))
-    _, y0, _, y1 = x.viewer.controls.gui_rect
+    _, y0, _, y1 = x.viewer.controls.panel.rect
     assert y1 <= 720
     for key in (("button", "Save rig"), ("button", "Load rig"), ("collapsing_header", "Controls")):
         top, bottom = drawn.items[key][1], drawn.items[key][3]
@@ -119,13 +119,13 @@ def test_every_item_can_be_scrolled_into_view_at_1280x720_with_8_lights_and_a_gl
 
 def test_dragging_the_panels_title_bar_leaves_the_panel_where_it_is(open_viewer, room):
     x = XInput(open_viewer(room, SIZE))
-    before, camera = x.viewer.controls.gui_rect, (room.camera.yaw, room.camera.pitch)
+    before, camera = x.viewer.controls.panel.rect, (room.camera.yaw, room.camera.pitch)
     x.move(PANEL_WIDTH / 2, PANEL_MARGIN + 8)  # on the title bar
     x.run("mousedown", 1, frames=2)
     for k in range(1, 6):
         x.move(PANEL_WIDTH / 2 + 80 * k, PANEL_MARGIN + 8 + 30 * k, frames=2)
     x.run("mouseup", 1)
-    assert x.viewer.controls.gui_rect == before
+    assert x.viewer.controls.panel.rect == before
     assert (room.camera.yaw, room.camera.pitch) == camera  # nor did the drag reach the scene
 
 

@@ -407,14 +407,14 @@ def test_rig_results_show_in_view_without_moving_the_layout_and_a_success_clears
     x.move(*SCENE_SPOT)
     assert good.exists()
     (said,) = drawn.find("rig saved")
-    assert visible_in_panel(said[1], x.viewer.controls.gui_rect), said
+    assert visible_in_panel(said[1], x.viewer.controls.panel.rect), said
     assert drawn.layout() == before  # the message took no room from the widgets
 
     scene.rig_path = bad
     x.click(*drawn.center("button", "Load rig"))
     x.move(*SCENE_SPOT)
     (refused,) = drawn.find("refused")
-    assert visible_in_panel(refused[1], x.viewer.controls.gui_rect) and drawn.layout() == before
+    assert visible_in_panel(refused[1], x.viewer.controls.panel.rect) and drawn.layout() == before
     scene.rig_path = good
     x.click(*drawn.center("button", "Save rig"))
     x.move(*SCENE_SPOT)

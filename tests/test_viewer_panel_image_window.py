@@ -177,10 +177,10 @@ def test_an_open_combo_list_is_drawn_on_every_frame_and_once_closed_the_panel_is
     x.move(*SCENE_SPOT)  # the list stays open with the mouse elsewhere
     for _ in range(5):
         frame = viewer.screenshot()
-        assert viewer.panel_built and viewer.controls.gui_popup_open
+        assert viewer.panel_built and viewer.controls.panel.popup_open
         assert (panel_of(frame) != panel_of(before)).any(axis=2).sum() > 200  # the list of levels
     x.key("Escape")
-    assert not viewer.controls.gui_popup_open and not viewer.controls.quit_requested
+    assert not viewer.controls.panel.popup_open and not viewer.controls.quit_requested
     np.testing.assert_array_equal(settled(viewer), before)
 
 

@@ -144,10 +144,6 @@ class Controls:
         w = self.window_size[0]
         self.scene.camera.shift = self._free_margin() / w if w > 0 else 0.0
 
-    # the panel's state, as its parts were named before it became one value (read by tests)
-    gui_rect = property(lambda self: self.panel.rect)
-    gui_popup_open = property(lambda self: self.panel.popup_open)
-
     @property
     def divider_x(self) -> float | None:
         """The split view's divider (window x), where one is drawn; None otherwise."""
