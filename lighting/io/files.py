@@ -34,21 +34,34 @@ def read_file(path: Path, limit: int, what: str) -> bytes:
             raise ValueError(f"is a directory, not {what}") from None
         raise ValueError(f"cannot be read: {getattr(e, 'strerror', None) or e}") from None
     try:
-        info = os.fstat(fd)
-        if stat.S_ISDIR(info.st_mode):
-            raise ValueError(f"is a directory, not {what}")
-        if not stat.S_ISREG(info.st_mode):
-            raise ValueError(f"is not a regular file (a device, pipe or socket), not {what}")
-        size = info.st_size
+        problem = file_problem(os.fstat(fd), limit, what)
+        if problem:
+            raise ValueError(problem)
         with os.fdopen(fd, "rb", closefd=False) as f:
-            data = f.read(limit + 1) if size <= limit else b""
+            data = f.read(limit + 1)
     except OSError as e:
         raise ValueError(f"cannot be read: {e.strerror or e}") from None
     finally:
         os.close(fd)
-    if size > limit or len(data) > limit:  # len: the file grew while being read
-        raise ValueError(f"is {max(size, len(data)) / 2**20:.1f} MB, over the {limit / 2**20:g} MB limit for {what}")
+    if len(data) > limit:  # the file grew while being read
+        raise ValueError(_over_limit(len(data), limit, what))
     return data
+
+
+def file_problem(info: os.stat_result, limit: int, what: str) -> str | None:
+    """Why a file of this status cannot be read as `what` (without the path), or None: not a regular
+    file, or over `limit` bytes. For `read_file`, and for loaders whose library opens the file itself."""
+    if stat.S_ISDIR(info.st_mode):
+        return f"is a directory, not {what}"
+    if not stat.S_ISREG(info.st_mode):
+        return f"is not a regular file (a device, pipe or socket), not {what}"
+    if info.st_size > limit:
+        return _over_limit(info.st_size, limit, what)
+    return None
+
+
+def _over_limit(size: int, limit: int, what: str) -> str:
+    return f"is {size / 2**20:.1f} MB, over the {limit / 2**20:g} MB limit for {what}"
 
 
 def write_atomic(path: str | Path, data: bytes) -> None:

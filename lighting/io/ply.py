@@ -14,13 +14,12 @@ from __future__ import annotations
 
 import io
 import os
-import stat
 from pathlib import Path
 
 import numpy as np
 
 from ..mesh import Mesh
-from .files import MeshError
+from .files import MeshError, file_problem
 from .obj import _fromstring
 from .polygons import build_mesh, check_normals_choice
 
@@ -199,9 +198,6 @@ def _check_regular(path: Path, limit: int, what: str) -> None:
         raise MeshError(f"{path}: no such file") from None
     except (OSError, ValueError) as e:
         raise MeshError(f"{path}: cannot be read: {getattr(e, 'strerror', None) or e}") from None
-    if stat.S_ISDIR(info.st_mode):
-        raise MeshError(f"{path}: is a directory, not {what}")
-    if not stat.S_ISREG(info.st_mode):
-        raise MeshError(f"{path}: is not a regular file (a device, pipe or socket), not {what}")
-    if info.st_size > limit:
-        raise MeshError(f"{path}: is {info.st_size / 2**20:.1f} MB, over the {limit / 2**20:g} MB limit for {what}")
+    problem = file_problem(info, limit, what)
+    if problem:
+        raise MeshError(f"{path}: {problem}")
