@@ -9,6 +9,7 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from lighting.geometry.normals import CREASE_DEGREES
+from lighting.io.files import named
 from lighting.io.load import EXTENSIONS
 from lighting.io.obj import NORMALS
 from lighting.light import positive_finite
@@ -86,10 +87,8 @@ def replaced_input(written: Iterable[Path], inputs: Iterable[str | Path | None])
 
 
 def load_failure(path: object, error: Exception) -> str:
-    """The line for a scene that cannot be loaded, naming the file once (the loader's messages
-    usually start with it: "x.obj:2: v: bad number")."""
-    text = str(error)
-    return f"cannot load {text}" if text.startswith(str(path)) else f"cannot load {path}: {text}"
+    """The line for a scene that cannot be loaded, naming the file once (`lighting.io.files.named`)."""
+    return f"cannot load {named(path, error)}"
 
 
 def attach_values(argv: list[str], options: tuple[str, ...]) -> list[str]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from app.model.scene import Scene, load_scene
+from lighting.io.files import named
 from lighting.io.rig import RigError
 
 #: How many recently opened files the panel offers.
@@ -24,10 +25,8 @@ def open_scene(current: Scene, path: Path, aspect: float) -> Scene | None:
     try:
         scene = load_scene(path, aspect=aspect)
     except (RigError, OSError, ValueError) as e:
-        text = str(e)
-        reason = text if text.startswith(str(path)) else f"{path}: {text}"
         kept = current.path.name if current.path else "the current scene"
-        current.notify(f"cannot open {reason}; {kept} kept", error=True)
+        current.notify(f"cannot open {named(path, e)}; {kept} kept", error=True)
         return None
     scene.show_panel, scene.cull_back_faces = current.show_panel, current.cull_back_faces
     scene.screenshot_folder, scene.target_error = current.screenshot_folder, current.target_error

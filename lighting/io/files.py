@@ -18,6 +18,12 @@ class MeshWarning(UserWarning):
     """Something in a mesh file (any format) that was left out or repaired; the mesh still loads."""
 
 
+def named(path: object, error: Exception) -> str:
+    """`error`'s text naming `path` once: a loader's message usually starts with it ("x.obj:2: v: bad number")."""
+    text = str(error)
+    return text if text.startswith(str(path)) else f"{path}: {text}"
+
+
 def read_file(path: Path, limit: int, what: str) -> bytes:
     """The bytes of a regular file of at most `limit` bytes, or ValueError saying why not (without the path).
 
