@@ -48,7 +48,7 @@ import time
 from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from itertools import chain, compress, count, islice
+from itertools import chain, compress, count
 from operator import attrgetter, is_not
 from typing import NamedTuple
 
@@ -59,7 +59,7 @@ from ..light import PointLight, check_lights, color_vector
 from ..mesh import Mesh
 from .compiled import kernels
 from .grid import VertexGrid, vertex_grid
-from .shade import F32_MAX, FAR, PARALLEL_PAIRS, light_fields, near, near_table, reaches_box, shade_into
+from .shade import F32_MAX, FAR, PARALLEL_PAIRS, light_fields, reaches_box, shade_into
 from .tiled_engine import TiledEngines
 
 #: A light whose candidates exceed this fraction of the mesh is evaluated on the
@@ -272,7 +272,7 @@ class FrameEngine:
         self.mesh = mesh
         self.rebase_every = rebase_every
         n = mesh.vertex_count
-        frame = self._frame = mesh.frame
+        frame = mesh.frame
         self._placing = Placing(
             -frame.scale_exponent, frame.origin_local, FAR, frame.scale, F32_MAX, frame.half_extent,
             _REACH_MARGIN, _REACH_SLACK,
@@ -323,17 +323,14 @@ class FrameEngine:
         lights = list(lights)
         previous = self._lights
         positions = None
-        if len(lights) < _CLUSTERED_LIGHTS:
-            unmatched = _unmatched(previous, lights)
+        other = list(map(is_not, previous, lights))  # which are other objects: in C, no call per light
+        many = 2 * (other.count(True) + len(lights) - len(other)) >= len(lights)
+        if len(lights) >= _CLUSTERED_LIGHTS and many:
+            check_lights(lights)
+            positions = _positions(lights)  # many other objects: compared in bulk, by position first
+            unmatched = self._unmatched_many(previous, lights, positions, other)
         else:
-            other = list(map(is_not, previous, lights))  # which are other objects: in C, no call per light
-            if 2 * (other.count(True) + len(lights) - len(other)) >= len(lights):
-                check_lights(lights)
-                positions = _positions(lights)  # many other objects: compared in bulk, by position first
-                unmatched = self._unmatched_many(previous, lights, positions, other)
-            else:
-                unmatched = [i for i in compress(count(), other) if previous[i] != lights[i]]
-                unmatched += range(len(other), len(lights))
+            unmatched = _unmatched(previous, lights, other)
         entries = None
         if len(unmatched) >= _CLUSTERED_LIGHTS and len(unmatched) >= _CLUSTERED_SHARE * len(lights):
             if positions is None:
@@ -427,7 +424,7 @@ class FrameEngine:
     ) -> None:
         """Many lights changed: every light recomputed together, clustered, as `_edit` would after a re-sum.
 
-        The lights are placed and culled in one call (`kernels.placed_lights`); far lights, spheres holding
+        The lights are placed and culled in one call (`_placed`); far lights, spheres holding
         the mesh and lights whose runs exceed the dense limit (`kernels.cluster_kinds`) join the base, as
         `_footprints` decides; each core cuts the others' runs to its tiles of sorted positions and sums
         each tile's points over its lights in list order (`kernels.cluster_shade`): the local layer's re-sum
@@ -437,15 +434,10 @@ class FrameEngine:
         enabled = np.fromiter(map(attrgetter("enabled"), lights), np.bool_, len(lights))
         on = list(compress(lights, enabled.tolist()))
         stats.changed = len(unmatched) if len(on) == len(lights) else int(np.count_nonzero(enabled[unmatched]))
-        kind = np.zeros(len(on), dtype=np.int8)  # 0 lights nothing, 1 sparse (lights a vertex), 2 dense
-        points = positions if len(on) == len(lights) else positions[enabled]
-        nearby, table, centers, reaches, culled = kernels.placed_lights(points, *light_fields(on), *self._placing)
-        for i in np.flatnonzero(~nearby).tolist():  # far: the mesh a point from there
-            kind[i] = 2 if reaches_box(on[i], *self.mesh.bounds) else 0
-        kind[nearby & ~culled] = 2  # spheres holding the whole mesh
-        places = np.flatnonzero(nearby & culled)
-        if len(places) < len(on):
-            table, centers, reaches = table[places], centers[places], reaches[places]
+        # kind: 0 lights nothing, 1 sparse (lights a vertex), 2 dense
+        kind, places, table, centers, reaches = self._placed(
+            on, positions if len(on) == len(lights) else positions[enabled]
+        )
         grid = self.grid.arrays
         too_many, bound = kernels.cluster_kinds(*grid[3:], centers, reaches, DENSE_FRACTION * len(self._out))
         kind[places[too_many]] = 2
@@ -688,39 +680,39 @@ class FrameEngine:
 
     def _footprints(self, lights: list[PointLight], stats: EngineStats) -> list[Footprint | None]:
         """Footprints of new lights (None when disabled): far lights, whose mesh is a point, are dense or
-        unreached, and spheres holding the whole mesh dense, without a vertex search; the others are
-        culled and evaluated together (`_culled`)."""
+        unreached, and spheres holding the whole mesh dense, without a vertex search (`_placed`); the
+        others are culled and evaluated together (`_culled`)."""
         footprints: list[Footprint | None] = [None] * len(lights)
-        places = [i for i, light in enumerate(lights) if light.enabled]
-        stats.changed += len(places)
-        if not places:
+        indices = [i for i, light in enumerate(lights) if light.enabled]
+        stats.changed += len(indices)
+        if not indices:
             return footprints
-        frame = self._frame
-        q = frame.to_local(np.array([lights[i].position for i in places], dtype=np.float64))
-        nearby = near(q)  # as `localize` chooses its path
-        flags = nearby.tolist()  # plain lists: numpy's reductions cost microseconds on a few lights
-        if False in flags:  # far lights: the mesh is a point from there, lit whole or not at all
-            for i, n in zip(places, flags, strict=True):
-                if not n:
-                    footprints[i] = _DENSE if reaches_box(lights[i], *self.mesh.bounds) else _UNREACHED
-            places = [i for i, n in zip(places, flags, strict=True) if n]
-            if not places:
-                return footprints
-            q = q[nearby]
-        table = near_table(frame, q, [lights[i] for i in places])
-        centers, reaches, culled = kernels.spheres(table, frame.half_extent, _REACH_MARGIN, _REACH_SLACK)
-        flags = culled.tolist()
-        if False in flags:  # spheres holding the whole mesh
-            for i, cull in zip(places, flags, strict=True):
-                if not cull:
-                    footprints[i] = _DENSE
-            places = [i for i, cull in zip(places, flags, strict=True) if cull]
-            if not places:
-                return footprints
-            table, centers, reaches = table[culled], centers[culled], reaches[culled]
-        for i, footprint in zip(places, self._culled(table, centers, reaches, stats), strict=True):
-            footprints[i] = footprint
+        on = [lights[i] for i in indices]
+        kind, places, table, centers, reaches = self._placed(on, _positions(on))
+        for i, k in zip(indices, kind.tolist(), strict=True):
+            footprints[i] = _DENSE if k == 2 else _UNREACHED
+        if len(places):
+            for k, footprint in zip(places.tolist(), self._culled(table, centers, reaches, stats), strict=True):
+                footprints[indices[k]] = footprint
         return footprints
+
+    def _placed(
+        self, on: list[PointLight], positions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(kind, places, table, centers, reaches) of enabled lights at world `positions` (L, 3), placed
+        and culled in one call (`kernels.placed_lights`, the path `localize` chooses): kind 2 (dense) for
+        a far light reaching the mesh's box (the mesh a point from there) and for a sphere holding the
+        whole mesh, else 0; `places` the lights whose vertices must be searched, with their light-table
+        rows and culling spheres."""
+        nearby, table, centers, reaches, culled = kernels.placed_lights(positions, *light_fields(on), *self._placing)
+        kind = np.zeros(len(on), dtype=np.int8)
+        for i in np.flatnonzero(~nearby).tolist():  # far: the mesh a point from there, lit whole or not at all
+            kind[i] = 2 if reaches_box(on[i], *self.mesh.bounds) else 0
+        kind[nearby & ~culled] = 2  # spheres holding the whole mesh
+        places = np.flatnonzero(nearby & culled)
+        if len(places) < len(on):
+            table, centers, reaches = table[places], centers[places], reaches[places]
+        return kind, places, table, centers, reaches
 
     def _culled(
         self, table: np.ndarray, centers: np.ndarray, reaches: np.ndarray, stats: EngineStats
@@ -876,21 +868,15 @@ class FrameEngine:
         kernels.write_rows(self._out, self._base_layer(), self._local_layer(), self._error, vertices)
 
 
-def _unmatched(previous: list[PointLight], lights: list[PointLight]) -> list[int]:
+def _unmatched(previous: list[PointLight], lights: list[PointLight], other: list[bool] | None = None) -> list[int]:
     """The indices of `lights` whose light is neither the same object as `previous`'s at that index nor
-    equal to it, and those past its end. The per-light calls stop at the first light that is not the
-    same object; the rest is compared by the lists' own loop (identity, then equality, in C), so the
-    usual frame, with one light edited, costs little whatever its place in the list."""
-    kept = min(len(previous), len(lights))
-    first = next(compress(count(), map(is_not, previous, lights)), kept)
-    if first == kept:
-        unmatched = []
-    elif previous[first + 1 : kept] == lights[first + 1 : kept]:
-        unmatched = [first] if previous[first] != lights[first] else []
-    else:  # from the first other object on
-        others = compress(range(first, kept), map(is_not, islice(previous, first, kept), islice(lights, first, kept)))
-        unmatched = [i for i in others if previous[i] != lights[i]]
-    unmatched += range(kept, len(lights))
+    equal to it, and those past its end. Only the other objects (`other`, `is_not` for the indices both
+    lists hold, found in C when not given) are compared whole: the usual frame, one light edited,
+    compares one."""
+    if other is None:
+        other = list(map(is_not, previous, lights))
+    unmatched = [i for i in compress(count(), other) if previous[i] != lights[i]]
+    unmatched += range(len(other), len(lights))
     return unmatched
 
 

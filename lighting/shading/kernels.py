@@ -809,25 +809,20 @@ def moved(
     """A drag's frame in one call, for one light moved to world `position` (3,), of `radius` and `color`;
     the placing in the frame (`engine.Placing`), the grid (`grid.GridArrays`) and the culling limit, then the
     engine's layers and the light's old footprint and color (negative), each group in its record's order.
-    Its frame position
-    (`ShadingFrame.to_local`); when near (`_is_near`), its light-table row (`near_rows`), culling sphere (`spheres`)
-    and `footprints`; when it lights a point and is not dense (kind 1), the local layer's edit in the
-    engine's order (+= color times its factors, then += old_color, negative, times the old footprint's)
-    and the output rows of both rewritten as `write_rows` does, with the layer's new rounding bound.
-    Otherwise nothing is written, and kind is 2 for a sphere holding the whole mesh, 3 for a far light.
-    Returns what `footprints` returns."""
-    q = np.empty((1, 3))
-    for k in range(3):
-        q[0, k] = _frame_units(position[k], exponent, origin[k])
-    if not _is_near(q, 0, far):
-        return _none_found(3)
-    table = np.zeros((1, ROW))
-    radii = np.full(1, radius)
+    The light placed as `placed_lights` places it; when near, `footprints`; when it lights a point and is
+    not dense (kind 1), the local layer's edit in the engine's order (+= color times its factors, then
+    += old_color, negative, times the old footprint's) and the output rows of both rewritten as
+    `write_rows` does, with the layer's new rounding bound. Otherwise nothing is written, and kind is 2
+    for a sphere holding the whole mesh, 3 for a far light. Returns what `footprints` returns."""
+    positions = np.empty((1, 3))
     colors = np.empty((1, 3))
     for k in range(3):
-        colors[0, k] = color[k]
-    near_rows(table, q, radii, colors, scale, largest)
-    centers, reaches, culled = spheres(table, half_extent, margin, slack)
+        positions[0, k], colors[0, k] = position[k], color[k]
+    nearby, table, centers, reaches, culled = placed_lights(
+        positions, np.full(1, radius), colors, exponent, origin, far, scale, largest, half_extent, margin, slack
+    )
+    if not nearby[0]:
+        return _none_found(3)
     if not culled[0]:
         return _none_found(2)
     kind, vertices, factors, first, visited = footprints(
