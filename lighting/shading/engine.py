@@ -48,7 +48,7 @@ import time
 from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from itertools import chain, compress, count
+from itertools import chain, compress
 from operator import attrgetter, is_not
 from typing import NamedTuple
 
@@ -90,6 +90,8 @@ _CLUSTERED_SHARE = 0.25
 #: Sorted positions per tile of a clustered frame: the tile's float64 sums (24 KB) stay in the first-level
 #: cache while its lights pass; a light's run is cut at the tiles' bounds.
 _CLUSTER_TILE = 1024
+#: Lights compared as one slice, in C, when an update looks for those that changed (`_other_objects`).
+_SLICE = 64
 #: New lights (to cull and evaluate) from which the engine splits them over the cores: a small
 #: light's work (thousands of vertices) is about what waking the second thread costs.
 _PARALLEL_LIGHTS = 16
@@ -106,7 +108,6 @@ class _Batch:
         self.live = 0  # bytes of its footprints the current entries hold
 
 
-@dataclass(frozen=True, eq=False)
 class Footprint:
     """One light's factors att * ndotl on the vertices it lights, without its color.
 
@@ -115,23 +116,19 @@ class Footprint:
     Otherwise the vertices with a nonzero factor and their factors: views into the
     `batch` of the lights computed in one update, or arrays of their own once most
     of that batch is no longer used (`FrameEngine._compact`). Empty: lights nothing.
+    Never changed once made; what the totals read of it is worked out once, here (a drag's
+    frame reads it several times).
     """
 
-    vertices: np.ndarray | None  # int32 mesh vertex ids, or None for a dense light
-    factors: np.ndarray  # float32, one per vertex of `vertices` (empty for a dense light)
-    batch: _Batch | None = None
+    __slots__ = ("batch", "dense", "factors", "nbytes", "reached", "vertices")
 
-    @property
-    def dense(self) -> bool:
-        return self.vertices is None
-
-    @property
-    def reached(self) -> bool:
-        return self.vertices is None or len(self.vertices) > 0
-
-    @property
-    def nbytes(self) -> int:
-        return self.factors.nbytes + (0 if self.vertices is None else self.vertices.nbytes)
+    def __init__(self, vertices: np.ndarray | None, factors: np.ndarray, batch: _Batch | None = None) -> None:
+        self.vertices = vertices  # int32 mesh vertex ids, or None for a dense light
+        self.factors = factors  # float32, one per vertex of `vertices` (empty for a dense light)
+        self.batch = batch
+        self.dense = vertices is None
+        self.reached = vertices is None or len(vertices) > 0
+        self.nbytes = factors.nbytes + (0 if vertices is None else vertices.nbytes)
 
 
 _UNREACHED = Footprint(np.empty(0, dtype=np.int32), np.empty(0, dtype=np.float32))
@@ -323,14 +320,14 @@ class FrameEngine:
         lights = list(lights)
         previous = self._lights
         positions = None
-        other = list(map(is_not, previous, lights))  # which are other objects: in C, no call per light
-        many = 2 * (other.count(True) + len(lights) - len(other)) >= len(lights)
+        others = _other_objects(previous, lights)
+        many = 2 * (len(others) + len(lights) - min(len(previous), len(lights))) >= len(lights)
         if len(lights) >= _CLUSTERED_LIGHTS and many:
             check_lights(lights)
             positions = _positions(lights)  # many other objects: compared in bulk, by position first
-            unmatched = self._unmatched_many(previous, lights, positions, other)
+            unmatched = self._unmatched_many(previous, lights, positions, others)
         else:
-            unmatched = _unmatched(previous, lights, other)
+            unmatched = _unmatched(previous, lights, others)
         entries = None
         if len(unmatched) >= _CLUSTERED_LIGHTS and len(unmatched) >= _CLUSTERED_SHARE * len(lights):
             if positions is None:
@@ -384,7 +381,7 @@ class FrameEngine:
                 self._scatter(deltas)
                 if not base_changed:
                     touched = [fp.vertices for fp, _ in deltas]
-                self._error = self._edited_error([dc for _, dc in deltas], max(ambient) + self._totals.brightness)
+                self._error = self._edited_error(_peaks(deltas), max(ambient) + self._totals.brightness)
                 self._edits += len(deltas)
         self._written = touched
         if base_changed or stats.rebased:
@@ -398,16 +395,17 @@ class FrameEngine:
         return entries
 
     def _unmatched_many(
-        self, previous: list[PointLight], lights: list[PointLight], positions: np.ndarray, others: list[bool]
+        self, previous: list[PointLight], lights: list[PointLight], positions: np.ndarray, others: list[int]
     ) -> list[int]:
         """`_unmatched` for lists of many other objects: a light at another position than the previous one
         at its index differs, whatever else; only those at the same position are compared whole (their
-        color, radius or toggle may differ). Positions of `lights` (`_positions`) and which are other
-        objects than the previous ones at their index are given, the previous positions kept from a
-        clustered frame or taken again."""
-        kept = len(others)
+        color, radius or toggle may differ). Positions of `lights` (`_positions`) and the indices that may
+        have changed (`_other_objects`) are given, the previous positions kept from a clustered frame or
+        taken again."""
+        kept = min(len(previous), len(lights))
         before = self._positions if self._positions is not None else _positions(previous)
-        other = np.array(others, dtype=np.bool_)
+        other = np.zeros(kept, dtype=np.bool_)
+        other[others] = True
         moved, in_place = kernels.moved_rows(positions, before, other)
         if in_place:
             same_place = np.flatnonzero(other & ~moved).tolist()
@@ -535,19 +533,19 @@ class FrameEngine:
         # and not the old one; in the re-sum's cost the new footprint's size cancels out
         if self._edits + 2 > self.rebase_every or self._resum_cheaper(removed, totals.local_size - removed):
             return None
-        magnitude = max(ambient) + ((totals.brightness + max(light.color)) - old.brightness)
-        color, old_color = light.color, old.color(-1.0)
-        error = self._edited_error([color, old_color], magnitude)
+        brightness = max(light.color)
+        magnitude = max(ambient) + ((totals.brightness + brightness) - old.brightness)
+        error = self._edited_error((brightness, old.brightness), magnitude)
         if _too_coarse(error, magnitude):
             return None
-        kind, vertices, factors, first, visited = kernels.moved(
-            light.position, light.radius, color, *self._placing, *self.grid.arrays,
+        kind, vertices, factors, lit, visited = kernels.moved(
+            light.position, light.radius, light.color, *self._placing, *self.grid.arrays,
             DENSE_FRACTION * len(self._out),
-            self._out, self._base_layer(), self._local_layer(), error, footprint.vertices, footprint.factors, old_color,
+            self._out, self._base_layer(), self._local_layer(), error, footprint.vertices, footprint.factors,
+            old.color(-1.0),
         )  # fmt: skip
-        if kind[0] != 1:  # lit nothing, dense (by its candidates or its sphere) or far: nothing was written
+        if kind != 1:  # lit nothing, dense (by its candidates or its sphere) or far: nothing was written
             return None
-        lit = int(first[1])
         new = _Entry(light, Footprint(vertices[:lit], factors[:lit], _Batch(vertices.nbytes + factors.nbytes)))
         totals.add(new, 1)
         totals.add(old, -1)
@@ -788,17 +786,17 @@ class FrameEngine:
         if self._resum_cheaper(sum(len(fp.factors) for fp, _ in deltas), totals.local_size):
             return True
         magnitude = max(ambient) + totals.brightness
-        return _too_coarse(self._edited_error([dc for _, dc in deltas], magnitude), magnitude)
+        return _too_coarse(self._edited_error(_peaks(deltas), magnitude), magnitude)
 
     def _resum_cheaper(self, delta_cost: int, local_size: int) -> bool:
         """Whether re-summing the local layer (holding `local_size` factors once edited) costs less than
         an edit of `delta_cost` factors."""
         return delta_cost >= _RESUM_COST * len(self._out) + local_size
 
-    def _edited_error(self, colors: list[tuple[float, float, float]], magnitude: float) -> float:
-        """The local layer's rounding bound once edited by deltas of these colors, on colors bounded by
-        `magnitude` (ambient and applied lights)."""
-        return self._error + _EPS64 * sum(magnitude + max(map(abs, dc)) for dc in colors)
+    def _edited_error(self, peaks: Sequence[float], magnitude: float) -> float:
+        """The local layer's rounding bound once edited by deltas whose colors' largest components in
+        magnitude are `peaks` (`_peaks`), on colors bounded by `magnitude` (ambient and applied lights)."""
+        return self._error + _EPS64 * (len(peaks) * magnitude + sum(peaks))
 
     def _rebase_local(self, entries: list[_Entry]) -> None:
         """local = every applied sparse light, summed from zero."""
@@ -868,15 +866,27 @@ class FrameEngine:
         kernels.write_rows(self._out, self._base_layer(), self._local_layer(), self._error, vertices)
 
 
-def _unmatched(previous: list[PointLight], lights: list[PointLight], other: list[bool] | None = None) -> list[int]:
+def _other_objects(previous: list[PointLight], lights: list[PointLight]) -> list[int]:
+    """The indices both lists hold whose light may have changed: slices of `_SLICE` are compared first, in
+    C (a list's comparison skips the same objects without a call), and where they differ, the indices
+    holding another object. The usual frame, one light edited, looks at one slice's objects, where a flag
+    per light costs several microseconds."""
+    others: list[int] = []
+    for start in range(0, min(len(previous), len(lights)), _SLICE):
+        before, now = previous[start : start + _SLICE], lights[start : start + _SLICE]
+        if before != now:
+            others += compress(range(start, start + len(now)), map(is_not, before, now))
+    return others
+
+
+def _unmatched(previous: list[PointLight], lights: list[PointLight], others: list[int] | None = None) -> list[int]:
     """The indices of `lights` whose light is neither the same object as `previous`'s at that index nor
-    equal to it, and those past its end. Only the other objects (`other`, `is_not` for the indices both
-    lists hold, found in C when not given) are compared whole: the usual frame, one light edited,
-    compares one."""
-    if other is None:
-        other = list(map(is_not, previous, lights))
-    unmatched = [i for i in compress(count(), other) if previous[i] != lights[i]]
-    unmatched += range(len(other), len(lights))
+    equal to it, and those past its end. Only the indices of `others` (`_other_objects`, found when not
+    given) are compared whole: the usual frame, one light edited, compares one."""
+    if others is None:
+        others = _other_objects(previous, lights)
+    unmatched = [i for i in others if previous[i] != lights[i]]
+    unmatched += range(min(len(previous), len(lights)), len(lights))
     return unmatched
 
 
@@ -889,6 +899,11 @@ def _positions(lights: list[PointLight]) -> np.ndarray:
     """(L, 3) float64: the lights' positions, read in one pass."""
     flat = np.fromiter(chain.from_iterable(map(attrgetter("position"), lights)), np.float64, 3 * len(lights))
     return flat.reshape(-1, 3)
+
+
+def _peaks(deltas: list[Delta]) -> list[float]:
+    """Each delta's largest color component in magnitude (what it adds to the local layer's rounding bound)."""
+    return [max(map(abs, dc)) for _, dc in deltas]
 
 
 def _too_coarse(error: float, magnitude: float) -> bool:

@@ -787,18 +787,6 @@ def _gap2(light, p64, corner):
     return gap2
 
 
-@njit(inline="always", **_jit)
-def _none_found(kind):
-    """`footprints`'s result for one light of this kind whose vertices were not searched."""
-    return (
-        np.full(1, kind, dtype=np.int8),
-        np.empty(0, dtype=np.int32),
-        np.empty(0, dtype=np.float32),
-        np.zeros(2, dtype=np.int64),
-        0,
-    )
-
-
 @njit(**_jit)
 def moved(
     position, radius, color,
@@ -813,7 +801,8 @@ def moved(
     not dense (kind 1), the local layer's edit in the engine's order (+= color times its factors, then
     += old_color, negative, times the old footprint's) and the output rows of both rewritten as
     `write_rows` does, with the layer's new rounding bound. Otherwise nothing is written, and kind is 2
-    for a sphere holding the whole mesh, 3 for a far light. Returns what `footprints` returns."""
+    for a sphere holding the whole mesh, 3 for a far light. Returns (kind, vertices, factors, lit, visited):
+    what `footprints` returns, with the light's kind and the end of its vertices and factors as scalars."""
     positions = np.empty((1, 3))
     colors = np.empty((1, 3))
     for k in range(3):
@@ -821,23 +810,28 @@ def moved(
     nearby, table, centers, reaches, culled = placed_lights(
         positions, np.full(1, radius), colors, exponent, origin, far, scale, largest, half_extent, margin, slack
     )
-    if not nearby[0]:
-        return _none_found(3)
-    if not culled[0]:
-        return _none_found(2)
+    if not (nearby[0] and culled[0]):
+        return 2 if nearby[0] else 3, np.empty(0, dtype=np.int32), np.empty(0, dtype=np.float32), 0, 0
     kind, vertices, factors, first, visited = footprints(
         sorted_points, order, p64, lo, hi, cell, dims, offsets, table, centers, reaches, dense_limit
     )
     if kind[0] == 1:
-        lit, lit_factors = vertices[: first[1]], factors[: first[1]]
-        accumulate(local, lit, lit_factors, color, 0, len(local))
-        for j in range(len(old_vertices)):  # a row is final once its removal is added: written at once
-            v = old_vertices[j]
-            _add_row(local, v, old_factors[j], old_color)
-            for k in range(3):
-                out[v, k] = _layered(base, local, k, v, bound)
-        write_rows(out, base, local, bound, lit)
-    return kind, vertices, factors, first, visited
+        # each row written once its addition is done: a row of both footprints is written again, final,
+        # once its removal is added
+        _edit_rows(out, base, local, bound, vertices, factors, first[1], color)
+        _edit_rows(out, base, local, bound, old_vertices, old_factors, len(old_vertices), old_color)
+    return kind[0], vertices, factors, first[1], visited
+
+
+@njit(**_jit)
+def _edit_rows(out, base, local, bound, vertices, factors, count, color):
+    """local[v] += factor * color for the first `count` (v, factor), float64, each row of out then
+    rewritten as `write_rows` does. A call of its own: inlined into `moved`'s long body it ran 2x slower."""
+    for j in range(count):
+        v = vertices[j]
+        _add_row(local, v, factors[j], color)
+        for k in range(3):
+            out[v, k] = _layered(base, local, k, v, bound)
 
 
 triangle_errors_serial = njit(**_jit)(_triangle_errors)
