@@ -5,7 +5,8 @@ Prints one table (median milliseconds per update, speed-ups, cache memory):
 - many lights: 256 small lights each reaching ~0.5% of a 500k- and a 1M-vertex grid:
   index build, first full update of a fresh engine, vs all-pairs shade, and the floor
   any first update meets: one pass writing the (V, 3) output;
-- drag: the same 256 lights, one moving per frame (the middle one of the list);
+- drag: the same 256 lights, one moving per frame (the middle one of the list), in blocks of frames
+  between all-pairs `shade`s of the same lights, each block's ratio to the `shade` before it;
 - the contribution cache and index memory of the many-lights case;
 - many lights in motion (`bench_moving`): 256 lights of ~0.5 % with all or 64 of them moving every
   frame, 4,096 lights of ~0.05 % all moving, on the 500k grid, the engine kept across frames, each
@@ -31,6 +32,9 @@ from machine import PeakMemory, machine_name, median_ms
 from lighting import Lighting, Mesh, PointLight, shade
 from lighting.geometry.tiles import mesh_tiles
 from lighting.shading.grid import vertex_grid
+
+#: Drag frames measured between two all-pairs `shade`s (`bench_many`).
+_DRAG_BLOCK = 30
 
 
 def height_field(side: int) -> Mesh:
@@ -169,14 +173,14 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
         f"{floor:.2f} ms",
         f"x{plain / floor:.0f} vs shade; into a new array (its pages mapped): {fresh_floor:.2f} ms",
     )
-    steps = iter(range(1, 10**9))
-
-    def all_move() -> None:
-        dx = 1e-3 * next(steps)
-        engine.update([dataclasses.replace(li, position=(li.position[0] + dx, *li.position[1:])) for li in lights])
-
+    moved = iter(  # the frames' light lists, made beforehand: the timing is the update's alone
+        [
+            [dataclasses.replace(li, position=(li.position[0] + 1e-3 * k, *li.position[1:])) for li in lights]
+            for k in range(1, 7)
+        ]
+    )
     with PeakMemory() as memory:
-        every = median_ms(all_move, 5)
+        every = median_ms(lambda: engine.update(next(moved)), 5)
     row(
         table,
         f"{label}: engine, all {count} moving",
@@ -193,16 +197,21 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
     row(table, f"{label}: index", f"{s.index_bytes / 2**20:.1f} MiB")
 
     times, cpu_times = [], []  # wall, and this thread's CPU time (not counting preemption by other processes)
+    ratios, beside = [], []  # per block of frames: `shade` measured just before it, and its ratio to the block
     middle = count // 2  # the engine matches lights in list order: not its first one
     dragged = lights[middle]
     memory = PeakMemory().__enter__()
     for frame in range(frames):
+        if frame % _DRAG_BLOCK == 0:  # the machine's speed drifts over seconds: the yardstick in turn with the frames
+            beside.append(median_ms(lambda: shade(mesh, lights), 1))
         a = 0.02 * frame
         lights[middle] = dragged = dataclasses.replace(dragged, position=(0.6 * np.cos(a), 0.6 * np.sin(a), 0.02))
         start, cpu = time.perf_counter(), time.thread_time()
         colors = engine.update(lights)
         times.append(time.perf_counter() - start)
         cpu_times.append(time.thread_time() - cpu)
+        if frame % _DRAG_BLOCK == _DRAG_BLOCK - 1:
+            ratios.append(beside[-1] / (1e3 * float(np.median(times[-_DRAG_BLOCK:]))))
     memory.__exit__()
     drag = 1e3 * float(np.median(times))
     worst = float(abs(colors - shade(mesh, lights)).max())
@@ -210,7 +219,9 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
         table,
         f"{label}: drag one light, per frame",
         f"{drag:.3f} ms",
-        f"x{plain / drag:.0f} vs shade; p95 {1e3 * np.percentile(times, 95):.3f} ms;"
+        f"x{float(np.median(ratios)):.0f} vs shade in turn ({len(ratios)} blocks of {_DRAG_BLOCK} frames,"
+        f" x{min(ratios):.0f}-{max(ratios):.0f}; shade {min(beside):.0f}-{max(beside):.0f} ms);"
+        f" p95 {1e3 * np.percentile(times, 95):.3f} ms;"
         f" max {1e3 * max(times):.2f} ms; CPU p95 {1e3 * np.percentile(cpu_times, 95):.3f} ms,"
         f" max {1e3 * max(cpu_times):.2f} ms; {engine.stats.vertices_written} rows written; max |diff| {worst:.1e};"
         f" peak +{memory.extra:.0f} MiB",
@@ -318,7 +329,7 @@ def main() -> None:
         print(f"{'case':<58} {'median':>14}  notes")
         if args.quick:
             bench_full(table, 316, 5)
-            bench_many(table, 316, 64, 0.005, 50)
+            bench_many(table, 316, 64, 0.005, 60)
             bench_moving(table, 316, 256, 0.005, [256, 64], 5, c_loop)
         elif args.moving:
             bench_moving(table, 707, 256, 0.005, [256, 64], 9, c_loop)

@@ -415,6 +415,26 @@ def test_lights_are_matched_by_identity_then_equality_at_their_index():
     assert _unmatched([a], []) == []
 
 
+def test_the_light_edited_last_is_a_hint_that_never_hides_another_change():
+    """`_other_objects` with the index of the light the last update edited compares the slices around it
+    first: it finds what it finds without the hint, whichever lights changed."""
+    from lighting.shading.engine import _other_objects, _unmatched
+
+    lights = [PointLight((float(i), 0.0, 0.0), (1.0, 1.0, 1.0), 1.0) for i in range(300)]
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        now = list(lights)
+        for i in rng.choice(len(now), size=int(rng.integers(0, 4)), replace=False).tolist():
+            now[i] = dataclasses.replace(now[i], position=(float(rng.integers(0, 3)), 0.0, 0.0))
+        if rng.random() < 0.2:
+            now[int(rng.integers(0, len(now)))] = dataclasses.replace(now[0])  # another object, maybe equal
+        for hint in (None, 0, int(rng.integers(0, len(now))), len(now) - 1, len(now) + 5):
+            others = _other_objects(lights, now, hint)
+            assert _unmatched(lights, now, others) == _unmatched(lights, now), hint
+            assert set(others) >= {i for i in range(len(now)) if now[i] != lights[i]}
+    assert _other_objects(lights, lights[:-1], 5) == []  # a shorter list: the slices, not the hint
+
+
 def test_the_warm_up_drags_a_light_the_one_call_way(monkeypatch):
     """`lighting.shading.warm.first_edits` (what setup compiles ahead) runs a drag's one-call path, so a user's
     first drag loads its kernel from the cache instead of compiling it."""

@@ -169,18 +169,25 @@ class _Totals:
     shrunk: set[_Batch] = field(default_factory=set)  # batches that lost a footprint since the last compaction
 
     def add(self, entry: _Entry, sign: int) -> None:
+        """Count `entry` in (sign 1) or out (sign -1); a drag's frame counts two, so the usual case, an
+        applied light, takes the fewest steps."""
         footprint = entry.footprint
-        self.disabled += sign * (not entry.light.enabled)
-        self.unreached += sign * (entry.light.enabled and not entry.applied)
-        self.cache_bytes += sign * (0 if footprint is None else footprint.nbytes)
-        if entry.applied and not footprint.dense:
-            self.local_lights += sign
-            self.local_size += sign * len(footprint.factors)
-        self.brightness += sign * entry.brightness
-        if footprint is not None and footprint.batch is not None:
-            footprint.batch.live += sign * footprint.nbytes
-            if sign < 0:
-                self.shrunk.add(footprint.batch)
+        if entry.applied:  # enabled, with a footprint lighting a vertex
+            if not footprint.dense:
+                self.local_lights += sign
+                self.local_size += sign * len(footprint.factors)
+            self.brightness += sign * entry.brightness
+        elif entry.light.enabled:
+            self.unreached += sign
+        else:
+            self.disabled += sign
+        if footprint is not None:
+            self.cache_bytes += sign * footprint.nbytes
+            batch = footprint.batch
+            if batch is not None:
+                batch.live += sign * footprint.nbytes
+                if sign < 0:
+                    self.shrunk.add(batch)
 
 
 @dataclass
@@ -294,6 +301,7 @@ class FrameEngine:
         self._clusters: np.ndarray | None = None
         self._positions: np.ndarray | None = None  # a clustered frame's light positions (`_positions`)
         self._lights: list[PointLight] = []  # the last update's lights: equal to its entries' lights
+        self._edited: int | None = None  # the index of the one light the last update found changed, if one
         self._totals = _Totals()
         self._ambient: tuple[float, float, float] | None = None  # None: nothing summed yet
         self._error = 0.0  # bound on the local layer's accumulated rounding (absolute)
@@ -320,7 +328,7 @@ class FrameEngine:
         lights = list(lights)
         previous = self._lights
         positions = None
-        others = _other_objects(previous, lights)
+        others = _other_objects(previous, lights, self._edited)
         many = 2 * (len(others) + len(lights) - min(len(previous), len(lights))) >= len(lights)
         if len(lights) >= _CLUSTERED_LIGHTS and many:
             check_lights(lights)
@@ -328,6 +336,7 @@ class FrameEngine:
             unmatched = self._unmatched_many(previous, lights, positions, others)
         else:
             unmatched = _unmatched(previous, lights, others)
+        self._edited = unmatched[0] if len(unmatched) == 1 else None
         entries = None
         if len(unmatched) >= _CLUSTERED_LIGHTS and len(unmatched) >= _CLUSTERED_SHARE * len(lights):
             if positions is None:
@@ -866,11 +875,19 @@ class FrameEngine:
         kernels.write_rows(self._out, self._base_layer(), self._local_layer(), self._error, vertices)
 
 
-def _other_objects(previous: list[PointLight], lights: list[PointLight]) -> list[int]:
+def _other_objects(previous: list[PointLight], lights: list[PointLight], hint: int | None = None) -> list[int]:
     """The indices both lists hold whose light may have changed: slices of `_SLICE` are compared first, in
     C (a list's comparison skips the same objects without a call), and where they differ, the indices
     holding another object. The usual frame, one light edited, looks at one slice's objects, where a flag
-    per light costs several microseconds."""
+    per light costs several microseconds; a drag's, the light edited last (`hint`) changed again, compares
+    the two slices around it."""
+    if (
+        hint is not None
+        and hint < len(lights) == len(previous)
+        and previous[:hint] == lights[:hint]
+        and previous[hint + 1 :] == lights[hint + 1 :]
+    ):
+        return [hint] if previous[hint] is not lights[hint] else []
     others: list[int] = []
     for start in range(0, min(len(previous), len(lights)), _SLICE):
         before, now = previous[start : start + _SLICE], lights[start : start + _SLICE]
