@@ -256,6 +256,8 @@ def _row_range(offsets, dims, begin, end):
     """(first, last): the rows of cells, (z, y) ids, holding sorted positions begin <= p < end (a
     binary search each): the other rows are not looked at."""
     nx, rows = dims[0], dims[1] * dims[2]
+    if begin <= 0 and end >= offsets[rows * nx]:  # every position: no search (a drag's single light)
+        return 0, rows - 1
     low, high = 0, rows  # first: the first row ending after begin
     while low < high:
         middle = (low + high) // 2
@@ -826,12 +828,17 @@ def moved(
 @njit(**_jit)
 def _edit_rows(out, base, local, bound, vertices, factors, count, color):
     """local[v] += factor * color for the first `count` (v, factor), float64, each row of out then
-    rewritten as `write_rows` does. A call of its own: inlined into `moved`'s long body it ran 2x slower."""
+    rewritten as `write_rows` does, from the sums still in registers (reading them back from the layer cost
+    10%). A call of its own: inlined into `moved`'s long body it ran 2x slower."""
     for j in range(count):
         v = vertices[j]
-        _add_row(local, v, factors[j], color)
+        if v < 0:  # never (see `near_factors`)
+            return
+        f = np.float64(factors[j])
         for k in range(3):
-            out[v, k] = _layered(base, local, k, v, bound)
+            extra = local[v, k] + f * color[k]
+            local[v, k] = extra
+            out[v, k] = _plus_local(base, k, v, extra, bound)
 
 
 triangle_errors_serial = njit(**_jit)(_triangle_errors)
