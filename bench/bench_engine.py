@@ -199,20 +199,26 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
     times, cpu_times = [], []  # wall, and this thread's CPU time (not counting preemption by other processes)
     ratios, beside = [], []  # per block of frames: `shade` measured just before it, and its ratio to the block
     middle = count // 2  # the engine matches lights in list order: not its first one
-    dragged = lights[middle]
-    memory = PeakMemory().__enter__()
-    for frame in range(frames):
-        if frame % _DRAG_BLOCK == 0:  # the machine's speed drifts over seconds: the yardstick in turn with the frames
-            beside.append(median_ms(lambda: shade(mesh, lights), 1))
-        a = 0.02 * frame
-        lights[middle] = dragged = dataclasses.replace(dragged, position=(0.6 * np.cos(a), 0.6 * np.sin(a), 0.02))
+    steps = iter(range(10**9))
+
+    def drag_frame() -> np.ndarray:
+        a = 0.02 * next(steps)
+        lights[middle] = dataclasses.replace(lights[middle], position=(0.6 * np.cos(a), 0.6 * np.sin(a), 0.02))
         start, cpu = time.perf_counter(), time.thread_time()
         colors = engine.update(lights)
         times.append(time.perf_counter() - start)
         cpu_times.append(time.thread_time() - cpu)
-        if frame % _DRAG_BLOCK == _DRAG_BLOCK - 1:
-            ratios.append(beside[-1] / (1e3 * float(np.median(times[-_DRAG_BLOCK:]))))
-    memory.__exit__()
+        return colors
+
+    for _ in range(frames // _DRAG_BLOCK):  # the machine's speed drifts over seconds: the yardstick in turn
+        beside.append(median_ms(lambda: shade(mesh, lights), 1))
+        for _ in range(_DRAG_BLOCK):
+            drag_frame()
+        ratios.append(beside[-1] / (1e3 * float(np.median(times[-_DRAG_BLOCK:]))))
+    with PeakMemory() as memory:  # the drag's own memory: more frames, without the `shade`s and their results
+        for _ in range(_DRAG_BLOCK):
+            colors = drag_frame()
+    times, cpu_times = times[: len(ratios) * _DRAG_BLOCK], cpu_times[: len(ratios) * _DRAG_BLOCK]
     drag = 1e3 * float(np.median(times))
     worst = float(abs(colors - shade(mesh, lights)).max())
     row(

@@ -13,10 +13,11 @@ ambient)` while doing only the work the change since the last call needs:
   factors att * ndotl of the vertices it lights; the color is applied only when
   accumulating, so its recolor or toggle re-accumulates without the kernel;
 - incremental: lights are matched to the previous call's by position in the
-  list, then by value, then by geometry (position and radius); only what
-  changed is accumulated again. Nothing changed: nothing computed. The usual
-  frame of a drag, one small light moved, is one compiled call (`kernels.moved`)
-  doing what the general path does, in its order;
+  list (slices of it compared in C first, `_other_objects`), then by value, then
+  by geometry (position and radius); only what changed is accumulated again.
+  Nothing changed: nothing computed. The usual frame of a drag, one small light
+  moved, is one compiled call (`kernels.moved`) doing what the general path
+  does, in its order;
 - clustered: when many lights changed at once (`_CLUSTERED_LIGHTS`, a quarter of
   the list), matching and editing light by light costs more than recomputing
   them all: each core cuts their runs to its tiles of sorted vertices and
