@@ -631,9 +631,11 @@ def _layered(base, local, k, v, bound):
 
 @njit(inline="always", **_jit)
 def _plus_local(base, k, v, extra, bound):
-    """`_layered` of a local layer value `extra` of vertex v, channel k."""
+    """`_layered` of a local layer value `extra` of vertex v, channel k. The choice made in float64 and
+    then rounded, the same number as rounding first: one select where choosing between float32 values
+    took three instructions (a quarter of a drag's row edit)."""
     row = v if base.shape[0] > 1 else 0
-    return base[row, k] + (np.float32(extra) if extra > bound else np.float32(0.0))
+    return base[row, k] + np.float32(extra if extra > bound else 0.0)
 
 
 @njit(**_jit)
