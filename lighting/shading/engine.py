@@ -167,7 +167,7 @@ class _Totals:
     local_lights: int = 0  # applied sparse lights
     local_size: int = 0  # their footprints' vertices
     brightness: float = 0.0  # sum of applied lights' brightest component: bounds any color
-    shrunk: set[_Batch] = field(default_factory=set)  # batches that lost a footprint since the last compaction
+    shrunk: set[_Batch] = field(default_factory=set)  # batches in use that lost a footprint since the last compaction
 
     def add(self, entry: _Entry, sign: int) -> None:
         """Count `entry` in (sign 1) or out (sign -1); a drag's frame counts two, so the usual case, an
@@ -187,7 +187,7 @@ class _Totals:
             batch = footprint.batch
             if batch is not None:
                 batch.live += sign * footprint.nbytes
-                if sign < 0:
+                if sign < 0 and batch.live > 0:  # a batch no entry uses is freed with its last view
                     self.shrunk.add(batch)
 
 
@@ -752,6 +752,8 @@ class FrameEngine:
         the batches' arrays are freed: the memory held stays within about twice what the current
         lights use, however they move (a few unmoved lights would otherwise keep every batch)."""
         shrunk = self._totals.shrunk
+        if not shrunk:  # a drag's frame: its light's old footprint was the only one of its batch
+            return
         wasteful = {id(batch) for batch in shrunk if 0 < 2 * batch.live < batch.size}
         shrunk.clear()
         if not wasteful:
