@@ -414,8 +414,10 @@ class FrameEngine:
         taken again."""
         kept = min(len(previous), len(lights))
         before = self._positions if self._positions is not None else _positions(previous)
-        other = np.zeros(kept, dtype=np.bool_)
-        other[others] = True
+        other = np.ones(kept, dtype=np.bool_)  # every light another object: the usual case of such a list
+        if len(others) < kept:
+            other[:] = False
+            other[others] = True
         moved, in_place = kernels.moved_rows(positions, before, other)
         if in_place:
             same_place = np.flatnonzero(other & ~moved).tolist()
@@ -439,13 +441,15 @@ class FrameEngine:
         and the output written with it, bit for bit what the general path's re-sum gives, at a cost growing
         with the pairs and vertices, not with the lights. No footprint is kept: the entries, and their footprints
         for later edits, are computed when an update edits one (`_materialize`)."""
-        enabled = np.fromiter(map(attrgetter("enabled"), lights), np.bool_, len(lights))
-        on = list(compress(lights, enabled.tolist()))
-        stats.changed = len(unmatched) if len(on) == len(lights) else int(np.count_nonzero(enabled[unmatched]))
+        if all(map(attrgetter("enabled"), lights)):  # the usual case, told in one C loop
+            on, on_positions = lights, positions
+            stats.changed = len(unmatched)
+        else:
+            enabled = np.fromiter(map(attrgetter("enabled"), lights), np.bool_, len(lights))
+            on, on_positions = list(compress(lights, enabled.tolist())), positions[enabled]
+            stats.changed = int(np.count_nonzero(enabled[unmatched]))
         # kind: 0 lights nothing, 1 sparse (lights a vertex), 2 dense
-        kind, places, table, centers, reaches = self._placed(
-            on, positions if len(on) == len(lights) else positions[enabled]
-        )
+        kind, places, table, centers, reaches = self._placed(on, on_positions)
         grid = self.grid.arrays
         too_many, bound = kernels.cluster_kinds(*grid[3:], centers, reaches, DENSE_FRACTION * len(self._out))
         kind[places[too_many]] = 2
