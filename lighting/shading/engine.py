@@ -451,28 +451,27 @@ class FrameEngine:
         # kind: 0 lights nothing, 1 sparse (lights a vertex), 2 dense
         kind, places, table, centers, reaches = self._placed(on, on_positions)
         grid = self.grid.arrays
-        too_many, bound = kernels.cluster_kinds(*grid[3:], centers, reaches, DENSE_FRACTION * len(self._out))
-        kind[places[too_many]] = 2
-        sparse = places[~too_many]
+        radii, sparse, bound = kernels.cluster_kinds(
+            *grid[3:], centers, reaches, DENSE_FRACTION * len(self._out), kind, places
+        )  # radii: the sparse lights' spheres, -1 for the dense ones (not shaded in the tiles)
         dense = [on[i] for i in np.flatnonzero(kind == 2).tolist()]
         base_changed = ambient != self._ambient or dense != self._dense_lights()
         if base_changed:
             stats.resummed_base = True
-            self._shade_base(dense, ambient, len(sparse) > 0, stats)
+            self._shade_base(dense, ambient, sparse > 0, stats)
             self._ambient = ambient
         tile_pieces = np.zeros(-(-len(self._out) // _CLUSTER_TILE), dtype=np.int64)
         visited = 0
-        if len(sparse):
+        if sparse:
             out, base = self._out, self._base_layer()
             # tiles no light lit in the last clustered frame (nor since) hold the base already, if the same
             unknown = self._clusters is None or base_changed
             was_lit = np.ones(len(tile_pieces), dtype=np.int64) if unknown else self._clusters
-            radii = np.where(too_many, -1.0, reaches)  # the sparse lights' spheres: the dense ones not shaded
             lit = np.zeros((kernels.cores(), len(table)), dtype=np.int64)  # one row per core's piece
-            rows, pairs = iter(lit), []  # made here: a worker taking the GIL to allocate may wait a switch interval
+            rows, pieces = iter(lit), []  # made here: a worker taking the GIL to allocate may wait a switch interval
 
             def tiles(low: int, high: int) -> None:
-                pairs.append(
+                pieces.append(
                     kernels.cluster_shade(
                         *grid, table, centers, radii, _CLUSTER_TILE, was_lit, base, out, next(rows), tile_pieces,
                         low, high,
@@ -480,13 +479,14 @@ class FrameEngine:
                 )  # fmt: skip
 
             kernels.rows(tiles, len(tile_pieces), bound + len(out), PARALLEL_PAIRS, align=1)
-            visited = sum(pairs)
-            kind[sparse[lit.any(axis=0)[~too_many]]] = 1
-            stats.vertices_written = int(np.count_nonzero(tile_pieces | was_lit)) * _CLUSTER_TILE
+            visited = sum(pairs for pairs, _ in pieces)
+            stats.vertices_written = sum(written for _, written in pieces) * _CLUSTER_TILE
+            unreached = kernels.lit_kinds(kind, places, radii, lit)
         else:  # no light reaches a vertex but through the base
             self._totals = _Totals()  # no sparse light applied: `_write_all` copies the base
             self._write_all()
             stats.vertices_written = len(self._out)
+            unreached = int(np.count_nonzero(kind == 0))
         stats.vertices_visited += visited
         stats.vertices_written = min(stats.vertices_written, len(self._out))
         stats.rebased = True
@@ -495,7 +495,7 @@ class FrameEngine:
         self._error, self._edits = 0.0, 0
         totals = self._totals = _Totals()  # the counts the stats report; `_materialize` counts the rest
         totals.disabled = len(lights) - len(on)
-        totals.unreached = int(np.count_nonzero(kind == 0))
+        totals.unreached = unreached
         self._dense, self._positions = dense, positions
         self._entries = None
         self._written = None
@@ -712,18 +712,14 @@ class FrameEngine:
         self, on: list[PointLight], positions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(kind, places, table, centers, reaches) of enabled lights at world `positions` (L, 3), placed
-        and culled in one call (`kernels.placed_lights`, the path `localize` chooses): kind 2 (dense) for
+        and culled in one call (`kernels.placed_kinds`, the path `localize` chooses): kind 2 (dense) for
         a far light reaching the mesh's box (the mesh a point from there) and for a sphere holding the
         whole mesh, else 0; `places` the lights whose vertices must be searched, with their light-table
         rows and culling spheres."""
-        nearby, table, centers, reaches, culled = kernels.placed_lights(positions, *light_fields(on), *self._placing)
-        kind = np.zeros(len(on), dtype=np.int8)
-        for i in np.flatnonzero(~nearby).tolist():  # far: the mesh a point from there, lit whole or not at all
-            kind[i] = 2 if reaches_box(on[i], *self.mesh.bounds) else 0
-        kind[nearby & ~culled] = 2  # spheres holding the whole mesh
-        places = np.flatnonzero(nearby & culled)
-        if len(places) < len(on):
-            table, centers, reaches = table[places], centers[places], reaches[places]
+        kind, places, table, centers, reaches, far = kernels.placed_kinds(positions, *light_fields(on), *self._placing)
+        if far:  # the mesh a point from there: lit whole or not at all
+            for i in np.flatnonzero(kind < 0).tolist():
+                kind[i] = 2 if reaches_box(on[i], *self.mesh.bounds) else 0
         return kind, places, table, centers, reaches
 
     def _culled(

@@ -380,12 +380,13 @@ def footprints(sorted_points, order, p64, lo, hi, cell, dims, offsets, table, ce
 
 
 @njit(**_jit)
-def cluster_kinds(lo, hi, cell, dims, offsets, centers, reaches, dense_limit):
-    """(dense, bound) of the lights of a clustered frame (culling spheres centers[i], reaches[i], see
-    `grid_runs`): dense[i] where light i's runs hold more than `dense_limit` points, as `footprints`
-    decides; bound the points the rows of cells their spheres span hold, summed (at least the pairs
-    the frame evaluates). A light's bound is two lookups per layer of cells; its runs are counted
-    only where that exceeds the limit."""
+def cluster_kinds(lo, hi, cell, dims, offsets, centers, reaches, dense_limit, kind, places):
+    """(radii, sparse, bound) of the lights of a clustered frame (culling spheres centers[i], reaches[i],
+    see `grid_runs`, of the lights places[i] of the list): kind[places[i]] set to 2 (dense) where light i's
+    runs hold more than `dense_limit` points, as `footprints` decides, and radii[i] -1 there (not shaded
+    in the tiles), reaches[i] elsewhere; sparse the count of the others; bound the points the rows of
+    cells their spheres span hold, summed (at least the pairs the frame evaluates). A light's bound is
+    two lookups per layer of cells; its runs are counted only where that exceeds the limit."""
     lights = len(reaches)
     dense = np.zeros(lights, dtype=np.bool_)
     exact = np.full(lights, -1.0)  # the radii of the lights to count run by run (-1: none)
@@ -409,7 +410,30 @@ def cluster_kinds(lo, hi, cell, dims, offsets, centers, reaches, dense_limit):
         starts, ends, runs = grid_runs(lo, hi, cell, dims, offsets, centers, exact, 0, offsets[len(offsets) - 1])
         for i in range(lights):
             dense[i] = exact[i] >= 0 and _candidates(starts, ends, runs, i) > dense_limit
-    return dense, total
+    radii = reaches.copy()
+    sparse = lights
+    for i in range(lights):
+        if dense[i]:
+            kind[places[i]] = 2
+            radii[i] = -1.0
+            sparse -= 1
+    return radii, sparse, total
+
+
+@njit(**_jit)
+def lit_kinds(kind, places, radii, lit):
+    """After a clustered frame: kind[places[m]] = 1 for each shaded light (radii[m] >= 0) a core's piece
+    found lighting a point (lit[c, m], one row per piece); returns how many lights light nothing (kind 0)."""
+    for m in range(len(places)):
+        if radii[m] >= 0:
+            for c in range(lit.shape[0]):
+                if lit[c, m]:
+                    kind[places[m]] = 1
+                    break
+    unreached = 0
+    for i in range(len(kind)):
+        unreached += kind[i] == 0
+    return unreached
 
 
 @njit(**_jit)
@@ -425,7 +449,8 @@ def cluster_shade(
     that sum as `write_all` writes it after a re-sum (rounding bound 0); lit[m] = 1 where light m lights
     a point. A tile with no piece whose was_lit[t] is 0 (its rows hold the base already) is left alone.
     The sums are not kept: the local layer is not written. Returns the pairs evaluated (the runs'
-    points). Calls on disjoint tile ranges, each with its own `lit`, may run at the same time.
+    points) and the tiles written. Calls on disjoint tile ranges, each with its own `lit`, may run at the
+    same time.
 
     A light's pieces in a tile are evaluated as one span, widened to whole vectors (`_CLUSTER_LANES`)
     inside the tile: the points the widening adds lie outside its culling sphere, so they add +0.0 to
@@ -455,10 +480,12 @@ def cluster_shade(
     lanes = _CLUSTER_LANES
     factor = np.empty(tile, dtype=np.float32)
     acc = np.empty((3, tile), dtype=np.float64)  # indexed in two dimensions: a row view made in a loop costs
+    written = 0
     for u in range(tiles):  # its reference counting at every pass
         t = low + u
         if first[u + 1] == first[u] and was_lit[t] == 0:
             continue
+        written += 1
         begin = t * tile
         size = min(begin + tile, count) - begin
         if begin < 0:  # never (see `near_factors`)
@@ -489,7 +516,7 @@ def cluster_shade(
                         lit[m] = 1
                         break
         _write_tile(out, base, order, acc, begin, size)
-    return visited
+    return visited, written
 
 
 @njit(inline="always", **_jit)
@@ -572,6 +599,39 @@ def placed_lights(positions, radii, colors, exponent, origin, far, scale, larges
     near_rows(table, q, radii, colors, scale, largest)
     centers, reaches, culled = spheres(table, half_extent, margin, slack)
     return nearby, table, centers, reaches, culled
+
+
+@njit(**_jit)
+def placed_kinds(positions, radii, colors, exponent, origin, far, scale, largest, half_extent, margin, slack):
+    """(kind, places, table, centers, reaches, far_lights) of lights at world `positions` (L, 3), placed and
+    culled by `placed_lights` (the arguments after the colors are the engine's `Placing`): kind 2 for a
+    sphere holding the whole mesh, -1 for a far light (the mesh a point from there: lit whole or not at
+    all, which its direction tells, `shade.reaches_box`), else 0; `places` the others, the lights whose
+    vertices must be searched, with their light-table rows and culling spheres; far_lights the -1s."""
+    nearby, table, centers, reaches, culled = placed_lights(
+        positions, radii, colors, exponent, origin, far, scale, largest, half_extent, margin, slack
+    )
+    count = len(radii)
+    kind = np.zeros(count, dtype=np.int8)
+    searched = 0
+    far_lights = 0
+    for i in range(count):
+        if not nearby[i]:
+            kind[i] = -1
+            far_lights += 1
+        elif not culled[i]:
+            kind[i] = 2
+        else:
+            searched += 1
+    places = np.empty(searched, dtype=np.int64)
+    k = 0
+    for i in range(count):
+        if nearby[i] and culled[i]:
+            places[k] = i
+            k += 1
+    if searched == count:
+        return kind, places, table, centers, reaches, far_lights
+    return kind, places, table[places], centers[places], reaches[places], far_lights
 
 
 @njit(**_jit)
