@@ -16,6 +16,7 @@ from imgui_bundle import imgui
 
 import lighting
 from app.model.heatmap import COLD, heat_colors, heat_top
+from app.model.panel_refresh import REFRESH_HZ
 from app.model.scene import Scene, load_scene
 from tests.builders import DEFAULT_SCENE
 from tests.test_viewer_window import SIZE, hidden, on_screen, patch, render
@@ -148,7 +149,10 @@ def test_the_auto_table_at_1280x720_shows_each_number_on_one_line(open_viewer, w
     viewer = open_viewer(wall_scene, SIZE)
     wall_scene.set_auto_tessellation(True)
     step_until(viewer, lambda: viewer.watch.auto is not None)
-    render(viewer, frames=12)  # the panel's readouts refresh at 10 Hz
+    deadline = time.monotonic() + 2.0 / REFRESH_HZ  # frames over two of the panel's refresh periods, however fast
+    while time.monotonic() < deadline:
+        viewer.step()
+    render(viewer)
     levels = viewer.watch.auto.levels
     cells = [c for level in levels for c in (f"{level.triangles:,}", f"{level.rms:.4f}", f"{level.max:.3f}")]
     assert len(levels) > 1 and set(cells) <= set(heights)
