@@ -45,12 +45,14 @@ def positive_finite(value: float, name: str) -> float:
     return r
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class PointLight:
     """An omnidirectional point light with linear falloff to zero at `radius`.
 
     Immutable: edit with `dataclasses.replace`, so a changed light is a new
-    object and caches can tell a changed light by equality.
+    object and caches can tell a changed light by equality. Its fields are slots: an engine
+    reads thousands of lights a frame, whose objects the frame's large passes evict from the
+    caches, and a light then takes one memory fetch where a dictionary took more.
     """
 
     position: tuple[float, float, float]
