@@ -414,9 +414,10 @@ class FrameEngine:
         taken again."""
         kept = min(len(previous), len(lights))
         before = self._positions if self._positions is not None else _positions(previous)
-        other = np.ones(kept, dtype=np.bool_)  # every light another object: the usual case of such a list
-        if len(others) < kept:
-            other[:] = False
+        if len(others) == kept:  # every light another object: the usual case of such a list
+            other = np.ones(kept, dtype=np.bool_)
+        else:
+            other = np.zeros(kept, dtype=np.bool_)
             other[others] = True
         moved, in_place = kernels.moved_rows(positions, before, other)
         if in_place:
