@@ -7,6 +7,7 @@ import reprlib
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from itertools import compress, count, repeat
+from operator import is_not
 
 #: Largest color component accepted: far above any display, yet a float32 sum
 #: of millions of such lights stays finite.
@@ -75,3 +76,29 @@ def check_lights(lights: Sequence[PointLight]) -> None:
         return
     wrong = next(compress(count(), (not isinstance(light, PointLight) for light in lights)))
     raise ValueError(f"lights[{wrong}]: expected a PointLight, got {lights[wrong]!r}")
+
+
+#: Lights compared as one slice, in C, when looking for those that changed (`other_lights`).
+_SLICE = 64
+
+
+def other_lights(previous: list[PointLight], lights: list[PointLight], hint: int | None = None) -> list[int]:
+    """The indices both lists hold whose light may have changed since `previous` (another object, not
+    equal): slices of `_SLICE` are compared first, in C (a list's comparison skips the same objects
+    without a call), and where they differ, the indices holding another object. The usual frame, one
+    light edited, looks at one slice's objects, where a flag per light costs several microseconds; a
+    drag's, the light edited last (`hint`) changed again, compares the two slices around it. For the
+    engine and for the viewer's marker arrays."""
+    if (
+        hint is not None
+        and hint < len(lights) == len(previous)
+        and previous[:hint] == lights[:hint]
+        and previous[hint + 1 :] == lights[hint + 1 :]
+    ):
+        return [hint] if previous[hint] is not lights[hint] else []
+    others: list[int] = []
+    for start in range(0, min(len(previous), len(lights)), _SLICE):
+        before, now = previous[start : start + _SLICE], lights[start : start + _SLICE]
+        if before != now:
+            others += compress(range(start, start + len(now)), map(is_not, before, now))
+    return others

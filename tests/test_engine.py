@@ -416,9 +416,10 @@ def test_lights_are_matched_by_identity_then_equality_at_their_index():
 
 
 def test_the_light_edited_last_is_a_hint_that_never_hides_another_change():
-    """`_other_objects` with the index of the light the last update edited compares the slices around it
+    """`other_lights` with the index of the light the last update edited compares the slices around it
     first: it finds what it finds without the hint, whichever lights changed."""
-    from lighting.shading.engine import _other_objects, _unmatched
+    from lighting.light import other_lights
+    from lighting.shading.engine import _unmatched
 
     lights = [PointLight((float(i), 0.0, 0.0), (1.0, 1.0, 1.0), 1.0) for i in range(300)]
     rng = np.random.default_rng(3)
@@ -429,10 +430,10 @@ def test_the_light_edited_last_is_a_hint_that_never_hides_another_change():
         if rng.random() < 0.2:
             now[int(rng.integers(0, len(now)))] = dataclasses.replace(now[0])  # another object, maybe equal
         for hint in (None, 0, int(rng.integers(0, len(now))), len(now) - 1, len(now) + 5):
-            others = _other_objects(lights, now, hint)
+            others = other_lights(lights, now, hint)
             assert _unmatched(lights, now, others) == _unmatched(lights, now), hint
             assert set(others) >= {i for i in range(len(now)) if now[i] != lights[i]}
-    assert _other_objects(lights, lights[:-1], 5) == []  # a shorter list: the slices, not the hint
+    assert other_lights(lights, lights[:-1], 5) == []  # a shorter list: the slices, not the hint
 
 
 def test_the_warm_up_drags_a_light_the_one_call_way(monkeypatch):

@@ -13,14 +13,13 @@ from __future__ import annotations
 
 import functools
 import math
-from itertools import compress, count
-from operator import is_not
 
 import numpy as np
 from OpenGL import GL
 
 from app.model.picking import project_points
 from app.model.scene import Scene
+from lighting.light import other_lights
 
 #: Drawn disc radius (window pixels); `app.ui.controls.PICK_PIXELS` is the click tolerance.
 MARKER_PIXELS = 7.0
@@ -92,7 +91,7 @@ class LightArrays:
             self.colors = display_colors(np.array([light.color for light in lights]).reshape(-1, 3))
             self.enabled = np.array([light.enabled for light in lights], dtype=bool)
             return self
-        changed = list(compress(count(), map(is_not, lights, self._lights)))  # in C: 4,096 lights in ~50 us
+        changed = other_lights(self._lights, lights)  # in C, a slice at a time
         if changed:
             fresh = [lights[k] for k in changed]
             self.positions[changed] = [light.position for light in fresh]

@@ -13,7 +13,7 @@ ambient)` while doing only the work the change since the last call needs:
   factors att * ndotl of the vertices it lights; the color is applied only when
   accumulating, so its recolor or toggle re-accumulates without the kernel;
 - incremental: lights are matched to the previous call's by position in the
-  list (slices of it compared in C first, `_other_objects`), then by value, then
+  list (slices of it compared in C first, `other_lights`), then by value, then
   by geometry (position and radius); only what changed is accumulated again.
   Nothing changed: nothing computed. The usual frame of a drag, one small light
   moved, is one compiled call (`kernels.moved`) doing what the general path
@@ -50,13 +50,13 @@ from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from itertools import chain, compress
-from operator import attrgetter, is_not
+from operator import attrgetter
 from typing import NamedTuple
 
 import numpy as np
 
 from ..geometry.tiles import mesh_tiles
-from ..light import PointLight, check_lights, color_vector
+from ..light import PointLight, check_lights, color_vector, other_lights
 from ..mesh import Mesh
 from .compiled import kernels
 from .grid import VertexGrid, vertex_grid
@@ -91,8 +91,6 @@ _CLUSTERED_SHARE = 0.25
 #: Sorted positions per tile of a clustered frame: the tile's float64 sums (24 KB) stay in the first-level
 #: cache while its lights pass; a light's run is cut at the tiles' bounds.
 _CLUSTER_TILE = 1024
-#: Lights compared as one slice, in C, when an update looks for those that changed (`_other_objects`).
-_SLICE = 64
 #: New lights (to cull and evaluate) from which the engine splits them over the cores: a small
 #: light's work (thousands of vertices) is about what waking the second thread costs.
 _PARALLEL_LIGHTS = 16
@@ -329,7 +327,7 @@ class FrameEngine:
         lights = list(lights)
         previous = self._lights
         positions = None
-        others = _other_objects(previous, lights, self._edited)
+        others = other_lights(previous, lights, self._edited)
         many = 2 * (len(others) + len(lights) - min(len(previous), len(lights))) >= len(lights)
         if len(lights) >= _CLUSTERED_LIGHTS and many:
             check_lights(lights)
@@ -410,7 +408,7 @@ class FrameEngine:
         """`_unmatched` for lists of many other objects: a light at another position than the previous one
         at its index differs, whatever else; only those at the same position are compared whole (their
         color, radius or toggle may differ). Positions of `lights` (`_positions`) and the indices that may
-        have changed (`_other_objects`) are given, the previous positions kept from a clustered frame or
+        have changed (`other_lights`) are given, the previous positions kept from a clustered frame or
         taken again."""
         kept = min(len(previous), len(lights))
         before = self._positions if self._positions is not None else _positions(previous)
@@ -879,33 +877,12 @@ class FrameEngine:
         kernels.write_rows(self._out, self._base_layer(), self._local_layer(), self._error, vertices)
 
 
-def _other_objects(previous: list[PointLight], lights: list[PointLight], hint: int | None = None) -> list[int]:
-    """The indices both lists hold whose light may have changed: slices of `_SLICE` are compared first, in
-    C (a list's comparison skips the same objects without a call), and where they differ, the indices
-    holding another object. The usual frame, one light edited, looks at one slice's objects, where a flag
-    per light costs several microseconds; a drag's, the light edited last (`hint`) changed again, compares
-    the two slices around it."""
-    if (
-        hint is not None
-        and hint < len(lights) == len(previous)
-        and previous[:hint] == lights[:hint]
-        and previous[hint + 1 :] == lights[hint + 1 :]
-    ):
-        return [hint] if previous[hint] is not lights[hint] else []
-    others: list[int] = []
-    for start in range(0, min(len(previous), len(lights)), _SLICE):
-        before, now = previous[start : start + _SLICE], lights[start : start + _SLICE]
-        if before != now:
-            others += compress(range(start, start + len(now)), map(is_not, before, now))
-    return others
-
-
 def _unmatched(previous: list[PointLight], lights: list[PointLight], others: list[int] | None = None) -> list[int]:
     """The indices of `lights` whose light is neither the same object as `previous`'s at that index nor
-    equal to it, and those past its end. Only the indices of `others` (`_other_objects`, found when not
+    equal to it, and those past its end. Only the indices of `others` (`other_lights`, found when not
     given) are compared whole: the usual frame, one light edited, compares one."""
     if others is None:
-        others = _other_objects(previous, lights)
+        others = other_lights(previous, lights)
     unmatched = [i for i in others if previous[i] != lights[i]]
     unmatched += range(min(len(previous), len(lights)), len(lights))
     return unmatched
