@@ -94,6 +94,8 @@ _CLUSTER_TILE = 1024
 #: New lights (to cull and evaluate) from which the engine splits them over the cores: a small
 #: light's work (thousands of vertices) is about what waking the second thread costs.
 _PARALLEL_LIGHTS = 16
+#: `kernels.moved_rows`'s indices when every index is to be compared.
+_ALL = np.empty(0, dtype=np.int64)
 
 
 class _Batch:
@@ -412,16 +414,13 @@ class FrameEngine:
         taken again."""
         kept = min(len(previous), len(lights))
         before = self._positions if self._positions is not None else _positions(previous)
-        if len(others) == kept:  # every light another object: the usual case of such a list
-            other = np.ones(kept, dtype=np.bool_)
-        else:
-            other = np.zeros(kept, dtype=np.bool_)
-            other[others] = True
-        moved, in_place = kernels.moved_rows(positions, before, other)
-        if in_place:
-            same_place = np.flatnonzero(other & ~moved).tolist()
-            moved[[i for i in same_place if previous[i] != lights[i]]] = True
-        return np.flatnonzero(moved).tolist() + list(range(kept, len(lights)))
+        # every light another object (the usual case of such a list): an empty array says all
+        indices = _ALL if len(others) == kept else np.fromiter(others, np.int64, len(others))
+        moved, in_place = kernels.moved_rows(positions, before, indices, kept)
+        unmatched = moved.tolist()
+        if len(in_place):
+            unmatched = sorted(unmatched + [i for i in in_place.tolist() if previous[i] != lights[i]])
+        return unmatched + list(range(kept, len(lights)))
 
     def _clustered(
         self,
@@ -450,10 +449,10 @@ class FrameEngine:
         # kind: 0 lights nothing, 1 sparse (lights a vertex), 2 dense
         kind, places, table, centers, reaches = self._placed(on, on_positions)
         grid = self.grid.arrays
-        radii, sparse, bound = kernels.cluster_kinds(
+        radii, sparse, bound, dense_lights = kernels.cluster_kinds(
             *grid[3:], centers, reaches, DENSE_FRACTION * len(self._out), kind, places
         )  # radii: the sparse lights' spheres, -1 for the dense ones (not shaded in the tiles)
-        dense = [on[i] for i in np.flatnonzero(kind == 2).tolist()]
+        dense = [on[i] for i in np.flatnonzero(kind == 2).tolist()] if dense_lights else []
         base_changed = ambient != self._ambient or dense != self._dense_lights()
         if base_changed:
             stats.resummed_base = True

@@ -381,11 +381,12 @@ def footprints(sorted_points, order, p64, lo, hi, cell, dims, offsets, table, ce
 
 @njit(**_jit)
 def cluster_kinds(lo, hi, cell, dims, offsets, centers, reaches, dense_limit, kind, places):
-    """(radii, sparse, bound) of the lights of a clustered frame (culling spheres centers[i], reaches[i],
+    """(radii, sparse, bound, dense) of the lights of a clustered frame (culling spheres centers[i], reaches[i],
     see `grid_runs`, of the lights places[i] of the list): kind[places[i]] set to 2 (dense) where light i's
     runs hold more than `dense_limit` points, as `footprints` decides, and radii[i] -1 there (not shaded
     in the tiles), reaches[i] elsewhere; sparse the count of the others; bound the points the rows of
-    cells their spheres span hold, summed (at least the pairs the frame evaluates). A light's bound is
+    cells their spheres span hold, summed (at least the pairs the frame evaluates); dense the count of
+    kind 2 in `kind` (these and the spheres holding the mesh). A light's bound is
     two lookups per layer of cells; its runs are counted only where that exceeds the limit."""
     lights = len(reaches)
     dense = np.zeros(lights, dtype=np.bool_)
@@ -417,7 +418,10 @@ def cluster_kinds(lo, hi, cell, dims, offsets, centers, reaches, dense_limit, ki
             kind[places[i]] = 2
             radii[i] = -1.0
             sparse -= 1
-    return radii, sparse, total
+    dense_lights = 0
+    for i in range(len(kind)):
+        dense_lights += kind[i] == 2
+    return radii, sparse, total, dense_lights
 
 
 @njit(**_jit)
@@ -635,19 +639,24 @@ def placed_kinds(positions, radii, colors, exponent, origin, far, scale, largest
 
 
 @njit(**_jit)
-def moved_rows(positions, before, other):
-    """(moved, in_place): moved[i] = other[i] and positions[i] != before[i] (any coordinate), for
-    i < len(other), and how many others are in place: which of a long list's lights moved since the last
-    update (`FrameEngine._unmatched_many`), in one pass where numpy's compares and reductions cost tens
-    of microseconds each in a frame's cold caches."""
-    moved = np.zeros(len(other), dtype=np.bool_)
-    in_place = 0
-    for i in range(len(other)):
-        if other[i]:
-            for k in range(3):
-                moved[i] |= positions[i, k] != before[i, k]
-            in_place += not moved[i]
-    return moved, in_place
+def moved_rows(positions, before, others, kept):
+    """(moved, in_place): the indices i of `others` (every i < kept when it is empty) whose positions[i]
+    differ from before[i] (any coordinate), and those whose do not, each in increasing order: which of a
+    long list's lights moved since the last update (`FrameEngine._unmatched_many`), in one pass where
+    numpy's compares and reductions cost tens of microseconds each in a frame's cold caches."""
+    count = len(others) if len(others) else kept
+    moved = np.empty(count, dtype=np.int64)
+    in_place = np.empty(count, dtype=np.int64)
+    m = k = 0
+    for j in range(count):
+        i = others[j] if len(others) else j
+        if positions[i, 0] != before[i, 0] or positions[i, 1] != before[i, 1] or positions[i, 2] != before[i, 2]:
+            moved[m] = i
+            m += 1
+        else:
+            in_place[k] = i
+            k += 1
+    return moved[:m], in_place[:k]
 
 
 @njit(**_jit)
