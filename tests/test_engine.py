@@ -227,6 +227,23 @@ def test_lights_left_behind_by_most_of_their_batch_get_arrays_of_their_own():
     assert engine.stats.cache_bytes == sum(e.footprint.nbytes for e in engine.engine._entries)
 
 
+def test_a_batch_of_lights_lighting_few_of_their_candidates_holds_the_lit_points_alone():
+    """Tiny lights in the grid's large cells light a few of the points their runs hold: their batch keeps
+    those alone, so moving one light leaves the others' footprints views of it (none copied)."""
+    mesh = wavy_grid(120)
+    lights = [PointLight((x, y, 0.1), (1.0, 0.5, 0.2), 0.104) for x in (-0.6, -0.2, 0.2, 0.6) for y in (-0.5, 0.5)]
+    engine = Lighting(mesh)
+    engine.update(lights)
+    entries = engine.engine._entries
+    batch = entries[0].footprint.batch
+    lit = sum(e.footprint.nbytes for e in entries)
+    assert batch is not None and batch.size == batch.live == lit == engine.stats.cache_bytes
+    assert engine.stats.vertices_visited > 2 * lit // 8  # the runs' candidates: more than twice the lit points
+    lights[0] = dataclasses.replace(lights[0], position=(-0.6, 0.0, 0.1))
+    assert_same_colors(engine.update(lights), shade(mesh, lights))
+    assert all(e.footprint.batch is batch for e in engine.engine._entries[1:])  # still views: nothing copied
+
+
 def test_ambient_change_alone_needs_no_light_recomputation():
     mesh = wavy_grid()
     lights = random_lights(mesh, 6, (0.2, 0.5))

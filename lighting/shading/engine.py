@@ -736,8 +736,12 @@ class FrameEngine:
         footprints = []
         for _, (kinds, vertices, factors, first, visited) in sorted(pieces.items()):
             stats.vertices_visited += visited
-            batch = _Batch(vertices.nbytes + factors.nbytes)
             bounds = first.tolist()
+            # most candidates unlit (small lights in large cells): a batch of the lit points alone, else
+            # the batch is less than half used from the start and the first edit copies every footprint
+            if 2 * bounds[-1] < len(vertices):
+                vertices, factors = vertices[: bounds[-1]].copy(), factors[: bounds[-1]].copy()
+            batch = _Batch(vertices.nbytes + factors.nbytes)
             for k, kind in enumerate(kinds.tolist()):
                 a, b = bounds[k], bounds[k + 1]
                 footprints.append(
