@@ -17,12 +17,13 @@ MAX_COLOR = 1e6
 def finite_vector(value: Iterable[float], name: str, size: int = 3) -> tuple[float, ...]:
     """`value` as a tuple of `size` finite floats, or ValueError naming `name`."""
     try:
-        items = tuple(float(v) for v in value)
+        items = tuple(map(float, value))
     except (TypeError, ValueError, OverflowError):
         raise ValueError(f"{name}: expected {size} numbers, got {reprlib.repr(value)}") from None
     if len(items) != size:
         raise ValueError(f"{name}: expected {size} numbers, got {len(items)}")
-    if not all(math.isfinite(v) for v in items):
+    # a finite sum has finite terms (an inf or a NaN would carry into it); a sum that overflows is checked term by term
+    if not math.isfinite(sum(items)) and not all(map(math.isfinite, items)):
         raise ValueError(f"{name}: every component must be finite, got {items}")
     return items
 
@@ -30,7 +31,7 @@ def finite_vector(value: Iterable[float], name: str, size: int = 3) -> tuple[flo
 def color_vector(value: Iterable[float], name: str = "color") -> tuple[float, float, float]:
     """A validated color: three finite components in [0, MAX_COLOR] (may exceed 1)."""
     items = finite_vector(value, name)
-    if not all(0.0 <= v <= MAX_COLOR for v in items):
+    if not (min(items) >= 0.0 and max(items) <= MAX_COLOR):
         raise ValueError(f"{name}: every component must lie in [0, {MAX_COLOR:g}], got {items}")
     return items  # type: ignore[return-value]
 

@@ -108,6 +108,8 @@ def test_output_is_float32_vertex_rows_and_not_clamped():
         ("color", {"color": (1e7, 0, 0)}),
         ("color", {"color": (1, 1)}),
         ("position", {"position": (0, float("inf"), 0)}),
+        ("position", {"position": (float("inf"), float("-inf"), 0)}),
+        ("position", {"position": (float("nan"), 1e308, 1e308)}),
         ("position", {"position": "abc"}),
         ("enabled", {"enabled": "yes"}),
     ],
@@ -116,6 +118,12 @@ def test_invalid_light_is_refused_naming_the_field(field, kwargs):
     args = {"position": (0, 0, 0), "color": (1, 1, 1), "radius": 1.0} | kwargs
     with pytest.raises(ValueError, match=f"^{field}:"):
         PointLight(**args)
+
+
+def test_finite_components_whose_sum_overflows_are_accepted():
+    """The finiteness check sums the components first: a sum that overflows is not taken for an infinite one."""
+    light = PointLight((1e308, 1e308, -1e308), (1e6, 1e6, 0), 1e308)
+    assert light.position == (1e308, 1e308, -1e308) and light.color == (1e6, 1e6, 0.0)
 
 
 @pytest.mark.parametrize("ambient", [(float("nan"), 0, 0), (-1, 0, 0), (0, 0)])
