@@ -137,6 +137,9 @@ _DENSE = Footprint(None, np.empty(0, dtype=np.float32))
 
 #: A sparse footprint and the color to add with it (negative to remove it).
 Delta = tuple[Footprint, tuple[float, float, float]]
+#: Footprints joined: (vertices, factors, first, colors), footprint d being vertices[first[d]:first[d + 1]]
+#: and the same rows of factors, times colors[d] (`kernels.accumulate_all`'s arguments).
+_Joined = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
 class _Entry:
@@ -509,15 +512,19 @@ class FrameEngine:
         bit), so that an update can edit them; the totals counted from them."""
         if self._entries is not None:
             return
-        footprints = self._footprints(self._lights, EngineStats())
+        batches: list[_Joined] = []
+        footprints = self._footprints(self._lights, EngineStats(), batches)
         entries = [_Entry(light, footprint) for light, footprint in zip(self._lights, footprints, strict=True)]
         totals = self._totals = _Totals()
         for entry in entries:
             totals.add(entry, 1)
         totals.shrunk.clear()
         self._entries = entries
-        if self._local_stale:
-            self._rebase_local(entries)  # the sums the clustered frame wrote the output with
+        if self._local_stale:  # the sums the clustered frame wrote the output with: `_rebase_local`'s, from
+            self._zero_local()  # the footprints' batches as they came (the lit lights' footprints, in order)
+            for batch in batches:
+                self._accumulate(*batch)
+            self._error, self._edits = 0.0, 0
             self._local_stale = False
 
     def _moved(
@@ -688,10 +695,12 @@ class FrameEngine:
                 removed.append((previous.footprint, previous.color(-1.0)))
         return entries, base_changed, added + removed
 
-    def _footprints(self, lights: list[PointLight], stats: EngineStats) -> list[Footprint | None]:
+    def _footprints(
+        self, lights: list[PointLight], stats: EngineStats, batches: list[_Joined] | None = None
+    ) -> list[Footprint | None]:
         """Footprints of new lights (None when disabled): far lights, whose mesh is a point, are dense or
         unreached, and spheres holding the whole mesh dense, without a vertex search (`_placed`); the
-        others are culled and evaluated together (`_culled`)."""
+        others are culled and evaluated together (`_culled`, which adds their batches to `batches`)."""
         footprints: list[Footprint | None] = [None] * len(lights)
         indices = [i for i, light in enumerate(lights) if light.enabled]
         stats.changed += len(indices)
@@ -702,7 +711,8 @@ class FrameEngine:
         for i, k in zip(indices, kind.tolist(), strict=True):
             footprints[i] = _DENSE if k == 2 else _UNREACHED
         if len(places):
-            for k, footprint in zip(places.tolist(), self._culled(table, centers, reaches, stats), strict=True):
+            culled = self._culled(table, centers, reaches, stats, batches)
+            for k, footprint in zip(places.tolist(), culled, strict=True):
                 footprints[indices[k]] = footprint
         return footprints
 
@@ -721,9 +731,15 @@ class FrameEngine:
         return kind, places, table, centers, reaches
 
     def _culled(
-        self, table: np.ndarray, centers: np.ndarray, reaches: np.ndarray, stats: EngineStats
+        self,
+        table: np.ndarray,
+        centers: np.ndarray,
+        reaches: np.ndarray,
+        stats: EngineStats,
+        batches: list[_Joined] | None = None,
     ) -> list[Footprint]:
-        """Footprints of near lights (light-table rows) from their cell runs: one kernel call per core."""
+        """Footprints of near lights (light-table rows) from their cell runs: one kernel call per core.
+        Each call's batch, its footprints joined in order with their lights' colors, is added to `batches`."""
         grid = self.grid.arrays
         pieces: dict[int, tuple] = {}
 
@@ -734,8 +750,11 @@ class FrameEngine:
 
         kernels.rows(evaluate, len(table), len(table), _PARALLEL_LIGHTS, align=1)
         footprints = []
-        for _, (kinds, vertices, factors, first, visited) in sorted(pieces.items()):
+        for start, (kinds, vertices, factors, first, visited) in sorted(pieces.items()):
             stats.vertices_visited += visited
+            if batches is not None:
+                colors = np.ascontiguousarray(table[start : start + len(kinds), kernels.COLOR : kernels.COLOR + 3])
+                batches.append((vertices, factors, first, colors))
             bounds = first.tolist()
             # most candidates unlit (small lights in large cells): a batch of the lit points alone, else
             # the batch is less than half used from the start and the first edit copies every footprint
@@ -812,11 +831,15 @@ class FrameEngine:
         magnitude are `peaks` (`_peaks`), on colors bounded by `magnitude` (ambient and applied lights)."""
         return self._error + _EPS64 * (len(peaks) * magnitude + sum(peaks))
 
-    def _rebase_local(self, entries: list[_Entry]) -> None:
-        """local = every applied sparse light, summed from zero."""
+    def _zero_local(self) -> None:
+        """The local layer set to zeros (if it holds more)."""
         if not self._local_zero and self._local is not None:
             self._local.fill(0)
             self._local_zero = True
+
+    def _rebase_local(self, entries: list[_Entry]) -> None:
+        """local = every applied sparse light, summed from zero."""
+        self._zero_local()
         self._scatter([(e.footprint, e.color()) for e in entries if e.applied and not e.footprint.dense])
         self._error = 0.0
         self._edits = 0
@@ -825,26 +848,36 @@ class FrameEngine:
         """local += color * factors for each delta, float64, in order; many on both cores, each
         core the deltas' vertices in its range of rows (so in the same order: bit-identical). Many
         deltas (lights moved together) are joined into one compiled call per core, not one each."""
-        local = self._local_layer()
-        work = sum(len(fp.factors) for fp, _ in deltas)
         if len(deltas) >= _JOINED_DELTAS:
-            vertices = np.concatenate([fp.vertices for fp, _ in deltas])
-            factors = np.concatenate([fp.factors for fp, _ in deltas])
             first = np.zeros(len(deltas) + 1, dtype=np.int64)
             np.cumsum([len(fp.factors) for fp, _ in deltas], out=first[1:])
-            colors = np.array([dc for _, dc in deltas], dtype=np.float64)
+            self._accumulate(
+                np.concatenate([fp.vertices for fp, _ in deltas]),
+                np.concatenate([fp.factors for fp, _ in deltas]),
+                first,
+                np.array([dc for _, dc in deltas], dtype=np.float64),
+            )
+            return
+        local = self._local_layer()
 
-            def rows(low: int, high: int) -> None:
-                kernels.accumulate_all(local, vertices, factors, first, colors, low, high)
+        def rows(low: int, high: int) -> None:
+            for footprint, color in deltas:
+                kernels.accumulate(local, footprint.vertices, footprint.factors, color, low, high)
 
-        else:
+        kernels.rows(rows, len(local), sum(len(fp.factors) for fp, _ in deltas), PARALLEL_PAIRS)
+        self._local_zero = self._local_zero and not deltas
 
-            def rows(low: int, high: int) -> None:
-                for footprint, color in deltas:
-                    kernels.accumulate(local, footprint.vertices, footprint.factors, color, low, high)
+    def _accumulate(self, vertices: np.ndarray, factors: np.ndarray, first: np.ndarray, colors: np.ndarray) -> None:
+        """local += colors[d] * factors for footprint d, vertices[first[d]:first[d + 1]] and the same rows of
+        `factors`, float64, in order: one compiled call per core, each core the rows in its range."""
+        local = self._local_layer()
+        work = int(first[-1])
+
+        def rows(low: int, high: int) -> None:
+            kernels.accumulate_all(local, vertices, factors, first, colors, low, high)
 
         kernels.rows(rows, len(local), work, PARALLEL_PAIRS)
-        self._local_zero = self._local_zero and not deltas
+        self._local_zero = self._local_zero and not work
 
     def _local_layer(self) -> np.ndarray:
         """The local layer, made (zeros) on first need."""
