@@ -192,7 +192,8 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
         table,
         f"{label}: contribution cache",
         f"{s.cache_bytes / 2**20:.1f} MiB",
-        f"{s.cache_bytes / count / 1024:.0f} KiB per light (8 B per lit vertex, with the unlit candidates' slack)",
+        f"{s.cache_bytes / count / 1024:.0f} KiB per light"
+        " (8 B per lit vertex; a batch keeps its unlit candidates' slack while under half)",
     )
     row(table, f"{label}: index", f"{s.index_bytes / 2**20:.1f} MiB")
 

@@ -105,7 +105,7 @@ class _Batch:
     __slots__ = ("live", "size")
 
     def __init__(self, size: int) -> None:
-        self.size = size  # bytes, the unlit candidates' slack included
+        self.size = size  # bytes, the unlit candidates' slack included (less than half: see `_culled`)
         self.live = 0  # bytes of its footprints the current entries hold
 
 
