@@ -261,12 +261,14 @@ def bench_moving(table, side: int, count: int, reach: float, moving: list[int], 
     engine.update(lights)
     steps = iter(range(1, 10**9))
     for m in moving:
-        frame_lights = []  # the frames' light lists, made beforehand: the timing is the update's alone
+        frame_lights, making = [], []  # the frames' light lists, made beforehand: the timing is the update's alone
         for _ in range(3 * frames + 1):
             dx = 1e-4 * (next(steps) % 200)  # back and forth over 0.02, so the lights stay on the grid
+            start = time.perf_counter()
             lights[:m] = [
                 dataclasses.replace(li, position=(li.position[0] + dx, *li.position[1:])) for li in lights[:m]
             ]
+            making.append(time.perf_counter() - start)
             frame_lights.append(list(lights))
         engine.update(frame_lights[0])
         plain, every, consecutive = [], [], []
@@ -301,6 +303,12 @@ def bench_moving(table, side: int, count: int, reach: float, moving: list[int], 
             f"{label}: engine, {m} of {count} moving, consecutive",
             f"{consecutive_ms:.2f} ms",
             f"x{plain_ms / consecutive_ms:.1f} vs shade; {kind}",
+        )
+        row(
+            table,
+            f"{label}: the {m} moved lights made (dataclasses.replace)",
+            f"{1e3 * float(np.median(making)):.2f} ms",
+            "the program's part of such a frame, not the engine's",
         )
         middle = count // 2  # then one light dragged: the first edit makes the entries a clustered frame left out
         firsts, seconds = [], []
