@@ -752,14 +752,14 @@ class FrameEngine:
         footprints = []
         for start, (kinds, vertices, factors, first, visited) in sorted(pieces.items()):
             stats.vertices_visited += visited
-            if batches is not None:
-                colors = np.ascontiguousarray(table[start : start + len(kinds), kernels.COLOR : kernels.COLOR + 3])
-                batches.append((vertices, factors, first, colors))
             bounds = first.tolist()
             # most candidates unlit (small lights in large cells): a batch of the lit points alone, else
             # the batch is less than half used from the start and the first edit copies every footprint
             if 2 * bounds[-1] < len(vertices):
                 vertices, factors = vertices[: bounds[-1]].copy(), factors[: bounds[-1]].copy()
+            if batches is not None:
+                colors = np.ascontiguousarray(table[start : start + len(kinds), kernels.COLOR : kernels.COLOR + 3])
+                batches.append((vertices, factors, first, colors))
             batch = _Batch(vertices.nbytes + factors.nbytes)
             for k, kind in enumerate(kinds.tolist()):
                 a, b = bounds[k], bounds[k + 1]
