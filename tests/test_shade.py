@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -10,6 +11,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from lighting import Lighting, Mesh, PointLight, shade
+from lighting.light import light_numbers
 from lighting.shading.shade import F32_MAX, ShadeStats, place_lights, reaching_lights
 from tests.builders import point_grid, point_mesh, square_facing_y
 from tests.strategies import extreme_lights, extreme_vertices
@@ -111,6 +113,11 @@ def test_output_is_float32_vertex_rows_and_not_clamped():
         ("position", {"position": (float("inf"), float("-inf"), 0)}),
         ("position", {"position": (float("nan"), 1e308, 1e308)}),
         ("position", {"position": "abc"}),
+        ("position", {"position": [0, float("nan"), 0]}),
+        ("position", {"position": [1, 2, 3, 4]}),
+        ("position", {"position": (1, 2, "x")}),
+        ("position", {"position": (1, 2, 10**400)}),
+        ("color", {"color": [0.5, -1, 0]}),
         ("enabled", {"enabled": "yes"}),
     ],
 )
@@ -124,6 +131,33 @@ def test_finite_components_whose_sum_overflows_are_accepted():
     """The finiteness check sums the components first: a sum that overflows is not taken for an infinite one."""
     light = PointLight((1e308, 1e308, -1e308), (1e6, 1e6, 0), 1e308)
     assert light.position == (1e308, 1e308, -1e308) and light.color == (1e6, 1e6, 0.0)
+
+
+@pytest.mark.parametrize(
+    "position",
+    [
+        (1, 2, 3),  # ints
+        [0.5, -0.25, 1e-300],  # a list
+        (np.float32(0.1), np.float64(0.2), np.int64(3)),  # numpy scalars
+        np.array([0.1, 0.2, 0.3]),  # an array (not a tuple or list)
+        ("0.5", "1e3", "-2"),  # strings, as float() reads them
+        (1e308, 1e308, -1e308),  # a sum that overflows
+    ],
+)
+def test_light_numbers_are_the_validated_fields_whatever_form_they_came_in(position):
+    """`packed` is made with the light from the numbers it validated, by struct or by float(): the same
+    numbers the fields hold, read back in one join; it takes no part in equality or repr."""
+    lights = [PointLight(position, (0.25, 1, 2e5), 0.5), PointLight((0, 0, 0), enabled=False)]
+    numbers = light_numbers(lights)
+    expected = [tuple(float(v) for v in position), (0.25, 1.0, 2e5), 0.5, 1.0]
+    assert lights[0].position == expected[0] and all(type(v) is float for v in lights[0].position)
+    assert numbers.shape == (2, 8) and numbers.dtype == np.float64
+    assert numbers[0].tolist() == [*expected[0], *expected[1], expected[2], expected[3]]
+    assert numbers[1].tolist() == [0, 0, 0, 1, 1, 1, 1, 0]
+    moved = dataclasses.replace(lights[0], position=(4, 5, 6), radius=2)
+    assert light_numbers([moved])[0, :3].tolist() == [4, 5, 6] and light_numbers([moved])[0, 6] == 2
+    assert moved == PointLight((4, 5, 6), (0.25, 1, 2e5), 2) and "packed" not in repr(moved)
+    assert light_numbers([]).shape == (0, 8)
 
 
 @pytest.mark.parametrize("ambient", [(float("nan"), 0, 0), (-1, 0, 0), (0, 0)])

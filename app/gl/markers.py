@@ -19,7 +19,7 @@ from OpenGL import GL
 
 from app.model.picking import project_points
 from app.model.scene import Scene
-from lighting.light import other_lights
+from lighting.light import COLOR, ENABLED, POSITION, light_numbers, other_lights
 
 #: Drawn disc radius (window pixels); `app.ui.controls.PICK_PIXELS` is the click tolerance.
 MARKER_PIXELS = 7.0
@@ -87,16 +87,17 @@ class LightArrays:
         """Bring the arrays up to `lights` (a scene's list of PointLight); returns self."""
         if len(lights) != len(self._lights):
             self._lights = list(lights)
-            self.positions = np.array([light.position for light in lights], dtype=np.float64).reshape(-1, 3)
-            self.colors = display_colors(np.array([light.color for light in lights]).reshape(-1, 3))
-            self.enabled = np.array([light.enabled for light in lights], dtype=bool)
+            numbers = light_numbers(lights)
+            self.positions = numbers[:, POSITION].copy()
+            self.colors = display_colors(numbers[:, COLOR])
+            self.enabled = numbers[:, ENABLED] != 0
             return self
         changed = other_lights(self._lights, lights)  # in C, a slice at a time
         if changed:
-            fresh = [lights[k] for k in changed]
-            self.positions[changed] = [light.position for light in fresh]
-            self.colors[changed] = display_colors(np.array([light.color for light in fresh]))
-            self.enabled[changed] = [light.enabled for light in fresh]
+            numbers = light_numbers([lights[k] for k in changed])
+            self.positions[changed] = numbers[:, POSITION]
+            self.colors[changed] = display_colors(numbers[:, COLOR])
+            self.enabled[changed] = numbers[:, ENABLED] != 0
             self._lights = list(lights)
         return self
 

@@ -49,18 +49,17 @@ import time
 from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from itertools import chain, compress
-from operator import attrgetter
+from itertools import compress
 from typing import NamedTuple
 
 import numpy as np
 
 from ..geometry.tiles import mesh_tiles
-from ..light import PointLight, check_lights, color_vector, other_lights
+from ..light import ENABLED, POSITION, PointLight, check_lights, color_vector, light_numbers, other_lights
 from ..mesh import Mesh
 from .compiled import kernels
 from .grid import VertexGrid, vertex_grid
-from .shade import F32_MAX, FAR, PARALLEL_PAIRS, light_fields, reaches_box, shade_into
+from .shade import F32_MAX, FAR, PARALLEL_PAIRS, light_columns, reaches_box, shade_into
 from .tiled_engine import TiledEngines
 
 #: A light whose candidates exceed this fraction of the mesh is evaluated on the
@@ -331,22 +330,24 @@ class FrameEngine:
         stats = EngineStats(lights=len(lights))
         lights = list(lights)
         previous = self._lights
-        positions = None
+        numbers = positions = None
         others = other_lights(previous, lights, self._edited)
         many = 2 * (len(others) + len(lights) - min(len(previous), len(lights))) >= len(lights)
         if len(lights) >= _CLUSTERED_LIGHTS and many:
             check_lights(lights)
-            positions = _positions(lights)  # many other objects: compared in bulk, by position first
+            numbers = light_numbers(lights)  # many other objects: compared in bulk, by position first
+            positions = np.ascontiguousarray(numbers[:, POSITION])
             unmatched = self._unmatched_many(previous, lights, positions, others)
         else:
             unmatched = _unmatched(previous, lights, others)
         self._edited = unmatched[0] if len(unmatched) == 1 else None
         entries = None
         if len(unmatched) >= _CLUSTERED_LIGHTS and len(unmatched) >= _CLUSTERED_SHARE * len(lights):
-            if positions is None:
+            if numbers is None:
                 check_lights(lights)
-                positions = _positions(lights)
-            self._clustered(lights, unmatched, ambient, stats, positions)
+                numbers = light_numbers(lights)
+                positions = np.ascontiguousarray(numbers[:, POSITION])
+            self._clustered(lights, unmatched, ambient, stats, numbers, positions)
         elif self._entries is None and not unmatched and len(lights) == len(previous) and ambient == self._ambient:
             self.changed, self._written = False, None  # after a clustered frame, nothing changed: nothing done
         else:
@@ -431,6 +432,7 @@ class FrameEngine:
         unmatched: list[int],
         ambient: tuple[float, float, float],
         stats: EngineStats,
+        numbers: np.ndarray,
         positions: np.ndarray,
     ) -> None:
         """Many lights changed: every light recomputed together, clustered, as `_edit` would after a re-sum.
@@ -442,15 +444,15 @@ class FrameEngine:
         and the output written with it, bit for bit what the general path's re-sum gives, at a cost growing
         with the pairs and vertices, not with the lights. No footprint is kept: the entries, and their footprints
         for later edits, are computed when an update edits one (`_materialize`)."""
-        if all(map(attrgetter("enabled"), lights)):  # the usual case, told in one C loop
-            on, on_positions = lights, positions
+        enabled = numbers[:, ENABLED] != 0
+        if enabled.all():  # the usual case
+            on, on_numbers = lights, numbers
             stats.changed = len(unmatched)
         else:
-            enabled = np.fromiter(map(attrgetter("enabled"), lights), np.bool_, len(lights))
-            on, on_positions = list(compress(lights, enabled.tolist())), positions[enabled]
+            on, on_numbers = list(compress(lights, enabled.tolist())), numbers[enabled]
             stats.changed = int(np.count_nonzero(enabled[unmatched]))
         # kind: 0 lights nothing, 1 sparse (lights a vertex), 2 dense
-        kind, places, table, centers, reaches = self._placed(on, on_positions)
+        kind, places, table, centers, reaches = self._placed(on, on_numbers)
         grid = self.grid.arrays
         radii, sparse, bound, dense_lights = kernels.cluster_kinds(
             *grid[3:], centers, reaches, DENSE_FRACTION * len(self._out), kind, places
@@ -707,7 +709,7 @@ class FrameEngine:
         if not indices:
             return footprints
         on = [lights[i] for i in indices]
-        kind, places, table, centers, reaches = self._placed(on, _positions(on))
+        kind, places, table, centers, reaches = self._placed(on, light_numbers(on))
         for i, k in zip(indices, kind.tolist(), strict=True):
             footprints[i] = _DENSE if k == 2 else _UNREACHED
         if len(places):
@@ -717,14 +719,14 @@ class FrameEngine:
         return footprints
 
     def _placed(
-        self, on: list[PointLight], positions: np.ndarray
+        self, on: list[PointLight], numbers: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(kind, places, table, centers, reaches) of enabled lights at world `positions` (L, 3), placed
+        """(kind, places, table, centers, reaches) of enabled lights (their `light_numbers`), placed
         and culled in one call (`kernels.placed_kinds`, the path `localize` chooses): kind 2 (dense) for
         a far light reaching the mesh's box (the mesh a point from there) and for a sphere holding the
         whole mesh, else 0; `places` the lights whose vertices must be searched, with their light-table
         rows and culling spheres."""
-        kind, places, table, centers, reaches, far = kernels.placed_kinds(positions, *light_fields(on), *self._placing)
+        kind, places, table, centers, reaches, far = kernels.placed_kinds(*light_columns(numbers), *self._placing)
         if far:  # the mesh a point from there: lit whole or not at all
             for i in np.flatnonzero(kind < 0).tolist():
                 kind[i] = 2 if reaches_box(on[i], *self.mesh.bounds) else 0
@@ -930,9 +932,8 @@ def _applied_dense(entries: list[_Entry]) -> list[PointLight]:
 
 
 def _positions(lights: list[PointLight]) -> np.ndarray:
-    """(L, 3) float64: the lights' positions, read in one pass."""
-    flat = np.fromiter(chain.from_iterable(map(attrgetter("position"), lights)), np.float64, 3 * len(lights))
-    return flat.reshape(-1, 3)
+    """(L, 3) float64, C-contiguous: the lights' positions (`light_numbers`)."""
+    return np.ascontiguousarray(light_numbers(lights)[:, POSITION])
 
 
 def _peaks(deltas: list[Delta]) -> list[float]:

@@ -21,14 +21,13 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from itertools import accumulate, chain
-from operator import attrgetter
+from itertools import accumulate
 
 import numpy as np
 
 from ..frame import ShadingFrame
 from ..geometry.tiles import mesh_tiles, scatter_rows
-from ..light import PointLight, color_vector
+from ..light import COLOR, POSITION, RADIUS, PointLight, color_vector, light_numbers
 from ..mesh import Mesh, safe_norm
 from .compiled import kernels
 
@@ -95,15 +94,19 @@ def near_table(frame: ShadingFrame, q_local: np.ndarray, lights: Sequence[PointL
     read them (see `kernels`), built for all at once."""
     table = np.zeros((len(lights), kernels.ROW))
     if lights:
-        kernels.near_rows(table, np.asarray(q_local, dtype=np.float64), *light_fields(lights), frame.scale, F32_MAX)
+        _, radii, colors = light_columns(light_numbers(lights))
+        kernels.near_rows(table, np.asarray(q_local, dtype=np.float64), radii, colors, frame.scale, F32_MAX)
     return table
 
 
-def light_fields(lights: Sequence[PointLight]) -> tuple[np.ndarray, np.ndarray]:
-    """The lights' radii (L,) and colors (L, 3), float64, each read in one pass."""
-    radii = np.fromiter(map(attrgetter("radius"), lights), np.float64, len(lights))
-    colors = np.fromiter(chain.from_iterable(map(attrgetter("color"), lights)), np.float64, 3 * len(lights))
-    return radii, colors.reshape(-1, 3)
+def light_columns(numbers: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(positions (L, 3), radii (L,), colors (L, 3)) of lights' `light_numbers` rows, each C-contiguous
+    float64: the kernels' arguments."""
+    return (
+        np.ascontiguousarray(numbers[:, POSITION]),
+        np.ascontiguousarray(numbers[:, RADIUS]),
+        np.ascontiguousarray(numbers[:, COLOR]),
+    )
 
 
 def light_table(frame: ShadingFrame, lights: Sequence[tuple[PointLight, LocalLight]]) -> np.ndarray:
