@@ -132,13 +132,10 @@ def check_lights(lights: Sequence[PointLight]) -> None:
 _SLICE = 64
 
 
-def other_lights(previous: list[PointLight], lights: list[PointLight], hint: int | None = None) -> list[int]:
-    """The indices both lists hold whose light may have changed since `previous` (another object, not
-    equal): slices of `_SLICE` are compared first, in C (a list's comparison skips the same objects
-    without a call), and where they differ, the indices holding another object. The usual frame, one
-    light edited, looks at one slice's objects, where a flag per light costs several microseconds; a
-    drag's, the light edited last (`hint`) changed again, compares the two slices around it. For the
-    engine and for the viewer's marker arrays."""
+def edited_alone(previous: list[PointLight], lights: list[PointLight], hint: int | None) -> list[int] | None:
+    """[hint] (or [] when it is the same object too) when the lists, of one length, hold the same lights
+    at every other index, compared in C as two slices: a drag's frame, the light edited last changed
+    again; None when there is no hint or another index differs."""
     if (
         hint is not None
         and hint < len(lights) == len(previous)
@@ -146,6 +143,19 @@ def other_lights(previous: list[PointLight], lights: list[PointLight], hint: int
         and previous[hint + 1 :] == lights[hint + 1 :]
     ):
         return [hint] if previous[hint] is not lights[hint] else []
+    return None
+
+
+def other_lights(previous: list[PointLight], lights: list[PointLight], hint: int | None = None) -> list[int]:
+    """The indices both lists hold whose light may have changed since `previous` (another object, not
+    equal): slices of `_SLICE` are compared first, in C (a list's comparison skips the same objects
+    without a call), and where they differ, the indices holding another object. The usual frame, one
+    light edited, looks at one slice's objects, where a flag per light costs several microseconds; a
+    drag's, the light edited last (`hint`) changed again, compares the two slices around it. For the
+    engine and for the viewer's marker arrays."""
+    alone = edited_alone(previous, lights, hint)
+    if alone is not None:
+        return alone
     others: list[int] = []
     for start in range(0, min(len(previous), len(lights)), _SLICE):
         before, now = previous[start : start + _SLICE], lights[start : start + _SLICE]

@@ -82,6 +82,23 @@ def test_on_cores_covers_the_range_once_in_block_aligned_pieces():
     assert all(start % kernels.BLOCK == 0 for start, _ in pieces)
 
 
+@pytest.mark.skipif(kernels._cores() < 2, reason="a helper thread: 2+ cores")
+def test_an_error_in_a_helper_threads_piece_is_raised_in_the_caller_once_every_piece_ended():
+    ended = []
+
+    def task(start: int, stop: int) -> None:
+        if start > 0:
+            raise ValueError(f"piece {start}")
+        ended.append(start)
+
+    with pytest.raises(ValueError, match=r"^piece \d+$"):
+        kernels.on_cores(task, 4 * kernels.BLOCK)
+    assert ended == [0]
+    pieces = []  # the helpers still take pieces after an error
+    kernels.on_cores(lambda start, stop: pieces.append(start), 4 * kernels.BLOCK)
+    assert sorted(pieces)[0] == 0 and len(pieces) == kernels._cores()
+
+
 def test_shade_split_over_the_cores_equals_one_serial_kernel_call_bit_for_bit():
     from lighting.shading.shade import PARALLEL_PAIRS, ShadeStats, light_table, reaching_lights
     from tests.builders import point_grid

@@ -17,7 +17,7 @@ class _OnFirstUse:
     is kept on this object, so later reads are plain attribute lookups."""
 
     def __getattr__(self, name: str) -> object:
-        module: ModuleType = importlib.import_module("lighting.shading.kernels")
+        module: ModuleType = importlib.import_module(".kernels", __package__)
         value = getattr(module, name)
         setattr(self, name, value)
         return value

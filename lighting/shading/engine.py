@@ -13,7 +13,8 @@ ambient)` while doing only the work the change since the last call needs:
   factors att * ndotl of the vertices it lights; the color is applied only when
   accumulating, so its recolor or toggle re-accumulates without the kernel;
 - incremental: lights are matched to the previous call's by position in the
-  list (slices of it compared in C first, `other_lights`), then by value, then
+  list (a long list's by value, in one compiled pass over their numbers; a
+  short one's slices compared in C first, `other_lights`), then by value, then
   by geometry (position and radius); only what changed is accumulated again.
   Nothing changed: nothing computed. The usual frame of a drag, one small light
   moved, is one compiled call (`kernels.moved`) doing what the general path
@@ -50,16 +51,17 @@ from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from itertools import compress
+from operator import attrgetter
 from typing import NamedTuple
 
 import numpy as np
 
 from ..geometry.tiles import mesh_tiles
-from ..light import ENABLED, POSITION, PointLight, check_lights, color_vector, light_numbers, other_lights
+from ..light import ENABLED, PointLight, check_lights, color_vector, edited_alone, light_numbers, other_lights
 from ..mesh import Mesh
 from .compiled import kernels
 from .grid import VertexGrid, vertex_grid
-from .shade import F32_MAX, FAR, PARALLEL_PAIRS, light_columns, reaches_box, shade_into
+from .shade import F32_MAX, FAR, PARALLEL_PAIRS, reaches_box, shade_into
 from .tiled_engine import TiledEngines
 
 #: A light whose candidates exceed this fraction of the mesh is evaluated on the
@@ -93,8 +95,6 @@ _CLUSTER_TILE = 1024
 #: New lights (to cull and evaluate) from which the engine splits them over the cores: a small
 #: light's work (thousands of vertices) is about what waking the second thread costs.
 _PARALLEL_LIGHTS = 16
-#: `kernels.moved_rows`'s indices when every index is to be compared.
-_ALL = np.empty(0, dtype=np.int64)
 
 
 class _Batch:
@@ -302,7 +302,7 @@ class FrameEngine:
         #: after a clustered frame, its pieces per tile (`kernels.cluster_shade`): the tiles whose rows
         #: hold more than the base; None when an update of another kind came since
         self._clusters: np.ndarray | None = None
-        self._positions: np.ndarray | None = None  # a clustered frame's light positions (`_positions`)
+        self._numbers: np.ndarray | None = None  # a clustered frame's lights' `light_numbers`
         self._lights: list[PointLight] = []  # the last update's lights: equal to its entries' lights
         self._edited: int | None = None  # the index of the one light the last update found changed, if one
         self._totals = _Totals()
@@ -330,14 +330,12 @@ class FrameEngine:
         stats = EngineStats(lights=len(lights))
         lights = list(lights)
         previous = self._lights
-        numbers = positions = None
-        others = other_lights(previous, lights, self._edited)
-        many = 2 * (len(others) + len(lights) - min(len(previous), len(lights))) >= len(lights)
-        if len(lights) >= _CLUSTERED_LIGHTS and many:
+        numbers = None
+        others = edited_alone(previous, lights, self._edited)  # a drag's frame: the slices around its light
+        if others is None and len(lights) >= _CLUSTERED_LIGHTS:
             check_lights(lights)
-            numbers = light_numbers(lights)  # many other objects: compared in bulk, by position first
-            positions = np.ascontiguousarray(numbers[:, POSITION])
-            unmatched = self._unmatched_many(previous, lights, positions, others)
+            numbers = light_numbers(lights)  # a long list: compared by value, in bulk
+            unmatched = self._unmatched_many(previous, numbers)
         else:
             unmatched = _unmatched(previous, lights, others)
         self._edited = unmatched[0] if len(unmatched) == 1 else None
@@ -346,13 +344,12 @@ class FrameEngine:
             if numbers is None:
                 check_lights(lights)
                 numbers = light_numbers(lights)
-                positions = np.ascontiguousarray(numbers[:, POSITION])
-            self._clustered(lights, unmatched, ambient, stats, numbers, positions)
+            self._clustered(lights, unmatched, ambient, stats, numbers)
         elif self._entries is None and not unmatched and len(lights) == len(previous) and ambient == self._ambient:
             self.changed, self._written = False, None  # after a clustered frame, nothing changed: nothing done
         else:
             self._materialize()
-            self._clusters = self._positions = None
+            self._clusters = self._numbers = None
             if len(unmatched) == 1 and len(lights) == len(previous) and ambient == self._ambient:
                 entries = self._moved(lights, unmatched[0], ambient, stats)
             if entries is None:
@@ -408,23 +405,14 @@ class FrameEngine:
             stats.vertices_written = sum(map(len, touched))
         return entries
 
-    def _unmatched_many(
-        self, previous: list[PointLight], lights: list[PointLight], positions: np.ndarray, others: list[int]
-    ) -> list[int]:
-        """`_unmatched` for lists of many other objects: a light at another position than the previous one
-        at its index differs, whatever else; only those at the same position are compared whole (their
-        color, radius or toggle may differ). Positions of `lights` (`_positions`) and the indices that may
-        have changed (`other_lights`) are given, the previous positions kept from a clustered frame or
-        taken again."""
-        kept = min(len(previous), len(lights))
-        before = self._positions if self._positions is not None else _positions(previous)
-        # every light another object (the usual case of such a list): an empty array says all
-        indices = _ALL if len(others) == kept else np.fromiter(others, np.int64, len(others))
-        moved, in_place = kernels.moved_rows(positions, before, indices, kept)
-        unmatched = moved.tolist()
-        if len(in_place):
-            unmatched = sorted(unmatched + [i for i in in_place.tolist() if previous[i] != lights[i]])
-        return unmatched + list(range(kept, len(lights)))
+    def _unmatched_many(self, previous: list[PointLight], numbers: np.ndarray) -> list[int]:
+        """`_unmatched` for long lists, by value: the indices whose light's numbers (`light_numbers`, given
+        for the new lights, kept from a clustered frame or read again for the previous ones) differ from
+        those of the previous light at that index, in one compiled pass (`kernels.changed_rows`), and
+        those past its end. Equal numbers are equal lights: a light compares its numbers and nothing else."""
+        kept = min(len(previous), len(numbers))
+        before = self._numbers if self._numbers is not None else light_numbers(previous)
+        return kernels.changed_rows(numbers, before, kept).tolist() + list(range(kept, len(numbers)))
 
     def _clustered(
         self,
@@ -433,7 +421,6 @@ class FrameEngine:
         ambient: tuple[float, float, float],
         stats: EngineStats,
         numbers: np.ndarray,
-        positions: np.ndarray,
     ) -> None:
         """Many lights changed: every light recomputed together, clustered, as `_edit` would after a re-sum.
 
@@ -444,12 +431,13 @@ class FrameEngine:
         and the output written with it, bit for bit what the general path's re-sum gives, at a cost growing
         with the pairs and vertices, not with the lights. No footprint is kept: the entries, and their footprints
         for later edits, are computed when an update edits one (`_materialize`)."""
-        enabled = numbers[:, ENABLED] != 0
-        if enabled.all():  # the usual case
-            on, on_numbers = lights, numbers
+        if all(map(attrgetter("enabled"), lights)):  # the usual case, told in one C loop (numpy's compare
+            on, on_numbers = lights, numbers  # and reduction cost a frame's cold caches tens of microseconds)
             stats.changed = len(unmatched)
         else:
-            on, on_numbers = list(compress(lights, enabled.tolist())), numbers[enabled]
+            enabled = numbers[:, ENABLED] != 0
+            on = list(compress(lights, enabled.tolist()))
+            on_numbers = light_numbers(on)  # read-only, as the kernels' one compiled version takes it
             stats.changed = int(np.count_nonzero(enabled[unmatched]))
         # kind: 0 lights nothing, 1 sparse (lights a vertex), 2 dense
         kind, places, table, centers, reaches = self._placed(on, on_numbers)
@@ -499,7 +487,7 @@ class FrameEngine:
         totals = self._totals = _Totals()  # the counts the stats report; `_materialize` counts the rest
         totals.disabled = len(lights) - len(on)
         totals.unreached = unreached
-        self._dense, self._positions = dense, positions
+        self._dense, self._numbers = dense, numbers
         self._entries = None
         self._written = None
         self.changed = True
@@ -726,7 +714,7 @@ class FrameEngine:
         a far light reaching the mesh's box (the mesh a point from there) and for a sphere holding the
         whole mesh, else 0; `places` the lights whose vertices must be searched, with their light-table
         rows and culling spheres."""
-        kind, places, table, centers, reaches, far = kernels.placed_kinds(*light_columns(numbers), *self._placing)
+        kind, places, table, centers, reaches, far = kernels.placed_kinds(numbers, *self._placing)
         if far:  # the mesh a point from there: lit whole or not at all
             for i in np.flatnonzero(kind < 0).tolist():
                 kind[i] = 2 if reaches_box(on[i], *self.mesh.bounds) else 0
@@ -929,11 +917,6 @@ def _unmatched(previous: list[PointLight], lights: list[PointLight], others: lis
 def _applied_dense(entries: list[_Entry]) -> list[PointLight]:
     """The lights of the applied dense entries, in list order: what the base layer sums."""
     return [e.light for e in entries if e.applied and e.footprint.dense]
-
-
-def _positions(lights: list[PointLight]) -> np.ndarray:
-    """(L, 3) float64, C-contiguous: the lights' positions (`light_numbers`)."""
-    return np.ascontiguousarray(light_numbers(lights)[:, POSITION])
 
 
 def _peaks(deltas: list[Delta]) -> list[float]:

@@ -24,9 +24,9 @@ from __future__ import annotations
 
 import math
 import os
+import queue
 import threading
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from numba import njit
@@ -606,16 +606,24 @@ def placed_lights(positions, radii, colors, exponent, origin, far, scale, larges
 
 
 @njit(**_jit)
-def placed_kinds(positions, radii, colors, exponent, origin, far, scale, largest, half_extent, margin, slack):
-    """(kind, places, table, centers, reaches, far_lights) of lights at world `positions` (L, 3), placed and
-    culled by `placed_lights` (the arguments after the colors are the engine's `Placing`): kind 2 for a
+def placed_kinds(numbers, exponent, origin, far, scale, largest, half_extent, margin, slack):
+    """(kind, places, table, centers, reaches, far_lights) of lights given by their numbers (L, 8), the
+    rows of `light.light_numbers` (world position in columns 0-2, color 3-5, radius 6), placed and
+    culled by `placed_lights` (the arguments after the numbers are the engine's `Placing`): kind 2 for a
     sphere holding the whole mesh, -1 for a far light (the mesh a point from there: lit whole or not at
     all, which its direction tells, `shade.reaches_box`), else 0; `places` the others, the lights whose
-    vertices must be searched, with their light-table rows and culling spheres; far_lights the -1s."""
+    vertices must be searched, with their light-table rows and culling spheres; far_lights the -1s.
+    The columns are split here: three numpy copies cost a frame's cold caches tens of microseconds."""
+    count = numbers.shape[0]
+    positions, radii, colors = np.empty((count, 3)), np.empty(count), np.empty((count, 3))
+    for i in range(count):
+        for k in range(3):
+            positions[i, k] = numbers[i, k]
+            colors[i, k] = numbers[i, 3 + k]
+        radii[i] = numbers[i, 6]
     nearby, table, centers, reaches, culled = placed_lights(
         positions, radii, colors, exponent, origin, far, scale, largest, half_extent, margin, slack
     )
-    count = len(radii)
     kind = np.zeros(count, dtype=np.int8)
     searched = 0
     far_lights = 0
@@ -639,24 +647,20 @@ def placed_kinds(positions, radii, colors, exponent, origin, far, scale, largest
 
 
 @njit(**_jit)
-def moved_rows(positions, before, others, kept):
-    """(moved, in_place): the indices i of `others` (every i < kept when it is empty) whose positions[i]
-    differ from before[i] (any coordinate), and those whose do not, each in increasing order: which of a
-    long list's lights moved since the last update (`FrameEngine._unmatched_many`), in one pass where
-    numpy's compares and reductions cost tens of microseconds each in a frame's cold caches."""
-    count = len(others) if len(others) else kept
-    moved = np.empty(count, dtype=np.int64)
-    in_place = np.empty(count, dtype=np.int64)
-    m = k = 0
-    for j in range(count):
-        i = others[j] if len(others) else j
-        if positions[i, 0] != before[i, 0] or positions[i, 1] != before[i, 1] or positions[i, 2] != before[i, 2]:
-            moved[m] = i
-            m += 1
-        else:
-            in_place[k] = i
-            k += 1
-    return moved[:m], in_place[:k]
+def changed_rows(numbers, before, kept):
+    """The indices i < kept whose rows numbers[i] and before[i] (`light.light_numbers`) differ in any
+    column, in increasing order: which lights of a long list changed since the last update, by value
+    (`FrameEngine._unmatched_many`), in one pass where numpy's compares and reductions cost tens of
+    microseconds each in a frame's cold caches."""
+    changed = np.empty(kept, dtype=np.int64)
+    m = 0
+    for i in range(kept):
+        for k in range(numbers.shape[1]):
+            if numbers[i, k] != before[i, k]:
+                changed[m] = i
+                m += 1
+                break
+    return changed[:m]
 
 
 @njit(**_jit)
@@ -924,10 +928,35 @@ def cores() -> int:
     return _cores()
 
 
-#: Per calling thread, the threads `on_cores` hands pieces to (one per core but the caller's), made
-#: by that thread on first use: they inherit its CPU priority (the viewer's error worker runs niced,
-#: its frames do not), so a shared pool would run one caller's work at the other's priority.
-_pools = threading.local()
+#: Per calling thread, the queues of the threads `on_cores` hands pieces to (one per core but the caller's),
+#: made by that thread on first use: they inherit its CPU priority (the viewer's error worker runs niced,
+#: its frames do not), so shared helpers would run one caller's work at the other's priority.
+_helpers = threading.local()
+
+
+def _helper(pieces: queue.SimpleQueue) -> None:
+    """A helper thread: runs each piece it is handed, then releases the piece's lock; an error is kept
+    for the caller, which raises it."""
+    while True:
+        task, start, stop, done, errors = pieces.get()
+        try:
+            task(start, stop)
+        except BaseException as error:  # handed over to the caller
+            errors.append(error)
+        finally:
+            done.release()
+
+
+def _helper_queues(count: int) -> list[queue.SimpleQueue]:
+    """The calling thread's helpers' queues, at least `count`: the threads made on first need."""
+    queues = getattr(_helpers, "queues", None)
+    if queues is None:
+        queues = _helpers.queues = []
+    while len(queues) < count:
+        pieces: queue.SimpleQueue = queue.SimpleQueue()
+        threading.Thread(target=_helper, args=(pieces,), name="lighting-kernel", daemon=True).start()
+        queues.append(pieces)
+    return queues
 
 
 def on_cores(task: Callable[[int, int], None], count: int, align: int = BLOCK) -> None:
@@ -935,7 +964,9 @@ def on_cores(task: Callable[[int, int], None], count: int, align: int = BLOCK) -
 
     The pieces start at multiples of `align` (the kernels' block), so each point is
     computed exactly as in one serial call: the result is bit-identical. The caller
-    runs the first piece; the kernels release the GIL, so the pieces overlap.
+    runs the first piece; the kernels release the GIL, so the pieces overlap. A piece is
+    handed to its helper thread through a queue and a lock, both in C: a thread pool's
+    futures cost the hand-over some 60 us in a frame's cold caches.
     """
     cores = _cores()
     step = -(-count // cores)
@@ -944,13 +975,20 @@ def on_cores(task: Callable[[int, int], None], count: int, align: int = BLOCK) -
     if len(pieces) <= 1:
         task(0, count)
         return
-    pool = getattr(_pools, "pool", None)
-    if pool is None:
-        pool = _pools.pool = ThreadPoolExecutor(max_workers=cores - 1, thread_name_prefix="lighting-kernel")
-    waiting = [pool.submit(task, start, stop) for start, stop in pieces[1:]]
-    task(*pieces[0])
-    for future in waiting:
-        future.result()
+    errors: list[BaseException] = []
+    waits = []
+    for helper, (start, stop) in zip(_helper_queues(len(pieces) - 1), pieces[1:], strict=False):
+        done = threading.Lock()
+        done.acquire()
+        helper.put((task, start, stop, done, errors))
+        waits.append(done)
+    try:
+        task(*pieces[0])
+    finally:
+        for done in waits:
+            done.acquire()
+    if errors:
+        raise errors[0]
 
 
 def rows(task: Callable[[int, int], None], count: int, work: int, threshold: int, align: int = BLOCK) -> None:

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..frame import ShadingFrame
 from ..geometry.tiles import mesh_tiles, scatter_rows
-from ..light import COLOR, POSITION, RADIUS, PointLight, color_vector, light_numbers
+from ..light import COLOR, RADIUS, PointLight, color_vector, light_numbers
 from ..mesh import Mesh, safe_norm
 from .compiled import kernels
 
@@ -94,19 +94,10 @@ def near_table(frame: ShadingFrame, q_local: np.ndarray, lights: Sequence[PointL
     read them (see `kernels`), built for all at once."""
     table = np.zeros((len(lights), kernels.ROW))
     if lights:
-        _, radii, colors = light_columns(light_numbers(lights))
+        numbers = light_numbers(lights)
+        radii, colors = np.ascontiguousarray(numbers[:, RADIUS]), np.ascontiguousarray(numbers[:, COLOR])
         kernels.near_rows(table, np.asarray(q_local, dtype=np.float64), radii, colors, frame.scale, F32_MAX)
     return table
-
-
-def light_columns(numbers: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(positions (L, 3), radii (L,), colors (L, 3)) of lights' `light_numbers` rows, each C-contiguous
-    float64: the kernels' arguments."""
-    return (
-        np.ascontiguousarray(numbers[:, POSITION]),
-        np.ascontiguousarray(numbers[:, RADIUS]),
-        np.ascontiguousarray(numbers[:, COLOR]),
-    )
 
 
 def light_table(frame: ShadingFrame, lights: Sequence[tuple[PointLight, LocalLight]]) -> np.ndarray:
