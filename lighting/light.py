@@ -33,11 +33,7 @@ def finite_vector(value: Iterable[float], name: str, size: int = 3) -> tuple[flo
 
 def color_vector(value: Iterable[float], name: str = "color") -> tuple[float, float, float]:
     """A validated color: three finite components in [0, MAX_COLOR] (may exceed 1)."""
-    return _color_range(finite_vector(value, name), name)
-
-
-def _color_range(items: tuple[float, ...], name: str) -> tuple[float, float, float]:
-    """`items`, three finite floats, if they lie in [0, MAX_COLOR], else ValueError naming `name`."""
+    items = finite_vector(value, name)
     if not (min(items) >= 0.0 and max(items) <= MAX_COLOR):
         raise ValueError(f"{name}: every component must lie in [0, {MAX_COLOR:g}], got {items}")
     return items  # type: ignore[return-value]
@@ -54,28 +50,31 @@ def positive_finite(value: float, name: str) -> float:
     return r
 
 
-#: A light's numbers in `PointLight.packed`: three float64 (a position or a color), then radius and enabled.
-_TRIPLE = struct.Struct("=3d")
+#: A light's numbers in `PointLight.packed`: its position and color (six float64), then radius and enabled.
+_VECTORS = struct.Struct("=6d")
 _TAIL = struct.Struct("=2d")
 #: Columns of `light_numbers`' rows.
 POSITION, COLOR, RADIUS, ENABLED = slice(0, 3), slice(3, 6), 6, 7
 
 
-def _packed_vector(value: Iterable[float], name: str) -> tuple[tuple[float, ...], bytes]:
-    """`finite_vector(value, name)` and its 24 bytes: struct converts a tuple or list of three numbers
-    in one call (what `float` takes of a number, it takes); anything else, or anything it refuses,
-    takes `finite_vector`'s path and messages."""
-    if type(value) is tuple or type(value) is list:
-        try:
-            packed = _TRIPLE.pack(*value)
-        except (struct.error, TypeError, ValueError, OverflowError):
-            pass
-        else:
-            items = _TRIPLE.unpack(packed)
-            if math.isfinite(items[0] + items[1] + items[2]):  # finite terms (see `finite_vector`)
-                return items, packed
-    items = finite_vector(value, name)
-    return items, _TRIPLE.pack(*items)
+def _packed_vectors(position: object, color: object) -> tuple[tuple, tuple, bytes] | None:
+    """A light's usual position and color validated at once: (position, color, their 48 bytes) when both
+    are tuples of three numbers struct converts (what `float` takes of a number, it takes), the position
+    finite, the color finite and within [0, MAX_COLOR]; None for anything else, which the checks of
+    each field then take, with their messages."""
+    if type(position) is not tuple or type(color) is not tuple or len(position) != 3 or len(color) != 3:
+        return None
+    try:
+        packed = _VECTORS.pack(*position, *color)
+    except (struct.error, TypeError, ValueError, OverflowError):
+        return None
+    p0, p1, p2, c0, c1, c2 = _VECTORS.unpack(packed)
+    # a finite sum has finite terms (see `finite_vector`); a color's terms are at most MAX_COLOR
+    if not (math.isfinite(p0 + p1 + p2) and math.isfinite(c0 + c1 + c2) and min(c0, c1, c2) >= 0.0):
+        return None
+    if max(c0, c1, c2) > MAX_COLOR:
+        return None
+    return (p0, p1, p2), (c0, c1, c2), packed
 
 
 @dataclass(frozen=True, slots=True)
@@ -100,17 +99,21 @@ class PointLight:
     packed: bytes = field(default=b"", init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        position, packed_position = _packed_vector(self.position, "position")
-        color, packed_color = _packed_vector(self.color, "color")
-        _color_range(color, "color")
-        radius = positive_finite(self.radius, "radius")
+        usual = _packed_vectors(self.position, self.color)
+        if usual is None:  # another kind of input, or a refused one: each field checked, its error named
+            position, color = finite_vector(self.position, "position"), color_vector(self.color)
+            usual = position, color, _VECTORS.pack(*position, *color)
+        position, color, packed = usual
+        radius = self.radius
+        if not (type(radius) is float and 0.0 < radius < math.inf):  # the usual radius without a call
+            radius = positive_finite(radius, "radius")
         if not isinstance(self.enabled, bool):
             raise ValueError(f"enabled: expected true or false, got {self.enabled!r}")
         set_field = object.__setattr__
         set_field(self, "position", position)
         set_field(self, "color", color)
         set_field(self, "radius", radius)
-        set_field(self, "packed", packed_position + packed_color + _TAIL.pack(radius, self.enabled))
+        set_field(self, "packed", packed + _TAIL.pack(radius, self.enabled))
 
 
 def light_numbers(lights: Sequence[PointLight]) -> np.ndarray:
