@@ -149,16 +149,12 @@ def edited_alone(previous: list[PointLight], lights: list[PointLight], hint: int
     return None
 
 
-def other_lights(previous: list[PointLight], lights: list[PointLight], hint: int | None = None) -> list[int]:
+def other_lights(previous: list[PointLight], lights: list[PointLight]) -> list[int]:
     """The indices both lists hold whose light may have changed since `previous` (another object, not
     equal): slices of `_SLICE` are compared first, in C (a list's comparison skips the same objects
     without a call), and where they differ, the indices holding another object. The usual frame, one
-    light edited, looks at one slice's objects, where a flag per light costs several microseconds; a
-    drag's, the light edited last (`hint`) changed again, compares the two slices around it. For the
-    engine and for the viewer's marker arrays."""
-    alone = edited_alone(previous, lights, hint)
-    if alone is not None:
-        return alone
+    light edited, looks at one slice's objects, where a flag per light costs several microseconds (a
+    drag's frame is told first by `edited_alone`). For the engine and for the viewer's marker arrays."""
     others: list[int] = []
     for start in range(0, min(len(previous), len(lights)), _SLICE):
         before, now = previous[start : start + _SLICE], lights[start : start + _SLICE]

@@ -433,9 +433,10 @@ def test_lights_are_matched_by_identity_then_equality_at_their_index():
 
 
 def test_the_light_edited_last_is_a_hint_that_never_hides_another_change():
-    """`other_lights` with the index of the light the last update edited compares the slices around it
-    first: it finds what it finds without the hint, whichever lights changed."""
-    from lighting.light import other_lights
+    """`edited_alone` with the index of the light the last update edited compares the slices around it
+    first, as the engine does before `other_lights`: it finds what they find without the hint, whichever
+    lights changed."""
+    from lighting.light import edited_alone, other_lights
     from lighting.shading.engine import _unmatched
 
     lights = [PointLight((float(i), 0.0, 0.0), (1.0, 1.0, 1.0), 1.0) for i in range(300)]
@@ -447,10 +448,12 @@ def test_the_light_edited_last_is_a_hint_that_never_hides_another_change():
         if rng.random() < 0.2:
             now[int(rng.integers(0, len(now)))] = dataclasses.replace(now[0])  # another object, maybe equal
         for hint in (None, 0, int(rng.integers(0, len(now))), len(now) - 1, len(now) + 5):
-            others = other_lights(lights, now, hint)
-            assert _unmatched(lights, now, others) == _unmatched(lights, now), hint
+            alone = edited_alone(lights, now, hint)
+            others = other_lights(lights, now) if alone is None else alone
+            assert _unmatched(lights, now, alone) == _unmatched(lights, now), hint
             assert set(others) >= {i for i in range(len(now)) if now[i] != lights[i]}
-    assert other_lights(lights, lights[:-1], 5) == []  # a shorter list: the slices, not the hint
+    assert edited_alone(lights, lights[:-1], 5) is None  # a shorter list: the slices, not the hint
+    assert other_lights(lights, lights[:-1]) == []
 
 
 def test_the_warm_up_drags_a_light_the_one_call_way(monkeypatch):
