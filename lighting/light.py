@@ -136,17 +136,26 @@ _SLICE = 64
 
 
 def edited_alone(previous: list[PointLight], lights: list[PointLight], hint: int | None) -> list[int] | None:
-    """[hint] (or [] when it is the same object too) when the lists, of one length, hold the same lights
-    at every other index, compared in C as two slices: a drag's frame, the light edited last changed
-    again; None when there is no hint or another index differs."""
-    if (
-        hint is not None
-        and hint < len(lights) == len(previous)
-        and previous[:hint] == lights[:hint]
-        and previous[hint + 1 :] == lights[hint + 1 :]
-    ):
-        return [hint] if previous[hint] is not lights[hint] else []
-    return None
+    """The indices of a drag's frame whose light changed in value: [hint] or [] when the lists, of one
+    length, hold the same lights at every other index; None when there is no hint or another index
+    differs. `lights` is the caller's own list: its item `hint` is swapped for the previous one while
+    the two lists are compared in one C loop (two slices and their comparisons cost three times as
+    long), then put back."""
+    if hint is None or not hint < len(lights) == len(previous):
+        return None
+    light, before = lights[hint], previous[hint]
+    lights[hint] = before
+    try:
+        others_same = lights == previous
+    finally:
+        lights[hint] = light
+    if not others_same:
+        return None
+    if type(light) is PointLight and type(before) is PointLight:
+        changed = light.packed != before.packed  # the numbers alone: a tenth of the fields' comparison
+    else:
+        changed = light != before
+    return [hint] if changed else []
 
 
 def other_lights(previous: list[PointLight], lights: list[PointLight]) -> list[int]:

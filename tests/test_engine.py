@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import operator
 from functools import cache
 from unittest import mock
 
@@ -105,6 +106,30 @@ def test_nothing_changed_computes_nothing():
     equal_copies = [dataclasses.replace(light) for light in lights]  # equal values, new objects
     engine.update(equal_copies, (0.1, 0.1, 0.1))
     assert not engine.changed and engine.stats.vertices_visited == 0
+
+
+def test_a_long_list_unchanged_reads_no_light_numbers():
+    """A list of many lights equal to the last update's, after a clustered frame or a general one, is
+    found unchanged in one list comparison, without reading the lights' numbers: nothing computed."""
+    mesh = wavy_grid()
+    lights = many_small_lights(mesh, 2 * engine_module._CLUSTERED_LIGHTS, 4)
+    engine = Lighting(mesh)
+    engine.update(lights)  # every light new: clustered
+    before = engine.update(lights).copy()
+    reads = mock.Mock(wraps=engine_module.light_numbers)
+    with mock.patch.object(engine_module, "light_numbers", reads):
+        for again in (list(lights), [dataclasses.replace(light) for light in lights]):
+            np.testing.assert_array_equal(engine.update(again), before)
+            assert not engine.changed and engine.stats.changed == engine.stats.vertices_written == 0
+        assert reads.call_count == 0
+        moved = list(lights)
+        for i in [i for i, light in enumerate(lights) if light.enabled][:2]:
+            moved[i] = dataclasses.replace(lights[i], radius=lights[i].radius * 1.5)
+        assert_same_colors(engine.update(moved), shade(mesh, moved))  # two changed: their numbers compared
+        assert reads.call_count > 0 and engine.stats.changed == 2
+        reads.reset_mock()
+        engine.update(list(moved))  # after the general path's frame
+        assert not engine.changed and reads.call_count == 0
 
 
 def test_reordering_is_matched_by_value_without_work():
@@ -433,14 +458,15 @@ def test_lights_are_matched_by_identity_then_equality_at_their_index():
 
 
 def test_the_light_edited_last_is_a_hint_that_never_hides_another_change():
-    """`edited_alone` with the index of the light the last update edited compares the slices around it
-    first, as the engine does before `other_lights`: it finds what they find without the hint, whichever
-    lights changed."""
-    from lighting.light import edited_alone, other_lights
+    """`edited_alone` with the index of the light the last update edited finds what `_unmatched` finds
+    without it, whichever lights changed, or gives up (None) when another index holds another light;
+    the list it swaps an item of is left as it was."""
+    from lighting.light import edited_alone
     from lighting.shading.engine import _unmatched
 
     lights = [PointLight((float(i), 0.0, 0.0), (1.0, 1.0, 1.0), 1.0) for i in range(300)]
     rng = np.random.default_rng(3)
+    answered = 0
     for _ in range(200):
         now = list(lights)
         for i in rng.choice(len(now), size=int(rng.integers(0, 4)), replace=False).tolist():
@@ -448,12 +474,20 @@ def test_the_light_edited_last_is_a_hint_that_never_hides_another_change():
         if rng.random() < 0.2:
             now[int(rng.integers(0, len(now)))] = dataclasses.replace(now[0])  # another object, maybe equal
         for hint in (None, 0, int(rng.integers(0, len(now))), len(now) - 1, len(now) + 5):
+            before = list(now)
             alone = edited_alone(lights, now, hint)
-            others = other_lights(lights, now) if alone is None else alone
-            assert _unmatched(lights, now, alone) == _unmatched(lights, now), hint
-            assert set(others) >= {i for i in range(len(now)) if now[i] != lights[i]}
-    assert edited_alone(lights, lights[:-1], 5) is None  # a shorter list: the slices, not the hint
-    assert other_lights(lights, lights[:-1]) == []
+            assert now == before and all(map(operator.is_, now, before))
+            if alone is not None:
+                assert alone == _unmatched(lights, now), hint
+                answered += 1
+            elif hint is not None and hint < len(now):
+                assert [i for i in range(len(now)) if i != hint and now[i] != lights[i]], hint
+    assert answered > 100
+    moved = dataclasses.replace(lights[7], radius=2.0)
+    assert edited_alone(lights, [*lights[:7], moved, *lights[8:]], 7) == [7]
+    assert edited_alone(lights, [*lights[:7], dataclasses.replace(lights[7]), *lights[8:]], 7) == []  # equal
+    assert edited_alone(lights, lights, None) is None
+    assert edited_alone(lights, lights[:-1], 5) is None  # a shorter list: no hint holds
 
 
 def test_the_warm_up_drags_a_light_the_one_call_way(monkeypatch):

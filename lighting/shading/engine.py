@@ -13,10 +13,11 @@ ambient)` while doing only the work the change since the last call needs:
   factors att * ndotl of the vertices it lights; the color is applied only when
   accumulating, so its recolor or toggle re-accumulates without the kernel;
 - incremental: lights are matched to the previous call's by position in the
-  list (a long list's by value, in one compiled pass over their numbers; a
-  short one's slices compared in C first, `other_lights`), then by value, then
-  by geometry (position and radius); only what changed is accumulated again.
-  Nothing changed: nothing computed. The usual frame of a drag, one small light
+  list (the light edited last first, the others compared as one list in C,
+  `edited_alone`; a long list's, unless equal as a whole, by value in one
+  compiled pass over their numbers; a short one's slices compared in C first,
+  `other_lights`), then by value, then by geometry (position and radius); only
+  what changed is accumulated again. Nothing changed: nothing computed. The usual frame of a drag, one small light
   moved, is one compiled call (`kernels.moved`) doing what the general path
   does, in its order;
 - clustered: when many lights changed at once (`_CLUSTERED_LIGHTS`, a quarter of
@@ -331,13 +332,16 @@ class FrameEngine:
         lights = list(lights)
         previous = self._lights
         numbers = None
-        others = edited_alone(previous, lights, self._edited)  # a drag's frame: the slices around its light
-        if others is None and len(lights) >= _CLUSTERED_LIGHTS:
-            check_lights(lights)
-            numbers = light_numbers(lights)  # a long list: compared by value, in bulk
-            unmatched = self._unmatched_many(previous, numbers)
-        else:
-            unmatched = _unmatched(previous, lights, others)
+        unmatched = edited_alone(previous, lights, self._edited)  # a drag's frame: the light edited last
+        if unmatched is None:
+            if len(lights) < _CLUSTERED_LIGHTS:
+                unmatched = _unmatched(previous, lights)
+            elif len(lights) == len(previous) and lights == previous:  # in C, up to the first changed light
+                unmatched = []
+            else:
+                check_lights(lights)
+                numbers = light_numbers(lights)  # a long list: compared by value, in bulk
+                unmatched = self._unmatched_many(previous, numbers)
         self._edited = unmatched[0] if len(unmatched) == 1 else None
         entries = None
         if len(unmatched) >= _CLUSTERED_LIGHTS and len(unmatched) >= _CLUSTERED_SHARE * len(lights):
@@ -547,7 +551,7 @@ class FrameEngine:
         error = self._edited_error((brightness, old.brightness), magnitude)
         if _too_coarse(error, magnitude):
             return None
-        kind, vertices, factors, lit, visited = kernels.moved(
+        kind, vertices, factors, held, visited = kernels.moved(
             light.position, light.radius, light.color, *self._placing, *self.grid.arrays,
             DENSE_FRACTION * len(self._out),
             self._out, self._base_layer(), self._local_layer(), error, footprint.vertices, footprint.factors,
@@ -555,13 +559,13 @@ class FrameEngine:
         )  # fmt: skip
         if kind != 1:  # lit nothing, dense (by its candidates or its sphere) or far: nothing was written
             return None
-        new = _Entry(light, Footprint(vertices[:lit], factors[:lit], _Batch(vertices.nbytes + factors.nbytes)))
+        new = _Entry(light, Footprint(vertices, factors, _Batch(held)))
         totals.add(new, 1)
         totals.add(old, -1)
         self._error, self._edits, self._local_zero = error, self._edits + 2, False
         self._written = [new.footprint.vertices, footprint.vertices]
         self.changed = True
-        stats.changed, stats.vertices_visited, stats.vertices_written = 1, visited, lit + removed
+        stats.changed, stats.vertices_visited, stats.vertices_written = 1, visited, len(vertices) + removed
         entries = self._entries.copy()
         entries[i] = new
         return entries
@@ -903,13 +907,10 @@ class FrameEngine:
         kernels.write_rows(self._out, self._base_layer(), self._local_layer(), self._error, vertices)
 
 
-def _unmatched(previous: list[PointLight], lights: list[PointLight], others: list[int] | None = None) -> list[int]:
+def _unmatched(previous: list[PointLight], lights: list[PointLight]) -> list[int]:
     """The indices of `lights` whose light is neither the same object as `previous`'s at that index nor
-    equal to it, and those past its end. Only the indices of `others` (`other_lights`, found when not
-    given) are compared whole: the usual frame, one light edited, compares one."""
-    if others is None:
-        others = other_lights(previous, lights)
-    unmatched = [i for i in others if previous[i] != lights[i]]
+    equal to it, and those past its end. Only the indices `other_lights` finds are compared whole."""
+    unmatched = [i for i in other_lights(previous, lights) if previous[i] != lights[i]]
     unmatched += range(min(len(previous), len(lights)), len(lights))
     return unmatched
 

@@ -74,6 +74,7 @@ class VertexGrid:
         self.arrays = GridArrays(
             self.sorted, self.order, frame.local64, self.lo, self.hi, self.cell, self.dims, self.offsets
         )
+        self.nbytes = self.order.nbytes + self.sorted.nbytes + self.offsets.nbytes  # read by every update's stats
         self.build_seconds = time.perf_counter() - start
 
     def _cells(
@@ -148,10 +149,6 @@ class VertexGrid:
 
         kernels.rows(place, len(ids), len(ids), PARALLEL_PAIRS)
         return order, offsets
-
-    @property
-    def nbytes(self) -> int:
-        return self.order.nbytes + self.sorted.nbytes + self.offsets.nbytes
 
     def runs(self, center: Sequence[float], radius: float) -> tuple[np.ndarray, np.ndarray]:
         """Start and end positions (in sorted order) of the runs of cells a sphere overlaps (`kernels.grid_runs`)."""

@@ -878,8 +878,9 @@ def moved(
     not dense (kind 1), the local layer's edit in the engine's order (+= color times its factors, then
     += old_color, negative, times the old footprint's) and the output rows of both rewritten as
     `write_rows` does, with the layer's new rounding bound. Otherwise nothing is written, and kind is 2
-    for a sphere holding the whole mesh, 3 for a far light. Returns (kind, vertices, factors, lit, visited):
-    what `footprints` returns, with the light's kind and the end of its vertices and factors as scalars."""
+    for a sphere holding the whole mesh, 3 for a far light. Returns (kind, vertices, factors, held, visited):
+    what `footprints` returns for the light (its kind a scalar, its lit vertices and factors, views of arrays
+    of `held` bytes in all, its candidates' room)."""
     positions = np.empty((1, 3))
     colors = np.empty((1, 3))
     for k in range(3):
@@ -892,12 +893,13 @@ def moved(
     kind, vertices, factors, first, visited = footprints(
         sorted_points, order, p64, lo, hi, cell, dims, offsets, table, centers, reaches, dense_limit
     )
+    lit = first[1]
     if kind[0] == 1:
         # each row written once its addition is done: a row of both footprints is written again, final,
         # once its removal is added
-        _edit_rows(out, base, local, bound, vertices, factors, first[1], color)
+        _edit_rows(out, base, local, bound, vertices, factors, lit, color)
         _edit_rows(out, base, local, bound, old_vertices, old_factors, len(old_vertices), old_color)
-    return kind[0], vertices, factors, first[1], visited
+    return kind[0], vertices[:lit], factors[:lit], vertices.nbytes + factors.nbytes, visited
 
 
 @njit(**_jit)
