@@ -12,7 +12,8 @@ Prints one table (median milliseconds per update, speed-ups, cache memory):
   frame, 4,096 lights of ~0.05 % all moving, on the 500k grid, the engine kept across frames, each
   beside all-pairs `shade` of the same lights measured in turn with it (the same machine minute),
   and in runs of consecutive frames between those, and one call of the all-pairs C loop
-  (`bench/shade_loop.c`, built with gcc); then the first drag after such frames.
+  (`bench/shade_loop.c`, built with gcc); the same lights again (nothing changed); then the first
+  drag after such frames.
 
 Run: .venv/bin/python bench/bench_engine.py [--quick | --moving]
 """
@@ -205,7 +206,8 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
     def drag_frame() -> np.ndarray:
         a = 0.02 * next(steps)
         lights[middle] = dataclasses.replace(lights[middle], position=(0.6 * np.cos(a), 0.6 * np.sin(a), 0.02))
-        start, cpu = time.perf_counter(), time.thread_time()
+        cpu = time.thread_time()  # read outside the wall time: the call costs about 0.7 us on this machine
+        start = time.perf_counter()
         colors = engine.update(lights)
         times.append(time.perf_counter() - start)
         cpu_times.append(time.thread_time() - cpu)
@@ -281,6 +283,9 @@ def bench_moving(table, side: int, count: int, reach: float, moving: list[int], 
                 consecutive.append(median_ms(lambda: engine.update(warm), 1))  # noqa: B023
         plain_ms, every_ms = float(np.median(plain)), float(np.median(every))
         consecutive_ms = float(np.median(consecutive))
+        again = list(frame_lights[3 * frames])  # the lights of the last update, in a new list
+        still_ms = median_ms(lambda: engine.update(again), 9)  # noqa: B023 - called right here
+        assert not engine.changed
         worst = float(abs(engine.update(lights) - shade(mesh, lights)).max())
         s = engine.stats
         row(table, f"{label}: shade (all pairs), in turn", f"{plain_ms:.1f} ms")
@@ -304,6 +309,7 @@ def bench_moving(table, side: int, count: int, reach: float, moving: list[int], 
             f"{consecutive_ms:.2f} ms",
             f"x{plain_ms / consecutive_ms:.1f} vs shade; {kind}",
         )
+        row(table, f"{label}: nothing changed after {m} moving", f"{still_ms:.3f} ms", "the same lights in a new list")
         row(
             table,
             f"{label}: the {m} moved lights made (dataclasses.replace)",

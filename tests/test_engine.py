@@ -348,33 +348,55 @@ def test_grid_runs_hold_every_vertex_the_sphere_holds(kind, center, radius):
 # --- numerical drift ---------------------------------------------------------------------
 
 
+@pytest.mark.parametrize("movers", [1, 2])
 @pytest.mark.parametrize("rebase_every", [1 << 16, 97])
-def test_ten_thousand_moves_do_not_drift(rebase_every):
+def test_ten_thousand_moves_do_not_drift(rebase_every, movers):
+    """One light dragged 10,000 frames: the drag holds it out of the local layer, which its frames leave
+    as it is (one edit at the start, no re-sum). Two dragged in turn: each frame adds one back and
+    removes the other's old footprint (two edits), the layer re-summed every `rebase_every` edits or
+    never, float64 holding the sums to float32 rounding either way."""
     mesh = wavy_grid(40)
     static = random_lights(mesh, 4, (0.2, 0.4), seed=1)
     engine = Lighting(mesh, rebase_every=rebase_every)
     ambient = (0.05, 0.05, 0.05)
-    mover = PointLight((0.0, 0.0, 0.3), (1.0, 0.7, 0.3), 0.25)
-    engine.update([*static, mover], ambient)
+    moving = [PointLight((0.0, 0.0, 0.3), (1.0, 0.7, 0.3), 0.25), PointLight((0.2, 0.0, 0.3), (0.2, 0.5, 1.0), 0.3)]
+    moving = moving[:movers]
+    engine.update([*static, *moving], ambient)
     rebases = 0
     for step in range(10_000):
         angle = step * 0.013
-        mover = dataclasses.replace(mover, position=(0.7 * np.cos(angle), 0.7 * np.sin(3 * angle), 0.12))
-        colors = engine.update([*static, mover], ambient)
+        k = step % movers
+        position = (0.7 * np.cos(angle + k), 0.7 * np.sin(3 * angle + k), 0.12)
+        moving[k] = dataclasses.replace(moving[k], position=position)
+        colors = engine.update([*static, *moving], ambient)
         rebases += engine.stats.rebased
-    assert_same_colors(colors, shade(mesh, [*static, mover], ambient))
-    np.testing.assert_allclose(colors, shade(mesh, [*static, mover], ambient), atol=1e-5)
-    if rebase_every > 10_000:
-        assert rebases == 0  # float64 accumulation alone held for all 10,000 edits
-    else:  # each move subtracts and adds: one or two edits
+        if step == 10:
+            edits = engine.engine._edits
+    want = shade(mesh, [*static, *moving], ambient)
+    assert_same_colors(colors, want)
+    np.testing.assert_allclose(colors, want, atol=1e-5)
+    if movers == 1:
+        assert rebases == 0 and engine.engine._edits == edits  # none since the drag's first frames
+    elif rebase_every > 10_000:
+        assert rebases == 0  # float64 accumulation alone held for all 20,000 edits
+    else:  # two edits a frame
         assert 10_000 // rebase_every <= rebases <= 2 * 10_000 // rebase_every + 1
 
 
-def test_a_drag_frame_in_one_call_equals_the_general_path_to_the_bit():
-    """The one-call path of a drag (`FrameEngine._moved`) against the general one (the same engine with it
-    turned off), through random moves (off the mesh, far away, back onto it, exactly onto a vertex),
-    resizes (near zero, holding the mesh), recolors (up to MAX_COLOR), toggles and re-sums: the same
-    colors, float64 layer, rounding bound, edit count, stats and rewritten rows, bit for bit."""
+def assert_within_rounding(got: np.ndarray, want: np.ndarray, bound: float) -> None:
+    """Equal but for the rounding of float64 sums made in another order: a float32 rounding apart, or
+    within `bound` (the local layers' rounding bound: a sum within it of 0 may be written as 0)."""
+    gap = np.abs(got.astype(np.float64) - want.astype(np.float64))
+    assert (gap <= np.spacing(np.abs(want)).astype(np.float64) + 2 * bound).all(), float(gap.max())
+
+
+def test_a_drag_frame_in_one_call_equals_the_general_path():
+    """The one-call path of a drag (`FrameEngine._moved`, which holds the dragged light out of the local
+    layer) against the general one (the same engine with it turned off), through random moves (off the
+    mesh, far away, back onto it, exactly onto a vertex), resizes (near zero, holding the mesh),
+    recolors (up to MAX_COLOR), toggles and re-sums: the same colors but for the rounding of float64 sums
+    made in another order, the same counts, every row whose color changed among the rows it says it
+    rewrote, and, once no light is held, the same float64 layer to its rounding bound."""
     mesh = wavy_grid(80)
     rng = np.random.default_rng(7)
     small = [
@@ -384,19 +406,23 @@ def test_a_drag_frame_in_one_call_equals_the_general_path_to_the_bit():
     lights = [*small, PointLight((0.0, 0.0, 1.0), (0.3, 0.3, 0.3), 5.0)]  # and one covering the mesh
     fast, general = FrameEngine(mesh, rebase_every=101), FrameEngine(mesh, rebase_every=101)
     general._moved = lambda *args: None
-    taken = 0
+    taken = held_frames = folded = 0
     moved = fast._moved
 
     def counted(*args):
-        nonlocal taken
+        nonlocal taken, held_frames
+        held_frames += fast._held == args[1]
         entries = moved(*args)
         taken += entries is not None
         return entries
 
     fast._moved = counted
     ambient = (0.05, 0.02, 0.0)
+    got = None
     for step in range(800):
         i = int(rng.integers(0, 12))
+        if rng.random() < 0.6 and fast._held is not None:
+            i = fast._held  # mostly the light dragged last: a drag's frames one after the other
         light, pick = lights[i], rng.random()
         if pick < 0.75:
             x, y, z = light.position
@@ -423,18 +449,76 @@ def test_a_drag_frame_in_one_call_equals_the_general_path_to_the_bit():
             )
         else:
             lights[i] = dataclasses.replace(light, enabled=not light.enabled)
+        before = None if got is None else got.copy()
         got, want = fast.update(lights, ambient), general.update(lights, ambient)
-        assert np.array_equal(got, want), step
-        assert (fast._local is None) == (general._local is None), step
-        assert fast._local is None or np.array_equal(fast._local, general._local), step  # float64, same order
-        assert (fast._error, fast._edits, fast.changed) == (general._error, general._edits, general.changed), step
-        assert fast.stats == dataclasses.replace(general.stats, seconds=fast.stats.seconds), step
-        rows, rows_want = fast.written_rows, general.written_rows
-        assert (rows is None) == (rows_want is None), step
-        if rows is not None:
-            assert np.array_equal(np.sort(rows), np.sort(rows_want)), step
-    assert taken >= 120  # a good share of the frames (144 of 800 with this seed) went the one-call way
+        bound = max(fast._error, general._error) + 1e-15 * (max(ambient) + sum(max(li.color) for li in lights))
+        assert_within_rounding(got, want, bound)
+        assert fast.changed == general.changed, step
+        for name in ("lights", "disabled", "out_of_reach", "changed", "reused", "vertices_visited", "cache_bytes"):
+            assert getattr(fast.stats, name) == getattr(general.stats, name), (step, name)
+        rows = fast.written_rows
+        if before is not None and rows is not None:
+            differ = np.flatnonzero((got != before).any(axis=1))
+            assert np.isin(differ, rows).all(), step
+            assert fast.stats.vertices_written <= len(rows)
+        if fast._held is None and fast._local is not None and general._local is not None:
+            folded += 1
+            assert_within_rounding(fast._local, general._local, bound)
+    assert taken >= 120 and held_frames >= 60 and folded >= 100, (taken, held_frames, folded)
     assert_same_colors(got, shade(mesh, lights, ambient))
+
+
+def small_lights_above(mesh: Mesh, count: int, seed: int) -> list[PointLight]:
+    """`count` lights 0.15 above a wavy grid of size 2, each lighting a few percent of it."""
+    rng = np.random.default_rng(seed)
+    return [
+        PointLight((*rng.uniform(-0.8, 0.8, 2), 0.15), tuple(rng.uniform(0.2, 2.0, 3)), rng.uniform(0.2, 0.3))
+        for _ in range(count)
+    ]
+
+
+def test_a_drag_leaves_the_local_layer_as_it_is_and_adds_its_light_back_when_another_changes():
+    """A drag's first frame removes the light's old footprint from the local layer; its next frames
+    leave the layer untouched (no edit, no rounding added), their colors shade's; the first frame
+    changing another light adds the dragged one back, after which the layer is the sum a re-sum makes,
+    to its rounding bound."""
+    mesh = wavy_grid(60)
+    lights = small_lights_above(mesh, 6, seed=3)
+    engine = FrameEngine(mesh)
+    engine.update(lights)
+    layer = error = edits = None
+    for step in range(40):
+        angle = 0.05 * step
+        lights[2] = dataclasses.replace(lights[2], position=(0.5 * np.cos(angle), 0.5 * np.sin(angle), 0.1))
+        colors = engine.update(lights)
+        assert engine._held == 2
+        if layer is None:  # the first frame: the old footprint removed
+            layer, error, edits = engine._local.copy(), engine._error, engine._edits
+        assert np.array_equal(engine._local, layer) and (engine._error, engine._edits) == (error, edits)
+        assert_same_colors(colors, shade(mesh, lights))
+    lights[4] = dataclasses.replace(lights[4], color=(0.1, 0.9, 0.4))
+    assert_same_colors(engine.update(lights), shade(mesh, lights))
+    assert engine._held is None and engine._edits == edits + 2  # added back; the recolor edited
+    resummed = engine._local.copy()
+    engine._rebase_local(engine._entries)
+    assert_within_rounding(resummed.astype(np.float32), engine._local.astype(np.float32), error)
+    np.testing.assert_allclose(resummed, engine._local, rtol=1e-12, atol=1e-15)
+
+
+def test_a_drag_whose_row_marks_run_out_starts_them_again():
+    """The marks of a drag's frames' rows (a byte a vertex) start again from zero when they run out, the
+    colors still shade's."""
+    mesh = wavy_grid(40)
+    lights = small_lights_above(mesh, 4, seed=5)
+    engine = FrameEngine(mesh)
+    engine.update(lights)
+    for step in range(6):
+        if step == 2:
+            engine._stamp = engine_module._LAST_STAMP - 1
+        lights[1] = dataclasses.replace(lights[1], position=(0.1 * step, 0.05 * step, 0.1))
+        assert_same_colors(engine.update(lights), shade(mesh, lights))
+        assert engine._held == 1
+    assert engine._stamp == 3 and engine._stamps.max() == 3
 
 
 def test_lights_are_matched_by_identity_then_equality_at_their_index():

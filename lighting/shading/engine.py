@@ -17,9 +17,12 @@ ambient)` while doing only the work the change since the last call needs:
   `edited_alone`; a long list's, unless equal as a whole, by value in one
   compiled pass over their numbers; a short one's slices compared in C first,
   `other_lights`), then by value, then by geometry (position and radius); only
-  what changed is accumulated again. Nothing changed: nothing computed. The usual frame of a drag, one small light
-  moved, is one compiled call (`kernels.moved`) doing what the general path
-  does, in its order;
+  what changed is accumulated again. Nothing changed: nothing computed. The
+  usual frame of a drag, one small light moved, is one compiled call
+  (`kernels.moved`) that holds the dragged light out of the local layer: its
+  rows written as base + local + its contribution, the rows it left as base +
+  local, the layer itself not edited, until an update doing anything else adds
+  the light back (`_fold_held`);
 - clustered: when many lights changed at once (`_CLUSTERED_LIGHTS`, a quarter of
   the list), matching and editing light by light costs more than recomputing
   them all: each core cuts their runs to its tiles of sorted vertices and
@@ -36,7 +39,8 @@ The colors are the sum of two layers:
   bit. With no small light applied the base is summed straight into the output;
   with no large light it is the ambient alone (one row, nothing summed);
 - local, float64: the lights reaching a small part of the mesh ("sparse"),
-  edited in place (subtract the old contribution, add the new one) and
+  edited in place (subtract the old contribution, add the new one; a drag's
+  frames leave it as it is, the dragged light held out of it) and
   re-summed from zero every `rebase_every` edits, when the edit costs more,
   or when its rounding-error bound nears float32 resolution of the colors.
   It holds sums of non-negative terms: a value within its rounding bound of 0
@@ -93,6 +97,9 @@ _CLUSTERED_SHARE = 0.25
 #: Sorted positions per tile of a clustered frame: the tile's float64 sums (24 KB) stay in the first-level
 #: cache while its lights pass; a light's run is cut at the tiles' bounds.
 _CLUSTER_TILE = 1024
+#: The last mark of a drag's frame's rows (`FrameEngine._moved`, one byte a vertex) before they start again
+#: from zero.
+_LAST_STAMP = 255
 #: New lights (to cull and evaluate) from which the engine splits them over the cores: a small
 #: light's work (thousands of vertices) is about what waking the second thread costs.
 _PARALLEL_LIGHTS = 16
@@ -310,6 +317,10 @@ class FrameEngine:
         self._ambient: tuple[float, float, float] | None = None  # None: nothing summed yet
         self._error = 0.0  # bound on the local layer's accumulated rounding (absolute)
         self._edits = 0  # local edits since its last re-sum
+        self._held: int | None = None  # the entry a drag holds out of the local layer (`_moved`), if one
+        self._stamps: np.ndarray | None = None  # (V,) uint8: the rows a drag's frame lit, marked (`_moved`)
+        self._stamp = 0  # the last frame's mark
+        self._moved_args: tuple = ()  # `kernels.moved`'s arguments from the placing to the culling limit
         self.stats = EngineStats()
         self.changed = False
         self._written: list[np.ndarray] | np.ndarray | None = None  # `written_rows`, in parts until read
@@ -383,6 +394,8 @@ class FrameEngine:
         layers summed or edited, the output rows rewritten; the new entries."""
         entries, base_changed, deltas = matched or self._match(lights, unmatched, stats)
         base_changed = base_changed or ambient != self._ambient
+        if base_changed or entries is not self._entries:  # the layer edited, re-summed or written, or the
+            self._fold_held()  # entries reordered: the light a drag held out added back first
         self.changed = base_changed or bool(deltas)
         if base_changed:
             self._sum_base(entries, ambient, stats)
@@ -486,6 +499,7 @@ class FrameEngine:
         stats.vertices_written = min(stats.vertices_written, len(self._out))
         stats.rebased = True
         self._local_stale, self._local_zero = True, False  # the sums were not kept: `_materialize` makes them
+        self._held = None  # the sums re-made from every footprint, the held light's too
         self._clusters = tile_pieces
         self._error, self._edits = 0.0, 0
         totals = self._totals = _Totals()  # the counts the stats report; `_materialize` counts the rest
@@ -525,9 +539,13 @@ class FrameEngine:
         self, lights: Sequence[PointLight], i: int, ambient: tuple[float, float, float], stats: EngineStats
     ) -> list[_Entry] | None:
         """The usual frame of a drag, one small light moved (or resized) and nothing else changed, in one
-        compiled call (`kernels.moved`) instead of `_edit`'s dozen: the same checks, the same arithmetic
-        in the same order, so the same colors to the bit. The new entries, or None when the frame is not
-        that case or the edit is not due (nothing is changed then: `_edit` does the frame)."""
+        compiled call (`kernels.moved`) instead of `_edit`'s dozen. The dragged light is held out of the
+        local layer (`_held`): its first frame removes its old footprint from the layer, and each frame
+        writes the rows the light lights as base + local + its contribution, the sums `_edit` would store,
+        and the rows it left as base + local, so a drag's frames neither edit the layer nor add to its
+        rounding; the first update to edit, re-sum or write the layer adds the light back (`_fold_held`).
+        The new entries, or None when the frame is not that case or the edit is not due (nothing is
+        changed then: `_edit` does the frame)."""
         light, old = lights[i], self._entries[i]
         footprint = old.footprint
         if not (
@@ -540,35 +558,57 @@ class FrameEngine:
             and (light.position, light.radius) != (old.light.position, old.light.radius)  # else a recolor
         ):
             return None
+        held = self._held == i
+        if not held:
+            self._fold_held()  # another light's drag ended
         totals = self._totals
         removed = len(footprint.factors)
-        # `_local_due`'s checks for the two deltas (+ new, - old) once the totals count the new entry
-        # and not the old one; in the re-sum's cost the new footprint's size cancels out
-        if self._edits + 2 > self.rebase_every or self._resum_cheaper(removed, totals.local_size - removed):
-            return None
         brightness = max(light.color)
         magnitude = max(ambient) + ((totals.brightness + brightness) - old.brightness)
-        error = self._edited_error((brightness, old.brightness), magnitude)
-        if _too_coarse(error, magnitude):
+        error = self._error
+        if not held:  # `_local_due`'s checks for the old footprint's removal
+            if self._edits + 1 > self.rebase_every or self._resum_cheaper(removed, totals.local_size - removed):
+                return None
+            error = self._edited_error((old.brightness,), magnitude)
+        bound = error + _rounding((brightness,), magnitude)  # the layer's once the light is added back
+        if _too_coarse(bound, magnitude):
             return None
-        kind, vertices, factors, held, visited = kernels.moved(
-            light.position, light.radius, light.color, *self._placing, *self.grid.arrays,
-            DENSE_FRACTION * len(self._out),
-            self._out, self._base_layer(), self._local_layer(), error, footprint.vertices, footprint.factors,
-            old.color(-1.0),
+        if self._stamps is None:
+            self._stamps = np.zeros(len(self._out), dtype=np.uint8)
+            self._moved_args = (*self._placing, *self.grid.arrays, DENSE_FRACTION * len(self._out))
+        elif self._stamp == _LAST_STAMP:
+            self._stamps.fill(0)
+            self._stamp = 0
+        self._stamp += 1
+        kind, vertices, factors, held_bytes, visited, written = kernels.moved(
+            light.position, light.radius, light.color, *self._moved_args,
+            self._out, self._base_layer(), self._local_layer(), bound, footprint.vertices, footprint.factors,
+            old.color(-1.0), held, self._stamps, self._stamp,
         )  # fmt: skip
         if kind != 1:  # lit nothing, dense (by its candidates or its sphere) or far: nothing was written
             return None
-        new = _Entry(light, Footprint(vertices, factors, _Batch(held)))
+        new = _Entry(light, Footprint(vertices, factors, _Batch(held_bytes)))
         totals.add(new, 1)
         totals.add(old, -1)
-        self._error, self._edits, self._local_zero = error, self._edits + 2, False
-        self._written = [new.footprint.vertices, footprint.vertices]
+        self._error, self._edits, self._held = error, self._edits + (not held), i
+        self._written = [vertices, footprint.vertices]
         self.changed = True
-        stats.changed, stats.vertices_visited, stats.vertices_written = 1, visited, len(vertices) + removed
-        entries = self._entries.copy()
-        entries[i] = new
+        stats.changed, stats.vertices_visited, stats.vertices_written = 1, visited, written
+        entries = self._entries
+        entries[i] = new  # in place: the update keeps them
         return entries
+
+    def _fold_held(self) -> None:
+        """The light a drag holds out of the local layer (`_moved`) added back to it, as `_edit` adds a
+        footprint: its rows show it already. Before anything edits, re-sums or writes the layer."""
+        if self._held is None:
+            return
+        entry = self._entries[self._held]
+        self._held = None
+        self._scatter([(entry.footprint, entry.color())])
+        magnitude = max(self._ambient) + self._totals.brightness + entry.brightness
+        self._error += _rounding((entry.brightness,), magnitude)
+        self._edits += 1
 
     @property
     def written_rows(self) -> np.ndarray | None:
@@ -823,7 +863,7 @@ class FrameEngine:
     def _edited_error(self, peaks: Sequence[float], magnitude: float) -> float:
         """The local layer's rounding bound once edited by deltas whose colors' largest components in
         magnitude are `peaks` (`_peaks`), on colors bounded by `magnitude` (ambient and applied lights)."""
-        return self._error + _EPS64 * (len(peaks) * magnitude + sum(peaks))
+        return self._error + _rounding(peaks, magnitude)
 
     def _zero_local(self) -> None:
         """The local layer set to zeros (if it holds more)."""
@@ -923,6 +963,12 @@ def _applied_dense(entries: list[_Entry]) -> list[PointLight]:
 def _peaks(deltas: list[Delta]) -> list[float]:
     """Each delta's largest color component in magnitude (what it adds to the local layer's rounding bound)."""
     return [max(map(abs, dc)) for _, dc in deltas]
+
+
+def _rounding(peaks: Sequence[float], magnitude: float) -> float:
+    """What deltas whose colors' largest components in magnitude are `peaks` add to the local layer's
+    rounding bound, on colors bounded by `magnitude`: one float64 rounding of each sum they make."""
+    return _EPS64 * (len(peaks) * magnitude + sum(peaks))
 
 
 def _too_coarse(error: float, magnitude: float) -> bool:

@@ -869,18 +869,22 @@ def moved(
     position, radius, color,
     exponent, origin, far, scale, largest, half_extent, margin, slack,
     sorted_points, order, p64, lo, hi, cell, dims, offsets, dense_limit,
-    out, base, local, bound, old_vertices, old_factors, old_color,
+    out, base, local, bound, old_vertices, old_factors, old_color, held, stamps, stamp,
 ):  # fmt: skip
     """A drag's frame in one call, for one light moved to world `position` (3,), of `radius` and `color`;
     the placing in the frame (`engine.Placing`), the grid (`grid.GridArrays`) and the culling limit, then the
-    engine's layers and the light's old footprint and color (negative), each group in its record's order.
+    engine's layers, the light's old footprint and color (negative), whether that footprint is `held` out
+    of the local layer (the frames of a drag leave the dragged light out of it), and the rows' marks with
+    this frame's mark, each group in its record's order.
     The light placed as `placed_lights` places it; when near, `footprints`; when it lights a point and is
-    not dense (kind 1), the local layer's edit in the engine's order (+= color times its factors, then
-    += old_color, negative, times the old footprint's) and the output rows of both rewritten as
-    `write_rows` does, with the layer's new rounding bound. Otherwise nothing is written, and kind is 2
-    for a sphere holding the whole mesh, 3 for a far light. Returns (kind, vertices, factors, held, visited):
-    what `footprints` returns for the light (its kind a scalar, its lit vertices and factors, views of arrays
-    of `held` bytes in all, its candidates' room)."""
+    not dense (kind 1): unless held, the old footprint removed from the local layer (+= old_color, negative,
+    times its factors) and its rows rewritten; the new footprint's rows marked and written as base + local +
+    color times its factors, the layer left as it is (`_held_rows`); when held, the old footprint's rows
+    the new one left rewritten as base + local (`_left_rows`). Every row rounded as `write_rows` rounds,
+    with the bound `bound`. Otherwise nothing is written, and kind is 2 for a sphere holding the whole mesh,
+    3 for a far light. Returns (kind, vertices, factors, held_bytes, visited, written): what `footprints`
+    returns for the light (its kind a scalar, its lit vertices and factors, views of arrays of `held_bytes`
+    in all, its candidates' room) and the output rows written."""
     positions = np.empty((1, 3))
     colors = np.empty((1, 3))
     for k in range(3):
@@ -889,17 +893,21 @@ def moved(
         positions, np.full(1, radius), colors, exponent, origin, far, scale, largest, half_extent, margin, slack
     )
     if not (nearby[0] and culled[0]):
-        return 2 if nearby[0] else 3, np.empty(0, dtype=np.int32), np.empty(0, dtype=np.float32), 0, 0
+        return 2 if nearby[0] else 3, np.empty(0, dtype=np.int32), np.empty(0, dtype=np.float32), 0, 0, 0
     kind, vertices, factors, first, visited = footprints(
         sorted_points, order, p64, lo, hi, cell, dims, offsets, table, centers, reaches, dense_limit
     )
     lit = first[1]
+    written = 0
     if kind[0] == 1:
-        # each row written once its addition is done: a row of both footprints is written again, final,
-        # once its removal is added
-        _edit_rows(out, base, local, bound, vertices, factors, lit, color)
-        _edit_rows(out, base, local, bound, old_vertices, old_factors, len(old_vertices), old_color)
-    return kind[0], vertices[:lit], factors[:lit], vertices.nbytes + factors.nbytes, visited
+        if not held:
+            _edit_rows(out, base, local, bound, old_vertices, old_factors, len(old_vertices), old_color)
+            written += len(old_vertices)
+        _held_rows(out, base, local, bound, vertices, factors, lit, color, stamps, stamp)
+        written += lit
+        if held:
+            written += _left_rows(out, base, local, bound, old_vertices, stamps, stamp)
+    return kind[0], vertices[:lit], factors[:lit], vertices.nbytes + factors.nbytes, visited, written
 
 
 @njit(**_jit)
@@ -916,6 +924,37 @@ def _edit_rows(out, base, local, bound, vertices, factors, count, color):
             extra = local[v, k] + f * color[k]
             local[v, k] = extra
             out[v, k] = _plus_local(base, k, v, extra, bound)
+
+
+@njit(**_jit)
+def _held_rows(out, base, local, bound, vertices, factors, count, color, stamps, stamp):
+    """out[v] = base + (local[v] + factor * color) for the first `count` (v, factor), as `write_rows`
+    rounds, the local layer read, not written (the sum `accumulate` would store: a light held out of the
+    layer shows as if added to it); each row marked with `stamp` in `stamps`."""
+    for j in range(count):
+        v = vertices[j]
+        if v < 0:  # never (see `near_factors`)
+            return
+        f = np.float64(factors[j])
+        stamps[v] = stamp
+        for k in range(3):
+            out[v, k] = _plus_local(base, k, v, local[v, k] + f * color[k], bound)
+
+
+@njit(**_jit)
+def _left_rows(out, base, local, bound, vertices, stamps, stamp):
+    """out[v] = base + local[v] for the rows of `vertices` not marked with `stamp` (those a held light
+    left: the rows it still lights were just written), as `write_rows` rounds; how many were written."""
+    written = 0
+    for j in range(len(vertices)):
+        v = vertices[j]
+        if v < 0:  # never (see `near_factors`)
+            return written
+        if stamps[v] != stamp:
+            written += 1
+            for k in range(3):
+                out[v, k] = _plus_local(base, k, v, local[v, k], bound)
+    return written
 
 
 triangle_errors_serial = njit(**_jit)(_triangle_errors)
