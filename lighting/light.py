@@ -115,6 +115,16 @@ class PointLight:
         set_field(self, "radius", radius)
         set_field(self, "packed", packed + _TAIL.pack(radius, self.enabled))
 
+    def __eq__(self, other: object) -> bool:
+        """Equal fields (the name aside), as a dataclass compares them; False for anything but a
+        PointLight, never "not implemented": a list of lights compared with another, the lights on the
+        left, never hands the comparison to another object's, which may claim to equal any light."""
+        if other.__class__ is not self.__class__:
+            return False
+        return (self.position, self.color, self.radius, self.enabled) == (
+            other.position, other.color, other.radius, other.enabled,
+        )  # fmt: skip
+
 
 def light_numbers(lights: Sequence[PointLight]) -> np.ndarray:
     """(L, 8) float64, read-only: each light's `packed` numbers as a row (columns `POSITION`, `COLOR`,
@@ -146,7 +156,7 @@ def edited_alone(previous: list[PointLight], lights: list[PointLight], hint: int
     light, before = lights[hint], previous[hint]
     lights[hint] = before
     try:
-        others_same = lights == previous
+        others_same = previous == lights  # the previous lights on the left: see `PointLight.__eq__`
     finally:
         lights[hint] = light
     if not others_same:
@@ -154,7 +164,7 @@ def edited_alone(previous: list[PointLight], lights: list[PointLight], hint: int
     if type(light) is PointLight and type(before) is PointLight:
         changed = light.packed != before.packed  # the numbers alone: a tenth of the fields' comparison
     else:
-        changed = light != before
+        changed = before != light
     return [hint] if changed else []
 
 

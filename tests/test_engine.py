@@ -944,6 +944,43 @@ def test_a_list_of_new_but_equal_lights_with_a_few_edits_is_matched_as_those_few
     assert not np.array_equal(colors, shade(mesh, lights))
 
 
+class _ClaimsEqualToAll:
+    """Not a light, but says it equals anything (as `unittest.mock.ANY` does)."""
+
+    def __eq__(self, other: object) -> bool:
+        return True
+
+    __hash__ = object.__hash__
+
+
+@pytest.mark.parametrize("count", [10, 100])  # compared slice by slice; as a whole, then by its numbers
+@pytest.mark.parametrize("where", [5, 7])  # the light edited last (a drag's frame), another index
+@pytest.mark.parametrize("item", [_ClaimsEqualToAll(), np.zeros(3), None], ids=["claims-equal", "array", "None"])
+def test_something_else_than_a_light_in_an_unchanged_list_is_refused_and_leaves_no_trace(count, where, item):
+    """Whatever the list's length and wherever the item (the light dragged last or another), something
+    else than a light is refused naming its index, even one that claims to equal any light and stands
+    where an equal light stood (a light compares itself with what is not a light as unequal, and the
+    engine compares its previous lights with the new ones, not the other way round); the caller's list
+    is left as it was, and the engine's next colors are shade's."""
+    mesh = wavy_grid(30)
+    lights = many_small_lights(mesh, count, 1)
+    lights[5] = dataclasses.replace(lights[5], enabled=True, color=(1.0, 0.5, 0.2))
+    engine = Lighting(mesh)
+    engine.update(lights)
+    for _ in range(2):  # light 5 dragged: it is the hint
+        lights[5] = dataclasses.replace(lights[5], position=tuple(np.add(lights[5].position, (0.02, 0.0, 0.0))))
+        engine.update(lights)
+    given = list(lights)
+    given[where] = item
+    before = list(given)
+    with pytest.raises(ValueError, match=rf"lights\[{where}\]: expected a PointLight"):
+        engine.update(given)
+    assert all(map(operator.is_, given, before))
+    lights[where] = dataclasses.replace(lights[where], radius=lights[where].radius * 1.3)  # a real edit there
+    assert_same_colors(engine.update(lights), shade(mesh, lights))
+    assert PointLight((0.0, 0.0, 0.0)) != _ClaimsEqualToAll() and [lights[0]] != [_ClaimsEqualToAll()]
+
+
 def test_a_long_list_with_something_else_than_a_light_is_refused_naming_its_index():
     """The bulk comparison of long lists reads every light's fields: what is not a light is named first."""
     mesh = wavy_grid(20)

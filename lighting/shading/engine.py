@@ -97,9 +97,10 @@ _CLUSTERED_SHARE = 0.25
 #: Sorted positions per tile of a clustered frame: the tile's float64 sums (24 KB) stay in the first-level
 #: cache while its lights pass; a light's run is cut at the tiles' bounds.
 _CLUSTER_TILE = 1024
-#: The last mark of a drag's frame's rows (`FrameEngine._moved`, one byte a vertex) before they start again
-#: from zero.
-_LAST_STAMP = 255
+#: The marks of a drag's frame's rows (`FrameEngine._moved`, one byte a vertex), and the last before they
+#: start again from zero.
+_STAMPS = np.uint8
+_LAST_STAMP = int(np.iinfo(_STAMPS).max)
 #: New lights (to cull and evaluate) from which the engine splits them over the cores: a small
 #: light's work (thousands of vertices) is about what waking the second thread costs.
 _PARALLEL_LIGHTS = 16
@@ -347,7 +348,7 @@ class FrameEngine:
         if unmatched is None:
             if len(lights) < _CLUSTERED_LIGHTS:
                 unmatched = _unmatched(previous, lights)
-            elif len(lights) == len(previous) and lights == previous:  # in C, up to the first changed light
+            elif len(lights) == len(previous) and previous == lights:  # in C, up to the first changed light
                 unmatched = []
             else:
                 check_lights(lights)
@@ -574,7 +575,7 @@ class FrameEngine:
         if _too_coarse(bound, magnitude):
             return None
         if self._stamps is None:
-            self._stamps = np.zeros(len(self._out), dtype=np.uint8)
+            self._stamps = np.zeros(len(self._out), dtype=_STAMPS)
             self._moved_args = (*self._placing, *self.grid.arrays, DENSE_FRACTION * len(self._out))
         elif self._stamp == _LAST_STAMP:
             self._stamps.fill(0)
