@@ -608,7 +608,7 @@ class FrameEngine:
         self._held = None
         self._scatter([(entry.footprint, entry.color())])
         magnitude = max(self._ambient) + self._totals.brightness + entry.brightness
-        self._error += _rounding((entry.brightness,), magnitude)
+        self._error = self._edited_error((entry.brightness,), magnitude)
         self._edits += 1
 
     @property

@@ -953,7 +953,7 @@ def _left_rows(out, base, local, bound, vertices, stamps, stamp):
         if stamps[v] != stamp:
             written += 1
             for k in range(3):
-                out[v, k] = _plus_local(base, k, v, local[v, k], bound)
+                out[v, k] = _layered(base, local, k, v, bound)
     return written
 
 
