@@ -12,8 +12,9 @@ Prints one table (median milliseconds per update, speed-ups, cache memory):
   frame, 4,096 lights of ~0.05 % all moving, on the 500k grid, the engine kept across frames, each
   beside all-pairs `shade` of the same lights measured in turn with it (the same machine minute),
   and in runs of consecutive frames between those, and one call of the all-pairs C loop
-  (`bench/shade_loop.c`, built with gcc); the same lights again (nothing changed); then the first
-  drag after such frames.
+  (`bench/shade_loop.c`, built with gcc), and the frame's memory floor (`bench/memory_pass.c`: its
+  traffic with none of its arithmetic, on both cores, in turn with `shade` as the engine is); the same
+  lights again (nothing changed); then the first drag after such frames.
 
 Run: .venv/bin/python bench/bench_engine.py [--quick | --moving]
 """
@@ -21,17 +22,19 @@ Run: .venv/bin/python bench/bench_engine.py [--quick | --moving]
 from __future__ import annotations
 
 import argparse
+import ctypes
 import dataclasses
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
-from bench_shade import build_c_loop, c_caller
+from bench_shade import build_c, build_c_loop, c_caller
 from machine import PeakMemory, machine_name, median_ms
 
 from lighting import Lighting, Mesh, PointLight, shade
 from lighting.geometry.tiles import mesh_tiles
+from lighting.shading import kernels
 from lighting.shading.grid import vertex_grid
 
 #: Drag frames measured between two all-pairs `shade`s (`bench_many`).
@@ -249,7 +252,23 @@ def bench_many(table, side: int, count: int, reach: float, frames: int) -> None:
     row(table, f"{label}: nothing changed", f"{still_ms:.3f} ms")
 
 
-def bench_moving(table, side: int, count: int, reach: float, moving: list[int], frames: int, c_loop) -> None:
+def memory_floor(lib: ctypes.CDLL, mesh: Mesh, rows: int):
+    """A no-argument call of the C memory pass (`bench/memory_pass.c`) on both cores over the first
+    `rows` positions of the mesh's vertex grid, into an output of its own; and the bytes it moves: each
+    point's 24 bytes read, its 4-byte row index, its 12-byte row written (and read first by the cache)."""
+    grid = vertex_grid(mesh)
+    out = np.zeros((mesh.vertex_count, 3), dtype=np.float32)
+    arguments = (grid.sorted.ctypes, ctypes.c_int(mesh.vertex_count), grid.order.ctypes, out.ctypes)
+
+    def piece(start: int, stop: int) -> None:
+        lib.memory_pass(ctypes.c_int(start), ctypes.c_int(stop), *arguments)
+
+    return (lambda: kernels.on_cores(piece, rows)), rows * (24 + 4 + 2 * 12)
+
+
+def bench_moving(
+    table, side: int, count: int, reach: float, moving: list[int], frames: int, c_loop, floor_pass
+) -> None:
     """The engine kept across frames while `m` of `count` small lights move every frame (the first m of
     the list, each a small step), against all-pairs `shade` of the same lights. Two orders: in turn (an
     update, then a `shade`: both see the same machine load, and `shade`'s 18 MB pass evicts the
@@ -273,10 +292,11 @@ def bench_moving(table, side: int, count: int, reach: float, moving: list[int], 
             making.append(time.perf_counter() - start)
             frame_lights.append(list(lights))
         engine.update(frame_lights[0])
-        plain, every, consecutive = [], [], []
+        plain, every, consecutive, written = [], [], [], []
         with PeakMemory() as memory:
             for k, frame in enumerate(frame_lights[1 : frames + 1]):  # in turn: the same machine load
                 every.append(median_ms(lambda: engine.update(frame), 1))  # noqa: B023 - called right here
+                written.append(engine.stats.vertices_written)
                 plain.append(median_ms(lambda: shade(mesh, frame), 1))  # noqa: B023
                 cold, warm = frame_lights[frames + 1 + 2 * k : frames + 3 + 2 * k]
                 engine.update(cold)  # the first after a `shade` is not counted: its caches are cold
@@ -297,11 +317,26 @@ def bench_moving(table, side: int, count: int, reach: float, moving: list[int], 
             f" peak +{memory.extra:.0f} MiB (both); max |diff| {worst:.1e}"
         )
         kind = "clustered" if s.cache_bytes == 0 else "edited"
+        rows = int(np.median(written))
+        floor_call, floor_bytes = memory_floor(floor_pass, mesh, rows)
+        floors, floor_plain = [], []
+        for frame in frame_lights[1 : frames + 1]:  # as the engine's in-turn updates: two after a `shade`
+            floor_plain.append(median_ms(lambda: shade(mesh, frame), 1))  # noqa: B023 - called right here
+            floor_call(), floor_call()
+            floors.append(median_ms(floor_call, 1))
+        floor_ms, floor_plain_ms = float(np.median(floors)), float(np.median(floor_plain))
         row(
             table,
             f"{label}: engine, {m} of {count} moving, in turn",
             f"{every_ms:.2f} ms",
             f"x{plain_ms / every_ms:.1f} vs shade; {kind}; {memory_note}",
+        )
+        row(
+            table,
+            f"{label}: memory floor of such a frame (C, both cores)",
+            f"{floor_ms:.2f} ms",
+            f"x{every_ms / floor_ms:.2f} of it the engine; shade x{floor_plain_ms / floor_ms:.1f} of it (in turn,"
+            f" {floor_plain_ms:.1f} ms); {floor_bytes / 2**20:.0f} MiB moved, the frame's {rows} rows",
         )
         row(
             table,
@@ -347,21 +382,23 @@ def main() -> None:
     print(f"machine: {machine_name()}")
     with tempfile.TemporaryDirectory() as folder:
         c_loop = build_c_loop(Path(folder), "C vec")
+        floor_pass = build_c(Path(folder), "C vec", "memory_pass.c")
+        floor_pass.memory_pass.restype = None
         print(f"{'case':<58} {'median':>14}  notes")
         if args.quick:
             bench_full(table, 316, 5)
             bench_many(table, 316, 64, 0.005, 60)
-            bench_moving(table, 316, 256, 0.005, [256, 64], 5, c_loop)
+            bench_moving(table, 316, 256, 0.005, [256, 64], 5, c_loop, floor_pass)
         elif args.moving:
-            bench_moving(table, 707, 256, 0.005, [256, 64], 9, c_loop)
-            bench_moving(table, 707, 4096, 0.0005, [4096], 5, c_loop)
+            bench_moving(table, 707, 256, 0.005, [256, 64], 9, c_loop, floor_pass)
+            bench_moving(table, 707, 4096, 0.0005, [4096], 5, c_loop, floor_pass)
         else:
             bench_full(table, 316, 15)
             bench_full(table, 1000, 9)
             bench_many(table, 707, 256, 0.005, 300)
             bench_many(table, 1000, 256, 0.005, 300)
-            bench_moving(table, 707, 256, 0.005, [256, 64], 9, c_loop)
-            bench_moving(table, 707, 4096, 0.0005, [4096], 5, c_loop)
+            bench_moving(table, 707, 256, 0.005, [256, 64], 9, c_loop, floor_pass)
+            bench_moving(table, 707, 4096, 0.0005, [4096], 5, c_loop, floor_pass)
 
 
 if __name__ == "__main__":

@@ -64,13 +64,20 @@ def plain_numpy(mesh: Mesh, lights: list[PointLight], ambient) -> np.ndarray:
     return colors.astype(np.float32)
 
 
-def build_c_loop(folder: Path, name: str) -> ctypes.CDLL:
-    src = Path(__file__).with_name("shade_loop.c")
-    out = folder / f"shade_loop{len(name)}.so"
+def build_c(folder: Path, name: str, source: str = "shade_loop.c") -> ctypes.CDLL:
+    """bench/`source` built into `folder` with the command BUILDS[name] (printed) and loaded."""
+    src = Path(__file__).with_name(source)
+    stem = src.stem
+    out = folder / f"{stem}{len(name)}.so"
     command = BUILDS[name].format(out=out, src=src)
     subprocess.run(command.split(), check=True)
-    print(f"{name}: {command.replace(str(out), 'shade_loop.so').replace(str(src), 'bench/shade_loop.c')}")
-    lib = ctypes.CDLL(str(out))
+    print(f"{name}: {command.replace(str(out), f'{stem}.so').replace(str(src), f'bench/{source}')}")
+    return ctypes.CDLL(str(out))
+
+
+def build_c_loop(folder: Path, name: str) -> ctypes.CDLL:
+    """The all-pairs C loop (bench/shade_loop.c) built with BUILDS[name]."""
+    lib = build_c(folder, name)
     lib.shade_loop.restype = None
     return lib
 
