@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from app.model.camera import MAX_DEPTH_RATIO, MAX_PITCH, ZOOM_FACTOR_PER_STEP, OrbitCamera, gl_matrix
+from app.model.camera import FAR_FLOOR, MAX_DEPTH_RATIO, MAX_PITCH, ZOOM_FACTOR_PER_STEP, OrbitCamera, gl_matrix
 from app.model.picking import project, ray_from_pixel
 from tests.strategies import cameras
 
@@ -278,6 +278,43 @@ def test_local_view_matrix_keeps_small_features_far_from_the_origin():
     # The same corners sent as float32 world coordinates are off by about the float32 step at 1e6.
     naive = (camera.view_matrix().astype(np.float32) @ np.c_[world, np.ones(8)].astype(np.float32).T).T
     assert np.abs(naive - exact).max() > 1e-3
+
+
+@pytest.mark.parametrize("offset", [1e6, 1e9, 1e12])
+def test_a_small_box_far_from_the_origin_is_framed_as_at_the_origin(offset):
+    """A 2-unit part at 1e9 (survey coordinates in millimetres) fills the view as at the origin, and
+    the zoom still closes in on it: the eye keeps thousands of float64 steps from the target."""
+    near = OrbitCamera.framing((-1, -1, -1), (1, 1, 1))
+    far = OrbitCamera.framing((offset - 1,) * 3, (offset + 1,) * 3)
+    assert far.scene_radius == near.scene_radius and far.distance == pytest.approx(near.distance)
+    ndc = np.array([clip(far, c, 800, 600) for c in corners((offset - 1,) * 3, (offset + 1,) * 3)])
+    assert 0.5 < np.abs(ndc[:, :2]).max() <= 1.0
+    far.zoom(1e3)
+    assert far.distance == far.min_distance >= FAR_FLOOR * offset
+    assert far.distance - math.ulp(offset) * 4096 >= -1e-300  # thousands of steps of the coordinate
+    assert np.linalg.norm(far.eye() - far.target) == pytest.approx(far.distance, rel=1e-3)
+
+
+@pytest.mark.parametrize("exponent", [-120, 0, 130, 1000])
+def test_local_matrices_fit_float32_at_any_scale_and_draw_what_the_world_matrices_draw(exponent):
+    """The matrices for a mesh's frame offsets, eye space in frame units: of the order of one for a
+    mesh of size 2**exponent (1e39 overflows float32's 3.4e38 in world units), the same picture."""
+    lo, hi = np.array([1.0, 2.0, 3.0]), np.array([3.0, 3.0, 4.0])
+    unit = OrbitCamera.framing(lo, hi, aspect=4 / 3)  # the same box at size one: the picture to draw
+    unit.orbit(40, -25)
+    scale = math.ldexp(1.0, exponent)
+    camera = OrbitCamera.framing(lo * scale, hi * scale, aspect=4 / 3)
+    camera.orbit(40, -25)
+    origin = (lo / 2 + hi / 2) * scale
+    projection, view = camera.local_matrices(800, 600, origin, scale)
+    for m in (projection, view):
+        with np.errstate(over="raise", under="raise"):
+            m32 = gl_matrix(m)
+        assert np.isfinite(m32).all() and np.abs(m32).max() < 1e3
+    for corner in corners(lo, hi):
+        p = projection @ view @ np.append(corner - lo / 2 - hi / 2, 1.0)
+        np.testing.assert_allclose(p[:3] / p[3], clip(unit, corner, 800, 600), atol=1e-9)
+    assert camera.local_matrices(0, 600, origin, scale) is None
 
 
 def test_gl_matrix_is_column_major_float32():

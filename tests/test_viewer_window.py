@@ -359,6 +359,31 @@ def test_without_the_required_gl_context_the_viewer_says_what_is_missing(monkeyp
     assert open_viewer(Scene(floor())).screenshot().shape == (720, 1280, 3)  # glfw was left clean
 
 
+@pytest.mark.parametrize("moved", ["at 1e9", "2**130 times larger"])
+def test_a_small_scene_far_away_or_beyond_float32_is_framed_and_drawn_as_at_the_origin(open_viewer, floor, moved):
+    """The first view of 0.08 m of floor a billion units from the origin (survey coordinates in
+    millimetres), and of the same floor 2**130 times larger (1e39: beyond float32's 3.4e38), as at the
+    origin: framed to fill the view, lit, its light's marker where it is."""
+    images = []
+    for far in (False, True):
+        base = floor(16, 0.08)
+        positions, position, radius = base.positions, np.array([0.01, 0.02, 0.0]), 0.05
+        if far and moved == "at 1e9":
+            positions, position = positions + np.array([1e9, 0.0, 1e9]), position + np.array([1e9, 0.0, 1e9])
+        elif far:
+            positions, position, radius = positions * 2.0**130, position * 2.0**130, radius * 2.0**130
+        mesh = lighting.Mesh(positions, base.normals, base.triangles)
+        scene = Scene(mesh, [lighting.PointLight(tuple(position), radius=radius)], (0.4, 0.4, 0.4))
+        scene.show_panel = False
+        viewer = open_viewer(scene, SIZE)
+        images.append(render(viewer).astype(int))
+        viewer.close()
+    lit = np.abs(images[0] - np.array(BACKGROUND) * 255).max(axis=2) > 12
+    assert lit.mean() > 0.08, lit.mean()  # the floor, seen from above at a slant, framed
+    same = (np.abs(images[1] - images[0]).max(axis=2) <= 1).mean()
+    assert same > 0.999, same
+
+
 def test_a_small_scene_far_from_the_origin_draws_as_it_does_at_the_origin(open_viewer, floor):
     """0.08 m of floor at x = z = 1e6: float32 alone would round it to 0.06 m steps."""
     images = []

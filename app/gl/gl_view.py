@@ -1,8 +1,10 @@
 """GL state for drawing the scene from the camera (viewport, clear, matrices, depth), and the lit mesh.
 
 Geometry is drawn in the mesh's local frame (`ShadingFrame`: small float32
-offsets from a float64 origin): the camera's view matrix takes those local
-coordinates, formed in float64, so a scene far from the origin keeps its detail.
+offsets from a float64 origin, in units of a power of two of its size): the camera's
+matrices take those local coordinates, formed in float64 with eye space in the same
+units (`OrbitCamera.local_matrices`), so a scene far from the origin keeps its detail
+and one of any finite size fits float32.
 """
 
 from __future__ import annotations
@@ -21,16 +23,17 @@ BACKGROUND = (0.10, 0.11, 0.13)
 def begin_scene(camera: OrbitCamera, frame: ShadingFrame, width: int, height: int) -> bool:
     """Clear a width x height framebuffer and load the camera's matrices for the mesh's
     local frame; False (nothing more to draw) for a zero-size framebuffer."""
-    projection = camera.projection_matrix(width, height)
-    if projection is None:
+    matrices = camera.local_matrices(width, height, frame.origin, frame.scale)
+    if matrices is None:
         return False
+    projection, view = matrices
     GL.glViewport(0, 0, width, height)
     GL.glClearColor(*BACKGROUND, 1.0)
     GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
     GL.glMatrixMode(GL.GL_PROJECTION)
     GL.glLoadMatrixf(gl_matrix(projection))
     GL.glMatrixMode(GL.GL_MODELVIEW)
-    GL.glLoadMatrixf(gl_matrix(camera.view_matrix(frame.origin, frame.scale)))
+    GL.glLoadMatrixf(gl_matrix(view))
     GL.glDisable(GL.GL_LIGHTING)
     GL.glDisable(GL.GL_BLEND)
     GL.glShadeModel(GL.GL_SMOOTH)

@@ -33,6 +33,10 @@ ZOOM_FACTOR_PER_STEP = 1.15
 #: Zoom range in multiples of the scene radius.
 MIN_DISTANCE_FACTOR = 1e-3
 MAX_DISTANCE_FACTOR = 1e4
+#: The closest the eye comes to the target, relative to the scene's largest coordinate: float64 still
+#: tells the eye from the target there by 4,096 of its steps (2**-52 of a coordinate), so a small model
+#: far from the origin (a 2-unit part at 1e9) is framed and zoomed as one at the origin.
+FAR_FLOOR = 2.0**-40
 #: far / near never exceeds this, so a 24-bit depth buffer keeps its precision.
 MAX_DEPTH_RATIO = 1e4
 #: near/far also cover this many scene radii around the scene centre (lights dragged out).
@@ -120,8 +124,9 @@ class OrbitCamera:
         aspect = positive_finite(aspect, "aspect")
         center = lo / 2 + hi / 2
         radius = math.hypot(*(hi / 2 - lo / 2))  # halves and hypot: no overflow near 1e308
-        # float64 must still tell the eye from the target at this radius.
-        radius = max(radius, 1e-6 * max(1.0, float(np.max(np.abs(center)))))
+        if radius == 0.0:  # a point: sized as `scene.scene_size` sizes its lights and steps
+            radius = 1.0
+        radius = max(radius, FAR_FLOOR * float(np.max(np.abs(center))))  # the eye told from the target
         half_v = math.radians(self.fov_y) / 2
         half_h = math.atan(math.tan(half_v) * aspect)
         distance = min(MAX_DISTANCE_FACTOR * radius, radius / math.sin(min(half_v, half_h)))
@@ -144,7 +149,8 @@ class OrbitCamera:
 
     @property
     def min_distance(self) -> float:
-        return MIN_DISTANCE_FACTOR * self.scene_radius
+        far = max(float(np.max(np.abs(self.scene_center))), float(np.max(np.abs(self.target))))
+        return max(MIN_DISTANCE_FACTOR * self.scene_radius, FAR_FLOOR * far)
 
     @property
     def max_distance(self) -> float:
@@ -246,13 +252,13 @@ class OrbitCamera:
         m[:3, 3] = rotation @ offset
         return m
 
-    def projection_matrix(self, width: float, height: float) -> np.ndarray | None:
+    def projection_matrix(self, width: float, height: float, unit: float = 1.0) -> np.ndarray | None:
         """4x4 float64 perspective (gluPerspective) for a viewport of width x height, with
-        `near_far()` clip planes, shifted by `shift` in NDC x; None for a zero-size (minimised)
-        viewport: draw nothing."""
+        `near_far()` clip planes (in multiples of `unit`: eye space in those units), shifted by
+        `shift` in NDC x; None for a zero-size (minimised) viewport: draw nothing."""
         if not (width > 0 and height > 0 and math.isfinite(width) and math.isfinite(height)):
             return None
-        near, far = self.near_far()
+        near, far = (distance / unit for distance in self.near_far())
         f = 1.0 / math.tan(math.radians(self.fov_y) / 2)
         m = np.zeros((4, 4))
         m[0, 0] = f * height / width
@@ -262,6 +268,20 @@ class OrbitCamera:
         m[2, 3] = 2.0 * far * near / (near - far)
         m[3, 2] = -1.0
         return m
+
+    def local_matrices(
+        self, width: float, height: float, origin: np.ndarray, scale: float
+    ) -> tuple[np.ndarray, np.ndarray] | None:
+        """(projection, view) for local points `(p - origin) / scale` (a mesh's `ShadingFrame` offsets),
+        with eye space in those units too: the picture `projection_matrix @ view_matrix(origin, scale)`
+        draws, with every entry of the order of one whatever the scale, so float32 holds them for a
+        mesh of size 1e-30 or 1e39; None for a zero-size viewport."""
+        projection = self.projection_matrix(width, height, scale)
+        if projection is None:
+            return None
+        view = self.view_matrix(origin, scale)
+        view[:3] /= scale  # eye space in frame units: the rotation alone, and the eye's offset over the scale
+        return projection, view
 
 
 def gl_matrix(m: np.ndarray) -> np.ndarray:
