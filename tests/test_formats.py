@@ -255,6 +255,7 @@ BROKEN = {
         r"w\.gltf: malformed",
     ),
     "a GLB cut short": ("c.glb", b"glTF" + struct.pack("<II", 2, 400) + b"\0" * 8, r"c\.glb: GLB truncated"),
+    "a GLB cut in its magic": ("m.glb", b"glT", r"m\.glb: GLB truncated: 3 bytes"),
     "a missing file": ("gone.ply", None, r"gone\.ply: no such file"),
 }
 

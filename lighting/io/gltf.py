@@ -63,7 +63,8 @@ class _Gltf:
     def __init__(self, path: Path, data: bytes) -> None:
         self.path, self.name = path, str(path)
         self.binary: bytes | None = None
-        document = self._glb(data) if data[:4] == b"glTF" else data
+        glb = data[:4] == b"glTF" or (0 < len(data) < 4 and b"glTF".startswith(data))  # a GLB cut in its magic
+        document = self._glb(data) if glb else data
         try:
             self.doc = json.loads(document.decode("utf-8-sig"))
         except (UnicodeDecodeError, json.JSONDecodeError) as e:
