@@ -64,3 +64,14 @@ def test_auto_mode_with_a_max_target_picks_the_coarsest_level_whose_max_error_is
     tick(watch)
     until(watch, lambda: watch.auto is not None and watch.auto.kind == "rms")
     assert watch.auto.chosen.triangles <= auto.chosen.triangles
+
+
+def test_adaptive_mode_off_shows_again_the_level_shown_before_it_was_turned_on(floor):
+    """T picks a level, A on refines for the lights, A off: the level picked, not the authored mesh."""
+    scene = Scene(floor(2, 10.0), [TORCH], AMBIENT)
+    scene.set_tessellation(2.5)
+    level = scene.mesh
+    scene.toggle_adaptive()
+    assert scene.adaptive and scene.mesh is not level and scene.max_edge is None
+    scene.toggle_adaptive()
+    assert not scene.adaptive and scene.max_edge == 2.5 and scene.mesh is level

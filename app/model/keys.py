@@ -76,7 +76,8 @@ KEYS = (
     Binding("T / Shift+T", "finer / coarser tessellation level (leaves auto mode)", "step_tessellation", chars="t"),
     Binding(
         "A",
-        "adaptive tessellation on / off: refined only where the lights' pools need it (leaves auto mode)",
+        "adaptive tessellation on / off: refined only where the lights' pools need it (leaves auto mode; off"
+        " shows again the level shown before)",
         "toggle_adaptive",
         chars="a",
     ),

@@ -259,6 +259,7 @@ class Scene:
         self.tessellation = Tessellation(mesh)
         self.size = scene_size(mesh)
         self.adaptive = False
+        self._level_before_adaptive: float | None = None  # what adaptive mode's end shows again
         self._show(None, mesh)
 
     def _show(self, max_edge: float | None, mesh: lighting.Mesh) -> None:
@@ -313,13 +314,17 @@ class Scene:
             self._show(None, self.tessellation.authored)
 
     def set_adaptive(self, enabled: bool) -> None:
-        """Adaptive mode (A) on: leaves auto mode, the mesh refined where the lights need it; off: as authored."""
+        """Adaptive mode (A) on: leaves auto mode, the mesh refined where the lights need it; off: the
+        level shown before it was turned on (chosen with T, typed or as authored) is shown again."""
+        if enabled and not self.adaptive:
+            self._level_before_adaptive = self.max_edge
+        was = self.adaptive
         self.adaptive = bool(enabled)
         if self.adaptive:
             self.auto_tessellation = False
             self.refresh_adaptive()
-        else:
-            self._show(None, self.tessellation.authored)
+        elif was:
+            self.show_level(self._level_before_adaptive)
 
     def toggle_adaptive(self) -> None:
         """A: adaptive mode on / off (see `set_adaptive`)."""
