@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from importlib import metadata
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from app.cli_args import (
     FORMATS_EPILOG,
@@ -19,13 +21,22 @@ from app.cli_args import (
 )
 from app.model.autosave import restore_unsaved, user_folder
 from app.model.keys import controls_text
+from app.model.panel_refresh import REFRESH_HZ
 from app.model.scene import DEFAULT_SCENE, IMMEDIATE_STREAMS, RENDER_PATHS, VIEW_MODES, load_scene
 from app.warm import warm_if_first_run
 from lighting import ObjError
 from lighting.io.rig import RigError
 
+if TYPE_CHECKING:
+    from app.ui.viewer import Viewer
+
 #: Options whose value may look like an option (a negative number): see `attach_values`.
 VALUE_OPTIONS = ("--size", "--frames")
+#: A screenshot without --frames is taken once the panel's readouts are settled: after this many frames
+#: (the frame times a median over steady frames, not the first ones' start-up), and once the error of the
+#: level drawn is known, waiting for it at most SETTLE_SECONDS.
+SETTLE_FRAMES = 30
+SETTLE_SECONDS = 30.0
 
 
 def version() -> str:
@@ -61,7 +72,11 @@ def parser() -> argparse.ArgumentParser:
     add_normals_option(p)
     p.add_argument("--screenshot", type=Path, metavar="OUT.png", help="render --frames frames, save the last, exit")
     p.add_argument(
-        "--frames", type=positive_int, metavar="N", help="render N frames and exit (default 5 with --screenshot)"
+        "--frames",
+        type=positive_int,
+        metavar="N",
+        help=f"render N frames and exit (with --screenshot, by default: {SETTLE_FRAMES} frames and until the"
+        " error of the level drawn is known, so the panel's readouts are the steady ones)",
     )
     p.add_argument(
         "--view", choices=VIEW_MODES, help="start in this view: vertex lighting (default), exact, split or difference"
@@ -129,7 +144,7 @@ def run(args: argparse.Namespace) -> int:
     warm_if_first_run()  # after loading: a file that cannot be opened is said at once
     if args.view:
         scene.set_view_mode(args.view)
-    frames = args.frames or (5 if args.screenshot else None)
+    frames = args.frames or (SETTLE_FRAMES if args.screenshot else None)
     interactive = frames is None
     unsaved_folder = user_folder() if interactive else None
     if unsaved_folder is not None and args.lights is None:  # the lights left unsaved when this scene was last closed
@@ -156,6 +171,8 @@ def run(args: argparse.Namespace) -> int:
         else:
             for _ in range(frames - 1):
                 viewer.step()
+            if args.screenshot and args.frames is None:
+                settle(viewer)
             pixels = viewer.screenshot()
             if args.screenshot:
                 try:
@@ -167,6 +184,20 @@ def run(args: argparse.Namespace) -> int:
         if args.stats:
             print(viewer.stats.summary(scene.render_path))
     return 0
+
+
+def settle(viewer: Viewer) -> None:
+    """Frames until the error of the level drawn is known and current (at most SETTLE_SECONDS): a
+    screenshot's panel then shows it, not "computing"."""
+    watch, deadline = viewer.watch, time.monotonic() + SETTLE_SECONDS
+    while watch is not None and (watch.reading is None or watch.stale or watch.computing):
+        if time.monotonic() > deadline:
+            return
+        viewer.step()
+        time.sleep(0.01)  # the error is computed on another thread: leave it the cores
+    shown = time.monotonic() + 1.5 / REFRESH_HZ  # the readouts' next refresh shows it
+    while time.monotonic() < shown:
+        viewer.step()
 
 
 if __name__ == "__main__":

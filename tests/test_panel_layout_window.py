@@ -165,7 +165,6 @@ def test_with_4096_lights_the_panel_builds_the_rows_in_view_and_a_click_or_tab_s
     monkeypatch.setattr(imgui, "selectable", lambda label, *a, **k: rows.append(label) or real(label, *a, **k))
     items = ItemRects(monkeypatch, "selectable", "small_button")
     x = XInput(open_viewer(room, SIZE))
-    scroll_to_the_end(x)
     rows.clear()
     x.frames(1)
     built = [label for label in rows if label[:1].isdigit()]
@@ -256,7 +255,7 @@ def test_no_widget_below_the_tessellation_section_moves_as_auto_evaluations_arri
     watch.auto = None
     x.move(PANEL_WIDTH / 2, 300)
     first = below_the_tessellation_section(drawn)
-    assert ("button", "Add light (N)") in first
+    assert ("button", "Save rig") in first
     levels = len(room.tessellation.candidates)
     refusal = "max_edge: the level would have 12,345,678 triangles, more than the budget of 2,000,000 " * 2
     # one level, then every level, none under the target, a long refusal, stale, and back to none
@@ -294,3 +293,22 @@ def test_no_widget_below_the_tessellation_section_moves_as_auto_evaluations_arri
     x.key("a")  # and off again
     assert not room.adaptive
     assert below_the_tessellation_section(drawn) == fixed
+
+
+def test_at_1280x720_the_lights_editors_are_in_view_as_the_panel_opens(open_viewer, room, monkeypatch):
+    """What the panel is for, without scrolling: the ambient, the light list and the selected light's
+    editors (down to Add light), between the panel's top and its status line."""
+    drawn = Drawn(monkeypatch)
+    x = XInput(open_viewer(room, SIZE))
+    x.frames(3)
+    status = min(rect[1] for label, rect in drawn.find("messages: saved files"))
+    _, top, _, _ = x.viewer.controls.panel.rect
+    for key in (
+        ("selectable", "1: red"),
+        ("selectable", "3: white"),
+        ("small_button", "remove"),
+        ("button", "Add light (N)"),
+    ):
+        assert key in drawn.items, key
+        y0, y1 = drawn.items[key][1], drawn.items[key][3]
+        assert top < y0 and y1 <= status, (key, drawn.items[key], status)

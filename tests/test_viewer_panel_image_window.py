@@ -21,7 +21,7 @@ from app.ui.viewer import SETTLE_SECONDS
 from tests.builders import DEFAULT_SCENE
 from tests.test_viewer_first_minutes_window import SCENE_SPOT, ItemRects, XInput
 from tests.test_viewer_redraw_window import run_until_idle
-from tests.test_viewer_window import SIZE
+from tests.test_viewer_window import SIZE, TALL
 
 pytestmark = pytest.mark.window
 
@@ -63,9 +63,9 @@ def panel_of(image: np.ndarray) -> np.ndarray:
 
 def at_rest(open_viewer, room, monkeypatch, *recorded: str):
     """A frozen viewer with X input, the mouse over the scene, the panel reused: (viewer, input,
-    the rectangles of the `recorded` imgui items, the frame)."""
+    the rectangles of the `recorded` imgui items, the frame); every section of the panel in view."""
     rects = ItemRects(monkeypatch, *recorded)
-    viewer = frozen(open_viewer(room, SIZE), monkeypatch)
+    viewer = frozen(open_viewer(room, TALL), monkeypatch)
     x = XInput(viewer)
     x.move(*SCENE_SPOT)
     _, before = built_then_reused(viewer)

@@ -23,7 +23,7 @@ from app.model.scene import Scene
 from app.ui.panel import PANEL_WIDTH
 from tests import test_viewer_tradeoff_window
 from tests.test_viewer_tradeoff_window import WALL_Z
-from tests.test_viewer_window import SIZE, drag, on_screen, patch, render
+from tests.test_viewer_window import SIZE, TALL, drag, on_screen, patch, render
 
 pytestmark = pytest.mark.window
 
@@ -126,7 +126,7 @@ def test_v_and_shift_v_cycle_the_view_modes(open_viewer, wall_scene):
 
 def test_the_panels_view_section_switches_the_mode(open_viewer, wall_scene, monkeypatch):
     wall_scene.show_panel = True
-    viewer = open_viewer(wall_scene, SIZE)
+    viewer = open_viewer(wall_scene, TALL)  # the View section in view
     buttons: dict[str, tuple[float, float]] = {}
     real = imgui.radio_button
 

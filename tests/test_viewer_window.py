@@ -29,6 +29,9 @@ from tests.builders import DEFAULT_SCENE, ROOT
 pytestmark = pytest.mark.window
 
 SIZE = (1280, 720)
+#: Tall enough for every section of the panel without scrolling (at SIZE, those below the lights and
+#: the first rows of the tessellation are scrolled into view).
+TALL = (1280, 1000)
 
 
 def render(viewer, frames: int = 3) -> np.ndarray:
@@ -397,3 +400,18 @@ def test_a_small_scene_far_from_the_origin_draws_as_it_does_at_the_origin(open_v
         images.append(render(viewer))
         viewer.close()
     assert images[0].std() > 10 and np.array_equal(images[0], images[1])
+
+
+def test_a_screenshot_without_frames_is_taken_once_the_error_of_the_level_drawn_is_known(open_viewer):
+    """`--screenshot` alone waits for the panel's readouts to settle (`main.settle`): the error of the
+    level drawn known and current, the readouts refreshed since, so a shared picture does not say
+    "computing" beside the first frames' start-up times."""
+    from app.main import SETTLE_FRAMES, settle
+
+    viewer = open_viewer(load_scene(DEFAULT_SCENE, aspect=SIZE[0] / SIZE[1]), SIZE)
+    for _ in range(SETTLE_FRAMES - 1):
+        viewer.step()
+    settle(viewer)
+    watch = viewer.watch
+    assert watch.reading is not None and not watch.stale and not watch.computing
+    assert viewer.stats.count >= SETTLE_FRAMES

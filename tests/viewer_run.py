@@ -32,7 +32,7 @@ from app.ui.viewer import Viewer, ViewerOptions
 from tests.builders import DEFAULT_SCENE
 
 #: Window size: room for the panel (380 wide) and the scene beside it, tall enough to show the render-path section.
-SIZE = (960, 760)
+SIZE = (960, 1000)
 #: The drag of light 1, in window pixels, one frame per step.
 DRAG = (60.0, 30.0)
 DRAG_STEPS = 8
@@ -99,6 +99,7 @@ def main() -> None:
         before = scene.lights[0].position
         cursor = drag_light(viewer, 0)
         dragged = frames(viewer, 2)
+        viewer.on_cursor(SIZE[0] - 5, SIZE[1] - 5)  # off the panel: hovered, imgui would build it every frame
         scene.show_panel = True
         await_reading(viewer)
         viewer.stats = FrameStats()

@@ -129,11 +129,11 @@ def draw_panel(
                 asked.screenshot = _scene_section(scene, edits)  # every line above wraps at the panel's edge
                 asked.open = _open_section(scene, edits)
                 _stats_section(stats, watch, idle)
+                _lights_section(scene, edits)  # what the panel is for: in view at 1280x720
                 _tessellation_section(scene, watch, edits)
                 _error_view_section(scene, watch, edits)
                 _view_section(scene, exact or ExactStatus(), edits)
                 _render_section(scene, edits, features)
-                _lights_section(scene, edits)
                 _rig_section(scene, edits)
                 _help_section()
             _status_line(scene, status)
