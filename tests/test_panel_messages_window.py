@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from app.model.scene import Edit, Scene, load_scene
 from tests.builders import DEFAULT_SCENE
 from tests.test_viewer_first_minutes_window import SCENE_SPOT, ItemRects, XInput
@@ -15,7 +17,7 @@ from tests.test_viewer_window import SIZE
 def type_into(x: XInput, items: ItemRects, label: str, text: str) -> None:
     x.click(*items.start(label))
     x.key("ctrl+a")
-    x.run("type", "--", text)
+    x.run("type", "--", text, frames=len(text) + 3)  # imgui takes in a few typed characters a frame
     x.key("Return")
     x.move(*SCENE_SPOT)
 
@@ -85,3 +87,22 @@ def test_the_idle_word_at_the_end_of_the_fps_line_does_not_print_over_it_at_1280
     run_until_idle(viewer)
     ends = {label: items.rects[label][2] for label in items.rects if " fps, frame " in label}  # every frame's line
     assert ends and max(ends.values()) < items.rects["idle"][0], (ends, items.rects["idle"])
+
+
+def test_a_position_typed_far_from_the_origin_is_kept_to_the_last_digit_and_the_other_coordinates_too(
+    open_viewer, floor, monkeypatch
+):
+    """A light over a small floor at x = z = 1e6: its x typed in the panel lands where typed (a float32
+    field would have rounded it to 1/16), y and z stay as they were, bit for bit."""
+    import lighting
+
+    base = floor(16, 0.08)
+    mesh = lighting.Mesh(base.positions + np.array([1e6, 0.0, 1e6]), base.normals, base.triangles)
+    start = (1e6 + 0.013, 0.021, 1e6 - 0.007)
+    scene = Scene(mesh, [lighting.PointLight(start, radius=0.05)], (0.1, 0.1, 0.1))
+    items = ItemRects(monkeypatch, "input_double")
+    x = XInput(open_viewer(scene, SIZE))
+    type_into(x, items, "##position 0", "1000000.031")
+    assert scene.lights[0].position == (1000000.031, start[1], start[2]), scene.lights[0].position
+    type_into(x, items, "##position 1", "abc")  # not a number: imgui keeps the field as it was
+    assert scene.lights[0].position == (1000000.031, start[1], start[2])

@@ -282,7 +282,7 @@ class CutItems:
         "input_text_multiline",
         "input_text_with_hint",
         "drag_float",
-        "drag_float3",
+        "input_double",
         "color_edit3",
         "begin_combo",
     )

@@ -309,14 +309,37 @@ def _light_widgets(scene: Scene, index: int, edits: list[Edit]) -> bool:
     changed, radius = imgui.drag_float("radius", light.radius, 0.005 * light.radius, lo, hi, "%.4g", _LOG_DRAG)
     if changed:
         changes["radius"] = typed_value(radius)
-    speed = 0.005 * scene.size
-    changed, position = imgui.drag_float3("position", list(light.position), speed, 0.0, 0.0, "%.4g")
-    if changed:
-        changes["position"] = tuple(typed_value(v) for v in position)
+    position = _position_fields(light.position)
+    if position is not None:
+        changes["position"] = position
     imgui.unindent()
     if changes:
         edits.append(Edit(Scene.update_light, (index,), changes, refused=f"light {index + 1}"))
     return removed
+
+
+#: The position fields' label: each coordinate applies on Enter, as the other typed fields do.
+POSITION_LABEL = "position (Enter)"
+
+
+def _position_fields(position: tuple[float, float, float]) -> tuple[float, float, float] | None:
+    """A light's position as three typed float64 fields on one line; the new position when one was
+    typed (Enter), the other coordinates kept bit for bit. Not a drag field: imgui's hold float32, which
+    rounds a coordinate to 1/16 at 1e6 from the origin (64 at 1e9) and would move the light off a small
+    model there; a light is dragged in the scene, or moved with the arrow keys."""
+    spacing = imgui.get_style().item_inner_spacing.x
+    width = (imgui.get_content_region_avail().x - imgui.calc_text_size(POSITION_LABEL).x - 3 * spacing) / 3
+    typed = None
+    for k in range(3):
+        if k:
+            imgui.same_line(0, spacing)
+        imgui.set_next_item_width(width)
+        entered, value = imgui.input_double(f"##position {k}", position[k], 0.0, 0.0, "%.10g", _ENTER)
+        if entered and value != position[k]:
+            typed = (*position[:k], value, *position[k + 1 :])
+    imgui.same_line(0, spacing)
+    imgui.text(POSITION_LABEL)
+    return typed
 
 
 def _rig_section(scene: Scene, edits: list[Edit]) -> None:
