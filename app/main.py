@@ -75,8 +75,8 @@ def parser() -> argparse.ArgumentParser:
         "--frames",
         type=positive_int,
         metavar="N",
-        help=f"render N frames and exit (with --screenshot, by default: {SETTLE_FRAMES} frames and until the"
-        " error of the level drawn is known, so the panel's readouts are the steady ones)",
+        help=f"render N frames and exit (with --screenshot, by default: {SETTLE_FRAMES} frames and, unless"
+        " --animate, until the error of the level drawn is known, so the panel's readouts are the steady ones)",
     )
     p.add_argument(
         "--view", choices=VIEW_MODES, help="start in this view: vertex lighting (default), exact, split or difference"
@@ -171,7 +171,7 @@ def run(args: argparse.Namespace) -> int:
         else:
             for _ in range(frames - 1):
                 viewer.step()
-            if args.screenshot and args.frames is None:
+            if args.screenshot and args.frames is None and not args.animate:  # an animated light never rests
                 settle(viewer)
             pixels = viewer.screenshot()
             if args.screenshot:

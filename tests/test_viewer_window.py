@@ -415,3 +415,23 @@ def test_a_screenshot_without_frames_is_taken_once_the_error_of_the_level_drawn_
     watch = viewer.watch
     assert watch.reading is not None and not watch.stale and not watch.computing
     assert viewer.stats.count >= SETTLE_FRAMES
+
+
+@pytest.mark.parametrize(("extra", "settles"), [((), True), (("--animate",), False), (("--frames", "3"), False)])
+def test_the_cli_settles_a_screenshot_unless_its_light_is_animated_or_its_frames_are_given(
+    tmp_path, monkeypatch, floor, extra, settles
+):
+    """An animated light never rests (its error never current): its screenshot is the frames alone."""
+    import app.main
+
+    settled = []
+    monkeypatch.setattr(app.main, "settle", settled.append)
+    model = tmp_path / "floor.obj"
+    mesh = floor(4, 1.0)
+    lines = [f"v {x} {y} {z}" for x, y, z in mesh.positions] + [
+        f"f {a + 1} {b + 1} {c + 1}" for a, b, c in mesh.triangles
+    ]
+    model.write_text("\n".join(lines) + "\n")
+    shot = tmp_path / "shot.png"
+    assert app.main.main([str(model), "--screenshot", str(shot), "--size", "640x360", *extra]) == 0
+    assert shot.exists() and len(settled) == settles
