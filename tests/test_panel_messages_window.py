@@ -106,3 +106,14 @@ def test_a_position_typed_far_from_the_origin_is_kept_to_the_last_digit_and_the_
     assert scene.lights[0].position == (1000000.031, start[1], start[2]), scene.lights[0].position
     type_into(x, items, "##position 1", "abc")  # not a number: imgui keeps the field as it was
     assert scene.lights[0].position == (1000000.031, start[1], start[2])
+
+
+def test_a_click_into_the_radius_field_takes_what_is_typed_and_the_scene_keys_do_not(open_viewer, monkeypatch):
+    """One click (no drag) into a drag field makes it a text field, as the typed fields are: "2.5"
+    sets the radius, its digits do not select lights 2 and 5."""
+    scene = load_scene(DEFAULT_SCENE, aspect=SIZE[0] / SIZE[1])
+    items = ItemRects(monkeypatch, "drag_float")
+    x = XInput(open_viewer(scene, SIZE))
+    assert scene.selected == 0
+    type_into(x, items, "radius", "2.5")
+    assert scene.lights[0].radius == 2.5 and scene.selected == 0, (scene.lights[0].radius, scene.selected)

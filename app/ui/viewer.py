@@ -126,6 +126,9 @@ class Viewer(AbstractContextManager):  # `with`: closed at the end
             implot.create_context()
             self._io = imgui.get_io()
             self._io.set_ini_filename(None)  # no imgui.ini left in the working directory
+            # a click (without a drag) into a number field takes the keyboard, as in the typed fields: typed
+            # digits go to it, not to the scene's keys (1-9 select a light)
+            self._io.config_drag_click_to_input_text = True
             self._gui = self._panel_renderer()(self.window, attach_callbacks=False)
             self._overlay = Overlay(self._io.fonts)
             self._panel_image = PanelImage()
