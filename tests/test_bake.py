@@ -214,3 +214,26 @@ def test_bake_refuses_an_obj_whose_mtl_beside_it_would_replace_the_scenes_textur
     assert f"it would replace {texture}" in capsys.readouterr().err
     assert texture.read_bytes() == before
     assert bake_main([str(model), "--out", str(tmp_path / "other.obj")]) == 0  # another name is written
+
+
+def test_bake_keeps_a_material_file_it_did_not_write_and_replaces_its_own(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    """`--out scene.obj` beside a model whose `mtllib` is scene.mtl: the model's material file is kept,
+    byte for byte, and nothing is written; a bake's own MTL (an earlier bake to that name) is replaced."""
+    folder = tmp_path / "room"
+    shutil.copytree(DEFAULT_SCENE.parent, folder)
+    model = folder / "room2.obj"
+    shutil.copy(folder / DEFAULT_SCENE.name, model)  # its mtllib names scene.mtl
+    library = folder / "scene.mtl"
+    before = library.read_bytes()
+    out = folder / "scene.obj"
+    out.unlink()
+    assert bake_main([str(model), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"its material file {library} exists and was not written by a bake" in err, err
+    assert library.read_bytes() == before and not out.exists()
+    other = folder / "lit.obj"
+    for _ in range(2):  # the second bake replaces the first one's MTL
+        assert bake_main([str(model), "--out", str(other)]) == 0
+    assert "map_Kd" in (folder / "lit.mtl").read_text()

@@ -116,9 +116,27 @@ def write_obj(path: Path, mesh: Mesh, colors: np.ndarray) -> None:
     body.append(_rows("f", faces, " ".join([corner] * 3)))
     data = ("\n".join(lines) + "\n" + "".join(body)).encode()
     if texture is not None:
-        mtl = f"newmtl baked\nKd 1 1 1\nmap_Kd {_escaped(texture)}\n".encode()
-        write_atomic(path.with_suffix(".mtl"), mtl)
+        library = path.with_suffix(".mtl")
+        if library.exists() and not _written_here(library):
+            raise ValueError(
+                f"{path}: its material file {library} exists and was not written by a bake (the model's own?):"
+                " it is kept; choose another name"
+            )
+        write_atomic(library, f"{_MTL_MARK}\nnewmtl baked\nKd 1 1 1\nmap_Kd {_escaped(texture)}\n".encode())
     write_atomic(path, data)
+
+
+#: The first line of a baked OBJ's material file: a bake replaces only a file that begins with it.
+_MTL_MARK = "# vertexlight: the material of a baked OBJ"
+
+
+def _written_here(library: Path) -> bool:
+    """Whether an existing MTL file is one a bake wrote (its first line `_MTL_MARK`)."""
+    try:
+        with open(library, "rb") as f:
+            return f.readline().rstrip(b"\r\n") == _MTL_MARK.encode()
+    except OSError:
+        return False
 
 
 def _escaped(name: str) -> str:
