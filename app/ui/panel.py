@@ -318,27 +318,28 @@ def _light_widgets(scene: Scene, index: int, edits: list[Edit]) -> bool:
     return removed
 
 
-#: The position fields' label: each coordinate applies on Enter, as the other typed fields do.
-POSITION_LABEL = "position (Enter)"
+#: The position fields' label, on the line above them: each coordinate applies on Enter, as the other
+#: typed fields do, and the three fields take the whole line, so 12 significant digits show.
+POSITION_LABEL = "position (Enter applies a coordinate)"
 
 
 def _position_fields(position: tuple[float, float, float]) -> tuple[float, float, float] | None:
-    """A light's position as three typed float64 fields on one line; the new position when one was
-    typed (Enter), the other coordinates kept bit for bit. Not a drag field: imgui's hold float32, which
-    rounds a coordinate to 1/16 at 1e6 from the origin (64 at 1e9) and would move the light off a small
-    model there; a light is dragged in the scene, or moved with the arrow keys."""
+    """A light's position as three typed float64 fields on one line under their label; the new position
+    when one was typed (Enter), the other coordinates kept bit for bit. Not a drag field: imgui's hold
+    float32, which rounds a coordinate to 1/16 at 1e6 from the origin (64 at 1e9) and would move the
+    light off a small model there; a light is dragged in the scene, or moved with the arrow keys.
+    Twelve significant digits: a millimetre at 1e9 units."""
+    imgui.text(POSITION_LABEL)
     spacing = imgui.get_style().item_inner_spacing.x
-    width = (imgui.get_content_region_avail().x - imgui.calc_text_size(POSITION_LABEL).x - 3 * spacing) / 3
+    width = (imgui.get_content_region_avail().x - 2 * spacing) / 3
     typed = None
     for k in range(3):
         if k:
             imgui.same_line(0, spacing)
         imgui.set_next_item_width(width)
-        entered, value = imgui.input_double(f"##position {k}", position[k], 0.0, 0.0, "%.10g", _ENTER)
+        entered, value = imgui.input_double(f"##position {k}", position[k], 0.0, 0.0, "%.12g", _ENTER)
         if entered and value != position[k]:
             typed = (*position[:k], value, *position[k + 1 :])
-    imgui.same_line(0, spacing)
-    imgui.text(POSITION_LABEL)
     return typed
 
 
