@@ -76,3 +76,17 @@ def test_when_the_authored_mesh_meets_the_target_the_verdict_says_why_with_its_f
         assert figure in verdict, (figure, verdict)
     title = plot_figure(report(BUNNY[:1], target=0.02)).axes[0].get_title()
     assert "nothing to tessellate" in title
+
+
+def test_the_every_level_curves_join_the_uniform_levels_alone_not_the_adaptive_mesh():
+    """The adaptive row is a mesh of its own (its star), not a level after the finest uniform one."""
+    base = report()
+    adaptive = Row(Level(None, 90000, 45000, 0.004, 0.05, 4.0), "arrays", {"immediate": 15.0, "arrays": 10.0})
+    figure = plot_figure(Report(*[getattr(base, f) for f in ("scene", "lights", "machine", "samples", "target")],
+                                base.rows, base.timing, adaptive=adaptive))  # fmt: skip
+    (axes,) = figure.axes
+    curves = [line for line in axes.get_lines() if line.get_label().endswith("every level")]
+    assert len(curves) == 2
+    for line in curves:
+        assert len(line.get_xdata()) == len(BUNNY), line.get_label()
+        assert 90000 not in line.get_xdata() and 0.004 not in line.get_ydata()

@@ -67,7 +67,7 @@ def plot_figure(report: Report) -> Figure:
             rms = report.adaptive.level.rms
             axes.scatter([x], [rms], marker="*", s=140, color="tab:purple", label=report.adaptive.level.label, zorder=4)
         for name, style in zip(RENDER_PATHS, (":", "--"), strict=True):  # each path at every level, for comparison
-            series = [(r.level.shade_ms + r.frame_ms[name], r.level.rms) for _, r in shown if r.frame_ms.get(name)]
+            series = [(r.level.shade_ms + r.frame_ms[name], r.level.rms) for _, r in uniform if r.frame_ms.get(name)]
             if timed and series:
                 axes.plot(*zip(*series, strict=True), style, color="0.75", lw=1, label=f"shade + {name}, every level")
         labels = [
