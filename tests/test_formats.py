@@ -16,6 +16,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import lighting
+from lighting.io.export import save_mesh
 from lighting.io.load import format_of
 from tests.test_properties import assert_valid_mesh
 
@@ -338,3 +339,24 @@ def test_a_rig_or_an_image_given_as_a_model_says_what_it_is_not_that_it_has_no_f
     plain = tmp_path / "model"  # an OBJ without extension still loads as one
     plain.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
     assert lighting.load_mesh(plain).triangle_count == 1
+
+
+@pytest.mark.parametrize("suffix", [".ply", ".glb", ".gltf"])
+def test_a_file_with_vertex_colors_loads_with_a_warning_that_they_are_not_read(tmp_path: Path, suffix: str) -> None:
+    """A baked file opened again: its colors are not what is drawn (the lights are), and the user is told."""
+    mesh = lighting.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 0, 1]] * 3, [[0, 1, 2]])
+    path = save_mesh(tmp_path / f"lit{suffix}", mesh, np.full((3, 3), 0.5))
+    with pytest.warns(lighting.MeshWarning, match=r"its vertex colors are not read"):
+        lighting.load_mesh(path)
+
+
+def test_a_ply_without_vertex_colors_loads_without_that_warning(tmp_path: Path) -> None:
+    path = _write(
+        tmp_path,
+        "plain.ply",
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+        "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", lighting.MeshWarning)
+        assert lighting.load_mesh(path).triangle_count == 1

@@ -18,6 +18,11 @@ class MeshWarning(UserWarning):
     """Something in a mesh file (any format) that was left out or repaired; the mesh still loads."""
 
 
+def colors_not_read(path: object) -> str:
+    """The note for a file that holds vertex colors, which a Mesh does not keep: the lights give its colors."""
+    return f"{path}: its vertex colors are not read: the lights color the mesh (a bake writes them for other programs)"
+
+
 def named(path: object, error: Exception) -> str:
     """`error`'s text naming `path` once: a loader's message usually starts with it ("x.obj:2: v: bad number")."""
     text = str(error)

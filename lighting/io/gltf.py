@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from ..mesh import Mesh
-from .files import MeshError, MeshWarning, read_file, write_atomic
+from .files import MeshError, MeshWarning, colors_not_read, read_file, write_atomic
 from .polygons import build_mesh, fan_strip, read_mesh_file
 
 #: Largest .gltf/.glb or external buffer read (bytes).
@@ -82,6 +82,7 @@ class _Gltf:
             )
         self.buffers: dict[int, bytes] = {}
         self.notes: list[str] = []
+        self.colored = False  # a primitive has COLOR_0, which is not read
 
     def _glb(self, data: bytes) -> bytes:
         if len(data) < 20:
@@ -235,6 +236,7 @@ class _Gltf:
                     self.notes.append(f"{self.name}: {where}: points or lines (mode {primitive['mode']}), left out")
                     continue
                 attributes = primitive["attributes"]
+                self.colored = self.colored or "COLOR_0" in attributes
                 if "POSITION" not in attributes:
                     raise MeshError(f"{self.name}: {where}: no POSITION attribute")
                 local = self.accessor(attributes["POSITION"])[:, :3]
@@ -285,6 +287,8 @@ class _Gltf:
         given = np.concatenate([np.full(len(n), has) for n, has in vertex_normals])
         file_normals = np.concatenate([n for n, _ in vertex_normals]) if given.any() else None
         texture = next((t for t in textures if t is not None), None)
+        if self.colored:
+            self.notes.append(colors_not_read(self.name))
         if len({t for t in textures if t is not None}) > 1:
             self.notes.append(f"{self.name}: several base color textures; only the first is drawn (one per mesh)")
         tri = np.concatenate(triangles)

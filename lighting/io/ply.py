@@ -14,17 +14,20 @@ from __future__ import annotations
 
 import io
 import os
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from ..mesh import Mesh
-from .files import MeshError, file_problem
+from .files import MeshError, MeshWarning, colors_not_read, file_problem
 from .obj import _fromstring
 from .polygons import build_mesh, check_normals_choice
 
 #: Largest PLY file read (bytes), as for OBJ: a few million triangles.
 MAX_PLY_BYTES = 512 * 2**20
+#: Names of a vertex color's properties (MeshLab's, and the diffuse ones some scanners write).
+COLOR_NAMES = (("red", "green", "blue"), ("r", "g", "b"), ("diffuse_red", "diffuse_green", "diffuse_blue"))
 #: Names of the uv properties, in the order they are looked for.
 UV_NAMES = (("s", "t"), ("u", "v"), ("texture_u", "texture_v"), ("texture_s", "texture_t"))
 FACE_LISTS = ("vertex_indices", "vertex_index")
@@ -95,6 +98,8 @@ def _mesh(path: Path, columns: dict, positions, counts, corners, corner_uvs, com
             uvs = np.stack([np.asarray(columns[u], np.float64), np.asarray(columns[v], np.float64)], axis=1)
             break
     texture = _texture(path, comments) if (uvs is not None or corner_uvs is not None) else None
+    if any(set(names) <= columns.keys() for names in COLOR_NAMES):
+        warnings.warn(colors_not_read(path), MeshWarning, stacklevel=3)
     return build_mesh(
         str(path), positions, counts, corners, file_normals, uvs, corner_uvs, normals, texture, element="vertex"
     )
