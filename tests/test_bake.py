@@ -37,6 +37,10 @@ def plain_scene(tmp_path: Path) -> Path:
     return path
 
 
+#: A baked file read back holds vertex colors, which loading says are not read (the lights color a mesh).
+pytestmark = pytest.mark.filterwarnings("ignore:.*its vertex colors are not read")
+
+
 def _read_back(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, trimesh.Trimesh]:
     """(vertices, faces, colors in [0, 1], the mesh) as trimesh reads them: vertex colors as its color
     visual, or beside a texture or glTF material as the vertex attribute "color" (glTF: in the node's frame)."""
