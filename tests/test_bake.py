@@ -90,11 +90,13 @@ def test_a_textured_scene_keeps_its_texture_and_colors_in_every_format(tmp_path:
     rgb = np.stack([ply["vertex"][c] for c in ("red", "green", "blue")], axis=1) / 255.0
     assert np.abs(rgb - expected).max() <= 1 / 255 + 1e-9
     again = lighting.load_mesh(tmp_path / "lit.ply")
-    assert Path(again.texture).resolve() == DEFAULT_SCENE.with_name("scene_texture.png").resolve()
+    copy = tmp_path / "scene_texture.png"  # the bundled texture copied beside the baked files
+    assert Path(again.texture).resolve() == copy.resolve()
+    assert copy.read_bytes() == DEFAULT_SCENE.with_name("scene_texture.png").read_bytes()
     rows = [line.split()[1:] for line in (tmp_path / "lit.obj").read_text().splitlines() if line.startswith("v ")]
     assert np.abs(np.array(rows, float)[:, 3:] - expected).max() <= 1e-6
     obj = lighting.load_mesh(tmp_path / "lit.obj")
-    assert Path(obj.texture).resolve() == DEFAULT_SCENE.with_name("scene_texture.png").resolve()
+    assert Path(obj.texture).resolve() == copy.resolve()
     for suffix in FORMATS:  # and our own loader reads each back as the same mesh
         mesh = lighting.load_mesh(tmp_path / f"lit{suffix}")
         assert mesh.triangle_count == scene.mesh.triangle_count
@@ -241,3 +243,24 @@ def test_bake_keeps_a_material_file_it_did_not_write_and_replaces_its_own(
     for _ in range(2):  # the second bake replaces the first one's MTL
         assert bake_main([str(model), "--out", str(other)]) == 0
     assert "map_Kd" in (folder / "lit.mtl").read_text()
+
+
+@pytest.mark.parametrize("suffix", [".obj", ".ply"])
+def test_a_bake_of_the_bundled_room_copies_its_texture_beside_the_file_instead_of_naming_the_package(
+    tmp_path: Path, suffix: str
+) -> None:
+    """An OBJ's or PLY's texture is a path: the bundled one (inside the installed package) is copied
+    beside the baked file and named there; a user's different file of that name is kept."""
+    texture = DEFAULT_SCENE.with_name("scene_texture.png")
+    out = tmp_path / f"lit{suffix}"
+    assert bake_main([str(DEFAULT_SCENE), "--out", str(out)]) == 0
+    copy = tmp_path / "scene_texture.png"
+    assert copy.read_bytes() == texture.read_bytes()
+    named = (tmp_path / "lit.mtl").read_text() if suffix == ".obj" else out.read_bytes()[:2000].decode("latin-1")
+    assert ("map_Kd scene_texture.png" if suffix == ".obj" else "comment TextureFile scene_texture.png") in named
+    assert ".." not in named
+    assert bake_main([str(DEFAULT_SCENE), "--out", str(out)]) == 0  # again: the identical copy is used
+    copy.write_bytes(b"the user's own image")
+    assert bake_main([str(DEFAULT_SCENE), "--out", str(out)]) == 0
+    assert copy.read_bytes() == b"the user's own image"
+    assert (tmp_path / "lit_scene_texture.png").read_bytes() == texture.read_bytes()

@@ -6,14 +6,20 @@ update clamped to [0, 1], for the mesh the scene draws (its current tessellation
 
 from __future__ import annotations
 
+import filecmp
+import shutil
 from pathlib import Path
 
 import numpy as np
 
 import lighting
 from app.model.png import timestamped_path
+from app.model.resources import assets_folder
 from app.model.scene import Scene
 from lighting.io.export import save_mesh
+
+#: Formats that name their texture by a path (glTF embeds it).
+_TEXTURE_BY_PATH = (".obj", ".ply")
 
 
 def displayed_colors(scene: Scene) -> np.ndarray:
@@ -23,8 +29,31 @@ def displayed_colors(scene: Scene) -> np.ndarray:
 
 
 def bake(scene: Scene, out: Path) -> Path:
-    """Write the scene's mesh with its displayed colors to `out` (PLY, OBJ, glTF or GLB by extension)."""
-    return save_mesh(out, scene.mesh, displayed_colors(scene))
+    """Write the scene's mesh with its displayed colors to `out` (PLY, OBJ, glTF or GLB by extension).
+    An OBJ or PLY names its texture by a path: a bundled texture (inside the installed package, which
+    an upgrade moves or removes) is copied beside `out` first, so the file does not point into it."""
+    mesh = scene.mesh
+    if mesh.texture is not None and out.suffix.lower() in _TEXTURE_BY_PATH and _bundled(Path(mesh.texture)):
+        copy = _copied_beside(Path(mesh.texture), Path(out))
+        mesh = lighting.Mesh(mesh.positions, mesh.normals, mesh.triangles, mesh.uvs, copy)
+    return save_mesh(out, mesh, displayed_colors(scene))
+
+
+def _bundled(texture: Path) -> bool:
+    """Whether `texture` is one of the bundled assets (the room's)."""
+    return texture.resolve().parent == assets_folder().resolve()
+
+
+def _copied_beside(texture: Path, out: Path) -> Path:
+    """`texture` copied into `out`'s folder under its own name, or OUT-STEM_NAME where a different file
+    has that name (an identical one is used as it is); ValueError rather than replace a file that differs."""
+    for target in (out.parent / texture.name, out.parent / f"{out.stem}_{texture.name}"):
+        if not target.exists():
+            shutil.copyfile(texture, target)
+            return target
+        if target.is_file() and filecmp.cmp(texture, target, shallow=False):
+            return target
+    raise ValueError(f"{out}: its texture's copy would replace {target}, another file: choose another folder")
 
 
 def bake_into_folder(scene: Scene, suffix: str = ".ply") -> Path | None:
