@@ -264,3 +264,11 @@ def test_a_bake_of_the_bundled_room_copies_its_texture_beside_the_file_instead_o
     assert bake_main([str(DEFAULT_SCENE), "--out", str(out)]) == 0
     assert copy.read_bytes() == b"the user's own image"
     assert (tmp_path / "lit_scene_texture.png").read_bytes() == texture.read_bytes()
+
+
+def test_a_refused_bake_of_the_bundled_room_leaves_no_copy_of_its_texture(tmp_path: Path, capsys) -> None:
+    """The MTL beside --out is another's: the bake is refused, and neither the texture's copy nor the OBJ is left."""
+    (tmp_path / "lit.mtl").write_text("newmtl theirs\n")
+    assert bake_main([str(DEFAULT_SCENE), "--out", str(tmp_path / "lit.obj")]) == 2
+    assert "was not written by a bake" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["lit.mtl"]

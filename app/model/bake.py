@@ -31,12 +31,16 @@ def displayed_colors(scene: Scene) -> np.ndarray:
 def bake(scene: Scene, out: Path) -> Path:
     """Write the scene's mesh with its displayed colors to `out` (PLY, OBJ, glTF or GLB by extension).
     An OBJ or PLY names its texture by a path: a bundled texture (inside the installed package, which
-    an upgrade moves or removes) is copied beside `out` first, so the file does not point into it."""
-    mesh = scene.mesh
-    if mesh.texture is not None and out.suffix.lower() in _TEXTURE_BY_PATH and _bundled(Path(mesh.texture)):
-        copy = _copied_beside(Path(mesh.texture), Path(out))
-        mesh = lighting.Mesh(mesh.positions, mesh.normals, mesh.triangles, mesh.uvs, copy)
-    return save_mesh(out, mesh, displayed_colors(scene))
+    an upgrade moves or removes) is copied beside `out`, once the file is written, and named there."""
+    mesh, texture = scene.mesh, scene.mesh.texture
+    if texture is None or out.suffix.lower() not in _TEXTURE_BY_PATH or not _bundled(Path(texture)):
+        return save_mesh(out, mesh, displayed_colors(scene))
+    copy = _copy_beside(Path(texture), Path(out))
+    beside = lighting.Mesh(mesh.positions, mesh.normals, mesh.triangles, mesh.uvs, copy)
+    written = save_mesh(out, beside, displayed_colors(scene))
+    if not copy.exists():  # after the file naming it: a refused bake (an MTL of another's) leaves nothing
+        shutil.copyfile(texture, copy)
+    return written
 
 
 def _bundled(texture: Path) -> bool:
@@ -44,14 +48,11 @@ def _bundled(texture: Path) -> bool:
     return texture.resolve().parent == assets_folder().resolve()
 
 
-def _copied_beside(texture: Path, out: Path) -> Path:
-    """`texture` copied into `out`'s folder under its own name, or OUT-STEM_NAME where a different file
-    has that name (an identical one is used as it is); ValueError rather than replace a file that differs."""
+def _copy_beside(texture: Path, out: Path) -> Path:
+    """Where `texture`'s copy goes in `out`'s folder: its own name, or OUT-STEM_NAME where a different
+    file has that name (an identical one is used as it is); ValueError rather than replace a file that differs."""
     for target in (out.parent / texture.name, out.parent / f"{out.stem}_{texture.name}"):
-        if not target.exists():
-            shutil.copyfile(texture, target)
-            return target
-        if target.is_file() and filecmp.cmp(texture, target, shallow=False):
+        if not target.exists() or (target.is_file() and filecmp.cmp(texture, target, shallow=False)):
             return target
     raise ValueError(f"{out}: its texture's copy would replace {target}, another file: choose another folder")
 
